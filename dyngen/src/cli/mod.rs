@@ -1,0 +1,164 @@
+//! The command-line tool's commands, as a library so tests can run them in-process.
+//!
+//! Built only with the `cli` feature, so that build-dependency users of dyngen never compile
+//! JSON or argument handling.
+
+mod eval;
+
+use crate::load::{LoadError, Loaded, load_path};
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+const USAGE: &str = "\
+dyngen: rigid-body dynamics from robot descriptions
+
+usage:
+  dyngen check PATH                      validate a .toml or .urdf description
+  dyngen eval PATH --states STATES.json  evaluate M, C, G, tau (and qdd) as JSON
+        [--no-friction]                  leave joint friction out of tau and qdd
+  dyngen help                            this text
+
+exit status: 0 on success, 1 when the description or input is invalid, 2 on usage errors";
+
+/// A command that did not succeed: what to print on stderr and the exit status.
+#[derive(Debug)]
+pub struct Failure {
+    pub message: String,
+    pub code: u8,
+}
+
+impl Failure {
+    fn usage(message: impl Into<String>) -> Self {
+        Failure {
+            message: format!("error: {}\n\n{USAGE}", message.into()),
+            code: 2,
+        }
+    }
+
+    fn invalid(message: impl Into<String>) -> Self {
+        Failure {
+            message: message.into(),
+            code: 1,
+        }
+    }
+}
+
+impl From<LoadError> for Failure {
+    fn from(e: LoadError) -> Self {
+        Failure::invalid(e.to_string())
+    }
+}
+
+/// Runs one command with its arguments (without the program name), writing results to `out`.
+pub fn run(args: &[String], out: &mut dyn Write) -> Result<(), Failure> {
+    let Some((command, rest)) = args.split_first() else {
+        return Err(Failure::usage("no command given"));
+    };
+    let mut args = Args::new(rest);
+    match command.as_str() {
+        "check" => {
+            let path = args.path()?;
+            args.finish()?;
+            check(&path, out)
+        }
+        "eval" => {
+            let path = args.path()?;
+            let states = args
+                .value("--states")?
+                .ok_or_else(|| Failure::usage("eval needs --states STATES.json"))?;
+            let friction = !args.flag("--no-friction");
+            args.finish()?;
+            eval::eval(&path, Path::new(&states), friction, out)
+        }
+        "help" | "--help" | "-h" => {
+            write_out(out, USAGE)?;
+            Ok(())
+        }
+        other => Err(Failure::usage(format!("unknown command {other:?}"))),
+    }
+}
+
+fn check(path: &Path, out: &mut dyn Write) -> Result<(), Failure> {
+    let Loaded { robot, warnings } = load_path(path)?;
+    if !warnings.is_empty() {
+        eprintln!("{warnings}");
+    }
+    let kinds: Vec<String> = robot
+        .joints
+        .iter()
+        .map(|j| {
+            let kind = match (j.kind, j.continuous) {
+                (crate::model::JointKind::Prismatic, _) => "P",
+                (_, true) => "C",
+                _ => "R",
+            };
+            format!("{}({kind})", j.name)
+        })
+        .collect();
+    write_out(
+        out,
+        &format!(
+            "{}: ok: robot `{}`, {} DOF, joints {}",
+            path.display(),
+            robot.name,
+            robot.dof(),
+            kinds.join(" ")
+        ),
+    )
+}
+
+fn write_out(out: &mut dyn Write, text: &str) -> Result<(), Failure> {
+    writeln!(out, "{text}")
+        .map_err(|e| Failure::invalid(format!("error: cannot write output: {e}")))
+}
+
+/// A small argument reader: positional path, `--key value` options, flags.
+struct Args<'a> {
+    rest: Vec<&'a str>,
+}
+
+impl<'a> Args<'a> {
+    fn new(args: &'a [String]) -> Self {
+        Args {
+            rest: args.iter().map(String::as_str).collect(),
+        }
+    }
+
+    fn path(&mut self) -> Result<PathBuf, Failure> {
+        let at = self
+            .rest
+            .iter()
+            .position(|a| !a.starts_with("--"))
+            .ok_or_else(|| Failure::usage("missing PATH of a robot description"))?;
+        Ok(PathBuf::from(self.rest.remove(at)))
+    }
+
+    fn value(&mut self, key: &str) -> Result<Option<String>, Failure> {
+        let Some(at) = self.rest.iter().position(|a| *a == key) else {
+            return Ok(None);
+        };
+        if at + 1 >= self.rest.len() {
+            return Err(Failure::usage(format!("{key} needs a value")));
+        }
+        let value = self.rest.remove(at + 1).to_owned();
+        self.rest.remove(at);
+        Ok(Some(value))
+    }
+
+    fn flag(&mut self, key: &str) -> bool {
+        match self.rest.iter().position(|a| *a == key) {
+            Some(at) => {
+                self.rest.remove(at);
+                true
+            }
+            None => false,
+        }
+    }
+
+    fn finish(self) -> Result<(), Failure> {
+        match self.rest.first() {
+            Some(extra) => Err(Failure::usage(format!("unexpected argument {extra:?}"))),
+            None => Ok(()),
+        }
+    }
+}

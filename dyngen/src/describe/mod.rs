@@ -1,0 +1,159 @@
+//! The robot description as written, before validation: every value keeps the span it was read
+//! from so that [`crate::validate`] can point at it.
+//!
+//! Both front ends ([`toml`] and [`urdf`]) produce the same [`Description`]; values are already
+//! converted to SI units, but nothing is checked beyond syntax and types.
+
+pub mod toml;
+pub mod units;
+pub mod urdf;
+
+use crate::diag::{SourceFile, Span};
+use std::sync::Arc;
+
+/// A value with the span of the text it came from.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Sp<T> {
+    pub value: T,
+    pub span: Span,
+}
+
+impl<T> Sp<T> {
+    pub fn new(value: T, span: Span) -> Self {
+        Sp { value, span }
+    }
+}
+
+/// Where the description came from; decides a few policies (URDF names are sanitised with a
+/// warning, TOML names must already be identifiers).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Format {
+    Toml,
+    Urdf,
+}
+
+#[derive(Debug, Clone)]
+pub struct Description {
+    pub file: Arc<SourceFile>,
+    pub format: Format,
+    pub name: Sp<String>,
+    /// Gravity in the base frame, m/s^2; `None` means (0, 0, -9.81).
+    pub gravity: Option<Sp<[f64; 3]>>,
+    pub links: Vec<LinkDesc>,
+    pub joints: Vec<JointDesc>,
+    pub loads: Vec<LoadDesc>,
+}
+
+#[derive(Debug, Clone)]
+pub struct LinkDesc {
+    pub name: Sp<String>,
+    pub inertial: Option<InertialDesc>,
+    pub span: Span,
+}
+
+/// Mass properties of a body: mass, centre of mass and inertia about the centre of mass.
+#[derive(Debug, Clone)]
+pub struct InertialDesc {
+    pub mass: Sp<f64>,
+    /// Centre of mass in the link frame, m.
+    pub com: Sp<[f64; 3]>,
+    /// Orientation of the inertia frame in the link frame (URDF `<inertial><origin rpy>`).
+    pub rpy: Sp<[f64; 3]>,
+    pub inertia: InertiaDesc,
+    pub span: Span,
+}
+
+#[derive(Debug, Clone)]
+pub struct InertiaDesc {
+    /// Row-major 3x3 tensor about the centre of mass, kg m^2, as written (may be asymmetric).
+    pub matrix: [[f64; 3]; 3],
+    /// One span per entry, for messages about a single component.
+    pub spans: [[Span; 3]; 3],
+    pub span: Span,
+}
+
+impl InertiaDesc {
+    pub fn zero(span: Span) -> Self {
+        InertiaDesc {
+            matrix: [[0.0; 3]; 3],
+            spans: std::array::from_fn(|_| std::array::from_fn(|_| span.clone())),
+            span,
+        }
+    }
+}
+
+#[derive(Debug, Clone)]
+pub struct JointDesc {
+    pub name: Sp<String>,
+    /// As written: "revolute", "continuous", "prismatic", "fixed", or anything else (refused).
+    pub kind: Sp<String>,
+    pub parent: Sp<String>,
+    pub child: Sp<String>,
+    pub placement: PlacementDesc,
+    /// Axis in the joint frame; `None` means the format's default.
+    pub axis: Option<Sp<[f64; 3]>>,
+    pub limits: LimitsDesc,
+    pub actuator: ActuatorDesc,
+    /// Span of a URDF `<mimic>` element, if any.
+    pub mimic: Option<Span>,
+    pub span: Span,
+}
+
+#[derive(Debug, Clone)]
+pub enum PlacementDesc {
+    /// Joint frame in the parent link frame: translation, then fixed-axis roll-pitch-yaw.
+    Origin {
+        xyz: Sp<[f64; 3]>,
+        rpy: Sp<[f64; 3]>,
+    },
+    /// Denavit-Hartenberg parameters; the joint moves about (or along) the local z axis.
+    Dh {
+        convention: Sp<DhConvention>,
+        a: Sp<f64>,
+        alpha: Sp<f64>,
+        d: Sp<f64>,
+        theta: Sp<f64>,
+        span: Span,
+    },
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum DhConvention {
+    /// Distal (Denavit-Hartenberg 1955, Spong): `Rz(theta) Tz(d) Tx(a) Rx(alpha)`.
+    Standard,
+    /// Proximal (Craig): `Rx(alpha) Tx(a) Rz(theta) Tz(d)`.
+    Modified,
+}
+
+#[derive(Debug, Clone, Default)]
+pub struct LimitsDesc {
+    pub lower: Option<Sp<f64>>,
+    pub upper: Option<Sp<f64>>,
+    pub velocity: Option<Sp<f64>>,
+    pub effort: Option<Sp<f64>>,
+}
+
+#[derive(Debug, Clone, Default)]
+pub struct ActuatorDesc {
+    pub gear_ratio: Option<Sp<f64>>,
+    pub rotor_inertia: Option<Sp<f64>>,
+    pub viscous: Option<Sp<f64>>,
+    pub coulomb: Option<Sp<f64>>,
+}
+
+/// A payload rigidly attached to a link, or a constant force on it.
+#[derive(Debug, Clone)]
+pub struct LoadDesc {
+    pub link: Sp<String>,
+    pub inertial: Option<InertialDesc>,
+    pub force: Option<ForceDesc>,
+    pub span: Span,
+}
+
+#[derive(Debug, Clone)]
+pub struct ForceDesc {
+    /// Force in the base (world) frame, N.
+    pub force: Sp<[f64; 3]>,
+    /// Point of application in the link frame, m.
+    pub point: Sp<[f64; 3]>,
+}

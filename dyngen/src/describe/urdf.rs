@@ -1,0 +1,248 @@
+//! The URDF front end: reads a URDF file into a [`Description`], keeping spans.
+//!
+//! Only what dynamics needs is read: links' `<inertial>`, joints' type, parent, child,
+//! `<origin>`, `<axis>`, `<limit>`, `<dynamics>` and `<mimic>`. Visual, collision, transmission
+//! and simulator elements are ignored. URDF semantics: the joint origin is in the parent link
+//! frame, the axis in the joint frame (default `1 0 0`), and the inertial origin and tensor in
+//! the link frame; `rpy` is fixed-axis roll, pitch, yaw (`R = Rz(y) Ry(p) Rx(r)`).
+
+use super::*;
+use crate::diag::{Diagnostics, Reporter};
+use roxmltree::{Document, Node};
+
+/// Parses a URDF description; see [`super::toml::parse`] for the contract.
+pub fn parse(file: Arc<SourceFile>) -> (Option<Description>, Diagnostics) {
+    let mut r = Reporter::new(file.clone());
+    let doc = match Document::parse(file.text()) {
+        Ok(doc) => doc,
+        Err(error) => {
+            let pos = error.pos();
+            let offset = file.offset_of(pos.row as usize, pos.col as usize);
+            r.error(offset..offset, format!("malformed XML: {error}"))
+                .with_hint("a URDF file is an XML document with a <robot> root element");
+            return (None, r.finish());
+        }
+    };
+    let robot = doc.root_element();
+    if robot.tag_name().name() != "robot" {
+        r.error(
+            robot.range(),
+            format!(
+                "the root element is <{}>, expected <robot>",
+                robot.tag_name().name()
+            ),
+        );
+        return (None, r.finish());
+    }
+    let name = required_attr(robot, "name", &mut r);
+    let mut links = Vec::new();
+    let mut joints = Vec::new();
+    for node in robot.children().filter(Node::is_element) {
+        match node.tag_name().name() {
+            "link" => {
+                if let Some(link) = read_link(node, &mut r) {
+                    links.push(link);
+                }
+            }
+            "joint" => {
+                if let Some(joint) = read_joint(node, &mut r) {
+                    joints.push(joint);
+                }
+            }
+            _ => {}
+        }
+    }
+    if links.is_empty() && !r.has_errors() {
+        r.error(robot.range(), "the robot has no <link> elements");
+    }
+    let description = name.map(|name| Description {
+        file,
+        format: Format::Urdf,
+        name,
+        gravity: None,
+        links,
+        joints,
+        loads: Vec::new(),
+    });
+    (description, r.finish())
+}
+
+fn read_link(node: Node<'_, '_>, r: &mut Reporter) -> Option<LinkDesc> {
+    let name = required_attr(node, "name", r)?;
+    let inertial = child(node, "inertial").and_then(|i| read_inertial(i, r));
+    Some(LinkDesc {
+        name,
+        inertial,
+        span: node.range(),
+    })
+}
+
+fn read_inertial(node: Node<'_, '_>, r: &mut Reporter) -> Option<InertialDesc> {
+    let (com, rpy) = read_origin(node, r);
+    let mass = match child(node, "mass") {
+        Some(m) => number_attr(m, "value", r, true)?,
+        None => {
+            r.error(node.range(), "<inertial> without <mass value=\"...\"/>");
+            return None;
+        }
+    };
+    let inertia = match child(node, "inertia") {
+        Some(i) => {
+            let mut matrix = [[0.0; 3]; 3];
+            let mut spans: [[Span; 3]; 3] =
+                std::array::from_fn(|_| std::array::from_fn(|_| i.range()));
+            let mut ok = true;
+            for (key, a, b) in [
+                ("ixx", 0, 0),
+                ("iyy", 1, 1),
+                ("izz", 2, 2),
+                ("ixy", 0, 1),
+                ("ixz", 0, 2),
+                ("iyz", 1, 2),
+            ] {
+                match number_attr(i, key, r, a == b) {
+                    Some(x) => {
+                        matrix[a][b] = x.value;
+                        matrix[b][a] = x.value;
+                        spans[a][b] = x.span.clone();
+                        spans[b][a] = x.span;
+                    }
+                    None if a == b || i.attribute(key).is_some() => ok = false,
+                    None => {}
+                }
+            }
+            if !ok {
+                return None;
+            }
+            InertiaDesc {
+                matrix,
+                spans,
+                span: i.range(),
+            }
+        }
+        None => InertiaDesc::zero(node.range()),
+    };
+    Some(InertialDesc {
+        mass,
+        com,
+        rpy,
+        inertia,
+        span: node.range(),
+    })
+}
+
+fn read_joint(node: Node<'_, '_>, r: &mut Reporter) -> Option<JointDesc> {
+    let name = required_attr(node, "name", r);
+    let kind = required_attr(node, "type", r);
+    let parent = link_ref(node, "parent", r);
+    let child_link = link_ref(node, "child", r);
+    let (xyz, rpy) = read_origin(node, r);
+    let axis = child(node, "axis").and_then(|a| vector_attr(a, "xyz", r));
+    let mut limits = LimitsDesc::default();
+    if let Some(l) = child(node, "limit") {
+        limits.lower = number_attr(l, "lower", r, false);
+        limits.upper = number_attr(l, "upper", r, false);
+        limits.velocity = number_attr(l, "velocity", r, false);
+        limits.effort = number_attr(l, "effort", r, false);
+    }
+    let mut actuator = ActuatorDesc::default();
+    if let Some(d) = child(node, "dynamics") {
+        actuator.viscous = number_attr(d, "damping", r, false);
+        actuator.coulomb = number_attr(d, "friction", r, false);
+    }
+    let mimic = child(node, "mimic").map(|m| m.range());
+    Some(JointDesc {
+        name: name?,
+        kind: kind?,
+        parent: parent?,
+        child: child_link?,
+        placement: PlacementDesc::Origin { xyz, rpy },
+        axis,
+        limits,
+        actuator,
+        mimic,
+        span: node.range(),
+    })
+}
+
+/// `<origin xyz="..." rpy="..."/>` below `node`; both default to zero.
+fn read_origin(node: Node<'_, '_>, r: &mut Reporter) -> (Sp<[f64; 3]>, Sp<[f64; 3]>) {
+    let zero = |span: Span| Sp::new([0.0; 3], span);
+    match child(node, "origin") {
+        Some(o) => (
+            vector_attr(o, "xyz", r).unwrap_or_else(|| zero(o.range())),
+            vector_attr(o, "rpy", r).unwrap_or_else(|| zero(o.range())),
+        ),
+        None => (zero(node.range()), zero(node.range())),
+    }
+}
+
+fn link_ref(node: Node<'_, '_>, tag: &str, r: &mut Reporter) -> Option<Sp<String>> {
+    match child(node, tag) {
+        Some(c) => required_attr(c, "link", r),
+        None => {
+            r.error(
+                node.range(),
+                format!("<joint> without <{tag} link=\"...\"/>"),
+            );
+            None
+        }
+    }
+}
+
+fn child<'a, 'i>(node: Node<'a, 'i>, tag: &str) -> Option<Node<'a, 'i>> {
+    node.children()
+        .find(|c| c.is_element() && c.tag_name().name() == tag)
+}
+
+fn required_attr(node: Node<'_, '_>, key: &str, r: &mut Reporter) -> Option<Sp<String>> {
+    match node.attribute_node(key) {
+        Some(a) => Some(Sp::new(a.value().to_string(), a.range_value())),
+        None => {
+            r.error(
+                node.range(),
+                format!("<{}> without the `{key}` attribute", node.tag_name().name()),
+            );
+            None
+        }
+    }
+}
+
+fn number_attr(node: Node<'_, '_>, key: &str, r: &mut Reporter, required: bool) -> Option<Sp<f64>> {
+    let Some(a) = node.attribute_node(key) else {
+        if required {
+            r.error(
+                node.range(),
+                format!("<{}> without the `{key}` attribute", node.tag_name().name()),
+            );
+        }
+        return None;
+    };
+    match a.value().trim().parse::<f64>() {
+        Ok(x) => Some(Sp::new(x, a.range_value())),
+        Err(_) => {
+            r.error(
+                a.range_value(),
+                format!("`{key}` = \"{}\" is not a number", a.value()),
+            );
+            None
+        }
+    }
+}
+
+fn vector_attr(node: Node<'_, '_>, key: &str, r: &mut Reporter) -> Option<Sp<[f64; 3]>> {
+    let a = node.attribute_node(key)?;
+    let parts: Vec<&str> = a.value().split_whitespace().collect();
+    let numbers: Result<Vec<f64>, _> = parts.iter().map(|p| p.parse::<f64>()).collect();
+    match numbers {
+        Ok(v) if v.len() == 3 => Some(Sp::new([v[0], v[1], v[2]], a.range_value())),
+        _ => {
+            r.error(
+                a.range_value(),
+                format!("`{key}` = \"{}\" is not three numbers", a.value()),
+            )
+            .with_hint("write three numbers separated by spaces, e.g. xyz=\"0 0 0.1\"");
+            None
+        }
+    }
+}

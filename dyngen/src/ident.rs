@@ -1,0 +1,105 @@
+//! Names that become Rust identifiers: checked, or sanitised deterministically.
+//!
+//! A name from a description never reaches emitted code unchecked: the robot name becomes a
+//! module name only if [`is_identifier`] holds (or after [`module_name`]), and joint names
+//! appear in code only as escaped string literals and as [`const_name`] identifiers.
+
+const KEYWORDS: &[&str] = &[
+    "abstract", "as", "async", "await", "become", "box", "break", "const", "continue", "crate",
+    "do", "dyn", "else", "enum", "extern", "false", "final", "fn", "for", "gen", "if", "impl",
+    "in", "let", "loop", "macro", "match", "mod", "move", "mut", "override", "priv", "pub", "ref",
+    "return", "self", "Self", "static", "struct", "super", "trait", "true", "try", "type",
+    "typeof", "union", "unsafe", "unsized", "use", "virtual", "where", "while", "yield",
+];
+
+pub fn is_keyword(name: &str) -> bool {
+    KEYWORDS.contains(&name)
+}
+
+/// ASCII letters, digits and `_`, not starting with a digit, not `_` alone, not a keyword.
+pub fn is_identifier(name: &str) -> bool {
+    let mut chars = name.chars();
+    let Some(first) = chars.next() else {
+        return false;
+    };
+    (first.is_ascii_alphabetic() || first == '_')
+        && chars.all(|c| c.is_ascii_alphanumeric() || c == '_')
+        && name != "_"
+        && !is_keyword(name)
+}
+
+/// A snake_case module name derived from any string: lowercase ASCII letters and digits kept,
+/// every other run of characters becomes one `_`, a leading digit gets `robot_` in front, a
+/// keyword gets `_` behind. Deterministic, and the identity on valid snake_case names.
+pub fn module_name(name: &str) -> String {
+    let mut out = squash(name, |c| c.to_ascii_lowercase());
+    if out.is_empty() {
+        out = "robot".to_owned();
+    }
+    if out.starts_with(|c: char| c.is_ascii_digit()) {
+        out.insert_str(0, "robot_");
+    }
+    if is_keyword(&out) {
+        out.push('_');
+    }
+    out
+}
+
+/// A SCREAMING_SNAKE constant name derived from any string, as [`module_name`] does.
+pub fn const_name(name: &str) -> String {
+    let mut out = squash(name, |c| c.to_ascii_uppercase());
+    if out.is_empty() || out.starts_with(|c: char| c.is_ascii_digit()) {
+        out.insert_str(0, "J_");
+    }
+    out
+}
+
+fn squash(name: &str, case: impl Fn(char) -> char) -> String {
+    let mut out = String::new();
+    let mut gap = false;
+    for c in name.chars() {
+        if c.is_ascii_alphanumeric() {
+            if gap && !out.is_empty() {
+                out.push('_');
+            }
+            gap = false;
+            out.push(case(c));
+        } else {
+            gap = true;
+        }
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn identifiers() {
+        assert!(is_identifier("scara_rrp"));
+        assert!(is_identifier("_x1"));
+        assert!(!is_identifier("1arm"));
+        assert!(!is_identifier("my robot"));
+        assert!(!is_identifier("fn"));
+        assert!(!is_identifier("_"));
+        assert!(!is_identifier("bras_à_deux"));
+        assert!(!is_identifier("a\"); std::process::exit(1); (\""));
+    }
+
+    #[test]
+    fn sanitising_is_deterministic_and_safe() {
+        assert_eq!(module_name("UR5 robot"), "ur5_robot");
+        assert_eq!(module_name("6dof-arm"), "robot_6dof_arm");
+        assert_eq!(module_name("fn"), "fn_");
+        assert_eq!(module_name("\"); drop(x); //"), "drop_x");
+        assert_eq!(module_name("ÄÖÜ"), "robot");
+        assert_eq!(const_name("panda_joint1"), "PANDA_JOINT1");
+        assert_eq!(const_name("elbow-joint"), "ELBOW_JOINT");
+        assert_eq!(const_name("2nd"), "J_2ND");
+        for name in ["UR5 robot", "6dof-arm", "fn", "\"); drop(x); //", "ÄÖÜ"] {
+            assert!(is_identifier(&module_name(name)), "{name}");
+            assert!(is_identifier(&const_name(name)), "{name}");
+        }
+    }
+}

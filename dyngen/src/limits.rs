@@ -1,0 +1,11 @@
+//! Documented limits on input size, so that absurd descriptions give a clear error instead of
+//! exhausting memory or time (see docs/RELIABILITY.md).
+
+/// Largest description file read, in bytes.
+pub const MAX_FILE_BYTES: usize = 4 * 1024 * 1024;
+/// Most moving joints (degrees of freedom) in one robot.
+pub const MAX_DOF: usize = 64;
+/// Most links, and most joints of any type, in one description.
+pub const MAX_ELEMENTS: usize = 1024;
+/// Longest robot, link or joint name, in bytes.
+pub const MAX_NAME_LEN: usize = 128;

@@ -1,0 +1,185 @@
+//! The robot model (IR) that validation produces and every algorithm consumes.
+//!
+//! A kinematic tree of moving joints in coordinate order, each moving one body. Fixed joints
+//! and payloads are already merged into the bodies, DH parameters are already turned into
+//! placements, and every axis is a unit vector: algorithms need no special cases.
+//!
+//! Conventions: body 0 is the fixed base; joint `i` moves body `i + 1`; the frame of that body
+//! is the joint frame after the motion, so `X_body = X_parent * placement * motion(q_i)`.
+//! A joint's parent is always earlier in the order (depth-first, children in file order).
+
+use crate::geom::{Mat3, Transform, Vec3};
+use std::path::PathBuf;
+
+#[derive(Debug, Clone, PartialEq)]
+pub struct Robot {
+    /// A valid Rust identifier (validated or sanitised), used as the module name.
+    pub name: String,
+    /// The description file this model was read from.
+    pub source: PathBuf,
+    /// Gravity in the base frame, m/s^2.
+    pub gravity: Vec3,
+    /// Moving joints in coordinate order.
+    pub joints: Vec<Joint>,
+    /// Where each named link of the description sits: on which body, at which offset.
+    pub frames: Vec<Frame>,
+    /// Constant forces on bodies (world-frame direction, body-fixed point).
+    pub forces: Vec<PointForce>,
+}
+
+impl Robot {
+    pub fn dof(&self) -> usize {
+        self.joints.len()
+    }
+
+    /// True when joint `ancestor` lies on the path from the base to joint `joint` (inclusive).
+    pub fn supports(&self, ancestor: usize, joint: usize) -> bool {
+        let mut j = Some(joint);
+        while let Some(i) = j {
+            if i == ancestor {
+                return true;
+            }
+            j = self.joints[i].parent;
+        }
+        false
+    }
+
+    pub fn joint_names(&self) -> Vec<&str> {
+        self.joints.iter().map(|j| j.name.as_str()).collect()
+    }
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum JointKind {
+    Revolute,
+    Prismatic,
+}
+
+#[derive(Debug, Clone, PartialEq)]
+pub struct Joint {
+    /// The name as written in the description (any string; never emitted as code).
+    pub name: String,
+    /// `SCREAMING_SNAKE` identifier derived from the name, unique within the robot, for
+    /// index constants in generated code.
+    pub ident: String,
+    pub kind: JointKind,
+    /// A revolute joint without position limits (URDF `continuous`).
+    pub continuous: bool,
+    /// Index of the parent joint (whose body carries this joint), `None` for the base.
+    pub parent: Option<usize>,
+    /// The joint frame in the parent body frame at q = 0.
+    pub placement: Transform,
+    /// Unit axis in the joint frame.
+    pub axis: Vec3,
+    pub limits: Limits,
+    pub actuator: Actuator,
+    /// Mass properties of the moved body, fixed children and payloads merged in.
+    pub body: Inertia,
+    /// The description's name for the moved link.
+    pub link: String,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Limits {
+    pub lower: Option<f64>,
+    pub upper: Option<f64>,
+    pub velocity: Option<f64>,
+    pub effort: Option<f64>,
+}
+
+/// Drive-train parameters of one joint. Friction acts at the joint (output side):
+/// `tau_f = viscous * qd + coulomb * sign(qd)`. The rotor adds `gear_ratio^2 * rotor_inertia`
+/// to the diagonal of M (gyroscopic coupling of the rotor is neglected).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Actuator {
+    pub gear_ratio: f64,
+    pub rotor_inertia: f64,
+    pub viscous: f64,
+    pub coulomb: f64,
+}
+
+impl Default for Actuator {
+    fn default() -> Self {
+        Actuator {
+            gear_ratio: 1.0,
+            rotor_inertia: 0.0,
+            viscous: 0.0,
+            coulomb: 0.0,
+        }
+    }
+}
+
+impl Actuator {
+    /// The rotor inertia seen at the joint, `n^2 I_r`.
+    pub fn reflected_inertia(&self) -> f64 {
+        self.gear_ratio * self.gear_ratio * self.rotor_inertia
+    }
+}
+
+/// Rigid-body mass properties in a body frame.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Inertia {
+    pub mass: f64,
+    /// Centre of mass in the body frame.
+    pub com: Vec3,
+    /// Inertia tensor about the centre of mass, in body-frame axes.
+    pub inertia: Mat3,
+}
+
+impl Inertia {
+    /// These mass properties seen from a parent frame in which this frame sits at `x`.
+    pub fn transformed(&self, x: &Transform) -> Inertia {
+        use crate::geom::rotate_tensor;
+        Inertia {
+            mass: self.mass,
+            com: x.apply(&self.com),
+            inertia: rotate_tensor(&x.rotation, &self.inertia),
+        }
+    }
+
+    /// The union of two bodies expressed in the same frame (parallel-axis theorem).
+    pub fn combined(&self, other: &Inertia) -> Inertia {
+        use crate::geom::{add, mat_add, scale, steiner, sub};
+        let mass = self.mass + other.mass;
+        if mass == 0.0 {
+            return Inertia {
+                mass: 0.0,
+                com: [0.0; 3],
+                inertia: mat_add(&self.inertia, &other.inertia),
+            };
+        }
+        let com = scale(
+            &add(&scale(&self.com, self.mass), &scale(&other.com, other.mass)),
+            1.0 / mass,
+        );
+        let a = mat_add(&self.inertia, &steiner(self.mass, &sub(&self.com, &com)));
+        let b = mat_add(&other.inertia, &steiner(other.mass, &sub(&other.com, &com)));
+        Inertia {
+            mass,
+            com,
+            inertia: mat_add(&a, &b),
+        }
+    }
+}
+
+/// Where a link of the description ended up after fixed joints were merged.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Frame {
+    pub link: String,
+    /// The moving joint whose body carries the link, `None` for the base.
+    pub joint: Option<usize>,
+    /// The link frame in that body's frame.
+    pub offset: Transform,
+}
+
+/// A constant force: its direction is fixed in the world, its point fixed on a body, so it is
+/// conservative (potential `-f . p`) and enters G(q) like gravity does.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PointForce {
+    /// The moving joint whose body takes the force.
+    pub joint: usize,
+    /// Point of application in the body frame.
+    pub point: Vec3,
+    /// Force in the world frame, N.
+    pub force: Vec3,
+}

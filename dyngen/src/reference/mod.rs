@@ -1,0 +1,325 @@
+//! The reference interpreter: the dynamics computed the obvious way, for checking everything
+//! else against.
+//!
+//! Deliberately independent of the generator's recursive algorithms: it uses world-frame
+//! forward kinematics and geometric Jacobians, the Lagrangian form of the mass matrix
+//!
+//! ```text
+//! M = sum_i ( m_i Jv_i^T Jv_i + Jw_i^T R_i I_i R_i^T Jw_i ) + diag(n^2 I_r),
+//! ```
+//!
+//! exact (analytic) partial derivatives of M for the Christoffel-consistent Coriolis matrix,
+//! and G as the gradient of the potential energy. Clear rather than fast: O(n^3) and more.
+//!
+//! What each quantity includes:
+//! - [`mass_matrix`]: links, payloads and reflected rotor inertia `n^2 I_r`.
+//! - [`coriolis_matrix`]: `C_ij = sum_k Gamma_ijk qd_k`, so that `dM/dt = C + C^T`.
+//! - [`gravity`]: gravity on every body plus the description's constant forces (`dV/dq`).
+//! - [`friction`]: viscous and Coulomb friction at the joints.
+//! - [`inverse_dynamics`]: `M qdd + C qd + G + friction`.
+//! - [`forward_dynamics`]: its inverse by a Cholesky solve.
+
+use crate::model::{JointKind, Robot};
+use nalgebra::{DMatrix, DVector, Matrix3, Rotation3, Unit, Vector3};
+
+fn v3(a: &[f64; 3]) -> Vector3<f64> {
+    Vector3::new(a[0], a[1], a[2])
+}
+
+fn m3(a: &[[f64; 3]; 3]) -> Matrix3<f64> {
+    Matrix3::from_fn(|i, j| a[i][j])
+}
+
+/// World-frame poses of every body and joint axis at one configuration.
+#[derive(Debug, Clone)]
+pub struct Kinematics {
+    /// Orientation of body `i + 1` (the body joint `i` moves).
+    pub rotation: Vec<Matrix3<f64>>,
+    /// Origin of body `i + 1`.
+    pub origin: Vec<Vector3<f64>>,
+    /// Centre of mass of body `i + 1`.
+    pub com: Vec<Vector3<f64>>,
+    /// Unit axis of joint `i`.
+    pub axis: Vec<Vector3<f64>>,
+    /// A point on the axis of joint `i` (its frame origin).
+    pub point: Vec<Vector3<f64>>,
+}
+
+/// Forward kinematics, body by body from the base.
+pub fn kinematics(robot: &Robot, q: &[f64]) -> Kinematics {
+    let n = robot.dof();
+    let mut k = Kinematics {
+        rotation: Vec::with_capacity(n),
+        origin: Vec::with_capacity(n),
+        com: Vec::with_capacity(n),
+        axis: Vec::with_capacity(n),
+        point: Vec::with_capacity(n),
+    };
+    for (i, joint) in robot.joints.iter().enumerate() {
+        let (parent_rotation, parent_origin) = match joint.parent {
+            Some(p) => (k.rotation[p], k.origin[p]),
+            None => (Matrix3::identity(), Vector3::zeros()),
+        };
+        let frame_rotation = parent_rotation * m3(&joint.placement.rotation);
+        let frame_origin = parent_origin + parent_rotation * v3(&joint.placement.translation);
+        let local_axis = v3(&joint.axis);
+        let axis = frame_rotation * local_axis;
+        let (rotation, origin) = match joint.kind {
+            JointKind::Revolute => {
+                let turn = Rotation3::from_axis_angle(&Unit::new_unchecked(local_axis), q[i]);
+                (frame_rotation * turn.matrix(), frame_origin)
+            }
+            JointKind::Prismatic => (frame_rotation, frame_origin + axis * q[i]),
+        };
+        k.com.push(origin + rotation * v3(&joint.body.com));
+        k.rotation.push(rotation);
+        k.origin.push(origin);
+        k.axis.push(axis);
+        k.point.push(frame_origin);
+    }
+    k
+}
+
+impl Kinematics {
+    /// Angular velocity of the motion of joint `l` per unit rate (zero for prismatic joints).
+    fn omega(&self, robot: &Robot, l: usize) -> Vector3<f64> {
+        match robot.joints[l].kind {
+            JointKind::Revolute => self.axis[l],
+            JointKind::Prismatic => Vector3::zeros(),
+        }
+    }
+
+    /// Velocity of the world point `x` per unit rate of joint `l`, if `x` moves with it.
+    fn point_velocity(&self, robot: &Robot, l: usize, x: &Vector3<f64>) -> Vector3<f64> {
+        match robot.joints[l].kind {
+            JointKind::Revolute => self.axis[l].cross(&(x - self.point[l])),
+            JointKind::Prismatic => self.axis[l],
+        }
+    }
+
+    /// Geometric Jacobian of a point `x` fixed on body `body`: (linear 3 x n, angular 3 x n).
+    pub fn jacobian(
+        &self,
+        robot: &Robot,
+        body: usize,
+        x: &Vector3<f64>,
+    ) -> (DMatrix<f64>, DMatrix<f64>) {
+        let n = robot.dof();
+        let mut jv = DMatrix::zeros(3, n);
+        let mut jw = DMatrix::zeros(3, n);
+        for j in 0..n {
+            if robot.supports(j, body) {
+                jv.set_column(j, &self.point_velocity(robot, j, x));
+                jw.set_column(j, &self.omega(robot, j));
+            }
+        }
+        (jv, jw)
+    }
+
+    /// Partial derivatives, with respect to `q_l`, of the linear and angular Jacobians of a
+    /// point `x` fixed on body `body`. Each column `j` is differentiated exactly: the axis
+    /// `s_j` and axis point `p_j` move with every joint strictly above `j`, the point `x` with
+    /// every joint at or above `body`.
+    fn jacobian_derivative(
+        &self,
+        robot: &Robot,
+        body: usize,
+        x: &Vector3<f64>,
+        l: usize,
+    ) -> (DMatrix<f64>, DMatrix<f64>) {
+        let n = robot.dof();
+        let mut djv = DMatrix::zeros(3, n);
+        let mut djw = DMatrix::zeros(3, n);
+        if !robot.supports(l, body) {
+            return (djv, djw);
+        }
+        let omega_l = self.omega(robot, l);
+        let dx = self.point_velocity(robot, l, x);
+        for j in 0..n {
+            if !robot.supports(j, body) {
+                continue;
+            }
+            let above = l != j && robot.supports(l, j);
+            let ds = if above {
+                omega_l.cross(&self.axis[j])
+            } else {
+                Vector3::zeros()
+            };
+            let dp = if above {
+                self.point_velocity(robot, l, &self.point[j])
+            } else {
+                Vector3::zeros()
+            };
+            match robot.joints[j].kind {
+                JointKind::Revolute => {
+                    let dv = ds.cross(&(x - self.point[j])) + self.axis[j].cross(&(dx - dp));
+                    djv.set_column(j, &dv);
+                    djw.set_column(j, &ds);
+                }
+                JointKind::Prismatic => djv.set_column(j, &ds),
+            }
+        }
+        (djv, djw)
+    }
+
+    /// `R_i I_i R_i^T`: the inertia of body `i` about its COM in world axes.
+    fn world_inertia(&self, robot: &Robot, i: usize) -> Matrix3<f64> {
+        self.rotation[i] * m3(&robot.joints[i].body.inertia) * self.rotation[i].transpose()
+    }
+}
+
+fn skew(w: &Vector3<f64>) -> Matrix3<f64> {
+    Matrix3::new(0.0, -w.z, w.y, w.z, 0.0, -w.x, -w.y, w.x, 0.0)
+}
+
+/// The joint-space inertia matrix M(q), full and symmetric.
+pub fn mass_matrix(robot: &Robot, q: &[f64]) -> DMatrix<f64> {
+    let k = kinematics(robot, q);
+    let n = robot.dof();
+    let mut m = DMatrix::zeros(n, n);
+    for (i, joint) in robot.joints.iter().enumerate() {
+        let (jv, jw) = k.jacobian(robot, i, &k.com[i]);
+        let inertia = DMatrix::from_fn(3, 3, |a, b| k.world_inertia(robot, i)[(a, b)]);
+        m += jv.transpose() * &jv * joint.body.mass + jw.transpose() * inertia * &jw;
+    }
+    for (i, joint) in robot.joints.iter().enumerate() {
+        m[(i, i)] += joint.actuator.reflected_inertia();
+    }
+    m
+}
+
+/// `dM/dq_l` for every `l`, exactly.
+pub fn mass_matrix_derivatives(robot: &Robot, q: &[f64]) -> Vec<DMatrix<f64>> {
+    let k = kinematics(robot, q);
+    let n = robot.dof();
+    (0..n)
+        .map(|l| {
+            let mut dm = DMatrix::zeros(n, n);
+            for (i, joint) in robot.joints.iter().enumerate() {
+                if !robot.supports(l, i) {
+                    continue;
+                }
+                let (jv, jw) = k.jacobian(robot, i, &k.com[i]);
+                let (djv, djw) = k.jacobian_derivative(robot, i, &k.com[i], l);
+                let world = k.world_inertia(robot, i);
+                let w = skew(&k.omega(robot, l));
+                let dworld = w * world - world * w;
+                let world = DMatrix::from_fn(3, 3, |a, b| world[(a, b)]);
+                let dworld = DMatrix::from_fn(3, 3, |a, b| dworld[(a, b)]);
+                let linear = djv.transpose() * &jv;
+                let angular = djw.transpose() * &world * &jw;
+                dm += (&linear + linear.transpose()) * joint.body.mass
+                    + &angular
+                    + angular.transpose()
+                    + jw.transpose() * dworld * &jw;
+            }
+            dm
+        })
+        .collect()
+}
+
+/// The Christoffel-consistent Coriolis matrix:
+/// `C_ij = sum_k 1/2 (dM_ij/dq_k + dM_ik/dq_j - dM_jk/dq_i) qd_k`.
+pub fn coriolis_matrix(robot: &Robot, q: &[f64], qd: &[f64]) -> DMatrix<f64> {
+    let dm = mass_matrix_derivatives(robot, q);
+    let n = robot.dof();
+    DMatrix::from_fn(n, n, |i, j| {
+        (0..n)
+            .map(|k| 0.5 * (dm[k][(i, j)] + dm[j][(i, k)] - dm[i][(j, k)]) * qd[k])
+            .sum()
+    })
+}
+
+/// G(q) = dV/dq: gravity on every body and the description's constant forces.
+pub fn gravity(robot: &Robot, q: &[f64]) -> DVector<f64> {
+    let k = kinematics(robot, q);
+    let g = v3(&robot.gravity);
+    let mut out = DVector::zeros(robot.dof());
+    for (i, joint) in robot.joints.iter().enumerate() {
+        let (jv, _) = k.jacobian(robot, i, &k.com[i]);
+        out -= jv.transpose() * (g * joint.body.mass);
+    }
+    for f in &robot.forces {
+        let x = k.origin[f.joint] + k.rotation[f.joint] * v3(&f.point);
+        let (jv, _) = k.jacobian(robot, f.joint, &x);
+        out -= jv.transpose() * v3(&f.force);
+    }
+    out
+}
+
+/// Joint friction `viscous * qd + coulomb * sign(qd)`, with sign(0) = 0.
+pub fn friction(robot: &Robot, qd: &[f64]) -> DVector<f64> {
+    DVector::from_iterator(
+        robot.dof(),
+        robot.joints.iter().zip(qd).map(|(joint, &v)| {
+            let sign = if v > 0.0 {
+                1.0
+            } else if v < 0.0 {
+                -1.0
+            } else {
+                0.0
+            };
+            joint.actuator.viscous * v + joint.actuator.coulomb * sign
+        }),
+    )
+}
+
+/// `tau = M qdd + C qd + G + friction`.
+pub fn inverse_dynamics(robot: &Robot, q: &[f64], qd: &[f64], qdd: &[f64]) -> DVector<f64> {
+    let qd_v = DVector::from_column_slice(qd);
+    let qdd_v = DVector::from_column_slice(qdd);
+    mass_matrix(robot, q) * qdd_v
+        + coriolis_matrix(robot, q, qd) * qd_v
+        + gravity(robot, q)
+        + friction(robot, qd)
+}
+
+/// The configuration where M is not positive definite (a massless chain, for example).
+#[derive(Debug, Clone, PartialEq)]
+pub struct SingularMassMatrix;
+
+impl std::fmt::Display for SingularMassMatrix {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str("the mass matrix is not positive definite at this configuration")
+    }
+}
+
+/// `qdd = M^-1 (tau - C qd - G - friction)`, by Cholesky factorisation of M.
+pub fn forward_dynamics(
+    robot: &Robot,
+    q: &[f64],
+    qd: &[f64],
+    tau: &[f64],
+) -> Result<DVector<f64>, SingularMassMatrix> {
+    let qd_v = DVector::from_column_slice(qd);
+    let rhs = DVector::from_column_slice(tau)
+        - coriolis_matrix(robot, q, qd) * qd_v
+        - gravity(robot, q)
+        - friction(robot, qd);
+    let cholesky = mass_matrix(robot, q).cholesky().ok_or(SingularMassMatrix)?;
+    Ok(cholesky.solve(&rhs))
+}
+
+/// `1/2 qd^T M qd`, rotor energy included.
+pub fn kinetic_energy(robot: &Robot, q: &[f64], qd: &[f64]) -> f64 {
+    let qd = DVector::from_column_slice(qd);
+    0.5 * qd.dot(&(mass_matrix(robot, q) * &qd))
+}
+
+/// `V = -sum m_i g . c_i - sum f . p`, zero at the base origin.
+pub fn potential_energy(robot: &Robot, q: &[f64]) -> f64 {
+    let k = kinematics(robot, q);
+    let g = v3(&robot.gravity);
+    let bodies: f64 = robot
+        .joints
+        .iter()
+        .enumerate()
+        .map(|(i, joint)| -joint.body.mass * g.dot(&k.com[i]))
+        .sum();
+    let forces: f64 = robot
+        .forces
+        .iter()
+        .map(|f| -v3(&f.force).dot(&(k.origin[f.joint] + k.rotation[f.joint] * v3(&f.point))))
+        .sum();
+    bodies + forces
+}

@@ -1,0 +1,807 @@
+//! Validation: a [`Description`] becomes a [`Robot`], or every problem is reported at once.
+//!
+//! The checks refuse what no physical robot can be (negative masses, inertia tensors that are
+//! not positive semi-definite or break the triangle inequality of principal moments, zero
+//! axes, cycles), what dyngen does not model (floating joints), and what is ambiguous (two
+//! links with one name). Then the tree is built: depth-first from the root link, children in
+//! file order; fixed joints are merged into their parent body; DH parameters become
+//! placements; payloads are merged into the body that carries them.
+
+use crate::describe::*;
+use crate::diag::{Diagnostics, Reporter, Span};
+use crate::geom::{self, Transform, Vec3};
+use crate::ident;
+use crate::limits;
+use crate::model::*;
+use std::collections::BTreeMap;
+
+/// Validates a description and builds the model. The model is `Some` exactly when there is no
+/// error; warnings may accompany it.
+pub fn validate(desc: &Description) -> (Option<Robot>, Diagnostics) {
+    let mut r = Reporter::new(desc.file.clone());
+    let name = robot_name(desc, &mut r);
+    let gravity = match &desc.gravity {
+        Some(g) => finite3(g, "gravity", &mut r),
+        None => [0.0, 0.0, -9.81],
+    };
+    let links = check_links(desc, &mut r);
+    let joints = check_joints(desc, &links, &mut r);
+    let tree = check_tree(desc, &links, &joints, &mut r);
+    let loads = check_loads(desc, &links, &mut r);
+    if r.has_errors() {
+        return (None, r.finish());
+    }
+    let Some(tree) = tree else {
+        return (None, r.finish());
+    };
+    let robot = build(desc, name, gravity, &links, &joints, &tree, &loads, &mut r);
+    if robot
+        .as_ref()
+        .is_some_and(|robot| robot.dof() > limits::MAX_DOF)
+    {
+        let dof = robot.as_ref().map_or(0, Robot::dof);
+        r.error(
+            desc.name.span.clone(),
+            format!(
+                "the robot has {dof} moving joints; dyngen supports at most {}",
+                limits::MAX_DOF
+            ),
+        );
+    }
+    if r.has_errors() {
+        return (None, r.finish());
+    }
+    (robot, r.finish())
+}
+
+fn robot_name(desc: &Description, r: &mut Reporter) -> String {
+    let name = &desc.name;
+    if name.value.len() > limits::MAX_NAME_LEN {
+        r.error(
+            name.span.clone(),
+            format!(
+                "the robot name is {} bytes long; the limit is {}",
+                name.value.len(),
+                limits::MAX_NAME_LEN
+            ),
+        );
+        return String::new();
+    }
+    if ident::is_identifier(&name.value) {
+        return name.value.clone();
+    }
+    let sanitised = ident::module_name(&name.value);
+    match desc.format {
+        Format::Toml => {
+            r.error(
+                name.span.clone(),
+                format!(
+                    "robot name {:?} is not a Rust identifier; it names the generated module",
+                    name.value
+                ),
+            )
+            .with_hint(format!(
+                "use ASCII letters, digits and `_`, not starting with a digit and not a keyword, e.g. name = \"{sanitised}\""
+            ));
+        }
+        Format::Urdf => {
+            r.warning(
+                name.span.clone(),
+                format!(
+                    "robot name {:?} is not a Rust identifier; the module is named `{sanitised}`",
+                    name.value
+                ),
+            )
+            .with_hint("choose another module name with the generator's module option");
+        }
+    }
+    sanitised
+}
+
+/// What validation keeps of one link.
+struct LinkInfo {
+    index: usize,
+    inertia: Inertia,
+}
+
+fn check_links(desc: &Description, r: &mut Reporter) -> BTreeMap<String, LinkInfo> {
+    let mut links: BTreeMap<String, LinkInfo> = BTreeMap::new();
+    for (index, link) in desc.links.iter().enumerate() {
+        if !check_name_length(&link.name, "link", r) {
+            continue;
+        }
+        let inertia = link
+            .inertial
+            .as_ref()
+            .and_then(|i| check_inertial(i, &format!("link {:?}", link.name.value), r))
+            .unwrap_or_default();
+        if let Some(first) = links.get(&link.name.value) {
+            r.error(
+                link.name.span.clone(),
+                format!("duplicate link name {:?}", link.name.value),
+            )
+            .with_hint(format!(
+                "the first link of that name is at {}",
+                location(desc, desc.links[first.index].name.span.clone())
+            ));
+            continue;
+        }
+        links.insert(link.name.value.clone(), LinkInfo { index, inertia });
+    }
+    links
+}
+
+fn check_name_length(name: &Sp<String>, what: &str, r: &mut Reporter) -> bool {
+    if name.value.len() > limits::MAX_NAME_LEN {
+        r.error(
+            name.span.clone(),
+            format!(
+                "{what} name is {} bytes long; the limit is {}",
+                name.value.len(),
+                limits::MAX_NAME_LEN
+            ),
+        );
+        return false;
+    }
+    if name.value.is_empty() {
+        r.error(name.span.clone(), format!("empty {what} name"));
+        return false;
+    }
+    true
+}
+
+fn location(desc: &Description, span: Span) -> String {
+    let (line, col) = desc.file.line_col(span.start);
+    format!("{}:{line}:{col}", desc.file.path().display())
+}
+
+/// Checks mass properties and returns them in the link frame.
+fn check_inertial(i: &InertialDesc, what: &str, r: &mut Reporter) -> Option<Inertia> {
+    let mut ok = true;
+    let mass = i.mass.value;
+    if !mass.is_finite() {
+        r.error(i.mass.span.clone(), format!("mass of {what} is {mass}"))
+            .with_hint("write a finite number of kg");
+        ok = false;
+    } else if mass < 0.0 {
+        r.error(
+            i.mass.span.clone(),
+            format!("negative mass {mass} kg on {what}"),
+        )
+        .with_hint("a mass is zero or positive, in kg");
+        ok = false;
+    }
+    let com = finite3(&i.com, "com", r);
+    let rpy = finite3(&i.rpy, "rpy", r);
+    ok &= com.iter().chain(&rpy).all(|x| x.is_finite());
+    let m = &i.inertia.matrix;
+    for (row, spans) in m.iter().zip(&i.inertia.spans) {
+        for (x, span) in row.iter().zip(spans) {
+            if !x.is_finite() {
+                r.error(span.clone(), format!("inertia entry of {what} is {x}"))
+                    .with_hint("write a finite number of kg m^2");
+                ok = false;
+            }
+        }
+    }
+    if !ok {
+        return None;
+    }
+    let scale = m.iter().flatten().fold(0.0f64, |acc, x| acc.max(x.abs()));
+    for (a, b) in [(0, 1), (0, 2), (1, 2)] {
+        if (m[a][b] - m[b][a]).abs() > 1e-12 * scale {
+            r.error(
+                i.inertia.spans[b][a].clone(),
+                format!(
+                    "inertia tensor of {what} is not symmetric: I[{b}][{a}] = {} but I[{a}][{b}] = {}",
+                    m[b][a], m[a][b]
+                ),
+            )
+            .with_hint("an inertia tensor is symmetric; write the same value on both sides of the diagonal");
+            return None;
+        }
+    }
+    let e = geom::symmetric_eigenvalues(m);
+    let tol = 1e-9 * (e[0].abs() + e[1].abs() + e[2].abs());
+    if e[0] < -tol {
+        r.error(
+            i.inertia.span.clone(),
+            format!(
+                "inertia tensor of {what} is not positive semi-definite: its principal moments (eigenvalues) are {} kg m^2",
+                fmt_moments(&e)
+            ),
+        )
+        .with_hint("check the signs of the products of inertia (ixy, ixz, iyz) and that the tensor is about the centre of mass");
+        return None;
+    }
+    if e[0] + e[1] < e[2] - tol {
+        r.error(
+            i.inertia.span.clone(),
+            format!(
+                "inertia tensor of {what} breaks the triangle inequality: principal moments {} kg m^2, and {} + {} = {} < {}",
+                fmt_moments(&e),
+                e[0],
+                e[1],
+                e[0] + e[1],
+                e[2]
+            ),
+        )
+        .with_hint("no rigid body has these moments: each principal moment is at most the sum of the other two");
+        return None;
+    }
+    let r_inertia = geom::rpy(&rpy);
+    Some(Inertia {
+        mass,
+        com,
+        inertia: geom::rotate_tensor(&r_inertia, m),
+    })
+}
+
+fn fmt_moments(e: &Vec3) -> String {
+    format!("{}, {}, {}", e[0], e[1], e[2])
+}
+
+fn finite3(v: &Sp<[f64; 3]>, what: &str, r: &mut Reporter) -> Vec3 {
+    if v.value.iter().any(|x| !x.is_finite()) {
+        r.error(
+            v.span.clone(),
+            format!("`{what}` has a non-finite entry: {:?}", v.value),
+        )
+        .with_hint("write finite numbers");
+    }
+    v.value
+}
+
+fn finite(v: &Sp<f64>, what: &str, r: &mut Reporter) -> Option<f64> {
+    if v.value.is_finite() {
+        Some(v.value)
+    } else {
+        r.error(v.span.clone(), format!("`{what}` is {}", v.value))
+            .with_hint("write a finite number");
+        None
+    }
+}
+
+/// What validation keeps of one joint.
+struct JointInfo {
+    kind: Option<Kind>,
+    axis: Vec3,
+    pre: Transform,
+    post: Transform,
+    limits: Limits,
+    actuator: Actuator,
+    ident: String,
+}
+
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum Kind {
+    Moving(JointKind, bool),
+    Fixed,
+}
+
+fn check_joints(
+    desc: &Description,
+    links: &BTreeMap<String, LinkInfo>,
+    r: &mut Reporter,
+) -> Vec<JointInfo> {
+    let mut seen: BTreeMap<&str, &Sp<String>> = BTreeMap::new();
+    let mut idents: BTreeMap<String, &Sp<String>> = BTreeMap::new();
+    let mut out = Vec::new();
+    for joint in &desc.joints {
+        check_name_length(&joint.name, "joint", r);
+        if let Some(first) = seen.get(joint.name.value.as_str()) {
+            r.error(
+                joint.name.span.clone(),
+                format!("duplicate joint name {:?}", joint.name.value),
+            )
+            .with_hint(format!(
+                "the first joint of that name is at {}",
+                location(desc, first.span.clone())
+            ));
+        } else {
+            seen.insert(&joint.name.value, &joint.name);
+        }
+        let kind = match joint.kind.value.as_str() {
+            "revolute" => Some(Kind::Moving(JointKind::Revolute, false)),
+            "continuous" => Some(Kind::Moving(JointKind::Revolute, true)),
+            "prismatic" => Some(Kind::Moving(JointKind::Prismatic, false)),
+            "fixed" => Some(Kind::Fixed),
+            other => {
+                r.error(
+                    joint.kind.span.clone(),
+                    format!("unsupported joint type {other:?} on joint {:?}", joint.name.value),
+                )
+                .with_hint("dyngen models fixed-base robots with revolute, continuous, prismatic and fixed joints");
+                None
+            }
+        };
+        let ident = ident::const_name(&joint.name.value);
+        if matches!(kind, Some(Kind::Moving(..))) {
+            if let Some(first) = idents.get(&ident).filter(|f| f.value != joint.name.value) {
+                r.error(
+                    joint.name.span.clone(),
+                    format!(
+                        "joint names {:?} and {:?} both become the constant `{ident}` in generated code",
+                        first.value, joint.name.value
+                    ),
+                )
+                .with_hint("rename one of them");
+            } else {
+                idents.insert(ident.clone(), &joint.name);
+            }
+        }
+        for (end, what) in [(&joint.parent, "parent"), (&joint.child, "child")] {
+            if !links.contains_key(&end.value) {
+                let d = r.error(
+                    end.span.clone(),
+                    format!(
+                        "joint {:?} names {what} link {:?}, which is not defined",
+                        joint.name.value, end.value
+                    ),
+                );
+                let names: Vec<&str> = links.keys().map(String::as_str).collect();
+                match crate::diag::closest_name(&end.value, &names) {
+                    Some(best) => d.with_hint(format!("did you mean {best:?}?")),
+                    None => d.with_hint("define the link, or correct the name"),
+                };
+            }
+        }
+        if joint.parent.value == joint.child.value {
+            r.error(
+                joint.child.span.clone(),
+                format!(
+                    "joint {:?} connects link {:?} to itself",
+                    joint.name.value, joint.child.value
+                ),
+            );
+        }
+        if let Some(span) = &joint.mimic {
+            r.warning(
+                span.clone(),
+                format!("joint {:?} mimics another joint; dyngen treats it as an independent coordinate", joint.name.value),
+            )
+            .with_hint("to couple it, set its coordinate from the mimicked one in your controller");
+        }
+        let (pre, post) = placement(&joint.placement, r);
+        let axis = check_axis(desc, joint, r);
+        let limits = check_limits(desc, joint, kind, r);
+        let actuator = check_actuator(joint, kind, r);
+        out.push(JointInfo {
+            kind,
+            axis,
+            pre,
+            post,
+            limits,
+            actuator,
+            ident,
+        });
+    }
+    out
+}
+
+/// The constant transforms before and after the joint motion.
+fn placement(p: &PlacementDesc, r: &mut Reporter) -> (Transform, Transform) {
+    match p {
+        PlacementDesc::Origin { xyz, rpy } => {
+            let xyz = finite3(xyz, "xyz", r);
+            let rpy = finite3(rpy, "rpy", r);
+            (Transform::new(geom::rpy(&rpy), xyz), Transform::IDENTITY)
+        }
+        PlacementDesc::Dh {
+            convention,
+            a,
+            alpha,
+            d,
+            theta,
+            ..
+        } => {
+            let a = finite(a, "a", r).unwrap_or(0.0);
+            let alpha = finite(alpha, "alpha", r).unwrap_or(0.0);
+            let d = finite(d, "d", r).unwrap_or(0.0);
+            let theta = finite(theta, "theta", r).unwrap_or(0.0);
+            let z = Transform::new(geom::rot_z(theta), [0.0, 0.0, d]);
+            let x = Transform::new(geom::rot_x(alpha), [a, 0.0, 0.0]);
+            match convention.value {
+                DhConvention::Standard => (z, x),
+                DhConvention::Modified => (x.then(&z), Transform::IDENTITY),
+            }
+        }
+    }
+}
+
+fn check_axis(desc: &Description, joint: &JointDesc, r: &mut Reporter) -> Vec3 {
+    let default = match (desc.format, &joint.placement) {
+        (_, PlacementDesc::Dh { .. }) | (Format::Toml, _) => [0.0, 0.0, 1.0],
+        (Format::Urdf, _) => [1.0, 0.0, 0.0],
+    };
+    let Some(axis) = &joint.axis else {
+        return default;
+    };
+    let v = finite3(axis, "axis", r);
+    let n = geom::norm(&v);
+    if !n.is_finite() {
+        return default;
+    }
+    if n < 1e-12 {
+        if joint.kind.value != "fixed" {
+            r.error(
+                axis.span.clone(),
+                format!("joint {:?} has a zero axis", joint.name.value),
+            )
+            .with_hint("give the direction the joint turns about or slides along, e.g. [0, 0, 1]");
+        }
+        return default;
+    }
+    geom::scale(&v, 1.0 / n)
+}
+
+fn check_limits(
+    desc: &Description,
+    joint: &JointDesc,
+    kind: Option<Kind>,
+    r: &mut Reporter,
+) -> Limits {
+    let l = &joint.limits;
+    let mut out = Limits::default();
+    let get =
+        |v: &Option<Sp<f64>>, what, r: &mut Reporter| v.as_ref().and_then(|v| finite(v, what, r));
+    let lower = get(&l.lower, "lower", r);
+    let upper = get(&l.upper, "upper", r);
+    let velocity = get(&l.velocity, "velocity", r);
+    let effort = get(&l.effort, "effort", r);
+    if !matches!(kind, Some(Kind::Moving(..))) {
+        return out;
+    }
+    let continuous = matches!(kind, Some(Kind::Moving(_, true)));
+    if let (Some(lo), Some(hi)) = (lower, upper) {
+        let empty = lo == hi && desc.format == Format::Urdf;
+        if lo > hi || (lo == hi && desc.format == Format::Toml) {
+            r.error(
+                l.lower
+                    .as_ref()
+                    .map_or(joint.span.clone(), |s| s.span.clone()),
+                format!(
+                    "joint {:?}: lower limit {lo} is not below upper limit {hi}",
+                    joint.name.value
+                ),
+            )
+            .with_hint("swap the limits, or remove them for an unbounded joint");
+        } else if !continuous && !empty {
+            out.lower = Some(lo);
+            out.upper = Some(hi);
+        }
+    } else if !continuous {
+        out.lower = lower;
+        out.upper = upper;
+    }
+    for (value, spanned, what) in [
+        (velocity, &l.velocity, "velocity"),
+        (effort, &l.effort, "effort"),
+    ] {
+        match value {
+            Some(v) if v > 0.0 => match what {
+                "velocity" => out.velocity = Some(v),
+                _ => out.effort = Some(v),
+            },
+            Some(v) if v == 0.0 && desc.format == Format::Urdf => {}
+            Some(v) => {
+                r.error(
+                    spanned
+                        .as_ref()
+                        .map_or(joint.span.clone(), |s| s.span.clone()),
+                    format!(
+                        "joint {:?}: {what} limit {v} is not positive",
+                        joint.name.value
+                    ),
+                )
+                .with_hint("a limit is a positive magnitude; remove it if there is none");
+            }
+            None => {}
+        }
+    }
+    out
+}
+
+fn check_actuator(joint: &JointDesc, kind: Option<Kind>, r: &mut Reporter) -> Actuator {
+    let a = &joint.actuator;
+    let mut out = Actuator::default();
+    let given = [&a.gear_ratio, &a.rotor_inertia, &a.viscous, &a.coulomb];
+    if kind == Some(Kind::Fixed) {
+        if let Some(v) = given
+            .iter()
+            .find_map(|v| v.as_ref())
+            .filter(|v| v.value != 0.0)
+        {
+            r.error(
+                v.span.clone(),
+                format!("fixed joint {:?} has actuator parameters", joint.name.value),
+            )
+            .with_hint("a fixed joint has no motion to drive; remove them or make the joint move");
+        }
+        return out;
+    }
+    if let Some(n) = &a.gear_ratio {
+        match finite(n, "gear_ratio", r) {
+            Some(v) if v != 0.0 => out.gear_ratio = v,
+            Some(_) => {
+                r.error(n.span.clone(), "gear ratio 0")
+                    .with_hint("the gear ratio is motor turns per joint turn, e.g. 100");
+            }
+            None => {}
+        }
+    }
+    for (v, slot, what) in [
+        (&a.rotor_inertia, &mut out.rotor_inertia, "rotor_inertia"),
+        (&a.viscous, &mut out.viscous, "viscous"),
+        (&a.coulomb, &mut out.coulomb, "coulomb"),
+    ] {
+        if let Some(v) = v {
+            match finite(v, what, r) {
+                Some(x) if x >= 0.0 => *slot = x,
+                Some(x) => {
+                    r.error(
+                        v.span.clone(),
+                        format!("negative {what} {x} on joint {:?}", joint.name.value),
+                    )
+                    .with_hint("inertias and friction coefficients are zero or positive");
+                }
+                None => {}
+            }
+        }
+    }
+    out
+}
+
+/// The tree's shape: the root link and, for each link, its child joints in file order.
+struct Tree {
+    root: usize,
+    children: BTreeMap<usize, Vec<usize>>,
+}
+
+fn check_tree(
+    desc: &Description,
+    links: &BTreeMap<String, LinkInfo>,
+    joints: &[JointInfo],
+    r: &mut Reporter,
+) -> Option<Tree> {
+    let mut parent_of: BTreeMap<usize, usize> = BTreeMap::new();
+    let mut children: BTreeMap<usize, Vec<usize>> = BTreeMap::new();
+    let mut connected = true;
+    for (j, joint) in desc.joints.iter().enumerate() {
+        let (Some(p), Some(c)) = (
+            links.get(&joint.parent.value),
+            links.get(&joint.child.value),
+        ) else {
+            connected = false;
+            continue;
+        };
+        if joints[j].kind.is_none() {
+            connected = false;
+        }
+        if let Some(&first) = parent_of.get(&c.index) {
+            r.error(
+                joint.child.span.clone(),
+                format!(
+                    "link {:?} has two parents: joints {:?} and {:?}",
+                    joint.child.value, desc.joints[first].name.value, joint.name.value
+                ),
+            )
+            .with_hint("a link is the child of one joint; closed chains are described as parallel mechanisms");
+            connected = false;
+            continue;
+        }
+        parent_of.insert(c.index, j);
+        children.entry(p.index).or_default().push(j);
+    }
+    if !connected || desc.links.is_empty() {
+        return None;
+    }
+    let roots: Vec<usize> = links
+        .values()
+        .map(|l| l.index)
+        .filter(|i| !parent_of.contains_key(i))
+        .collect();
+    let mut sorted_roots = roots.clone();
+    sorted_roots.sort_unstable();
+    match sorted_roots.as_slice() {
+        [] => {
+            let first = &desc.joints[0];
+            r.error(first.span.clone(), "every link is the child of a joint, so the joints form a cycle and there is no base link")
+                .with_hint("the base link is the one link that is no joint's child");
+            None
+        }
+        [root] => {
+            let root = *root;
+            let mut reached = vec![false; desc.joints.len()];
+            let mut stack = vec![root];
+            while let Some(l) = stack.pop() {
+                for &j in children.get(&l).into_iter().flatten() {
+                    reached[j] = true;
+                    stack.push(links[&desc.joints[j].child.value].index);
+                }
+            }
+            let cycle: Vec<&str> = desc
+                .joints
+                .iter()
+                .zip(&reached)
+                .filter(|(_, reached)| !**reached)
+                .map(|(j, _)| j.name.value.as_str())
+                .collect();
+            if let Some(first) = desc.joints.iter().zip(&reached).find(|(_, r)| !**r) {
+                r.error(
+                    first.0.span.clone(),
+                    format!(
+                        "joints {} form a cycle not connected to the base link {:?}",
+                        cycle.join(", "),
+                        desc.links[root].name.value
+                    ),
+                )
+                .with_hint("a robot description is a tree; remove one joint of the cycle");
+                return None;
+            }
+            Some(Tree { root, children })
+        }
+        many => {
+            let names: Vec<String> = many
+                .iter()
+                .map(|&i| format!("{:?}", desc.links[i].name.value))
+                .collect();
+            for &i in &many[1..] {
+                r.error(
+                    desc.links[i].name.span.clone(),
+                    format!(
+                        "link {:?} is not connected to the tree: links {} are all without a parent joint",
+                        desc.links[i].name.value,
+                        names.join(", ")
+                    ),
+                )
+                .with_hint(format!("connect it with a joint, or remove it; the base link is {}", names[0]));
+            }
+            None
+        }
+    }
+}
+
+struct LoadInfo {
+    link: usize,
+    inertia: Option<Inertia>,
+    force: Option<(Vec3, Vec3)>,
+    span: Span,
+}
+
+fn check_loads(
+    desc: &Description,
+    links: &BTreeMap<String, LinkInfo>,
+    r: &mut Reporter,
+) -> Vec<LoadInfo> {
+    let mut out = Vec::new();
+    for load in &desc.loads {
+        let link = links.get(&load.link.value);
+        if link.is_none() {
+            r.error(
+                load.link.span.clone(),
+                format!("load on link {:?}, which is not defined", load.link.value),
+            );
+        }
+        let what = format!("the load on {:?}", load.link.value);
+        let inertia = load
+            .inertial
+            .as_ref()
+            .and_then(|i| check_inertial(i, &what, r));
+        let force = load
+            .force
+            .as_ref()
+            .map(|f| (finite3(&f.force, "force", r), finite3(&f.point, "point", r)));
+        if let Some(link) = link {
+            out.push(LoadInfo {
+                link: link.index,
+                inertia,
+                force,
+                span: load.span.clone(),
+            });
+        }
+    }
+    out
+}
+
+#[allow(clippy::too_many_arguments)]
+fn build(
+    desc: &Description,
+    name: String,
+    gravity: Vec3,
+    links: &BTreeMap<String, LinkInfo>,
+    joints: &[JointInfo],
+    tree: &Tree,
+    loads: &[LoadInfo],
+    r: &mut Reporter,
+) -> Option<Robot> {
+    let inertia_of = |link: usize| -> Inertia {
+        let mut i = links[&desc.links[link].name.value].inertia;
+        for load in loads.iter().filter(|l| l.link == link) {
+            if let Some(p) = &load.inertia {
+                i = i.combined(p);
+            }
+        }
+        i
+    };
+    let mut model_joints: Vec<Joint> = Vec::new();
+    let mut frames: Vec<Frame> = Vec::new();
+    let mut frame_of_link: BTreeMap<usize, (Option<usize>, Transform)> = BTreeMap::new();
+    // Depth-first pre-order, children in file order. Each entry is a link to visit, the body
+    // that carries its parent link, that link's offset on it, and the joint leading here.
+    let mut stack = vec![(tree.root, None, Transform::IDENTITY, None)];
+    while let Some((link, parent_body, parent_offset, via)) = stack.pop() {
+        let (body, offset) = match via.map(|j: usize| (j, &joints[j])) {
+            None => (None, Transform::IDENTITY),
+            Some((_, info)) if info.kind == Some(Kind::Fixed) => {
+                (parent_body, parent_offset.then(&info.pre).then(&info.post))
+            }
+            Some((j, info)) => {
+                let Some(Kind::Moving(kind, continuous)) = info.kind else {
+                    return None;
+                };
+                let jd = &desc.joints[j];
+                model_joints.push(Joint {
+                    name: jd.name.value.clone(),
+                    ident: info.ident.clone(),
+                    kind,
+                    continuous,
+                    parent: parent_body,
+                    placement: parent_offset.then(&info.pre),
+                    axis: info.axis,
+                    limits: info.limits,
+                    actuator: info.actuator,
+                    body: Inertia::default(),
+                    link: jd.child.value.clone(),
+                });
+                (Some(model_joints.len() - 1), info.post)
+            }
+        };
+        frame_of_link.insert(link, (body, offset));
+        frames.push(Frame {
+            link: desc.links[link].name.value.clone(),
+            joint: body,
+            offset,
+        });
+        if let Some(b) = body {
+            let here = inertia_of(link).transformed(&offset);
+            model_joints[b].body = model_joints[b].body.combined(&here);
+        }
+        for &j in tree.children.get(&link).into_iter().flatten().rev() {
+            let child = links[&desc.joints[j].child.value].index;
+            stack.push((child, body, offset, Some(j)));
+        }
+    }
+    let mut forces = Vec::new();
+    for load in loads {
+        let Some((force, point)) = load.force else {
+            continue;
+        };
+        match frame_of_link[&load.link] {
+            (Some(joint), offset) => forces.push(PointForce {
+                joint,
+                point: offset.apply(&point),
+                force,
+            }),
+            (None, _) => {
+                r.warning(
+                    load.span.clone(),
+                    "a force on the fixed base has no effect on the dynamics",
+                );
+            }
+        }
+    }
+    if model_joints.is_empty() {
+        r.error(desc.name.span.clone(), "the robot has no moving joints")
+            .with_hint("add a revolute, continuous or prismatic joint");
+        return None;
+    }
+    Some(Robot {
+        name,
+        source: desc.file.path().to_path_buf(),
+        gravity,
+        joints: model_joints,
+        frames,
+        forces,
+    })
+}
