@@ -1,0 +1,381 @@
+//! Every validation rule: the message, the line and column it points at, and the hint.
+
+use dyngen::diag::Severity;
+use std::path::Path;
+
+/// (location "line:col", severity, message, hint) of every diagnostic for a description.
+fn diagnostics(name: &str, text: &str) -> Vec<(String, Severity, String, String)> {
+    let list = match dyngen::load_str(Path::new(name), text) {
+        Ok(loaded) => loaded.warnings,
+        Err(dyngen::LoadError::Invalid(d)) => d,
+        Err(e) => panic!("unexpected: {e}"),
+    };
+    list.iter()
+        .map(|d| {
+            let (line, col) = d.line_col();
+            (
+                format!("{line}:{col}"),
+                d.severity,
+                d.message.clone(),
+                d.hint.clone().unwrap_or_default(),
+            )
+        })
+        .collect()
+}
+
+/// Asserts that an error containing `message` is reported at `at` ("line:col").
+fn expect_error(name: &str, text: &str, at: &str, message: &str) -> (String, String) {
+    let all = diagnostics(name, text);
+    match all
+        .iter()
+        .find(|(_, s, m, _)| *s == Severity::Error && m.contains(message))
+    {
+        Some((loc, _, m, h)) => {
+            assert_eq!(loc, at, "location of {m:?}; all: {all:#?}");
+            (m.clone(), h.clone())
+        }
+        None => panic!("no error containing {message:?}; got {all:#?}"),
+    }
+}
+
+const HEADER: &str = "[robot]\nname = \"t\"\n[[link]]\nname = \"base\"\n";
+
+/// A valid one-joint robot after the header, with `extra` appended.
+fn robot(extra: &str) -> String {
+    format!(
+        "{HEADER}[[link]]\nname = \"arm\"\nmass = 1.0\ninertia = {{ ixx = 0.01, iyy = 0.01, izz = 0.01 }}\n[[joint]]\nname = \"j1\"\ntype = \"revolute\"\nparent = \"base\"\nchild = \"arm\"\n{extra}"
+    )
+}
+
+#[test]
+fn malformed_toml() {
+    let (m, _) = expect_error(
+        "a.toml",
+        "[robot]\nname = = \"x\"\n",
+        "2:8",
+        "malformed TOML",
+    );
+    assert!(m.contains("malformed TOML"), "{m}");
+}
+
+#[test]
+fn malformed_xml() {
+    expect_error(
+        "a.urdf",
+        "<robot name=\"x\">\n  <link name=\"a\">\n</robot>\n",
+        "3:1",
+        "malformed XML",
+    );
+}
+
+#[test]
+fn non_finite_numbers() {
+    let text = format!("{HEADER}[[link]]\nname = \"arm\"\nmass = inf\ncom = [nan, 0, 0]\n");
+    let (_, hint) = expect_error("a.toml", &text, "7:8", "mass of link \"arm\" is inf");
+    assert!(hint.contains("finite"));
+    expect_error("a.toml", &text, "8:7", "`com` has a non-finite entry");
+}
+
+#[test]
+fn negative_mass() {
+    let text = format!("{HEADER}[[link]]\nname = \"arm\"\nmass = -2.0\n");
+    let (_, hint) = expect_error(
+        "a.toml",
+        &text,
+        "7:8",
+        "negative mass -2 kg on link \"arm\"",
+    );
+    assert!(hint.contains("zero or positive"));
+}
+
+#[test]
+fn paper_003_platform_inertia_is_not_positive_definite() {
+    let text = format!(
+        "{HEADER}[[link]]\nname = \"platform\"\nmass = 4.5\ninertia = {{ ixx = 0.034, iyy = 0.067, izz = 0.033, ixy = -3.14e-8, ixz = -4.208e-2, iyz = 3.142e-3 }}\n"
+    );
+    let (m, _) = expect_error("p003.toml", &text, "8:11", "is not positive semi-definite");
+    assert!(
+        m.contains("principal moments (eigenvalues) are -0.00864"),
+        "{m}"
+    );
+}
+
+#[test]
+fn paper_001_platform_breaks_the_triangle_inequality() {
+    let text = format!(
+        "{HEADER}[[link]]\nname = \"platform\"\nmass = 0.25\ninertia = {{ ixx = 0.0174, iyy = 0.00045, izz = 0.0179 }}\n"
+    );
+    let (m, hint) = expect_error("p001.toml", &text, "8:11", "breaks the triangle inequality");
+    assert!(m.contains("0.00045, 0.0174, 0.0179"), "{m}");
+    assert!(hint.contains("at most the sum of the other two"));
+}
+
+#[test]
+fn asymmetric_inertia_matrix() {
+    let text = format!(
+        "{HEADER}[[link]]\nname = \"arm\"\nmass = 1\ninertia = [[0.1, 0.01, 0], [0.02, 0.1, 0], [0, 0, 0.1]]\n"
+    );
+    expect_error(
+        "a.toml",
+        &text,
+        "8:29",
+        "is not symmetric: I[1][0] = 0.02 but I[0][1] = 0.01",
+    );
+}
+
+#[test]
+fn zero_axis() {
+    let (_, hint) = expect_error(
+        "a.toml",
+        &robot("axis = [0, 0, 0]\n"),
+        "14:8",
+        "joint \"j1\" has a zero axis",
+    );
+    assert!(hint.contains("direction"));
+}
+
+#[test]
+fn unknown_parent_link_with_a_suggestion() {
+    let text = robot("").replace("parent = \"base\"", "parent = \"bsae\"");
+    let (_, hint) = expect_error(
+        "a.toml",
+        &text,
+        "12:10",
+        "names parent link \"bsae\", which is not defined",
+    );
+    assert_eq!(hint, "did you mean \"base\"?");
+}
+
+#[test]
+fn unknown_child_link() {
+    let text = robot("").replace("child = \"arm\"", "child = \"forearm\"");
+    expect_error("a.toml", &text, "13:9", "names child link \"forearm\"");
+}
+
+#[test]
+fn cycle() {
+    let text = format!(
+        "{HEADER}[[link]]\nname = \"a\"\n[[link]]\nname = \"b\"\n[[joint]]\nname = \"j1\"\ntype = \"revolute\"\nparent = \"base\"\nchild = \"base2\"\n[[link]]\nname = \"base2\"\n[[joint]]\nname = \"ab\"\ntype = \"revolute\"\nparent = \"a\"\nchild = \"b\"\n[[joint]]\nname = \"ba\"\ntype = \"revolute\"\nparent = \"b\"\nchild = \"a\"\n"
+    );
+    let (m, _) = expect_error("a.toml", &text, "16:1", "form a cycle");
+    assert!(m.contains("ab, ba"), "{m}");
+}
+
+#[test]
+fn link_with_two_parents() {
+    let text = robot(
+        "[[joint]]\nname = \"j2\"\ntype = \"revolute\"\nparent = \"base\"\nchild = \"arm\"\n",
+    );
+    expect_error(
+        "a.toml",
+        &text,
+        "18:9",
+        "link \"arm\" has two parents: joints \"j1\" and \"j2\"",
+    );
+}
+
+#[test]
+fn disconnected_link() {
+    let text = robot("[[link]]\nname = \"loose\"\n");
+    expect_error(
+        "a.toml",
+        &text,
+        "15:8",
+        "link \"loose\" is not connected to the tree",
+    );
+}
+
+#[test]
+fn duplicate_names() {
+    let text = robot(
+        "[[link]]\nname = \"arm\"\n[[joint]]\nname = \"j1\"\ntype = \"fixed\"\nparent = \"arm\"\nchild = \"base\"\n",
+    );
+    let (_, hint) = expect_error("a.toml", &text, "15:8", "duplicate link name \"arm\"");
+    assert!(hint.contains("a.toml:6:8"), "{hint}");
+    expect_error("a.toml", &text, "17:8", "duplicate joint name \"j1\"");
+}
+
+#[test]
+fn unsupported_joint_type() {
+    let text = robot("").replace("type = \"revolute\"", "type = \"floating\"");
+    let (_, hint) = expect_error(
+        "a.toml",
+        &text,
+        "11:8",
+        "unsupported joint type \"floating\"",
+    );
+    assert!(hint.contains("revolute, continuous, prismatic and fixed"));
+    let urdf = "<robot name=\"r\">\n<link name=\"a\"/>\n<link name=\"b\"/>\n<joint name=\"j\" type=\"planar\">\n<parent link=\"a\"/><child link=\"b\"/></joint>\n</robot>\n";
+    expect_error("a.urdf", urdf, "4:23", "unsupported joint type \"planar\"");
+}
+
+#[test]
+fn robot_name_that_is_not_an_identifier() {
+    let text = robot("").replace("name = \"t\"", "name = \"my robot\"");
+    let (_, hint) = expect_error(
+        "a.toml",
+        &text,
+        "2:8",
+        "robot name \"my robot\" is not a Rust identifier",
+    );
+    assert!(hint.contains("name = \"my_robot\""), "{hint}");
+    let injected = robot("").replace("name = \"t\"", "name = \"x {} fn main() {}\"");
+    expect_error("a.toml", &injected, "2:8", "is not a Rust identifier");
+}
+
+#[test]
+fn urdf_robot_name_is_sanitised_with_a_warning() {
+    let urdf = "<robot name=\"UR5 (copy)\">\n<link name=\"a\"/>\n<link name=\"b\"><inertial><mass value=\"1\"/><inertia ixx=\"1\" iyy=\"1\" izz=\"1\"/></inertial></link>\n<joint name=\"j\" type=\"revolute\"><parent link=\"a\"/><child link=\"b\"/></joint>\n</robot>\n";
+    let loaded = dyngen::load_str(Path::new("a.urdf"), urdf).unwrap();
+    assert_eq!(loaded.robot.name, "ur5_copy");
+    let w: Vec<_> = loaded.warnings.warnings().collect();
+    assert_eq!(w.len(), 1);
+    assert!(w[0].message.contains("the module is named `ur5_copy`"));
+    assert_eq!(w[0].line_col(), (1, 14));
+}
+
+#[test]
+fn joint_names_that_collide_as_constants() {
+    let text = robot(
+        "[[link]]\nname = \"b\"\n[[joint]]\nname = \"J1\"\ntype = \"revolute\"\nparent = \"arm\"\nchild = \"b\"\n",
+    );
+    expect_error("a.toml", &text, "17:8", "both become the constant `J1`");
+}
+
+#[test]
+fn unknown_key_with_a_suggestion() {
+    let text = format!(
+        "{HEADER}[[link]]\nname = \"arm\"\nmass = 1\nintertia = {{ ixx = 1, iyy = 1, izz = 1 }}\n"
+    );
+    let (_, hint) = expect_error(
+        "a.toml",
+        &text,
+        "8:1",
+        "unknown key `intertia` in a [[link]] table",
+    );
+    assert_eq!(hint, "did you mean `inertia`?");
+}
+
+#[test]
+fn wrong_type_and_missing_key() {
+    let text = robot("axis = \"z\"\n").replace("name = \"j1\"\n", "");
+    expect_error(
+        "a.toml",
+        &text,
+        "13:8",
+        "`axis` should be an array, found string",
+    );
+    expect_error(
+        "a.toml",
+        &text,
+        "9:1",
+        "missing `name` in a [[joint]] table",
+    );
+}
+
+#[test]
+fn unit_of_the_wrong_kind() {
+    let (m, _) = expect_error(
+        "a.toml",
+        &robot("origin = { xyz = [\"90 deg\", 0, 0] }\n"),
+        "14:19",
+        "unknown unit \"deg\"",
+    );
+    assert!(m.contains("m, cm, mm"), "{m}");
+}
+
+#[test]
+fn limits_out_of_order() {
+    expect_error(
+        "a.toml",
+        &robot("limits = { lower = \"10 deg\", upper = \"-10 deg\" }\n"),
+        "14:20",
+        "lower limit 0.17453292519943295 is not below upper limit -0.17453292519943295",
+    );
+    expect_error(
+        "a.toml",
+        &robot("limits = { velocity = -1 }\n"),
+        "14:23",
+        "velocity limit -1 is not positive",
+    );
+}
+
+#[test]
+fn bad_actuator_parameters() {
+    let text = robot("actuator = { gear_ratio = 0, rotor_inertia = -1e-4, viscous = -0.1 }\n");
+    expect_error("a.toml", &text, "14:27", "gear ratio 0");
+    expect_error("a.toml", &text, "14:46", "negative rotor_inertia");
+    expect_error("a.toml", &text, "14:63", "negative viscous");
+    let fixed = robot("actuator = { gear_ratio = 5 }\n").replace("\"revolute\"", "\"fixed\"");
+    expect_error(
+        "a.toml",
+        &fixed,
+        "14:27",
+        "fixed joint \"j1\" has actuator parameters",
+    );
+}
+
+#[test]
+fn no_moving_joints() {
+    let text = robot("").replace("\"revolute\"", "\"fixed\"");
+    expect_error("a.toml", &text, "2:8", "the robot has no moving joints");
+}
+
+#[test]
+fn missing_robot_table() {
+    expect_error(
+        "a.toml",
+        "[[link]]\nname = \"a\"\n",
+        "1:1",
+        "missing [robot] table",
+    );
+}
+
+#[test]
+fn urdf_errors_are_located() {
+    let urdf = "<robot name=\"r\">\n<link name=\"a\"/>\n<link name=\"b\">\n<inertial><mass value=\"heavy\"/></inertial>\n</link>\n<joint name=\"j\" type=\"revolute\">\n<parent link=\"a\"/>\n<axis xyz=\"0 0\"/>\n</joint>\n</robot>\n";
+    expect_error(
+        "a.urdf",
+        urdf,
+        "4:24",
+        "`value` = \"heavy\" is not a number",
+    );
+    expect_error(
+        "a.urdf",
+        urdf,
+        "8:12",
+        "`xyz` = \"0 0\" is not three numbers",
+    );
+    expect_error(
+        "a.urdf",
+        urdf,
+        "6:1",
+        "<joint> without <child link=\"...\"/>",
+    );
+}
+
+#[test]
+fn urdf_mimic_is_a_warning() {
+    let urdf = "<robot name=\"r\">\n<link name=\"a\"/>\n<link name=\"b\"><inertial><mass value=\"1\"/><inertia ixx=\"1\" iyy=\"1\" izz=\"1\"/></inertial></link>\n<link name=\"c\"><inertial><mass value=\"1\"/><inertia ixx=\"1\" iyy=\"1\" izz=\"1\"/></inertial></link>\n<joint name=\"j\" type=\"revolute\"><parent link=\"a\"/><child link=\"b\"/></joint>\n<joint name=\"k\" type=\"revolute\"><parent link=\"b\"/><child link=\"c\"/><mimic joint=\"j\"/></joint>\n</robot>\n";
+    let d = diagnostics("a.urdf", urdf);
+    assert_eq!(d.len(), 1, "{d:#?}");
+    assert_eq!(d[0].1, Severity::Warning);
+    assert_eq!(d[0].0, "6:68");
+    assert!(d[0].2.contains("treats it as an independent coordinate"));
+}
+
+#[test]
+fn every_problem_is_reported_at_once() {
+    let text = format!(
+        "{HEADER}[[link]]\nname = \"arm\"\nmass = -1\n[[link]]\nname = \"fore\"\nmass = 1\ninertia = {{ ixx = 1, iyy = 1, izz = 5 }}\n[[joint]]\nname = \"j1\"\ntype = \"revolute\"\nparent = \"base\"\nchild = \"arm\"\naxis = [0, 0, 0]\n[[joint]]\nname = \"j2\"\ntype = \"ball\"\nparent = \"arm\"\nchild = \"fore\"\n"
+    );
+    let d = diagnostics("a.toml", &text);
+    let errors: Vec<&str> = d.iter().map(|(_, _, m, _)| m.as_str()).collect();
+    assert_eq!(errors.len(), 4, "{errors:#?}");
+    let rendered = match dyngen::load_str(Path::new("robots/a.toml"), &text) {
+        Err(e) => e.to_string(),
+        Ok(_) => panic!("accepted"),
+    };
+    assert!(rendered.starts_with("robots/a.toml:7:8: error: negative mass -1 kg on link \"arm\"\n  |\n7 | mass = -1\n  |        ^^\n  = hint:"), "{rendered}");
+    assert!(rendered.ends_with("4 errors found"), "{rendered}");
+}
