@@ -17,5 +17,7 @@ pub mod validate;
 
 pub use load::{LoadError, Loaded, load_path, load_str};
 pub use model::Robot;
+pub mod algo;
 #[cfg(feature = "cli")]
 pub mod cli;
+pub mod sym;

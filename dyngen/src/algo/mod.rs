@@ -1,0 +1,370 @@
+//! The dynamics algorithms, written once over a [`Context`]: run with [`crate::sym::Numeric`]
+//! they compute numbers, run with a [`crate::sym::Tracer`] they record the expression graph
+//! that the emitter turns into code.
+//!
+//! | function | algorithm | includes |
+//! |---|---|---|
+//! | [`mass_matrix`] | composite-rigid-body (CRBA) | links, payloads, `n^2 I_r` |
+//! | [`coriolis_matrix`] | Echeandia-Wensing O(n^2) recursion, Christoffel-consistent | links |
+//! | [`coriolis_vector`] | Newton-Euler (RNEA), qdd = 0, no gravity | links |
+//! | [`gravity`] | RNEA, q' = q'' = 0 | gravity, constant forces |
+//! | [`inverse_dynamics`] | RNEA + rotor + friction | everything |
+//! | [`forward_dynamics`] | CRBA, RNEA bias, tree-sparse `L^T D L` | everything |
+//! | [`kinetic_energy`], [`potential_energy`] | body velocities, heights | rotors; gravity and forces |
+
+pub mod prepare;
+pub mod spatial;
+
+use crate::sym::Context;
+use prepare::{Kind, Model};
+use spatial::{Force, Inertia, JointTransform, Motion, V3, cross, dot, lit3};
+
+type Matrix<S> = Vec<Vec<S>>;
+
+fn transforms<'m, C: Context>(cx: &C, m: &'m Model, q: &[C::S]) -> Vec<JointTransform<'m, C::S>> {
+    m.joints
+        .iter()
+        .zip(q)
+        .map(|(j, &q)| JointTransform::new(cx, j, q))
+        .collect()
+}
+
+fn body_inertia<C: Context>(cx: &C, m: &Model, i: usize) -> Inertia<C::S> {
+    let j = &m.joints[i];
+    Inertia {
+        m: cx.lit(j.mass),
+        h: lit3(cx, &j.h),
+        i: j.inertia.map(|x| cx.lit(x)),
+    }
+}
+
+/// Newton-Euler: joint forces for the motion `(q, qd, qdd)`, with or without gravity and the
+/// constant forces. Rotor inertia and friction are not included.
+pub fn rnea<C: Context>(
+    cx: &C,
+    m: &Model,
+    q: &[C::S],
+    qd: &[C::S],
+    qdd: &[C::S],
+    loads: bool,
+) -> Vec<C::S> {
+    let x = transforms(cx, m, q);
+    let n = m.dof();
+    let z = cx.lit(0.0);
+    // The base accelerates upwards at -g, which puts gravity on every body.
+    let base = Motion {
+        w: [z; 3],
+        v: if loads {
+            lit3(cx, &m.gravity).map(|g| -g)
+        } else {
+            [z; 3]
+        },
+    };
+    let mut v: Vec<Motion<C::S>> = Vec::with_capacity(n);
+    let mut a: Vec<Motion<C::S>> = Vec::with_capacity(n);
+    let mut f: Vec<Force<C::S>> = Vec::with_capacity(n);
+    for i in 0..n {
+        let (vp, ap) = match m.joints[i].parent {
+            Some(p) => (v[p], a[p]),
+            None => (Motion::zero(cx), base),
+        };
+        let vj = x[i].joint_motion(cx, qd[i]);
+        let vi = x[i].motion_to_child(cx, vp).plus(vj);
+        let ai = x[i]
+            .motion_to_child(cx, ap)
+            .plus(x[i].joint_motion(cx, qdd[i]))
+            .plus(vi.cross_motion(vj));
+        let inertia = body_inertia(cx, m, i);
+        f.push(inertia.apply(ai).plus(vi.cross_force(inertia.apply(vi))));
+        v.push(vi);
+        a.push(ai);
+    }
+    if loads {
+        for (body, force) in external_forces(cx, m, &x) {
+            f[body] = f[body].minus(force);
+        }
+    }
+    let mut tau = vec![z; n];
+    for i in (0..n).rev() {
+        tau[i] = x[i].subspace(cx).dot(f[i]);
+        if let Some(p) = m.joints[i].parent {
+            f[p] = f[p].plus(x[i].force_to_parent(cx, f[i]));
+        }
+    }
+    tau
+}
+
+/// The description's constant world-frame forces as body-frame spatial forces.
+fn external_forces<C: Context>(
+    cx: &C,
+    m: &Model,
+    x: &[JointTransform<'_, C::S>],
+) -> Vec<(usize, Force<C::S>)> {
+    m.forces
+        .iter()
+        .map(|&(body, point, force)| {
+            let f = world_vector_in_body(cx, m, x, body, lit3(cx, &force));
+            let p = lit3(cx, &point);
+            (body, Force { n: cross(p, f), f })
+        })
+        .collect()
+}
+
+/// A world-frame direction expressed in the frame of `body`.
+fn world_vector_in_body<C: Context>(
+    cx: &C,
+    m: &Model,
+    x: &[JointTransform<'_, C::S>],
+    body: usize,
+    u: V3<C::S>,
+) -> V3<C::S> {
+    let mut chain: Vec<usize> = m.ancestors(body).collect();
+    chain.reverse();
+    chain.push(body);
+    chain.iter().fold(u, |u, &j| x[j].vector_to_child(cx, u))
+}
+
+/// C(q, qd) qd.
+pub fn coriolis_vector<C: Context>(cx: &C, m: &Model, q: &[C::S], qd: &[C::S]) -> Vec<C::S> {
+    let zero = vec![cx.lit(0.0); m.dof()];
+    rnea(cx, m, q, qd, &zero, false)
+}
+
+/// G(q): gravity and the constant forces.
+pub fn gravity<C: Context>(cx: &C, m: &Model, q: &[C::S]) -> Vec<C::S> {
+    let zero = vec![cx.lit(0.0); m.dof()];
+    rnea(cx, m, q, &zero, &zero, true)
+}
+
+/// Joint friction `viscous qd + coulomb sign(qd)`.
+pub fn friction<C: Context>(cx: &C, m: &Model, qd: &[C::S]) -> Vec<C::S> {
+    use crate::sym::Scalar;
+    m.joints
+        .iter()
+        .zip(qd)
+        .map(|(j, &v)| cx.lit(j.viscous) * v + cx.lit(j.coulomb) * v.sign())
+        .collect()
+}
+
+/// `M qdd + C qd + G + friction`, rotor inertia included.
+pub fn inverse_dynamics<C: Context>(
+    cx: &C,
+    m: &Model,
+    q: &[C::S],
+    qd: &[C::S],
+    qdd: &[C::S],
+) -> Vec<C::S> {
+    let tau = rnea(cx, m, q, qd, qdd, true);
+    let fr = friction(cx, m, qd);
+    m.joints
+        .iter()
+        .enumerate()
+        .map(|(i, j)| tau[i] + cx.lit(j.reflected) * qdd[i] + fr[i])
+        .collect()
+}
+
+/// Composite inertias of every subtree, each in its own body frame (backward pass).
+fn composites<C: Context>(cx: &C, m: &Model, x: &[JointTransform<'_, C::S>]) -> Vec<Inertia<C::S>> {
+    let mut ic: Vec<Inertia<C::S>> = (0..m.dof()).map(|i| body_inertia(cx, m, i)).collect();
+    for i in (0..m.dof()).rev() {
+        if let Some(p) = m.joints[i].parent {
+            let up = x[i].inertia_to_parent(cx, &ic[i]);
+            ic[p] = ic[p].plus(&up);
+        }
+    }
+    ic
+}
+
+/// The joint-space inertia matrix, full and symmetric (CRBA).
+pub fn mass_matrix<C: Context>(cx: &C, m: &Model, q: &[C::S]) -> Matrix<C::S> {
+    let x = transforms(cx, m, q);
+    let ic = composites(cx, m, &x);
+    let n = m.dof();
+    let mut h = vec![vec![cx.lit(0.0); n]; n];
+    for i in 0..n {
+        let mut f = ic[i].apply(x[i].subspace(cx));
+        h[i][i] = x[i].subspace(cx).dot(f) + cx.lit(m.joints[i].reflected);
+        let mut j = i;
+        while let Some(p) = m.joints[j].parent {
+            f = x[j].force_to_parent(cx, f);
+            j = p;
+            h[i][j] = x[j].subspace(cx).dot(f);
+            h[j][i] = h[i][j];
+        }
+    }
+    h
+}
+
+/// The Christoffel-consistent Coriolis matrix by the recursion of Echeandia and Wensing
+/// (2021): `C = sum_k J_k^T (I_k Jdot_k + B_k J_k)` with
+/// `B_k = 1/2 (v_k x* I_k - I_k v_k x + (I_k v_k) xbar)`. The subtree sums of `B_k` are not
+/// formed as 6x6 matrices: in body coordinates they are
+/// `1/2 (v x* I^C - I^C v x + d/dt I^C + (h^C) xbar)`, so it is enough to carry the composite
+/// inertia `I^C`, its body-frame rate (an inertia with zero mass) and the subtree momentum
+/// `h^C`, all of which transform like inertias and forces.
+pub fn coriolis_matrix<C: Context>(cx: &C, m: &Model, q: &[C::S], qd: &[C::S]) -> Matrix<C::S> {
+    let n = m.dof();
+    let x = transforms(cx, m, q);
+    let mut v: Vec<Motion<C::S>> = Vec::with_capacity(n);
+    for i in 0..n {
+        let vp = match m.joints[i].parent {
+            Some(p) => x[i].motion_to_child(cx, v[p]),
+            None => Motion::zero(cx),
+        };
+        v.push(vp.plus(x[i].joint_motion(cx, qd[i])));
+    }
+    let mut ic: Vec<Inertia<C::S>> = (0..n).map(|i| body_inertia(cx, m, i)).collect();
+    let mut rate: Vec<Option<Inertia<C::S>>> = vec![None; n];
+    let mut hc: Vec<Force<C::S>> = (0..n).map(|i| ic[i].apply(v[i])).collect();
+    let half = cx.lit(0.5);
+    let mut c = vec![vec![cx.lit(0.0); n]; n];
+    for j in (0..n).rev() {
+        let s = x[j].subspace(cx);
+        let sdot = v[j].cross_motion(s);
+        let f2 = ic[j].apply(s);
+        let a = ic[j].apply(sdot);
+        let b = v[j].cross_force(f2);
+        let r = match &rate[j] {
+            Some(r) => r.apply(s),
+            None => Force::zero(cx),
+        };
+        let d = s.cross_force(hc[j]);
+        let mut f1 = a.plus(b).plus(r).plus(d).scale(half);
+        let mut f3 = b.plus(r).minus(a).minus(d).scale(half);
+        let mut f2 = f2;
+        c[j][j] = s.dot(f1);
+        let mut i = j;
+        while let Some(p) = m.joints[i].parent {
+            f1 = x[i].force_to_parent(cx, f1);
+            f2 = x[i].force_to_parent(cx, f2);
+            f3 = x[i].force_to_parent(cx, f3);
+            i = p;
+            let si = x[i].subspace(cx);
+            c[i][j] = si.dot(f1);
+            c[j][i] = v[i].cross_motion(si).dot(f2) + si.dot(f3);
+        }
+        if let Some(p) = m.joints[j].parent {
+            // The subtree's rate in the parent frame also sees the joint's own motion.
+            let relative = ic[j].rate(cx, x[j].joint_motion(cx, qd[j]));
+            let own = match &rate[j] {
+                Some(r) => r.plus(&relative),
+                None => relative,
+            };
+            let up = x[j].inertia_to_parent(cx, &own);
+            rate[p] = Some(match &rate[p] {
+                Some(r) => r.plus(&up),
+                None => up,
+            });
+            let inertia_up = x[j].inertia_to_parent(cx, &ic[j]);
+            ic[p] = ic[p].plus(&inertia_up);
+            hc[p] = hc[p].plus(x[j].force_to_parent(cx, hc[j]));
+        }
+    }
+    c
+}
+
+/// `qdd = M^-1 (tau - C qd - G - friction)`, with M factored as `L^T D L` along the tree
+/// (no fill-in outside ancestor pairs). A singular M gives non-finite results.
+pub fn forward_dynamics<C: Context>(
+    cx: &C,
+    m: &Model,
+    q: &[C::S],
+    qd: &[C::S],
+    tau: &[C::S],
+) -> Vec<C::S> {
+    let n = m.dof();
+    let mut h = mass_matrix(cx, m, q);
+    let zero = vec![cx.lit(0.0); n];
+    let bias = rnea(cx, m, q, qd, &zero, true);
+    let fr = friction(cx, m, qd);
+    let mut b: Vec<C::S> = (0..n).map(|i| tau[i] - bias[i] - fr[i]).collect();
+    let one = cx.lit(1.0);
+    let mut inv_d = vec![one; n];
+    for k in (0..n).rev() {
+        inv_d[k] = one / h[k][k];
+        let ancestors: Vec<usize> = m.ancestors(k).collect();
+        for (pos, &i) in ancestors.iter().enumerate() {
+            let a = h[k][i] * inv_d[k];
+            for &j in &ancestors[pos..] {
+                h[i][j] = h[i][j] - h[k][j] * a;
+            }
+            h[k][i] = a;
+        }
+    }
+    for i in (0..n).rev() {
+        for j in m.ancestors(i) {
+            b[j] = b[j] - h[i][j] * b[i];
+        }
+    }
+    for i in 0..n {
+        b[i] = b[i] * inv_d[i];
+    }
+    for i in 0..n {
+        for j in m.ancestors(i) {
+            b[i] = b[i] - h[i][j] * b[j];
+        }
+    }
+    b
+}
+
+/// `1/2 qd^T M qd` from body velocities, rotors included.
+pub fn kinetic_energy<C: Context>(cx: &C, m: &Model, q: &[C::S], qd: &[C::S]) -> C::S {
+    let x = transforms(cx, m, q);
+    let mut v: Vec<Motion<C::S>> = Vec::with_capacity(m.dof());
+    let mut twice = cx.lit(0.0);
+    for i in 0..m.dof() {
+        let vp = match m.joints[i].parent {
+            Some(p) => x[i].motion_to_child(cx, v[p]),
+            None => Motion::zero(cx),
+        };
+        let vi = vp.plus(x[i].joint_motion(cx, qd[i]));
+        twice = twice
+            + vi.dot(body_inertia(cx, m, i).apply(vi))
+            + cx.lit(m.joints[i].reflected) * qd[i] * qd[i];
+        v.push(vi);
+    }
+    twice * cx.lit(0.5)
+}
+
+/// `-sum m g . c - sum f . p`.
+pub fn potential_energy<C: Context>(cx: &C, m: &Model, q: &[C::S]) -> C::S {
+    let x = transforms(cx, m, q);
+    let mut total = cx.lit(0.0);
+    // m g . (o + R c) = m (g . o) + (R^T g) . (m c)
+    let (axes, height) = along_tree(cx, m, &x, q, &m.gravity);
+    for (i, j) in m.joints.iter().enumerate() {
+        total = total - cx.lit(j.mass) * height[i] - dot(axes[i], lit3(cx, &j.h));
+    }
+    for (body, point, force) in &m.forces {
+        let (axes, height) = along_tree(cx, m, &x, q, force);
+        total = total - height[*body] - dot(axes[*body], lit3(cx, point));
+    }
+    total
+}
+
+/// For a world vector `u`, per body: `u` in body axes and `u . o` for the body origin `o`,
+/// accumulated from the base.
+fn along_tree<C: Context>(
+    cx: &C,
+    m: &Model,
+    x: &[JointTransform<'_, C::S>],
+    q: &[C::S],
+    u: &crate::geom::Vec3,
+) -> (Vec<V3<C::S>>, Vec<C::S>) {
+    let n = m.dof();
+    let mut axes: Vec<V3<C::S>> = Vec::with_capacity(n);
+    let mut height: Vec<C::S> = Vec::with_capacity(n);
+    for (i, joint) in m.joints.iter().enumerate() {
+        let (up, hp) = match joint.parent {
+            Some(p) => (axes[p], height[p]),
+            None => (lit3(cx, u), cx.lit(0.0)),
+        };
+        let mut hi = hp + dot(up, lit3(cx, &joint.trans));
+        if joint.kind == Kind::Prismatic {
+            hi = hi + spatial::mat_t_vec(cx, &joint.rot, up)[2] * q[i];
+        }
+        axes.push(x[i].vector_to_child(cx, up));
+        height.push(hi);
+    }
+    (axes, height)
+}

@@ -1,0 +1,203 @@
+//! The model as the recursive algorithms want it: every joint axis along its local z.
+//!
+//! Each body frame is turned (about its origin) so that its joint's axis becomes `e_z`; the
+//! joint motion is then `Rz(q)` or `Tz(q)`, whose sine, cosine and zero entries fold away
+//! when traced. Placements, mass properties and force points are re-expressed in the turned
+//! frames. Rotation entries within 1e-14 of 0 or of +-1 are snapped to those values, so that
+//! the `6e-17` of `cos(pi/2)` in an `rpy` does not become a multiplication in emitted code;
+//! this changes results by less than 1e-13 relative.
+
+use crate::geom::{self, Mat3, Vec3};
+use crate::model::{JointKind, Robot};
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Kind {
+    Revolute,
+    Prismatic,
+}
+
+#[derive(Debug, Clone)]
+pub struct JointModel {
+    pub parent: Option<usize>,
+    pub kind: Kind,
+    /// The joint frame's axes in the parent body frame.
+    pub rot: Mat3,
+    /// The joint frame's origin in the parent body frame.
+    pub trans: Vec3,
+    pub mass: f64,
+    /// First moment of mass `m c`, body frame.
+    pub h: Vec3,
+    /// Rotational inertia about the body origin, `[xx, yy, zz, xy, xz, yz]`.
+    pub inertia: [f64; 6],
+    /// `n^2 I_r`, added to the diagonal of M.
+    pub reflected: f64,
+    pub viscous: f64,
+    pub coulomb: f64,
+}
+
+#[derive(Debug, Clone)]
+pub struct Model {
+    pub joints: Vec<JointModel>,
+    pub gravity: Vec3,
+    /// Constant forces: body (joint index), point in the body frame, force in the world.
+    pub forces: Vec<(usize, Vec3, Vec3)>,
+}
+
+impl Model {
+    pub fn new(robot: &Robot) -> Model {
+        let align: Vec<Mat3> = robot
+            .joints
+            .iter()
+            .map(|j| aligning_rotation(&j.axis))
+            .collect();
+        let joints = robot
+            .joints
+            .iter()
+            .enumerate()
+            .map(|(i, j)| {
+                let a = &align[i];
+                let pt = match j.parent {
+                    Some(p) => geom::transpose(&align[p]),
+                    None => geom::IDENTITY,
+                };
+                let rot = snap(&geom::mat_mul(
+                    &geom::mat_mul(&pt, &j.placement.rotation),
+                    a,
+                ));
+                let trans = geom::mat_vec(&pt, &j.placement.translation).map(snap_small);
+                let at = geom::transpose(a);
+                let com = geom::mat_vec(&at, &j.body.com);
+                let ic = geom::rotate_tensor(&at, &j.body.inertia);
+                let io = geom::mat_add(&ic, &geom::steiner(j.body.mass, &com));
+                JointModel {
+                    parent: j.parent,
+                    kind: match j.kind {
+                        JointKind::Revolute => Kind::Revolute,
+                        JointKind::Prismatic => Kind::Prismatic,
+                    },
+                    rot,
+                    trans,
+                    mass: j.body.mass,
+                    h: geom::scale(&com, j.body.mass),
+                    inertia: [io[0][0], io[1][1], io[2][2], io[0][1], io[0][2], io[1][2]],
+                    reflected: j.actuator.reflected_inertia(),
+                    viscous: j.actuator.viscous,
+                    coulomb: j.actuator.coulomb,
+                }
+            })
+            .collect();
+        let forces = robot
+            .forces
+            .iter()
+            .map(|f| {
+                (
+                    f.joint,
+                    geom::mat_vec(&geom::transpose(&align[f.joint]), &f.point),
+                    f.force,
+                )
+            })
+            .collect();
+        Model {
+            joints,
+            gravity: robot.gravity,
+            forces,
+        }
+    }
+
+    pub fn dof(&self) -> usize {
+        self.joints.len()
+    }
+
+    /// The chain of ancestors of joint `i`, nearest first (excluding `i`).
+    pub fn ancestors(&self, i: usize) -> impl Iterator<Item = usize> + '_ {
+        std::iter::successors(self.joints[i].parent, |&j| self.joints[j].parent)
+    }
+}
+
+/// A rotation `A` with `A e_z = axis` (exact permutations for axis-aligned axes).
+fn aligning_rotation(axis: &Vec3) -> Mat3 {
+    let near = |a: f64, b: f64| (a - b).abs() < 1e-14;
+    let columns = |x: Vec3, y: Vec3, z: Vec3| -> Mat3 {
+        [[x[0], y[0], z[0]], [x[1], y[1], z[1]], [x[2], y[2], z[2]]]
+    };
+    let [ax, ay, az] = *axis;
+    for s in [1.0, -1.0] {
+        if near(az, s) {
+            return columns([1.0, 0.0, 0.0], [0.0, s, 0.0], [0.0, 0.0, s]);
+        }
+        if near(ax, s) {
+            return columns([0.0, 1.0, 0.0], [0.0, 0.0, s], [s, 0.0, 0.0]);
+        }
+        if near(ay, s) {
+            return columns([0.0, 0.0, 1.0], [s, 0.0, 0.0], [0.0, s, 0.0]);
+        }
+    }
+    // Oblique: x perpendicular to the axis, built from the least aligned basis vector.
+    let k = (0..3)
+        .min_by(|&a, &b| axis[a].abs().total_cmp(&axis[b].abs()))
+        .unwrap_or(0);
+    let mut e = [0.0; 3];
+    e[k] = 1.0;
+    let x = cross(&e, axis);
+    let x = geom::scale(&x, 1.0 / geom::norm(&x));
+    let y = cross(axis, &x);
+    columns(x, y, *axis)
+}
+
+fn cross(a: &Vec3, b: &Vec3) -> Vec3 {
+    [
+        a[1] * b[2] - a[2] * b[1],
+        a[2] * b[0] - a[0] * b[2],
+        a[0] * b[1] - a[1] * b[0],
+    ]
+}
+
+fn snap(m: &Mat3) -> Mat3 {
+    m.map(|row| {
+        row.map(|x| {
+            if (x.abs() - 1.0).abs() < 1e-14 {
+                x.signum()
+            } else {
+                snap_small(x)
+            }
+        })
+    })
+}
+
+fn snap_small(x: f64) -> f64 {
+    if x.abs() < 1e-14 { 0.0 } else { x }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn aligning_rotations_are_proper_and_map_z_to_the_axis() {
+        let s = 1.0 / 3f64.sqrt();
+        for axis in [
+            [0.0, 0.0, 1.0],
+            [0.0, 0.0, -1.0],
+            [1.0, 0.0, 0.0],
+            [-1.0, 0.0, 0.0],
+            [0.0, 1.0, 0.0],
+            [0.0, -1.0, 0.0],
+            [s, -s, s],
+            [0.6, 0.0, 0.8],
+        ] {
+            let a = aligning_rotation(&axis);
+            let z = geom::mat_vec(&a, &[0.0, 0.0, 1.0]);
+            assert!(geom::norm(&geom::sub(&z, &axis)) < 1e-15, "{axis:?}");
+            let ata = geom::mat_mul(&geom::transpose(&a), &a);
+            for (i, row) in ata.iter().enumerate() {
+                for (j, x) in row.iter().enumerate() {
+                    assert!((x - f64::from(u8::from(i == j))).abs() < 1e-15);
+                }
+            }
+            let det = a[0][0] * (a[1][1] * a[2][2] - a[1][2] * a[2][1])
+                - a[0][1] * (a[1][0] * a[2][2] - a[1][2] * a[2][0])
+                + a[0][2] * (a[1][0] * a[2][1] - a[1][1] * a[2][0]);
+            assert!((det - 1.0).abs() < 1e-15, "{axis:?}: det {det}");
+        }
+    }
+}

@@ -1,0 +1,388 @@
+//! Spatial algebra over any [`Scalar`], in body coordinates (Featherstone's conventions).
+//!
+//! Motion vectors are `(w, v)`: angular velocity and the velocity of the frame origin. Force
+//! vectors are `(n, f)`: moment about the origin and force. Rigid-body inertias are kept as
+//! their ten parameters (mass, first moment `h = m c`, rotational inertia about the origin),
+//! which is all a composite of rigid bodies needs and far cheaper to transform than a 6x6.
+
+use super::prepare::{JointModel, Kind};
+use crate::geom::{Mat3, Vec3};
+use crate::sym::{Context, Scalar};
+
+pub type V3<S> = [S; 3];
+
+pub fn add<S: Scalar>(a: V3<S>, b: V3<S>) -> V3<S> {
+    [a[0] + b[0], a[1] + b[1], a[2] + b[2]]
+}
+
+pub fn sub<S: Scalar>(a: V3<S>, b: V3<S>) -> V3<S> {
+    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
+}
+
+pub fn scale<S: Scalar>(a: V3<S>, s: S) -> V3<S> {
+    [a[0] * s, a[1] * s, a[2] * s]
+}
+
+pub fn cross<S: Scalar>(a: V3<S>, b: V3<S>) -> V3<S> {
+    [
+        a[1] * b[2] - a[2] * b[1],
+        a[2] * b[0] - a[0] * b[2],
+        a[0] * b[1] - a[1] * b[0],
+    ]
+}
+
+pub fn dot<S: Scalar>(a: V3<S>, b: V3<S>) -> S {
+    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+}
+
+pub fn lit3<C: Context>(cx: &C, v: &Vec3) -> V3<C::S> {
+    [cx.lit(v[0]), cx.lit(v[1]), cx.lit(v[2])]
+}
+
+/// A constant matrix times a vector; zero and unit entries fold away when tracing.
+pub fn mat_vec<C: Context>(cx: &C, m: &Mat3, v: V3<C::S>) -> V3<C::S> {
+    std::array::from_fn(|i| {
+        cx.lit(m[i][0]) * v[0] + cx.lit(m[i][1]) * v[1] + cx.lit(m[i][2]) * v[2]
+    })
+}
+
+/// The transpose of a constant matrix times a vector.
+pub fn mat_t_vec<C: Context>(cx: &C, m: &Mat3, v: V3<C::S>) -> V3<C::S> {
+    std::array::from_fn(|i| {
+        cx.lit(m[0][i]) * v[0] + cx.lit(m[1][i]) * v[1] + cx.lit(m[2][i]) * v[2]
+    })
+}
+
+/// A spatial motion vector `(angular, linear)`.
+#[derive(Clone, Copy)]
+pub struct Motion<S> {
+    pub w: V3<S>,
+    pub v: V3<S>,
+}
+
+/// A spatial force vector `(moment, force)`.
+#[derive(Clone, Copy)]
+pub struct Force<S> {
+    pub n: V3<S>,
+    pub f: V3<S>,
+}
+
+impl<S: Scalar> Motion<S> {
+    pub fn zero<C: Context<S = S>>(cx: &C) -> Self {
+        let z = cx.lit(0.0);
+        Motion {
+            w: [z; 3],
+            v: [z; 3],
+        }
+    }
+
+    pub fn plus(self, o: Self) -> Self {
+        Motion {
+            w: add(self.w, o.w),
+            v: add(self.v, o.v),
+        }
+    }
+
+    /// `self x m` (motion cross product).
+    pub fn cross_motion(self, m: Motion<S>) -> Motion<S> {
+        Motion {
+            w: cross(self.w, m.w),
+            v: add(cross(self.w, m.v), cross(self.v, m.w)),
+        }
+    }
+
+    /// `self x* f` (force cross product).
+    pub fn cross_force(self, f: Force<S>) -> Force<S> {
+        Force {
+            n: add(cross(self.w, f.n), cross(self.v, f.f)),
+            f: cross(self.w, f.f),
+        }
+    }
+
+    /// The power `self . f`.
+    pub fn dot(self, f: Force<S>) -> S {
+        dot(self.w, f.n) + dot(self.v, f.f)
+    }
+}
+
+impl<S: Scalar> Force<S> {
+    pub fn zero<C: Context<S = S>>(cx: &C) -> Self {
+        let z = cx.lit(0.0);
+        Force {
+            n: [z; 3],
+            f: [z; 3],
+        }
+    }
+
+    pub fn plus(self, o: Self) -> Self {
+        Force {
+            n: add(self.n, o.n),
+            f: add(self.f, o.f),
+        }
+    }
+
+    pub fn minus(self, o: Self) -> Self {
+        Force {
+            n: sub(self.n, o.n),
+            f: sub(self.f, o.f),
+        }
+    }
+
+    pub fn scale(self, s: S) -> Self {
+        Force {
+            n: scale(self.n, s),
+            f: scale(self.f, s),
+        }
+    }
+}
+
+/// A symmetric 3x3 matrix as `[xx, yy, zz, xy, xz, yz]`.
+pub type Sym3<S> = [S; 6];
+
+fn sym_get<S: Copy>(m: &Sym3<S>, i: usize, j: usize) -> S {
+    const IDX: [[usize; 3]; 3] = [[0, 3, 4], [3, 1, 5], [4, 5, 2]];
+    m[IDX[i][j]]
+}
+
+fn sym_mul_vec<S: Scalar>(m: &Sym3<S>, v: V3<S>) -> V3<S> {
+    std::array::from_fn(|i| {
+        sym_get(m, i, 0) * v[0] + sym_get(m, i, 1) * v[1] + sym_get(m, i, 2) * v[2]
+    })
+}
+
+fn sym_from<S: Scalar>(f: impl Fn(usize, usize) -> S) -> Sym3<S> {
+    [f(0, 0), f(1, 1), f(2, 2), f(0, 1), f(0, 2), f(1, 2)]
+}
+
+fn sym_add<S: Scalar>(a: &Sym3<S>, b: &Sym3<S>) -> Sym3<S> {
+    std::array::from_fn(|k| a[k] + b[k])
+}
+
+/// `-( [a]x [b]x + [b]x [a]x )`, symmetric: the cross terms of the parallel-axis theorem.
+/// Entry (i, j) is `2 a.b delta_ij - a_i b_j - a_j b_i`.
+fn sym_cross_pair<S: Scalar>(a: V3<S>, b: V3<S>) -> Sym3<S> {
+    let ab = dot(a, b);
+    sym_from(|i, j| {
+        let off = a[i] * b[j] + a[j] * b[i];
+        if i == j { ab + ab - off } else { -off }
+    })
+}
+
+/// Rigid-body (or composite) inertia: mass, first moment `h = m c`, inertia about the origin.
+/// With `m = 0` it also holds an inertia *rate*, which transforms the same way.
+#[derive(Clone, Copy)]
+pub struct Inertia<S> {
+    pub m: S,
+    pub h: V3<S>,
+    pub i: Sym3<S>,
+}
+
+impl<S: Scalar> Inertia<S> {
+    pub fn apply(&self, v: Motion<S>) -> Force<S> {
+        Force {
+            n: add(sym_mul_vec(&self.i, v.w), cross(self.h, v.v)),
+            f: sub(scale(v.v, self.m), cross(self.h, v.w)),
+        }
+    }
+
+    pub fn plus(&self, o: &Self) -> Self {
+        Inertia {
+            m: self.m + o.m,
+            h: add(self.h, o.h),
+            i: sym_add(&self.i, &o.i),
+        }
+    }
+
+    /// `w x* I - I w x`: how this inertia changes while it moves with velocity `w`
+    /// relative to the frame it is expressed in. The result has zero mass.
+    pub fn rate<C: Context<S = S>>(&self, cx: &C, w: Motion<S>) -> Self {
+        let rot = sym_from(|i, j| {
+            // ([w]x I - I [w]x)_ij
+            let mut acc = cx.lit(0.0);
+            for k in 0..3 {
+                acc = acc + skew_entry(cx, w.w, i, k) * sym_get(&self.i, k, j)
+                    - sym_get(&self.i, i, k) * skew_entry(cx, w.w, k, j);
+            }
+            acc
+        });
+        Inertia {
+            m: cx.lit(0.0),
+            h: add(cross(w.w, self.h), scale(w.v, self.m)),
+            i: sym_add(&rot, &sym_cross_pair(w.v, self.h)),
+        }
+    }
+
+    /// This inertia rotated by `r` (`R I R^T`, `R h`); `r` is given by rows.
+    fn rotated(&self, r: &[V3<S>; 3]) -> Self {
+        let rt = |v: V3<S>| -> V3<S> { std::array::from_fn(|i| dot(r[i], v)) };
+        let ri: [V3<S>; 3] = std::array::from_fn(|i| {
+            // row i of R I
+            std::array::from_fn(|j| {
+                r[i][0] * sym_get(&self.i, 0, j)
+                    + r[i][1] * sym_get(&self.i, 1, j)
+                    + r[i][2] * sym_get(&self.i, 2, j)
+            })
+        });
+        Inertia {
+            m: self.m,
+            h: rt(self.h),
+            i: sym_from(|i, j| dot(ri[i], r[j])),
+        }
+    }
+
+    /// This inertia expressed in a frame in which the current origin sits at `r` (axes
+    /// unchanged): `h' = h + m r`, `I' = I - [r]x[h]x - [h]x[r]x - m [r]x[r]x`.
+    fn shifted(&self, r: V3<S>) -> Self {
+        let mr = scale(r, self.m);
+        let cross_terms = sym_cross_pair(r, self.h);
+        let rr = dot(r, mr);
+        let point = sym_from(|i, j| {
+            let outer = r[i] * mr[j];
+            if i == j { rr - outer } else { -outer }
+        });
+        Inertia {
+            m: self.m,
+            h: add(self.h, mr),
+            i: std::array::from_fn(|k| self.i[k] + cross_terms[k] + point[k]),
+        }
+    }
+}
+
+fn skew_entry<C: Context>(cx: &C, w: V3<C::S>, i: usize, j: usize) -> C::S {
+    match (i, j) {
+        (0, 1) => -w[2],
+        (0, 2) => w[1],
+        (1, 0) => w[2],
+        (1, 2) => -w[0],
+        (2, 0) => -w[1],
+        (2, 1) => w[0],
+        _ => cx.lit(0.0),
+    }
+}
+
+/// The transform across one joint at configuration `q`, between the parent body frame and
+/// the child body frame. The joint frame is the parent frame moved by the constant
+/// placement `(rot, trans)`; the child frame is the joint frame turned about, or slid
+/// along, its z axis by `q`.
+pub struct JointTransform<'m, S> {
+    pub joint: &'m JointModel,
+    pub q: S,
+    pub c: S,
+    pub s: S,
+}
+
+impl<'m, S: Scalar> JointTransform<'m, S> {
+    pub fn new<C: Context<S = S>>(cx: &C, joint: &'m JointModel, q: S) -> Self {
+        let (c, s) = match joint.kind {
+            Kind::Revolute => (q.cos(), q.sin()),
+            Kind::Prismatic => (cx.lit(1.0), cx.lit(0.0)),
+        };
+        JointTransform { joint, q, c, s }
+    }
+
+    /// The joint axis in the child frame as a motion subspace vector.
+    pub fn subspace<C: Context<S = S>>(&self, cx: &C) -> Motion<S> {
+        let (z, o) = (cx.lit(0.0), cx.lit(1.0));
+        match self.joint.kind {
+            Kind::Revolute => Motion {
+                w: [z, z, o],
+                v: [z; 3],
+            },
+            Kind::Prismatic => Motion {
+                w: [z; 3],
+                v: [z, z, o],
+            },
+        }
+    }
+
+    /// `S * rate`: the motion the joint itself contributes.
+    pub fn joint_motion<C: Context<S = S>>(&self, cx: &C, rate: S) -> Motion<S> {
+        let (z, r) = (cx.lit(0.0), rate);
+        match self.joint.kind {
+            Kind::Revolute => Motion {
+                w: [z, z, r],
+                v: [z; 3],
+            },
+            Kind::Prismatic => Motion {
+                w: [z; 3],
+                v: [z, z, r],
+            },
+        }
+    }
+
+    /// Rotation by `Rz(q)^T` (joint axes to child axes).
+    fn to_child_axes(&self, u: V3<S>) -> V3<S> {
+        [
+            self.c * u[0] + self.s * u[1],
+            self.c * u[1] - self.s * u[0],
+            u[2],
+        ]
+    }
+
+    /// Rotation by `Rz(q)` (child axes to joint axes).
+    fn to_joint_axes(&self, u: V3<S>) -> V3<S> {
+        [
+            self.c * u[0] - self.s * u[1],
+            self.s * u[0] + self.c * u[1],
+            u[2],
+        ]
+    }
+
+    /// The child origin in the joint frame: zero, or `q e_z` for a prismatic joint.
+    fn slide<C: Context<S = S>>(&self, cx: &C) -> Option<V3<S>> {
+        match self.joint.kind {
+            Kind::Revolute => None,
+            Kind::Prismatic => {
+                let z = cx.lit(0.0);
+                Some([z, z, self.q])
+            }
+        }
+    }
+
+    /// A free vector (direction) from parent to child axes.
+    pub fn vector_to_child<C: Context<S = S>>(&self, cx: &C, u: V3<S>) -> V3<S> {
+        self.to_child_axes(mat_t_vec(cx, &self.joint.rot, u))
+    }
+
+    /// A motion vector from parent to child coordinates.
+    pub fn motion_to_child<C: Context<S = S>>(&self, cx: &C, m: Motion<S>) -> Motion<S> {
+        let p = lit3(cx, &self.joint.trans);
+        // In joint coordinates, at the joint origin.
+        let w = mat_t_vec(cx, &self.joint.rot, m.w);
+        let mut v = mat_t_vec(cx, &self.joint.rot, sub(m.v, cross(p, m.w)));
+        if let Some(d) = self.slide(cx) {
+            v = sub(v, cross(d, w));
+        }
+        Motion {
+            w: self.to_child_axes(w),
+            v: self.to_child_axes(v),
+        }
+    }
+
+    /// A force vector from child to parent coordinates.
+    pub fn force_to_parent<C: Context<S = S>>(&self, cx: &C, f: Force<S>) -> Force<S> {
+        let fj = self.to_joint_axes(f.f);
+        let mut nj = self.to_joint_axes(f.n);
+        if let Some(d) = self.slide(cx) {
+            nj = add(nj, cross(d, fj));
+        }
+        let p = lit3(cx, &self.joint.trans);
+        let fp = mat_vec(cx, &self.joint.rot, fj);
+        Force {
+            n: add(mat_vec(cx, &self.joint.rot, nj), cross(p, fp)),
+            f: fp,
+        }
+    }
+
+    /// An inertia (or inertia rate) from child to parent coordinates.
+    pub fn inertia_to_parent<C: Context<S = S>>(&self, cx: &C, i: &Inertia<S>) -> Inertia<S> {
+        let (z, o) = (cx.lit(0.0), cx.lit(1.0));
+        let rz = [[self.c, -self.s, z], [self.s, self.c, z], [z, z, o]];
+        let mut j = i.rotated(&rz);
+        if let Some(d) = self.slide(cx) {
+            j = j.shifted(d);
+        }
+        let rot: [V3<S>; 3] = std::array::from_fn(|r| lit3(cx, &self.joint.rot[r]));
+        j.rotated(&rot).shifted(lit3(cx, &self.joint.trans))
+    }
+}

@@ -1,0 +1,426 @@
+//! The expression arena: hash-consed nodes whose children always come before them.
+//!
+//! Construction folds constants and applies algebraic identities (`x*0`, `x*1`, `x+0`,
+//! `-(-x)`, `x - x`, constant chains `c1*(c2*x)`), and orders commutative operands
+//! canonically, so equal subexpressions become one node and structural zeros vanish before
+//! they are ever emitted. Node order is creation order, which is deterministic for a
+//! deterministic tracer; it is exactly the order of `let` bindings in emitted code.
+
+use std::collections::HashMap;
+
+/// Index of a node in its [`Graph`].
+pub type Id = u32;
+
+/// An input variable of a generated function.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum Input {
+    Q(u16),
+    Qd(u16),
+    Qdd(u16),
+    Tau(u16),
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Op {
+    /// A constant, stored as its bits (never -0.0, never NaN).
+    Const(u64),
+    Input(Input),
+    Add(Id, Id),
+    Sub(Id, Id),
+    Mul(Id, Id),
+    Div(Id, Id),
+    Neg(Id),
+    Sin(Id),
+    Cos(Id),
+    Sqrt(Id),
+    /// -1, 0 or 1.
+    Sign(Id),
+}
+
+impl Op {
+    /// The operands of this node.
+    pub fn children(&self) -> impl Iterator<Item = Id> {
+        let (a, b) = match *self {
+            Op::Const(_) | Op::Input(_) => (None, None),
+            Op::Add(a, b) | Op::Sub(a, b) | Op::Mul(a, b) | Op::Div(a, b) => (Some(a), Some(b)),
+            Op::Neg(a) | Op::Sin(a) | Op::Cos(a) | Op::Sqrt(a) | Op::Sign(a) => (Some(a), None),
+        };
+        a.into_iter().chain(b)
+    }
+}
+
+#[derive(Debug, Default, Clone)]
+pub struct Graph {
+    nodes: Vec<Op>,
+    index: HashMap<Op, Id>,
+}
+
+impl Graph {
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    pub fn len(&self) -> usize {
+        self.nodes.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.nodes.is_empty()
+    }
+
+    pub fn op(&self, id: Id) -> Op {
+        self.nodes[id as usize]
+    }
+
+    pub fn ops(&self) -> &[Op] {
+        &self.nodes
+    }
+
+    /// The constant value of a node, if it is one.
+    pub fn constant(&self, id: Id) -> Option<f64> {
+        match self.op(id) {
+            Op::Const(bits) => Some(f64::from_bits(bits)),
+            _ => None,
+        }
+    }
+
+    fn intern(&mut self, op: Op) -> Id {
+        if let Some(&id) = self.index.get(&op) {
+            return id;
+        }
+        let id = Id::try_from(self.nodes.len()).expect("expression graph exceeds u32 nodes");
+        self.nodes.push(op);
+        self.index.insert(op, id);
+        id
+    }
+
+    pub fn lit(&mut self, value: f64) -> Id {
+        let value = if value == 0.0 { 0.0 } else { value };
+        debug_assert!(!value.is_nan(), "NaN constant in an expression graph");
+        self.intern(Op::Const(value.to_bits()))
+    }
+
+    pub fn input(&mut self, input: Input) -> Id {
+        self.intern(Op::Input(input))
+    }
+
+    fn negated(&self, id: Id) -> Option<Id> {
+        match self.op(id) {
+            Op::Neg(x) => Some(x),
+            _ => None,
+        }
+    }
+
+    pub fn add(&mut self, a: Id, b: Id) -> Id {
+        match (self.constant(a), self.constant(b)) {
+            (Some(x), Some(y)) => return self.lit(x + y),
+            (Some(0.0), _) => return b,
+            (_, Some(0.0)) => return a,
+            _ => {}
+        }
+        if let Some(nb) = self.negated(b) {
+            return self.sub(a, nb);
+        }
+        if let Some(na) = self.negated(a) {
+            return self.sub(b, na);
+        }
+        let (a, b) = if a <= b { (a, b) } else { (b, a) };
+        self.intern(Op::Add(a, b))
+    }
+
+    pub fn sub(&mut self, a: Id, b: Id) -> Id {
+        if a == b {
+            return self.lit(0.0);
+        }
+        match (self.constant(a), self.constant(b)) {
+            (Some(x), Some(y)) => return self.lit(x - y),
+            (Some(0.0), _) => return self.neg(b),
+            (_, Some(0.0)) => return a,
+            _ => {}
+        }
+        if let Some(nb) = self.negated(b) {
+            return self.add(a, nb);
+        }
+        if let Some(na) = self.negated(a) {
+            let sum = self.add(na, b);
+            return self.neg(sum);
+        }
+        self.intern(Op::Sub(a, b))
+    }
+
+    pub fn neg(&mut self, a: Id) -> Id {
+        if let Some(x) = self.constant(a) {
+            return self.lit(-x);
+        }
+        match self.op(a) {
+            Op::Neg(x) => x,
+            Op::Sub(x, y) => self.intern(Op::Sub(y, x)),
+            _ => self.intern(Op::Neg(a)),
+        }
+    }
+
+    pub fn mul(&mut self, a: Id, b: Id) -> Id {
+        // Constants go first, so `c * x` is the one form of a scaled node.
+        let (a, b) = match (self.constant(a), self.constant(b)) {
+            (Some(x), Some(y)) => return self.lit(x * y),
+            (None, Some(_)) => (b, a),
+            _ => (a, b),
+        };
+        if let Some(c) = self.constant(a) {
+            if c == 0.0 {
+                return a;
+            }
+            if c == 1.0 {
+                return b;
+            }
+            if c == -1.0 {
+                return self.neg(b);
+            }
+            if let Op::Mul(x, y) = self.op(b)
+                && let Some(c2) = self.constant(x)
+            {
+                let k = self.lit(c * c2);
+                return self.mul(k, y);
+            }
+            if let Some(nb) = self.negated(b) {
+                let k = self.lit(-c);
+                return self.mul(k, nb);
+            }
+            return self.intern(Op::Mul(a, b));
+        }
+        match (self.negated(a), self.negated(b)) {
+            (Some(x), Some(y)) => return self.mul(x, y),
+            (Some(x), None) => {
+                let p = self.mul(x, b);
+                return self.neg(p);
+            }
+            (None, Some(y)) => {
+                let p = self.mul(a, y);
+                return self.neg(p);
+            }
+            (None, None) => {}
+        }
+        let (a, b) = if a <= b { (a, b) } else { (b, a) };
+        self.intern(Op::Mul(a, b))
+    }
+
+    pub fn div(&mut self, a: Id, b: Id) -> Id {
+        match (self.constant(a), self.constant(b)) {
+            (Some(x), Some(y)) if y != 0.0 => return self.lit(x / y),
+            (Some(0.0), _) => return a,
+            (_, Some(1.0)) => return a,
+            _ => {}
+        }
+        self.intern(Op::Div(a, b))
+    }
+
+    pub fn sin(&mut self, a: Id) -> Id {
+        match self.constant(a) {
+            Some(x) => self.lit(x.sin()),
+            None => self.intern(Op::Sin(a)),
+        }
+    }
+
+    pub fn cos(&mut self, a: Id) -> Id {
+        match self.constant(a) {
+            Some(x) => self.lit(x.cos()),
+            None => self.intern(Op::Cos(a)),
+        }
+    }
+
+    pub fn sqrt(&mut self, a: Id) -> Id {
+        match self.constant(a) {
+            Some(x) if x >= 0.0 => self.lit(x.sqrt()),
+            _ => self.intern(Op::Sqrt(a)),
+        }
+    }
+
+    pub fn sign(&mut self, a: Id) -> Id {
+        match self.constant(a) {
+            Some(x) => self.lit(if x > 0.0 {
+                1.0
+            } else if x < 0.0 {
+                -1.0
+            } else {
+                0.0
+            }),
+            None => self.intern(Op::Sign(a)),
+        }
+    }
+
+    /// True for the nodes that some output depends on (dead-code elimination).
+    pub fn live(&self, outputs: &[Id]) -> Vec<bool> {
+        let mut live = vec![false; self.nodes.len()];
+        for &o in outputs {
+            live[o as usize] = true;
+        }
+        for id in (0..self.nodes.len()).rev() {
+            if live[id] {
+                for c in self.nodes[id].children() {
+                    live[c as usize] = true;
+                }
+            }
+        }
+        live
+    }
+
+    /// Evaluates every node up to the largest output with f64 arithmetic.
+    pub fn eval(&self, outputs: &[Id], input: impl Fn(Input) -> f64) -> Vec<f64> {
+        let end = outputs.iter().map(|&o| o as usize + 1).max().unwrap_or(0);
+        let mut v: Vec<f64> = Vec::with_capacity(end);
+        for op in &self.nodes[..end] {
+            let x = |i: Id| v[i as usize];
+            let value = match *op {
+                Op::Const(bits) => f64::from_bits(bits),
+                Op::Input(i) => input(i),
+                Op::Add(a, b) => x(a) + x(b),
+                Op::Sub(a, b) => x(a) - x(b),
+                Op::Mul(a, b) => x(a) * x(b),
+                Op::Div(a, b) => x(a) / x(b),
+                Op::Neg(a) => -x(a),
+                Op::Sin(a) => x(a).sin(),
+                Op::Cos(a) => x(a).cos(),
+                Op::Sqrt(a) => x(a).sqrt(),
+                Op::Sign(a) => {
+                    let a = x(a);
+                    if a > 0.0 {
+                        1.0
+                    } else if a < 0.0 {
+                        -1.0
+                    } else {
+                        0.0
+                    }
+                }
+            };
+            v.push(value);
+        }
+        outputs.iter().map(|&o| v[o as usize]).collect()
+    }
+
+    /// Forward-mode derivatives of `outputs` with respect to `wrt`, as new nodes.
+    pub fn derivative(&mut self, outputs: &[Id], wrt: Input) -> Vec<Id> {
+        let end = outputs.iter().map(|&o| o as usize + 1).max().unwrap_or(0);
+        let zero = self.lit(0.0);
+        let mut d: Vec<Id> = vec![zero; end];
+        for id in 0..end {
+            let op = self.nodes[id];
+            let dx = |c: Id| d[c as usize];
+            if op.children().all(|c| dx(c) == zero) && op != Op::Input(wrt) {
+                continue;
+            }
+            d[id] = match op {
+                Op::Const(_) => zero,
+                Op::Input(i) => {
+                    if i == wrt {
+                        self.lit(1.0)
+                    } else {
+                        zero
+                    }
+                }
+                Op::Add(a, b) => self.add(dx(a), dx(b)),
+                Op::Sub(a, b) => self.sub(dx(a), dx(b)),
+                Op::Mul(a, b) => {
+                    let (da, db) = (dx(a), dx(b));
+                    let l = self.mul(da, b);
+                    let r = self.mul(a, db);
+                    self.add(l, r)
+                }
+                Op::Div(a, b) => {
+                    // (a/b)' = (a' - (a/b) b') / b
+                    let (da, db) = (dx(a), dx(b));
+                    let q = self.div(a, b);
+                    let t = self.mul(q, db);
+                    let n = self.sub(da, t);
+                    self.div(n, b)
+                }
+                Op::Neg(a) => self.neg(dx(a)),
+                Op::Sin(a) => {
+                    let c = self.cos(a);
+                    self.mul(c, dx(a))
+                }
+                Op::Cos(a) => {
+                    let s = self.sin(a);
+                    let p = self.mul(s, dx(a));
+                    self.neg(p)
+                }
+                Op::Sqrt(a) => {
+                    // (sqrt a)' = a' / (2 sqrt a)
+                    let s = self.intern(Op::Sqrt(a));
+                    let two = self.lit(2.0);
+                    let t = self.mul(two, s);
+                    self.div(dx(a), t)
+                }
+                Op::Sign(_) => zero,
+            };
+        }
+        outputs.iter().map(|&o| d[o as usize]).collect()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn identities_fold_at_construction() {
+        let mut g = Graph::new();
+        let x = g.input(Input::Q(0));
+        let y = g.input(Input::Q(1));
+        let zero = g.lit(0.0);
+        let one = g.lit(1.0);
+        assert_eq!(g.mul(x, zero), zero);
+        assert_eq!(g.mul(one, x), x);
+        assert_eq!(g.add(x, zero), x);
+        let nx = g.neg(x);
+        assert_eq!(g.neg(nx), x);
+        assert_eq!(g.sub(x, x), zero);
+        assert_eq!(g.add(x, y), g.add(y, x));
+        assert_eq!(g.mul(x, y), g.mul(y, x));
+        let two = g.lit(2.0);
+        let three = g.lit(3.0);
+        let a = g.mul(two, x);
+        let b = g.mul(three, a);
+        let six = g.lit(6.0);
+        assert_eq!(b, g.mul(six, x));
+        let ny = g.neg(y);
+        assert_eq!(g.add(x, ny), g.sub(x, y));
+        let m1 = g.lit(-1.0);
+        assert_eq!(g.mul(m1, x), nx);
+        assert_eq!(g.constant(g.add(two, three)), Some(5.0));
+    }
+
+    #[test]
+    fn shared_subexpressions_are_one_node() {
+        let mut g = Graph::new();
+        let q = g.input(Input::Q(0));
+        let s1 = g.sin(q);
+        let before = g.len();
+        let s2 = g.sin(q);
+        assert_eq!(s1, s2);
+        assert_eq!(g.len(), before);
+    }
+
+    #[test]
+    fn derivative_of_a_product_of_trig() {
+        let mut g = Graph::new();
+        let q = g.input(Input::Q(0));
+        let s = g.sin(q);
+        let c = g.cos(q);
+        let f = g.mul(s, c);
+        let d = g.derivative(&[f], Input::Q(0))[0];
+        for x in [0.3, -1.2, 2.0f64] {
+            let v = g.eval(&[d], |_| x)[0];
+            assert!((v - (x.cos().powi(2) - x.sin().powi(2))).abs() < 1e-15);
+        }
+    }
+
+    #[test]
+    fn dead_nodes_are_not_live() {
+        let mut g = Graph::new();
+        let q = g.input(Input::Q(0));
+        let dead = g.sin(q);
+        let alive = g.cos(q);
+        let live = g.live(&[alive]);
+        assert!(live[alive as usize] && live[q as usize] && !live[dead as usize]);
+    }
+}
