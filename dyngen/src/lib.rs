@@ -6,6 +6,7 @@
 
 pub mod describe;
 pub mod diag;
+pub mod generate;
 pub mod geom;
 pub mod ident;
 pub mod limits;

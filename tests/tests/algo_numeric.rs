@@ -97,3 +97,92 @@ proptest! {
         check(&robot, seed, 2);
     }
 }
+
+/// The traced, folded graphs (what is emitted) evaluated numerically.
+fn check_graphs(robot: &Robot, seed: u64, samples: usize) {
+    let traced = dyngen::generate::trace(robot);
+    let by_name = |name: &str| {
+        traced
+            .iter()
+            .find(|t| t.name == name)
+            .expect("traced function")
+    };
+    let mut rng = Rng::new(seed);
+    let n = robot.dof();
+    for _ in 0..samples {
+        let q = random_q(robot, &mut rng);
+        let qd = rng.vector(n, -2.0, 2.0);
+        let qdd = rng.vector(n, -5.0, 5.0);
+        let tau = rng.vector(n, -10.0, 10.0);
+        let eval = |name: &str| by_name(name).eval(&q, &qd, &qdd, &tau);
+        let name = &robot.name;
+        let tol = 1e-10;
+        assert_close(
+            &format!("{name} graph M"),
+            &eval("mass_matrix"),
+            &row_major(&r::mass_matrix(robot, &q)),
+            tol,
+        );
+        assert_close(
+            &format!("{name} graph C"),
+            &eval("coriolis_matrix"),
+            &row_major(&r::coriolis_matrix(robot, &q, &qd)),
+            tol,
+        );
+        let cqd = r::coriolis_matrix(robot, &q, &qd) * nalgebra::DVector::from_column_slice(&qd);
+        assert_close(
+            &format!("{name} graph Cqd"),
+            &eval("coriolis_vector"),
+            cqd.as_slice(),
+            tol,
+        );
+        assert_close(
+            &format!("{name} graph G"),
+            &eval("gravity"),
+            r::gravity(robot, &q).as_slice(),
+            tol,
+        );
+        assert_close(
+            &format!("{name} graph tau"),
+            &eval("inverse_dynamics"),
+            r::inverse_dynamics(robot, &q, &qd, &qdd).as_slice(),
+            tol,
+        );
+        let qdd_ref = r::forward_dynamics(robot, &q, &qd, &tau).unwrap();
+        assert_close(
+            &format!("{name} graph qdd"),
+            &eval("forward_dynamics"),
+            qdd_ref.as_slice(),
+            1e-9,
+        );
+        assert_close(
+            &format!("{name} graph T"),
+            &eval("kinetic_energy"),
+            &[r::kinetic_energy(robot, &q, &qd)],
+            tol,
+        );
+        assert_close(
+            &format!("{name} graph V"),
+            &eval("potential_energy"),
+            &[r::potential_energy(robot, &q)],
+            tol,
+        );
+    }
+}
+
+#[test]
+fn traced_graphs_match_the_reference_on_bundled_robots() {
+    for path in dyngen_examples::bundled_robots() {
+        check_graphs(&load(&path), 6, 5);
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 100, ..ProptestConfig::default() })]
+
+    #[test]
+    fn traced_graphs_match_the_reference_on_random_trees(seed in any::<u64>()) {
+        let robot = load_text("random.toml", &random_robot_toml(seed, 10));
+        check_graphs(&robot, seed, 2);
+    }
+}

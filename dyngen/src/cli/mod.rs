@@ -5,6 +5,7 @@
 
 mod eval;
 
+use crate::generate::{Options, ScalarType};
 use crate::load::{LoadError, Loaded, load_path};
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -16,6 +17,10 @@ usage:
   dyngen check PATH                      validate a .toml or .urdf description
   dyngen eval PATH --states STATES.json  evaluate M, C, G, tau (and qdd) as JSON
         [--no-friction]                  leave joint friction out of tau and qdd
+        [--backend reference|graph]      the interpreter (default) or the generated graphs
+  dyngen generate PATH [--scalar f64|f32|both] [--module NAME] [-o FILE]
+                                         write the generated Rust module
+  dyngen stats PATH                      operation counts of every generated function
   dyngen help                            this text
 
 exit status: 0 on success, 1 when the description or input is invalid, 2 on usage errors";
@@ -70,6 +75,37 @@ pub fn run(args: &[String], out: &mut dyn Write) -> Result<(), Failure> {
             args.finish()?;
             eval::eval(&path, Path::new(&states), friction, out)
         }
+        "generate" => {
+            let path = args.path()?;
+            let scalar = match args.value("--scalar")?.as_deref() {
+                None | Some("f64") => ScalarType::F64,
+                Some("f32") => ScalarType::F32,
+                Some("both") => ScalarType::Both,
+                Some(other) => {
+                    return Err(Failure::usage(format!(
+                        "--scalar takes f64, f32 or both, not {other:?}"
+                    )));
+                }
+            };
+            let module = args.value("--module")?;
+            let output = args.value("-o")?;
+            args.finish()?;
+            generate(
+                &path,
+                Options {
+                    scalar,
+                    module,
+                    ..Options::default()
+                },
+                output.as_deref().map(Path::new),
+                out,
+            )
+        }
+        "stats" => {
+            let path = args.path()?;
+            args.finish()?;
+            stats(&path, out)
+        }
         "help" | "--help" | "-h" => {
             write_out(out, USAGE)?;
             Ok(())
@@ -105,6 +141,59 @@ fn check(path: &Path, out: &mut dyn Write) -> Result<(), Failure> {
             kinds.join(" ")
         ),
     )
+}
+
+fn generate(
+    path: &Path,
+    options: Options,
+    output: Option<&Path>,
+    out: &mut dyn Write,
+) -> Result<(), Failure> {
+    let Loaded { robot, warnings } = load_path(path)?;
+    if !warnings.is_empty() {
+        eprintln!("{warnings}");
+    }
+    let code = crate::generate::generate(&robot, &path.display().to_string(), &options)
+        .map_err(|e| Failure::invalid(format!("error: {e}")))?;
+    match output {
+        Some(file) => std::fs::write(file, code)
+            .map_err(|e| Failure::invalid(format!("{}: error: cannot write: {e}", file.display()))),
+        None => write!(out, "{code}")
+            .map_err(|e| Failure::invalid(format!("error: cannot write output: {e}"))),
+    }
+}
+
+fn stats(path: &Path, out: &mut dyn Write) -> Result<(), Failure> {
+    let Loaded { robot, .. } = load_path(path)?;
+    let mut text = format!(
+        "{}: robot `{}`, {} DOF\n{:<18} {:>6} {:>6} {:>6} {:>6} {:>6} {:>6} {:>7}\n",
+        path.display(),
+        robot.name,
+        robot.dof(),
+        "function",
+        "mul",
+        "add",
+        "neg",
+        "div",
+        "trig",
+        "sqrt",
+        "total"
+    );
+    for t in crate::generate::trace(&robot) {
+        let c = crate::generate::Counts::of(&t.graph, &t.outputs);
+        text.push_str(&format!(
+            "{:<18} {:>6} {:>6} {:>6} {:>6} {:>6} {:>6} {:>7}\n",
+            t.name,
+            c.mul,
+            c.add,
+            c.neg,
+            c.div,
+            c.trig,
+            c.sqrt,
+            c.flops()
+        ));
+    }
+    write!(out, "{text}").map_err(|e| Failure::invalid(format!("error: cannot write output: {e}")))
 }
 
 fn write_out(out: &mut dyn Write, text: &str) -> Result<(), Failure> {

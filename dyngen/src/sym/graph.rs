@@ -124,8 +124,79 @@ impl Graph {
         if let Some(na) = self.negated(a) {
             return self.sub(b, na);
         }
+        if let Some(sum) = self.combine_terms(a, b, 1.0) {
+            return sum;
+        }
+        if let Some(sum) = self.collect_constant(a, b, 1.0) {
+            return sum;
+        }
         let (a, b) = if a <= b { (a, b) } else { (b, a) };
         self.intern(Op::Add(a, b))
+    }
+
+    /// `c1 x + c2 x = (c1 + c2) x` (with `sign` -1 for a difference).
+    fn combine_terms(&mut self, a: Id, b: Id, sign: f64) -> Option<Id> {
+        let (ca, xa) = self.scaled(a);
+        let (cb, xb) = self.scaled(b);
+        if xa != xb {
+            return None;
+        }
+        let k = self.lit(ca + sign * cb);
+        Some(self.mul(k, xa))
+    }
+
+    /// A node as `c * x`: its constant factor and the rest.
+    fn scaled(&self, id: Id) -> (f64, Id) {
+        match self.op(id) {
+            Op::Mul(c, x) if self.constant(c).is_some() => (self.constant(c).unwrap_or(1.0), x),
+            Op::Neg(x) => (-1.0, x),
+            _ => (1.0, id),
+        }
+    }
+
+    /// Gathers constants in sums and differences. With each operand written as
+    /// `c + s x` (`c` constant, `s` = +-1), `a + sign b = (ca + sign cb) + (sa x + sign sb y)`;
+    /// applied when both operands have a constant part.
+    fn collect_constant(&mut self, a: Id, b: Id, sign: f64) -> Option<Id> {
+        let (ca, ta) = self.affine(a)?;
+        let (cb, tb) = self.affine(b)?;
+        let k = self.lit(ca + sign * cb);
+        let tb = tb.map(|(s, y)| (sign * s, y));
+        let rest = match (ta, tb) {
+            (None, None) => return Some(k),
+            (Some(t), None) | (None, Some(t)) => t,
+            (Some((sx, x)), Some((sy, y))) => match (sx > 0.0, sy > 0.0) {
+                (true, true) => (1.0, self.add(x, y)),
+                (true, false) => (1.0, self.sub(x, y)),
+                (false, true) => (1.0, self.sub(y, x)),
+                (false, false) => (-1.0, self.add(x, y)),
+            },
+        };
+        Some(if rest.0 > 0.0 {
+            self.add(k, rest.1)
+        } else {
+            self.sub(k, rest.1)
+        })
+    }
+
+    /// A node with a constant part, as `(c, s x)`; `None` when it has no constant part.
+    fn affine(&self, id: Id) -> Option<(f64, Option<(f64, Id)>)> {
+        if let Some(c) = self.constant(id) {
+            return Some((c, None));
+        }
+        match self.op(id) {
+            Op::Add(x, y) => match (self.constant(x), self.constant(y)) {
+                (Some(c), None) => Some((c, Some((1.0, y)))),
+                (None, Some(c)) => Some((c, Some((1.0, x)))),
+                _ => None,
+            },
+            Op::Sub(x, y) => match (self.constant(x), self.constant(y)) {
+                (Some(c), None) => Some((c, Some((-1.0, y)))),
+                (None, Some(c)) => Some((-c, Some((1.0, x)))),
+                _ => None,
+            },
+            _ => None,
+        }
     }
 
     pub fn sub(&mut self, a: Id, b: Id) -> Id {
@@ -144,6 +215,12 @@ impl Graph {
         if let Some(na) = self.negated(a) {
             let sum = self.add(na, b);
             return self.neg(sum);
+        }
+        if let Some(d) = self.combine_terms(a, b, -1.0) {
+            return d;
+        }
+        if let Some(d) = self.collect_constant(a, b, -1.0) {
+            return d;
         }
         self.intern(Op::Sub(a, b))
     }
@@ -374,19 +451,25 @@ mod tests {
         let nx = g.neg(x);
         assert_eq!(g.neg(nx), x);
         assert_eq!(g.sub(x, x), zero);
-        assert_eq!(g.add(x, y), g.add(y, x));
-        assert_eq!(g.mul(x, y), g.mul(y, x));
+        let (xy, yx) = (g.add(x, y), g.add(y, x));
+        assert_eq!(xy, yx);
+        let (xy, yx) = (g.mul(x, y), g.mul(y, x));
+        assert_eq!(xy, yx);
         let two = g.lit(2.0);
         let three = g.lit(3.0);
         let a = g.mul(two, x);
         let b = g.mul(three, a);
         let six = g.lit(6.0);
-        assert_eq!(b, g.mul(six, x));
+        let six_x = g.mul(six, x);
+        assert_eq!(b, six_x);
         let ny = g.neg(y);
-        assert_eq!(g.add(x, ny), g.sub(x, y));
+        let (a1, a2) = (g.add(x, ny), g.sub(x, y));
+        assert_eq!(a1, a2);
         let m1 = g.lit(-1.0);
-        assert_eq!(g.mul(m1, x), nx);
-        assert_eq!(g.constant(g.add(two, three)), Some(5.0));
+        let m1x = g.mul(m1, x);
+        assert_eq!(m1x, nx);
+        let five = g.add(two, three);
+        assert_eq!(g.constant(five), Some(5.0));
     }
 
     #[test]
