@@ -145,11 +145,10 @@ fn assemble(
     Ok((tokens, counts))
 }
 
-fn functions(
-    traced: &[Traced],
-    float: Float,
-    math: Math,
-) -> (TokenStream, Vec<(&'static str, Counts)>) {
+/// The operation counts of each emitted function, by name.
+type FunctionCounts = Vec<(&'static str, Counts)>;
+
+fn functions(traced: &[Traced], float: Float, math: Math) -> (TokenStream, FunctionCounts) {
     let mut body = TokenStream::new();
     let mut counts = Vec::new();
     let mut uses_sign = false;
