@@ -4,6 +4,7 @@
 //! [`reference`] computes the dynamics plainly from the model, as the yardstick for the
 //! generated code. See `docs/ARCHITECTURE.md` for the map.
 
+pub mod build;
 pub mod describe;
 pub mod diag;
 pub mod generate;
@@ -12,6 +13,7 @@ pub mod ident;
 pub mod limits;
 pub mod load;
 pub mod model;
+pub mod random;
 #[cfg(feature = "reference")]
 pub mod reference;
 pub mod validate;

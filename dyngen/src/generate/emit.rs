@@ -98,7 +98,11 @@ pub fn function(traced: &Traced, float: Float, math: Math) -> EmittedFunction {
             }
             _ => {
                 let deep = op.children().map(|c| e.inline_depth(c)).max().unwrap_or(0) + 1;
-                if uses[id as usize] > 1 || is_output[id as usize] || deep > MAX_INLINE_DEPTH {
+                let tail = scalar_tail && traced.outputs[0] == id;
+                if uses[id as usize] > 1
+                    || is_output[id as usize]
+                    || (deep > MAX_INLINE_DEPTH && !tail)
+                {
                     e.bind(id);
                 } else {
                     e.depth[id as usize] = deep;

@@ -1,0 +1,239 @@
+//! The build-script API: generate dynamics modules into `OUT_DIR`.
+//!
+//! The common case is one call in `build.rs`:
+//!
+//! ```no_run
+//! // build.rs
+//! fn main() -> Result<(), dyngen::build::BuildError> {
+//!     dyngen::build::compile("robots/arm.toml")?;
+//!     Ok(())
+//! }
+//! ```
+//!
+//! and in the crate, `include!(concat!(env!("OUT_DIR"), "/arm.rs"));` (the file is named after
+//! the module, which is named after the robot). For options use [`Builder`]:
+//!
+//! ```no_run
+//! # fn main() -> Result<(), dyngen::build::BuildError> {
+//! use dyngen::generate::ScalarType;
+//! dyngen::build::Builder::new()
+//!     .robot("robots/scara.toml")
+//!     .robot("robots/ur5.urdf")
+//!     .module("ur5_arm")
+//!     .scalar(ScalarType::Both)
+//!     .generate()?;
+//! # Ok(())
+//! # }
+//! ```
+//!
+//! Files are written only when their content changed (so dependents are not rebuilt for
+//! nothing), and `cargo:rerun-if-changed` is printed for every description read. Errors
+//! render as `path:line:col` diagnostics; returning them from `main` fails the build with
+//! that text.
+
+use crate::generate::{self, GenerateError, Math, Options, ScalarType};
+use crate::load::{LoadError, load_path};
+use std::path::{Path, PathBuf};
+
+/// Why a build step failed. Its `Debug` form is the rendered message, so that a build script
+/// returning it from `main` prints readable diagnostics.
+pub enum BuildError {
+    Load(LoadError),
+    Generate { path: PathBuf, error: GenerateError },
+    Io { path: PathBuf, message: String },
+    NoOutDir,
+}
+
+impl std::fmt::Display for BuildError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            BuildError::Load(e) => e.fmt(f),
+            BuildError::Generate { path, error } => write!(f, "{}: error: {error}", path.display()),
+            BuildError::Io { path, message } => write!(f, "{}: error: {message}", path.display()),
+            BuildError::NoOutDir => f.write_str(
+                "error: OUT_DIR is not set: call dyngen::build from a build script, or give Builder::out_dir",
+            ),
+        }
+    }
+}
+
+impl std::fmt::Debug for BuildError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "\n{self}")
+    }
+}
+
+impl std::error::Error for BuildError {}
+
+impl From<LoadError> for BuildError {
+    fn from(e: LoadError) -> Self {
+        BuildError::Load(e)
+    }
+}
+
+/// Generates one description into `OUT_DIR/<module>.rs` with the default options (f64,
+/// libm). `path` is relative to the crate root. Returns the written file.
+pub fn compile(path: impl AsRef<Path>) -> Result<PathBuf, BuildError> {
+    let mut files = Builder::new().robot(path).generate()?;
+    Ok(files.remove(0))
+}
+
+/// The generated source of one description, without touching the file system beyond
+/// reading it: for tests and for build systems other than cargo.
+pub fn generate_string(path: &Path, options: &Options) -> Result<String, BuildError> {
+    let loaded = load_path(path)?;
+    generate::generate(&loaded.robot, &path.display().to_string(), options).map_err(|error| {
+        BuildError::Generate {
+            path: path.to_path_buf(),
+            error,
+        }
+    })
+}
+
+struct RobotInput {
+    path: PathBuf,
+    module: Option<String>,
+}
+
+/// Options for generating several robots from a build script.
+pub struct Builder {
+    robots: Vec<RobotInput>,
+    scalar: ScalarType,
+    math: Math,
+    out_dir: Option<PathBuf>,
+    format: bool,
+    cargo_directives: bool,
+}
+
+impl Default for Builder {
+    fn default() -> Self {
+        Builder {
+            robots: Vec::new(),
+            scalar: ScalarType::F64,
+            math: Math::Libm,
+            out_dir: None,
+            format: true,
+            cargo_directives: true,
+        }
+    }
+}
+
+impl Builder {
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// Adds a description (`.toml` or `.urdf`), relative to the crate root.
+    pub fn robot(mut self, path: impl AsRef<Path>) -> Self {
+        self.robots.push(RobotInput {
+            path: path.as_ref().to_path_buf(),
+            module: None,
+        });
+        self
+    }
+
+    /// Names the module (and file) of the robot added last, instead of the robot's name.
+    pub fn module(mut self, name: impl Into<String>) -> Self {
+        if let Some(last) = self.robots.last_mut() {
+            last.module = Some(name.into());
+        }
+        self
+    }
+
+    pub fn scalar(mut self, scalar: ScalarType) -> Self {
+        self.scalar = scalar;
+        self
+    }
+
+    pub fn math(mut self, math: Math) -> Self {
+        self.math = math;
+        self
+    }
+
+    /// Writes into this directory instead of `OUT_DIR`.
+    pub fn out_dir(mut self, dir: impl Into<PathBuf>) -> Self {
+        self.out_dir = Some(dir.into());
+        self
+    }
+
+    /// `false` writes unformatted tokens (faster, one long line per function).
+    pub fn format(mut self, format: bool) -> Self {
+        self.format = format;
+        self
+    }
+
+    /// `false` stops the `cargo:rerun-if-changed` lines (outside cargo).
+    pub fn cargo_directives(mut self, print: bool) -> Self {
+        self.cargo_directives = print;
+        self
+    }
+
+    /// Generates every robot; returns the files, in the order the robots were added.
+    pub fn generate(&self) -> Result<Vec<PathBuf>, BuildError> {
+        let out_dir = match &self.out_dir {
+            Some(dir) => dir.clone(),
+            None => std::env::var_os("OUT_DIR")
+                .map(PathBuf::from)
+                .ok_or(BuildError::NoOutDir)?,
+        };
+        let root = std::env::var_os("CARGO_MANIFEST_DIR").map(PathBuf::from);
+        let mut written = Vec::new();
+        for input in &self.robots {
+            let full = match &root {
+                Some(root) if input.path.is_relative() => root.join(&input.path),
+                _ => input.path.clone(),
+            };
+            if self.cargo_directives {
+                println!("cargo:rerun-if-changed={}", full.display());
+            }
+            let loaded = load_path(&full)?;
+            if self.cargo_directives {
+                for w in loaded.warnings.warnings() {
+                    println!("cargo:warning={}: {}", w.location(), w.message);
+                }
+            }
+            let options = Options {
+                scalar: self.scalar,
+                module: input.module.clone(),
+                math: self.math,
+            };
+            let gen_error = |error| BuildError::Generate {
+                path: input.path.clone(),
+                error,
+            };
+            let code = if self.format {
+                generate::generate(&loaded.robot, &input.path.display().to_string(), &options)
+                    .map_err(gen_error)?
+            } else {
+                generate::tokens(&loaded.robot, &options)
+                    .map_err(gen_error)?
+                    .to_string()
+            };
+            let module = input
+                .module
+                .clone()
+                .unwrap_or_else(|| loaded.robot.name.clone());
+            let file = out_dir.join(format!("{module}.rs"));
+            write_if_changed(&file, &code)?;
+            written.push(file);
+        }
+        Ok(written)
+    }
+}
+
+/// Writes `content` unless the file already holds exactly that.
+pub fn write_if_changed(file: &Path, content: &str) -> Result<(), BuildError> {
+    if std::fs::read_to_string(file).is_ok_and(|old| old == content) {
+        return Ok(());
+    }
+    if let Some(dir) = file.parent() {
+        std::fs::create_dir_all(dir).map_err(|e| BuildError::Io {
+            path: dir.to_path_buf(),
+            message: format!("cannot create the directory: {e}"),
+        })?;
+    }
+    std::fs::write(file, content).map_err(|e| BuildError::Io {
+        path: file.to_path_buf(),
+        message: format!("cannot write: {e}"),
+    })
+}

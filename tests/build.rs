@@ -1,0 +1,152 @@
+//! Generates the code the integration tests compile and check: every bundled robot (f64 and
+//! f32) and 200 random robots (f64), plus a registry of adapters from slices to the generated
+//! fixed-size-array functions.
+
+use dyngen::generate::{Options, ScalarType};
+use std::fmt::Write;
+use std::path::{Path, PathBuf};
+
+/// How many random robots are compiled, and their largest DOF.
+const RANDOM_ROBOTS: u64 = 200;
+const RANDOM_MAX_DOF: usize = 10;
+
+/// The seed of random robot `k` (also used by the tests to rebuild its description).
+fn random_seed(k: u64) -> u64 {
+    k.wrapping_mul(0x9E37_79B9_7F4A_7C15) ^ 0xD1CE
+}
+
+const FUNCTIONS: &[(&str, &str)] = &[
+    ("mass_matrix", "q"),
+    ("coriolis_matrix", "q, qd"),
+    ("coriolis_vector", "q, qd"),
+    ("gravity", "q"),
+    ("inverse_dynamics", "q, qd, qdd"),
+    ("forward_dynamics", "q, qd, tau"),
+    ("kinetic_energy", "q, qd"),
+    ("potential_energy", "q"),
+];
+
+fn adapters(out: &mut String, module: &str, path: &str) {
+    writeln!(
+        out,
+        "pub mod {module} {{\n    use super::{{Widen, narrow}};"
+    )
+    .unwrap();
+    for (name, args) in FUNCTIONS {
+        let params: Vec<String> = args.split(", ").map(|a| format!("{a}: &[f64]")).collect();
+        let converted: Vec<String> = args.split(", ").map(|a| format!("&narrow({a})")).collect();
+        writeln!(
+            out,
+            "    pub fn {name}({}) -> Vec<f64> {{ {path}::{name}({}).widen() }}",
+            params.join(", "),
+            converted.join(", ")
+        )
+        .unwrap();
+    }
+    writeln!(out, "}}").unwrap();
+}
+
+fn entry(out: &mut String, module: &str, source: &str, dof: usize) {
+    let fns: Vec<String> = FUNCTIONS
+        .iter()
+        .map(|(n, _)| format!("{n}: {module}::{n}"))
+        .collect();
+    writeln!(
+        out,
+        "    Compiled {{ source: {source}, dof: {dof}, {} }},",
+        fns.join(", ")
+    )
+    .unwrap();
+}
+
+fn main() -> Result<(), dyngen::build::BuildError> {
+    let out = PathBuf::from(std::env::var("OUT_DIR").expect("cargo sets OUT_DIR"));
+    let robots = Path::new("../examples/robots");
+    println!("cargo:rerun-if-changed={}", robots.display());
+    let mut bundled: Vec<PathBuf> = std::fs::read_dir(robots)
+        .expect("examples/robots")
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| {
+            matches!(
+                p.extension().and_then(|e| e.to_str()),
+                Some("toml" | "urdf")
+            )
+        })
+        .collect();
+    bundled.sort();
+    let mut code = String::new();
+    let mut adapt = String::new();
+    let mut f64s = String::from("pub static COMPILED: &[Compiled] = &[\n");
+    let mut f32s = String::from("pub static COMPILED_F32: &[Compiled] = &[\n");
+    for path in &bundled {
+        let loaded = dyngen::load_path(path)?;
+        let options = Options {
+            scalar: ScalarType::Both,
+            ..Options::default()
+        };
+        let name = loaded.robot.name.clone();
+        let text = dyngen::generate::generate(&loaded.robot, &path.display().to_string(), &options)
+            .expect("bundled robots generate");
+        let file = out.join(format!("{name}.rs"));
+        dyngen::build::write_if_changed(&file, &text)?;
+        writeln!(code, "include!({:?});", file.display().to_string()).unwrap();
+        let source = format!(
+            "Source::File({:?})",
+            path.file_name().unwrap().to_str().unwrap()
+        );
+        adapters(
+            &mut adapt,
+            &format!("adapt_{name}"),
+            &format!("crate::{name}"),
+        );
+        adapters(
+            &mut adapt,
+            &format!("adapt_{name}_f32"),
+            &format!("crate::{name}::f32"),
+        );
+        entry(
+            &mut f64s,
+            &format!("adapt_{name}"),
+            &source,
+            loaded.robot.dof(),
+        );
+        entry(
+            &mut f32s,
+            &format!("adapt_{name}_f32"),
+            &source,
+            loaded.robot.dof(),
+        );
+    }
+    for k in 0..RANDOM_ROBOTS {
+        let seed = random_seed(k);
+        let text = dyngen::random::random_robot_toml(seed, RANDOM_MAX_DOF);
+        let loaded = dyngen::load_str(Path::new("random.toml"), &text)?;
+        let module = format!("random_{k}");
+        let options = Options {
+            module: Some(module.clone()),
+            ..Options::default()
+        };
+        let tokens =
+            dyngen::generate::tokens(&loaded.robot, &options).expect("random robots generate");
+        let file = out.join(format!("{module}.rs"));
+        dyngen::build::write_if_changed(&file, &tokens.to_string())?;
+        writeln!(code, "include!({:?});", file.display().to_string()).unwrap();
+        adapters(
+            &mut adapt,
+            &format!("adapt_{module}"),
+            &format!("crate::{module}"),
+        );
+        entry(
+            &mut f64s,
+            &format!("adapt_{module}"),
+            &format!("Source::Random({seed})"),
+            loaded.robot.dof(),
+        );
+    }
+    f64s.push_str("];\n");
+    f32s.push_str("];\n");
+    code.push_str(&adapt);
+    code.push_str(&f64s);
+    code.push_str(&f32s);
+    dyngen::build::write_if_changed(&out.join("compiled.rs"), &code)
+}

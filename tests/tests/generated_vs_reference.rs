@@ -1,0 +1,237 @@
+//! The generated, compiled code (built by tests/build.rs) against the reference interpreter:
+//! every bundled robot and 200 random trees, every function of the contract, 1e-9 relative in
+//! f64; the f32 code against f64 within its documented bound.
+
+use dyngen::Robot;
+use dyngen::reference as r;
+use dyngen_tests::{Rng, assert_close, load, load_text, random_q, random_robot_toml};
+
+pub enum Source {
+    File(&'static str),
+    Random(u64),
+}
+
+type F1 = fn(&[f64]) -> Vec<f64>;
+type F2 = fn(&[f64], &[f64]) -> Vec<f64>;
+type F3 = fn(&[f64], &[f64], &[f64]) -> Vec<f64>;
+
+pub struct Compiled {
+    source: Source,
+    dof: usize,
+    mass_matrix: F1,
+    coriolis_matrix: F2,
+    coriolis_vector: F2,
+    gravity: F1,
+    inverse_dynamics: F3,
+    forward_dynamics: F3,
+    kinetic_energy: F2,
+    potential_energy: F1,
+}
+
+/// Slices to the generated functions' fixed-size arrays, in either precision.
+pub trait Narrow: Copy {
+    fn narrow(x: f64) -> Self;
+}
+
+impl Narrow for f64 {
+    fn narrow(x: f64) -> f64 {
+        x
+    }
+}
+
+impl Narrow for f32 {
+    fn narrow(x: f64) -> f32 {
+        x as f32
+    }
+}
+
+pub fn narrow<T: Narrow, const N: usize>(v: &[f64]) -> [T; N] {
+    std::array::from_fn(|i| T::narrow(v[i]))
+}
+
+/// The generated functions' results, flattened row-major into f64.
+pub trait Widen {
+    fn widen(self) -> Vec<f64>;
+}
+
+impl Widen for f64 {
+    fn widen(self) -> Vec<f64> {
+        vec![self]
+    }
+}
+
+impl Widen for f32 {
+    fn widen(self) -> Vec<f64> {
+        vec![f64::from(self)]
+    }
+}
+
+impl<T: Widen + Copy, const N: usize> Widen for [T; N] {
+    fn widen(self) -> Vec<f64> {
+        self.iter().flat_map(|x| x.widen()).collect()
+    }
+}
+
+include!(concat!(env!("OUT_DIR"), "/compiled.rs"));
+
+fn robot_of(c: &Compiled) -> Robot {
+    match c.source {
+        Source::File(name) => load(&dyngen_examples::robots_dir().join(name)),
+        Source::Random(seed) => load_text("random.toml", &random_robot_toml(seed, 10)),
+    }
+}
+
+fn row_major(m: &nalgebra::DMatrix<f64>) -> Vec<f64> {
+    m.transpose().iter().copied().collect()
+}
+
+/// Checks every function at `samples` random states with relative tolerance `tol`.
+fn check(c: &Compiled, robot: &Robot, seed: u64, samples: usize, tol: f64) {
+    assert_eq!(c.dof, robot.dof());
+    let mut rng = Rng::new(seed);
+    let n = robot.dof();
+    for _ in 0..samples {
+        let q = random_q(robot, &mut rng);
+        let qd = rng.vector(n, -2.0, 2.0);
+        let qdd = rng.vector(n, -5.0, 5.0);
+        let tau = rng.vector(n, -10.0, 10.0);
+        let w = |f: &str| format!("{}: {f}", robot.name);
+        assert_close(
+            &w("mass_matrix"),
+            &(c.mass_matrix)(&q),
+            &row_major(&r::mass_matrix(robot, &q)),
+            tol,
+        );
+        assert_close(
+            &w("coriolis_matrix"),
+            &(c.coriolis_matrix)(&q, &qd),
+            &row_major(&r::coriolis_matrix(robot, &q, &qd)),
+            tol,
+        );
+        let cqd = r::coriolis_matrix(robot, &q, &qd) * nalgebra::DVector::from_column_slice(&qd);
+        assert_close(
+            &w("coriolis_vector"),
+            &(c.coriolis_vector)(&q, &qd),
+            cqd.as_slice(),
+            tol,
+        );
+        assert_close(
+            &w("gravity"),
+            &(c.gravity)(&q),
+            r::gravity(robot, &q).as_slice(),
+            tol,
+        );
+        assert_close(
+            &w("inverse_dynamics"),
+            &(c.inverse_dynamics)(&q, &qd, &qdd),
+            r::inverse_dynamics(robot, &q, &qd, &qdd).as_slice(),
+            tol,
+        );
+        let qdd_ref = r::forward_dynamics(robot, &q, &qd, &tau).expect("M positive definite");
+        assert_close(
+            &w("forward_dynamics"),
+            &(c.forward_dynamics)(&q, &qd, &tau),
+            qdd_ref.as_slice(),
+            tol,
+        );
+        assert_close(
+            &w("kinetic_energy"),
+            &(c.kinetic_energy)(&q, &qd),
+            &[r::kinetic_energy(robot, &q, &qd)],
+            tol,
+        );
+        assert_close(
+            &w("potential_energy"),
+            &(c.potential_energy)(&q),
+            &[r::potential_energy(robot, &q)],
+            tol,
+        );
+    }
+}
+
+#[test]
+fn every_bundled_robot_agrees_with_the_reference() {
+    let bundled: Vec<&Compiled> = COMPILED
+        .iter()
+        .filter(|c| matches!(c.source, Source::File(_)))
+        .collect();
+    assert_eq!(bundled.len(), dyngen_examples::bundled_robots().len());
+    for c in bundled {
+        check(c, &robot_of(c), 21, 20, 1e-9);
+    }
+}
+
+#[test]
+fn two_hundred_random_trees_agree_with_the_reference() {
+    let random: Vec<&Compiled> = COMPILED
+        .iter()
+        .filter(|c| matches!(c.source, Source::Random(_)))
+        .collect();
+    assert_eq!(random.len(), 200);
+    for c in random {
+        check(c, &robot_of(c), 22, 3, 1e-9);
+    }
+}
+
+/// f32 code against the f64 reference. The bound is relative to the largest magnitude of the
+/// expected quantity: 2e-4 for everything but forward dynamics, 5e-3 there (the solve
+/// amplifies rounding by the condition number of M, up to ~1e3 for the bundled arms).
+#[test]
+fn f32_code_is_within_its_documented_bound() {
+    for c in COMPILED_F32 {
+        let robot = robot_of(c);
+        let mut rng = Rng::new(23);
+        let n = robot.dof();
+        for _ in 0..20 {
+            let q = random_q(&robot, &mut rng);
+            let qd = rng.vector(n, -2.0, 2.0);
+            let qdd = rng.vector(n, -5.0, 5.0);
+            let tau = rng.vector(n, -10.0, 10.0);
+            let w = |f: &str| format!("{} f32: {f}", robot.name);
+            let tol = 2e-4;
+            assert_close(
+                &w("mass_matrix"),
+                &(c.mass_matrix)(&q),
+                &row_major(&r::mass_matrix(&robot, &q)),
+                tol,
+            );
+            assert_close(
+                &w("coriolis_matrix"),
+                &(c.coriolis_matrix)(&q, &qd),
+                &row_major(&r::coriolis_matrix(&robot, &q, &qd)),
+                tol,
+            );
+            assert_close(
+                &w("gravity"),
+                &(c.gravity)(&q),
+                r::gravity(&robot, &q).as_slice(),
+                tol,
+            );
+            assert_close(
+                &w("inverse_dynamics"),
+                &(c.inverse_dynamics)(&q, &qd, &qdd),
+                r::inverse_dynamics(&robot, &q, &qd, &qdd).as_slice(),
+                tol,
+            );
+            let qdd_ref = r::forward_dynamics(&robot, &q, &qd, &tau).unwrap();
+            assert_close(
+                &w("forward_dynamics"),
+                &(c.forward_dynamics)(&q, &qd, &tau),
+                qdd_ref.as_slice(),
+                5e-3,
+            );
+            assert_close(
+                &w("kinetic_energy"),
+                &(c.kinetic_energy)(&q, &qd),
+                &[r::kinetic_energy(&robot, &q, &qd)],
+                tol,
+            );
+            assert_close(
+                &w("potential_energy"),
+                &(c.potential_energy)(&q),
+                &[r::potential_energy(&robot, &q)],
+                tol,
+            );
+        }
+    }
+}
