@@ -31,8 +31,15 @@ fn matrix(v: &Value) -> Vec<Vec<f64>> {
     v.as_array().expect("rows").iter().map(floats).collect()
 }
 
-/// Runs `dyngen eval --no-friction` on the fixture's states and compares every quantity.
+/// Runs `dyngen eval --no-friction` with both backends (the reference interpreter and the
+/// generated graphs) on the fixture's states and compares every quantity.
 fn check_fixture(name: &str) {
+    for backend in ["reference", "graph"] {
+        check_backend(name, backend);
+    }
+}
+
+fn check_backend(name: &str, backend: &str) {
     let fixture: Value = serde_json::from_str(
         &std::fs::read_to_string(fixtures().join("pinocchio").join(format!("{name}.json")))
             .expect("fixture"),
@@ -77,8 +84,10 @@ fn check_fixture(name: &str) {
             })
         })
         .collect();
-    let states_file =
-        std::env::temp_dir().join(format!("dyngen-peer-{name}-{}.json", std::process::id()));
+    let states_file = std::env::temp_dir().join(format!(
+        "dyngen-peer-{name}-{backend}-{}.json",
+        std::process::id()
+    ));
     std::fs::write(&states_file, serde_json::to_string(&states).unwrap()).unwrap();
     let args: Vec<String> = [
         "eval",
@@ -102,7 +111,7 @@ fn check_fixture(name: &str) {
         .zip(result["states"].as_array().unwrap())
         .enumerate()
     {
-        let what = |q: &str| format!("{name} state {k}: {q}");
+        let what = |q: &str| format!("{name} ({backend}) state {k}: {q}");
         let tol = 1e-10;
         let pm = matrix(&peer["M"]);
         let pc = matrix(&peer["C"]);
@@ -177,4 +186,27 @@ fn prismatic_joints_match_pinocchio() {
 #[test]
 fn urdf_defaults_match_pinocchio() {
     check_fixture("defaults");
+}
+
+/// panda_arm's URDF has `<dynamics damping="0.003">`: it is viscous friction in dyngen, so
+/// with friction on, tau exceeds Pinocchio's (which ignores damping) by exactly 0.003 qd.
+#[test]
+fn urdf_damping_becomes_viscous_friction() {
+    let fixture: Value = serde_json::from_str(
+        &std::fs::read_to_string(fixtures().join("pinocchio/panda_arm.json")).expect("fixture"),
+    )
+    .expect("fixture JSON");
+    let robot = dyngen_tests::load(&urdf_for("panda_arm"));
+    for state in fixture["states"].as_array().unwrap() {
+        let (q, v, a) = (
+            floats(&state["q"]),
+            floats(&state["v"]),
+            floats(&state["a"]),
+        );
+        let ours = dyngen::reference::inverse_dynamics(&robot, &q, &v, &a);
+        let peer = floats(&state["tau_rnea"]);
+        let excess: Vec<f64> = ours.iter().zip(&peer).map(|(o, p)| o - p).collect();
+        let expect: Vec<f64> = v.iter().map(|v| 0.003 * v).collect();
+        assert_close("damping", &excess, &expect, 1e-10);
+    }
 }

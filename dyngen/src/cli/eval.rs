@@ -1,10 +1,11 @@
 //! `dyngen eval`: the dynamics at given states, as JSON.
 
 use super::{Failure, write_out};
+use crate::generate::Traced;
 use crate::load::load_path;
 use crate::model::Robot;
 use crate::reference;
-use nalgebra::{DMatrix, DVector};
+use nalgebra::DMatrix;
 use serde::{Deserialize, Serialize};
 use std::io::Write;
 use std::path::Path;
@@ -44,17 +45,33 @@ pub struct StateOutput {
     pub potential_energy: f64,
 }
 
+/// Which implementation computes the numbers.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Backend {
+    /// The reference interpreter.
+    Reference,
+    /// The optimised expression graphs that `dyngen generate` emits, evaluated in f64.
+    Graph,
+}
+
 pub fn eval(
     path: &Path,
     states: &Path,
     friction: bool,
+    backend: Backend,
     out: &mut dyn Write,
 ) -> Result<(), Failure> {
     let loaded = load_path(path)?;
     if !loaded.warnings.is_empty() {
         eprintln!("{}", loaded.warnings);
     }
-    let robot = loaded.robot;
+    let mut robot = loaded.robot;
+    if !friction {
+        for joint in &mut robot.joints {
+            joint.actuator.viscous = 0.0;
+            joint.actuator.coulomb = 0.0;
+        }
+    }
     let text = std::fs::read_to_string(states).map_err(|e| {
         Failure::invalid(format!(
             "{}: error: cannot read the states file: {e}",
@@ -69,9 +86,13 @@ pub fn eval(
             e.column()
         ))
     })?;
+    let graphs = match backend {
+        Backend::Graph => Some(crate::generate::trace(&robot)),
+        Backend::Reference => None,
+    };
     let mut results = Vec::with_capacity(parsed.len());
     for (index, state) in parsed.iter().enumerate() {
-        let result = evaluate(&robot, state, friction).map_err(|message| {
+        let result = evaluate(&robot, state, graphs.as_deref()).map_err(|message| {
             Failure::invalid(format!(
                 "{}: error: state {index}: {message}",
                 states.display()
@@ -89,8 +110,12 @@ pub fn eval(
     write_out(out, &json)
 }
 
-/// All quantities at one state, from the reference interpreter.
-pub fn evaluate(robot: &Robot, state: &State, friction: bool) -> Result<StateOutput, String> {
+/// All quantities at one state, from the reference interpreter or from traced graphs.
+pub fn evaluate(
+    robot: &Robot,
+    state: &State,
+    graphs: Option<&[Traced]>,
+) -> Result<StateOutput, String> {
     let n = robot.dof();
     let zeros = vec![0.0; n];
     let q = &state.q;
@@ -114,34 +139,47 @@ pub fn evaluate(robot: &Robot, state: &State, friction: bool) -> Result<StateOut
             }
         }
     }
+    let tau_in = state.tau.as_ref().unwrap_or(&zeros);
+    if let Some(graphs) = graphs {
+        let run = |name: &str| {
+            graphs
+                .iter()
+                .find(|t| t.name == name)
+                .map(|t| t.eval(q, qd, qdd, tau_in))
+                .unwrap_or_default()
+        };
+        let rows = |flat: Vec<f64>| flat.chunks(n).map(<[f64]>::to_vec).collect();
+        return Ok(StateOutput {
+            m: rows(run("mass_matrix")),
+            c: rows(run("coriolis_matrix")),
+            g: run("gravity"),
+            tau: run("inverse_dynamics"),
+            qdd: state.tau.as_ref().map(|_| run("forward_dynamics")),
+            kinetic_energy: run("kinetic_energy")[0],
+            potential_energy: run("potential_energy")[0],
+        });
+    }
     let m = reference::mass_matrix(robot, q);
-    let c = reference::coriolis_matrix(robot, q, qd);
-    let g = reference::gravity(robot, q);
-    let f = if friction {
-        reference::friction(robot, qd)
-    } else {
-        DVector::zeros(n)
-    };
-    let qd_v = DVector::from_column_slice(qd);
-    let tau = &m * DVector::from_column_slice(qdd) + &c * &qd_v + &g + &f;
     let qdd_out = match &state.tau {
-        Some(t) => {
-            let rhs = DVector::from_column_slice(t) - &c * &qd_v - &g - &f;
-            let chol = m
-                .clone()
-                .cholesky()
-                .ok_or_else(|| reference::SingularMassMatrix.to_string())?;
-            Some(chol.solve(&rhs).iter().copied().collect())
-        }
+        Some(t) => Some(
+            reference::forward_dynamics(robot, q, qd, t)
+                .map_err(|e| e.to_string())?
+                .iter()
+                .copied()
+                .collect(),
+        ),
         None => None,
     };
     Ok(StateOutput {
         m: rows(&m),
-        c: rows(&c),
-        g: g.iter().copied().collect(),
-        tau: tau.iter().copied().collect(),
+        c: rows(&reference::coriolis_matrix(robot, q, qd)),
+        g: reference::gravity(robot, q).iter().copied().collect(),
+        tau: reference::inverse_dynamics(robot, q, qd, qdd)
+            .iter()
+            .copied()
+            .collect(),
         qdd: qdd_out,
-        kinetic_energy: 0.5 * qd_v.dot(&(&m * &qd_v)),
+        kinetic_energy: reference::kinetic_energy(robot, q, qd),
         potential_energy: reference::potential_energy(robot, q),
     })
 }

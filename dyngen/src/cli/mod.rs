@@ -72,8 +72,17 @@ pub fn run(args: &[String], out: &mut dyn Write) -> Result<(), Failure> {
                 .value("--states")?
                 .ok_or_else(|| Failure::usage("eval needs --states STATES.json"))?;
             let friction = !args.flag("--no-friction");
+            let backend = match args.value("--backend")?.as_deref() {
+                None | Some("reference") => eval::Backend::Reference,
+                Some("graph") => eval::Backend::Graph,
+                Some(other) => {
+                    return Err(Failure::usage(format!(
+                        "--backend takes reference or graph, not {other:?}"
+                    )));
+                }
+            };
             args.finish()?;
-            eval::eval(&path, Path::new(&states), friction, out)
+            eval::eval(&path, Path::new(&states), friction, backend, out)
         }
         "generate" => {
             let path = args.path()?;

@@ -1,0 +1,94 @@
+//! Golden files of emitted source (tests/golden), so a reviewer sees every change to the
+//! generated code. Regenerate with `DYNGEN_BLESS=1 cargo test -p dyngen-tests --test golden`
+//! (or, if the old files no longer compile, `dyngen generate examples/robots/NAME.toml
+//! --scalar both -o tests/golden/NAME.rs` from the workspace root). The files are also
+//! compiled here and checked against the reference interpreter.
+
+use dyngen::generate::{Options, ScalarType};
+use std::path::Path;
+
+mod golden {
+    include!("../golden/planar_2r.rs");
+    include!("../golden/scara_rrp.rs");
+    include!("../golden/scara_simple.rs");
+}
+
+fn check_golden(robot: &str) {
+    let source = format!("examples/robots/{robot}.toml");
+    let path = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("..")
+        .join(&source);
+    let loaded = dyngen::load_path(&path).expect("bundled robot");
+    let options = Options {
+        scalar: ScalarType::Both,
+        ..Options::default()
+    };
+    let code = dyngen::generate::generate(&loaded.robot, &source, &options).expect("generates");
+    let golden = Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("golden/{robot}.rs"));
+    if std::env::var_os("DYNGEN_BLESS").is_some() {
+        std::fs::write(&golden, &code).expect("write golden file");
+        return;
+    }
+    let expected =
+        std::fs::read_to_string(&golden).expect("golden file; bless with DYNGEN_BLESS=1");
+    if code != expected {
+        let first = code
+            .lines()
+            .zip(expected.lines())
+            .position(|(a, b)| a != b)
+            .unwrap_or(code.lines().count().min(expected.lines().count()));
+        panic!(
+            "generated code for {robot} differs from {} at line {}:\n  new: {:?}\n  old: {:?}\nIf the change is intended, bless it with DYNGEN_BLESS=1.",
+            golden.display(),
+            first + 1,
+            code.lines().nth(first),
+            expected.lines().nth(first)
+        );
+    }
+}
+
+#[test]
+fn planar_2r_matches_its_golden_file() {
+    check_golden("planar_2r");
+}
+
+#[test]
+fn scara_rrp_matches_its_golden_file() {
+    check_golden("scara_rrp");
+}
+
+#[test]
+fn scara_simple_matches_its_golden_file() {
+    check_golden("scara_simple");
+}
+
+#[test]
+fn the_compiled_golden_code_computes_the_reference_dynamics() {
+    let robot = dyngen_tests::load(&dyngen_examples::robots_dir().join("scara_rrp.toml"));
+    let q = [0.4, -1.1, 0.05];
+    let qd = [0.7, -0.2, 0.1];
+    let qdd = [1.0, 2.0, -0.5];
+    let tau = golden::scara_rrp::inverse_dynamics(&q, &qd, &qdd);
+    let want = dyngen::reference::inverse_dynamics(&robot, &q, &qd, &qdd);
+    dyngen_tests::assert_close("golden tau", &tau, want.as_slice(), 1e-12);
+    let m = golden::planar_2r::f32::mass_matrix(&[0.3, 0.9]);
+    let want = dyngen::reference::mass_matrix(
+        &dyngen_tests::load(&dyngen_examples::robots_dir().join("planar_2r.toml")),
+        &[0.3, 0.9],
+    );
+    let m: Vec<f64> = m.iter().flatten().map(|&x| f64::from(x)).collect();
+    dyngen_tests::assert_close("golden f32 M", &m, want.as_slice(), 1e-6);
+    assert_eq!(golden::scara_simple::DOF, 2);
+    assert_eq!(golden::scara_rrp::JOINT_NAMES.len(), 3);
+}
+
+#[test]
+fn generating_twice_gives_identical_bytes() {
+    let path = dyngen_examples::robots_dir().join("ur5.urdf");
+    let loaded = dyngen::load_path(&path).unwrap();
+    let options = Options::default();
+    let a = dyngen::generate::generate(&loaded.robot, "ur5.urdf", &options).unwrap();
+    let again = dyngen::load_path(&path).unwrap();
+    let b = dyngen::generate::generate(&again.robot, "ur5.urdf", &options).unwrap();
+    assert_eq!(a, b);
+}
