@@ -7,6 +7,8 @@
 use dyngen::generate::{Options, ScalarType};
 use std::path::Path;
 
+/// Compiled to prove the golden files build; only some of their functions are called.
+#[allow(dead_code)]
 mod golden {
     include!("../golden/planar_2r.rs");
     include!("../golden/scara_rrp.rs");
