@@ -137,6 +137,17 @@ impl Transform {
     }
 }
 
+/// A rotation within 1e-9 of a signed permutation (axis-aligned frames written with a
+/// rounded pi/2, such as URDF's `1.570796325`, whose cosine is 5e-12) becomes exactly that
+/// permutation; any other rotation is returned unchanged.
+pub fn snap_rotation(m: &Mat3) -> Mat3 {
+    let near = |x: f64| x.abs() < 1e-9 || (x.abs() - 1.0).abs() < 1e-9;
+    if !m.iter().flatten().all(|&x| near(x)) {
+        return *m;
+    }
+    m.map(|row| row.map(|x| if x.abs() < 1e-9 { 0.0 } else { x.signum() }))
+}
+
 /// Eigenvalues of a symmetric 3x3 matrix, ascending (cyclic Jacobi rotations).
 pub fn symmetric_eigenvalues(m: &Mat3) -> Vec3 {
     let mut a = *m;

@@ -385,7 +385,10 @@ fn placement(p: &PlacementDesc, r: &mut Reporter) -> (Transform, Transform) {
         PlacementDesc::Origin { xyz, rpy } => {
             let xyz = finite3(xyz, "xyz", r);
             let rpy = finite3(rpy, "rpy", r);
-            (Transform::new(geom::rpy(&rpy), xyz), Transform::IDENTITY)
+            (
+                Transform::new(geom::snap_rotation(&geom::rpy(&rpy)), xyz),
+                Transform::IDENTITY,
+            )
         }
         PlacementDesc::Dh {
             convention,
@@ -399,8 +402,8 @@ fn placement(p: &PlacementDesc, r: &mut Reporter) -> (Transform, Transform) {
             let alpha = finite(alpha, "alpha", r).unwrap_or(0.0);
             let d = finite(d, "d", r).unwrap_or(0.0);
             let theta = finite(theta, "theta", r).unwrap_or(0.0);
-            let z = Transform::new(geom::rot_z(theta), [0.0, 0.0, d]);
-            let x = Transform::new(geom::rot_x(alpha), [a, 0.0, 0.0]);
+            let z = Transform::new(geom::snap_rotation(&geom::rot_z(theta)), [0.0, 0.0, d]);
+            let x = Transform::new(geom::snap_rotation(&geom::rot_x(alpha)), [a, 0.0, 0.0]);
             match convention.value {
                 DhConvention::Standard => (z, x),
                 DhConvention::Modified => (x.then(&z), Transform::IDENTITY),

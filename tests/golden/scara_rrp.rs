@@ -74,12 +74,12 @@ pub mod scara_rrp {
         let x9 = x3 + 0.4 * x4;
         let x10 = 1.15 * x2;
         let x11 = 1.15 * x9;
-        let x12 = -1.15 * x6 + x4 * x10;
-        let x13 = -2.65 * x6 + (x2 * x8 - x3 * x7) + (x2 * x11 - x9 * x10 + 0.4 * x12);
+        let x12 = x4 * x10 - 1.15 * x6;
+        let x13 = x2 * x8 - x3 * x7 - 2.65 * x6 + (x2 * x11 - x9 * x10 + 0.4 * x12);
         let x14 = x13
             + 0.4
                 * (s1 * (11.0 * x5 - x4 * x8 + (1.15 * x5 - x4 * x11))
-                    + c1 * (-11.0 * x6 + x4 * x7 + x12));
+                    + c1 * (x4 * x7 - 11.0 * x6 + x12));
         [x14, x13, 0.0]
     }
     /// G(q) = dV/dq: the torques that hold the robot still against gravity and the description's constant forces.
@@ -146,12 +146,12 @@ pub mod scara_rrp {
         let x10 = x4 + 0.4 * x5;
         let x11 = 1.15 * x3;
         let x12 = 1.15 * x10;
-        let x13 = -1.15 * x7 + x5 * x11;
-        let x14 = -2.65 * x7 + (x3 * x9 - x4 * x8) + (x3 * x12 - x10 * x11 + 0.4 * x13);
+        let x13 = x5 * x11 - 1.15 * x7;
+        let x14 = x3 * x9 - x4 * x8 - 2.65 * x7 + (x3 * x12 - x10 * x11 + 0.4 * x13);
         let x15 = x14
             + 0.4
                 * (s1 * (11.0 * x6 - x5 * x9 + (1.15 * x6 - x5 * x12))
-                    + c1 * (-11.0 * x7 + x5 * x8 + x13));
+                    + c1 * (x5 * x8 - 11.0 * x7 + x13));
         let x16 = sign(qd[0]);
         let x17 = sign(qd[1]);
         let x18 = sign(qd[2]);
@@ -236,13 +236,12 @@ pub mod scara_rrp {
             let x9 = x3 + 0.4 * x4;
             let x10 = 1.15 * x2;
             let x11 = 1.15 * x9;
-            let x12 = -1.15 * x6 + x4 * x10;
-            let x13 = -2.65 * x6 + (x2 * x8 - x3 * x7)
-                + (x2 * x11 - x9 * x10 + 0.4 * x12);
+            let x12 = x4 * x10 - 1.15 * x6;
+            let x13 = x2 * x8 - x3 * x7 - 2.65 * x6 + (x2 * x11 - x9 * x10 + 0.4 * x12);
             let x14 = x13
                 + 0.4
                     * (s1 * (11.0 * x5 - x4 * x8 + (1.15 * x5 - x4 * x11))
-                        + c1 * (-11.0 * x6 + x4 * x7 + x12));
+                        + c1 * (x4 * x7 - 11.0 * x6 + x12));
             [x14, x13, 0.0]
         }
         /// G(q) = dV/dq: the torques that hold the robot still against gravity and the description's constant forces.
@@ -310,13 +309,12 @@ pub mod scara_rrp {
             let x10 = x4 + 0.4 * x5;
             let x11 = 1.15 * x3;
             let x12 = 1.15 * x10;
-            let x13 = -1.15 * x7 + x5 * x11;
-            let x14 = -2.65 * x7 + (x3 * x9 - x4 * x8)
-                + (x3 * x12 - x10 * x11 + 0.4 * x13);
+            let x13 = x5 * x11 - 1.15 * x7;
+            let x14 = x3 * x9 - x4 * x8 - 2.65 * x7 + (x3 * x12 - x10 * x11 + 0.4 * x13);
             let x15 = x14
                 + 0.4
                     * (s1 * (11.0 * x6 - x5 * x9 + (1.15 * x6 - x5 * x12))
-                        + c1 * (-11.0 * x7 + x5 * x8 + x13));
+                        + c1 * (x5 * x8 - 11.0 * x7 + x13));
             let x16 = sign(qd[0]);
             let x17 = sign(qd[1]);
             let x18 = sign(qd[2]);

@@ -65,10 +65,10 @@ pub mod scara_simple {
         let x5 = qd[1] * x2;
         let x6 = 12.15 * x2;
         let x7 = 12.15 * x3 + 2.73375 * x4;
-        let x8 = -2.73375 * x5 + (x2 * x7 - x3 * x6);
+        let x8 = x2 * x7 - x3 * x6 - 2.73375 * x5;
         let x9 = x8
             + 0.4
-                * (s1 * (12.15 * (qd[1] * x3) - x4 * x7) + c1 * (-12.15 * x5 + x4 * x6));
+                * (s1 * (12.15 * (qd[1] * x3) - x4 * x7) + c1 * (x4 * x6 - 12.15 * x5));
         [x9, x8]
     }
     /// G(q) = dV/dq: the torques that hold the robot still against gravity and the description's constant forces.
@@ -121,10 +121,10 @@ pub mod scara_simple {
         let x6 = qd[1] * x3;
         let x7 = 12.15 * x3;
         let x8 = 12.15 * x4 + 2.73375 * x5;
-        let x9 = -2.73375 * x6 + (x3 * x8 - x4 * x7);
+        let x9 = x3 * x8 - x4 * x7 - 2.73375 * x6;
         let x10 = x9
             + 0.4
-                * (s1 * (12.15 * (qd[1] * x4) - x5 * x8) + c1 * (-12.15 * x6 + x5 * x7));
+                * (s1 * (12.15 * (qd[1] * x4) - x5 * x8) + c1 * (x5 * x7 - 12.15 * x6));
         let x11 = tau[1] - x9;
         let x12 = 0.15479651514345283 * x1;
         let x13 = 1.0 / (2.1870000000000003 * c1 + 8.719093749999999 - x1 * x12)
@@ -191,11 +191,11 @@ pub mod scara_simple {
             let x5 = qd[1] * x2;
             let x6 = 12.15 * x2;
             let x7 = 12.15 * x3 + 2.73375 * x4;
-            let x8 = -2.73375 * x5 + (x2 * x7 - x3 * x6);
+            let x8 = x2 * x7 - x3 * x6 - 2.73375 * x5;
             let x9 = x8
                 + 0.4
                     * (s1 * (12.15 * (qd[1] * x3) - x4 * x7)
-                        + c1 * (-12.15 * x5 + x4 * x6));
+                        + c1 * (x4 * x6 - 12.15 * x5));
             [x9, x8]
         }
         /// G(q) = dV/dq: the torques that hold the robot still against gravity and the description's constant forces.
@@ -248,11 +248,11 @@ pub mod scara_simple {
             let x6 = qd[1] * x3;
             let x7 = 12.15 * x3;
             let x8 = 12.15 * x4 + 2.73375 * x5;
-            let x9 = -2.73375 * x6 + (x3 * x8 - x4 * x7);
+            let x9 = x3 * x8 - x4 * x7 - 2.73375 * x6;
             let x10 = x9
                 + 0.4
                     * (s1 * (12.15 * (qd[1] * x4) - x5 * x8)
-                        + c1 * (-12.15 * x6 + x5 * x7));
+                        + c1 * (x5 * x7 - 12.15 * x6));
             let x11 = tau[1] - x9;
             let x12 = 0.15479651 * x1;
             let x13 = 1.0 / (2.187 * c1 + 8.719093 - x1 * x12)

@@ -3,9 +3,9 @@
 //! Each body frame is turned (about its origin) so that its joint's axis becomes `e_z`; the
 //! joint motion is then `Rz(q)` or `Tz(q)`, whose sine, cosine and zero entries fold away
 //! when traced. Placements, mass properties and force points are re-expressed in the turned
-//! frames. Rotation entries within 1e-14 of 0 or of +-1 are snapped to those values, so that
-//! the `6e-17` of `cos(pi/2)` in an `rpy` does not become a multiplication in emitted code;
-//! this changes results by less than 1e-13 relative.
+//! frames. Rotation entries within 1e-14 of 0 or +-1 are rounded, so that the `6e-17` of
+//! `cos(pi/2)` does not become a multiplication in emitted code (placements that are
+//! permutations to within 1e-9 were already made exact by validation).
 
 use crate::geom::{self, Mat3, Vec3};
 use crate::model::{JointKind, Robot};
@@ -152,6 +152,8 @@ fn cross(a: &Vec3, b: &Vec3) -> Vec3 {
     ]
 }
 
+/// Rounds rotation entries within 1e-14 of 0 or +-1 (products of the aligning rotations
+/// with placements that validation already snapped, see [`geom::snap_rotation`]).
 fn snap(m: &Mat3) -> Mat3 {
     m.map(|row| {
         row.map(|x| {

@@ -124,6 +124,12 @@ impl Graph {
         if let Some(na) = self.negated(a) {
             return self.sub(b, na);
         }
+        if let Some(d) = self.negative_product(b) {
+            return self.sub(a, d);
+        }
+        if let Some(d) = self.negative_product(a) {
+            return self.sub(b, d);
+        }
         if let Some(sum) = self.combine_terms(a, b, 1.0) {
             return sum;
         }
@@ -132,6 +138,21 @@ impl Graph {
         }
         let (a, b) = if a <= b { (a, b) } else { (b, a) };
         self.intern(Op::Add(a, b))
+    }
+
+    /// For `c x` with `c < 0`, the node `|c| x`, so that sums read `a - |c| x` (exact: IEEE
+    /// negation commutes with multiplication).
+    fn negative_product(&mut self, id: Id) -> Option<Id> {
+        match self.op(id) {
+            Op::Mul(c, x) => match self.constant(c) {
+                Some(v) if v < 0.0 => {
+                    let k = self.lit(-v);
+                    Some(self.mul(k, x))
+                }
+                _ => None,
+            },
+            _ => None,
+        }
     }
 
     /// `c1 x + c2 x = (c1 + c2) x` (with `sign` -1 for a difference).
@@ -215,6 +236,9 @@ impl Graph {
         if let Some(na) = self.negated(a) {
             let sum = self.add(na, b);
             return self.neg(sum);
+        }
+        if let Some(p) = self.negative_product(b) {
+            return self.add(a, p);
         }
         if let Some(d) = self.combine_terms(a, b, -1.0) {
             return d;
