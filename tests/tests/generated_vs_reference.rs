@@ -235,3 +235,118 @@ fn f32_code_is_within_its_documented_bound() {
         }
     }
 }
+
+/// Physics invariants of the compiled functions themselves, on every bundled robot:
+/// M symmetric positive definite, dM/dt = C + C^T, G = dV/dq, qd . (tau - friction) = dE/dt.
+#[test]
+fn compiled_functions_satisfy_the_physics_invariants() {
+    for c in COMPILED
+        .iter()
+        .filter(|c| matches!(c.source, Source::File(_)))
+    {
+        let robot = robot_of(c);
+        let n = robot.dof();
+        let mut rng = Rng::new(24);
+        let h = 1e-6;
+        let axpy = |q: &[f64], s: f64, d: &[f64]| -> Vec<f64> {
+            q.iter().zip(d).map(|(a, b)| a + s * b).collect()
+        };
+        for _ in 0..10 {
+            let q = random_q(&robot, &mut rng);
+            let qd = rng.vector(n, -2.0, 2.0);
+            let qdd = rng.vector(n, -5.0, 5.0);
+            let m = nalgebra::DMatrix::from_row_slice(n, n, &(c.mass_matrix)(&q));
+            assert_eq!(m, m.transpose(), "{}: M symmetric", robot.name);
+            assert!(
+                m.clone().cholesky().is_some(),
+                "{}: M positive definite",
+                robot.name
+            );
+            let cm = nalgebra::DMatrix::from_row_slice(n, n, &(c.coriolis_matrix)(&q, &qd));
+            let mdot: Vec<f64> = (c.mass_matrix)(&axpy(&q, h, &qd))
+                .iter()
+                .zip((c.mass_matrix)(&axpy(&q, -h, &qd)))
+                .map(|(a, b)| (a - b) / (2.0 * h))
+                .collect();
+            assert_close(
+                &format!("{}: dM/dt = C + C^T", robot.name),
+                &row_major(&(&cm + cm.transpose())),
+                &mdot,
+                1e-6,
+            );
+            let grad: Vec<f64> = (0..n)
+                .map(|k| {
+                    let mut e = vec![0.0; n];
+                    e[k] = 1.0;
+                    ((c.potential_energy)(&axpy(&q, h, &e))[0]
+                        - (c.potential_energy)(&axpy(&q, -h, &e))[0])
+                        / (2.0 * h)
+                })
+                .collect();
+            assert_close(
+                &format!("{}: G = dV/dq", robot.name),
+                &(c.gravity)(&q),
+                &grad,
+                1e-6,
+            );
+            let energy = |t: f64| {
+                let qt: Vec<f64> = (0..n)
+                    .map(|i| q[i] + t * qd[i] + 0.5 * t * t * qdd[i])
+                    .collect();
+                let vt: Vec<f64> = (0..n).map(|i| qd[i] + t * qdd[i]).collect();
+                (c.kinetic_energy)(&qt, &vt)[0] + (c.potential_energy)(&qt)[0]
+            };
+            let tau = (c.inverse_dynamics)(&q, &qd, &qdd);
+            let friction = r::friction(&robot, &qd);
+            let power: f64 = (0..n).map(|i| qd[i] * (tau[i] - friction[i])).sum();
+            assert_close(
+                &format!("{}: power", robot.name),
+                &[power],
+                &[(energy(h) - energy(-h)) / (2.0 * h)],
+                1e-6,
+            );
+        }
+    }
+}
+
+/// An unforced simulation with the compiled forward dynamics (friction cancelled by an equal
+/// joint torque) keeps its energy: fixed-step RK4 for 2 s at 1 kHz drifts less than 1e-6
+/// relative.
+#[test]
+fn compiled_forward_dynamics_conserves_energy() {
+    for c in COMPILED
+        .iter()
+        .filter(|c| matches!(c.source, Source::File(_)))
+    {
+        let robot = robot_of(c);
+        let n = robot.dof();
+        let mut rng = Rng::new(25);
+        let mut q = random_q(&robot, &mut rng);
+        let mut v = rng.vector(n, -1.0, 1.0);
+        let accel =
+            |q: &[f64], v: &[f64]| (c.forward_dynamics)(q, v, r::friction(&robot, v).as_slice());
+        let energy =
+            |q: &[f64], v: &[f64]| (c.kinetic_energy)(q, v)[0] + (c.potential_energy)(q)[0];
+        let e0 = energy(&q, &v);
+        let dt = 1e-3;
+        let step = |x: &[f64], dx: &[f64], s: f64| -> Vec<f64> {
+            x.iter().zip(dx).map(|(a, b)| a + s * b).collect()
+        };
+        for _ in 0..2000 {
+            let a1 = accel(&q, &v);
+            let (q2, v2) = (step(&q, &v, dt / 2.0), step(&v, &a1, dt / 2.0));
+            let a2 = accel(&q2, &v2);
+            let (q3, v3) = (step(&q, &v2, dt / 2.0), step(&v, &a2, dt / 2.0));
+            let a3 = accel(&q3, &v3);
+            let (q4, v4) = (step(&q, &v3, dt), step(&v, &a3, dt));
+            let a4 = accel(&q4, &v4);
+            for i in 0..n {
+                q[i] += dt / 6.0 * (v[i] + 2.0 * v2[i] + 2.0 * v3[i] + v4[i]);
+                v[i] += dt / 6.0 * (a1[i] + 2.0 * a2[i] + 2.0 * a3[i] + a4[i]);
+            }
+        }
+        let scale = e0.abs().max((c.kinetic_energy)(&q, &v)[0]).max(1.0);
+        let drift = (energy(&q, &v) - e0).abs() / scale;
+        assert!(drift < 1e-6, "{}: energy drift {drift:e}", robot.name);
+    }
+}
