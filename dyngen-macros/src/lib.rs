@@ -1,2 +1,131 @@
-//! The `robot!` proc macro (work in progress: see issue "Proc macro `robot!`"). The crate is a
-//! thin layer: every piece of logic lives in the `dyngen` library.
+//! `robot!`: a robot's dynamics generated inside your crate.
+//!
+//! ```ignore
+//! // A description file, relative to your crate's Cargo.toml (TOML or URDF):
+//! dyngen_macros::robot!("robots/arm.toml");
+//! // Options: scalar = f64 | f32 | both, module = NAME, math = libm | std
+//! dyngen_macros::robot!("robots/ur5.urdf", scalar = both, module = ur5_arm);
+//! // Inline TOML:
+//! dyngen_macros::robot!(toml = r#"
+//!     [robot]
+//!     name = "pendulum"
+//!     [[link]]
+//!     name = "base"
+//!     [[link]]
+//!     name = "bob"
+//!     mass = 1.0
+//!     com = [0, 0, -0.5]
+//!     [[joint]]
+//!     name = "swing"
+//!     type = "revolute"
+//!     parent = "base"
+//!     child = "bob"
+//!     axis = [0, 1, 0]
+//! "#);
+//!
+//! let m = arm::mass_matrix(&q);
+//! let tau = ur5_arm::inverse_dynamics(&q, &qd, &qdd);
+//! let e = pendulum::f32::kinetic_energy(&[0.1], &[1.0]); // with scalar = both
+//! ```
+//!
+//! The expansion is the module the build-script API writes (`dyngen::build`): `DOF`,
+//! `JOINT_NAMES`, `joint::<NAME>`, `mass_matrix`, `coriolis_matrix`, `coriolis_vector`,
+//! `gravity`, `inverse_dynamics`, `forward_dynamics`, `kinetic_energy`, `potential_energy`.
+//! The calling crate needs `libm` as a dependency (unless `math = std`). Editing the
+//! description file recompiles the crate. Errors in the description are compile errors on
+//! the macro's argument that quote `path:line:col`, the offending line and a hint.
+//!
+//! Paths are resolved against `DYNGEN_MANIFEST_DIR` when it is set (for build systems other
+//! than cargo, and for UI tests), else against `CARGO_MANIFEST_DIR`.
+//!
+//! This crate only parses the arguments: the work is done by `dyngen::expand`.
+
+use dyngen::expand::{MacroInput, Source, expand};
+use dyngen::generate::{Math, Options, ScalarType};
+use proc_macro::TokenStream;
+use syn::parse::{Parse, ParseStream};
+use syn::{Ident, LitStr, Token};
+
+struct Args {
+    input: MacroInput,
+    span: proc_macro2::Span,
+}
+
+impl Parse for Args {
+    fn parse(stream: ParseStream<'_>) -> syn::Result<Self> {
+        let (source, span) = if stream.peek(LitStr) {
+            let path: LitStr = stream.parse()?;
+            (Source::Path(path.value()), path.span())
+        } else {
+            let key: Ident = stream.parse().map_err(|e| {
+                syn::Error::new(
+                    e.span(),
+                    "expected a description path \"robots/x.toml\" or `toml = \"...\"`",
+                )
+            })?;
+            if key != "toml" {
+                return Err(syn::Error::new_spanned(
+                    &key,
+                    "expected a description path \"robots/x.toml\" or `toml = \"...\"`",
+                ));
+            }
+            stream.parse::<Token![=]>()?;
+            let text: LitStr = stream.parse()?;
+            (Source::Inline(text.value()), text.span())
+        };
+        let mut options = Options::default();
+        while !stream.is_empty() {
+            stream.parse::<Token![,]>()?;
+            if stream.is_empty() {
+                break;
+            }
+            let key: Ident = stream.parse()?;
+            stream.parse::<Token![=]>()?;
+            let value: Ident = stream.parse()?;
+            match (key.to_string().as_str(), value.to_string().as_str()) {
+                ("scalar", "f64") => options.scalar = ScalarType::F64,
+                ("scalar", "f32") => options.scalar = ScalarType::F32,
+                ("scalar", "both") => options.scalar = ScalarType::Both,
+                ("scalar", _) => {
+                    return Err(syn::Error::new_spanned(
+                        &value,
+                        "scalar is f64, f32 or both",
+                    ));
+                }
+                ("math", "libm") => options.math = Math::Libm,
+                ("math", "std") => options.math = Math::Std,
+                ("math", _) => return Err(syn::Error::new_spanned(&value, "math is libm or std")),
+                ("module", name) => options.module = Some(name.to_owned()),
+                _ => {
+                    return Err(syn::Error::new_spanned(
+                        &key,
+                        format!("unknown option `{key}`; the options are scalar, module and math"),
+                    ));
+                }
+            }
+        }
+        Ok(Args {
+            input: MacroInput { source, options },
+            span,
+        })
+    }
+}
+
+/// Generates a robot's dynamics module; see the crate documentation.
+#[proc_macro]
+pub fn robot(input: TokenStream) -> TokenStream {
+    let args = match syn::parse2::<Args>(input.into()) {
+        Ok(args) => args,
+        Err(e) => return e.to_compile_error().into(),
+    };
+    let manifest_dir = std::env::var_os("DYNGEN_MANIFEST_DIR")
+        .or_else(|| std::env::var_os("CARGO_MANIFEST_DIR"))
+        .map(std::path::PathBuf::from)
+        .unwrap_or_default();
+    let expansion = expand(&args.input, &manifest_dir);
+    let mut tokens = expansion.tokens;
+    for message in expansion.errors {
+        tokens.extend(syn::Error::new(args.span, message).to_compile_error());
+    }
+    tokens.into()
+}

@@ -7,6 +7,7 @@
 pub mod build;
 pub mod describe;
 pub mod diag;
+pub mod expand;
 pub mod generate;
 pub mod geom;
 pub mod ident;

@@ -78,7 +78,7 @@ fn time<const N: usize, T>(
 }
 
 macro_rules! bench_robot {
-    ($c:expr, $m:ident, $file:literal, $reference:expr) => {{
+    ($c:expr, $m:ident, $file:literal) => {{
         use generated::$m as g;
         const N: usize = g::DOF;
         let robot = load($file);
@@ -146,35 +146,49 @@ macro_rules! bench_robot {
                 )
             },
         );
-        if $reference {
-            time($c, &group("mass_matrix"), "reference", &s, |q, _, _, _| {
-                r::mass_matrix(&robot, q)
-            });
-            time(
-                $c,
-                &group("coriolis_matrix"),
-                "reference",
-                &s,
-                |q, qd, _, _| r::coriolis_matrix(&robot, q, qd),
-            );
-            time($c, &group("gravity"), "reference", &s, |q, _, _, _| {
-                r::gravity(&robot, q)
-            });
-            time(
-                $c,
-                &group("inverse_dynamics"),
-                "reference",
-                &s,
-                |q, qd, qdd, _| r::inverse_dynamics(&robot, q, qd, qdd),
-            );
-            time(
-                $c,
-                &group("forward_dynamics"),
-                "reference",
-                &s,
-                |q, qd, _, tau| r::forward_dynamics(&robot, q, qd, tau),
-            );
-        }
+        time($c, &group("mass_matrix"), "reference", &s, |q, _, _, _| {
+            r::mass_matrix(&robot, q)
+        });
+        time(
+            $c,
+            &group("coriolis_matrix"),
+            "reference",
+            &s,
+            |q, qd, _, _| r::coriolis_matrix(&robot, q, qd),
+        );
+        time(
+            $c,
+            &group("coriolis_vector"),
+            "reference",
+            &s,
+            |q, qd, _, _| {
+                r::coriolis_matrix(&robot, q, qd) * nalgebra::DVector::from_column_slice(qd)
+            },
+        );
+        time($c, &group("gravity"), "reference", &s, |q, _, _, _| {
+            r::gravity(&robot, q)
+        });
+        time(
+            $c,
+            &group("inverse_dynamics"),
+            "reference",
+            &s,
+            |q, qd, qdd, _| r::inverse_dynamics(&robot, q, qd, qdd),
+        );
+        time(
+            $c,
+            &group("forward_dynamics"),
+            "reference",
+            &s,
+            |q, qd, _, tau| r::forward_dynamics(&robot, q, qd, tau),
+        );
+        time(
+            $c,
+            &group("kinetic_energy"),
+            "reference",
+            &s,
+            |q, qd, _, _| r::kinetic_energy(&robot, q, qd),
+        );
         s
     }};
 }
@@ -224,16 +238,16 @@ fn bench_dynibo<const N: usize>(c: &mut Criterion, name: &str, file: &str, s: &S
 }
 
 fn benches(c: &mut Criterion) {
-    let s = bench_robot!(c, ur5, "ur5.urdf", true);
+    let s = bench_robot!(c, ur5, "ur5.urdf");
     bench_dynibo(c, "ur5", "ur5.urdf", &s);
-    let s = bench_robot!(c, panda_arm, "panda_arm.urdf", true);
+    let s = bench_robot!(c, panda_arm, "panda_arm.urdf");
     bench_dynibo(c, "panda_arm", "panda_arm.urdf", &s);
-    bench_robot!(c, puma560, "puma560.toml", true);
-    bench_robot!(c, arm5_dh, "arm5_dh.toml", false);
-    bench_robot!(c, tree, "tree.toml", false);
-    bench_robot!(c, scara_rrp, "scara_rrp.toml", false);
-    bench_robot!(c, scara_simple, "scara_simple.toml", false);
-    bench_robot!(c, planar_2r, "planar_2r.toml", false);
+    bench_robot!(c, puma560, "puma560.toml");
+    bench_robot!(c, arm5_dh, "arm5_dh.toml");
+    bench_robot!(c, tree, "tree.toml");
+    bench_robot!(c, scara_rrp, "scara_rrp.toml");
+    bench_robot!(c, scara_simple, "scara_simple.toml");
+    bench_robot!(c, planar_2r, "planar_2r.toml");
 }
 
 criterion_group! {

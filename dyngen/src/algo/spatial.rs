@@ -230,6 +230,36 @@ impl<S: Scalar> Inertia<S> {
         }
     }
 
+    /// This inertia turned by `Rz(q)` about the origin, given `cos q`, `sin q`, with the
+    /// double-angle form of `R I R^T` (9 multiplications instead of ~30):
+    /// `Ixx' = (Ixx + Iyy)/2 + (Ixx - Iyy)/2 cos 2q - Ixy sin 2q`, and so on.
+    fn rotated_z<C: Context<S = S>>(&self, cx: &C, c: S, s: S) -> Self {
+        let [xx, yy, zz, xy, xz, yz] = self.i;
+        let half_cos2 = c * c - cx.lit(0.5);
+        let half_sin2 = c * s;
+        let cos2 = half_cos2 + half_cos2;
+        let sin2 = half_sin2 + half_sin2;
+        let mean = cx.lit(0.5) * (xx + yy);
+        let diff = xx - yy;
+        let u = diff * half_cos2 - xy * sin2;
+        Inertia {
+            m: self.m,
+            h: [
+                c * self.h[0] - s * self.h[1],
+                s * self.h[0] + c * self.h[1],
+                self.h[2],
+            ],
+            i: [
+                mean + u,
+                mean - u,
+                zz,
+                diff * half_sin2 + xy * cos2,
+                c * xz - s * yz,
+                s * xz + c * yz,
+            ],
+        }
+    }
+
     /// This inertia expressed in a frame in which the current origin sits at `r` (axes
     /// unchanged): `h' = h + m r`, `I' = I - [r]x[h]x - [h]x[r]x - m [r]x[r]x`.
     fn shifted(&self, r: V3<S>) -> Self {
@@ -376,12 +406,10 @@ impl<'m, S: Scalar> JointTransform<'m, S> {
 
     /// An inertia (or inertia rate) from child to parent coordinates.
     pub fn inertia_to_parent<C: Context<S = S>>(&self, cx: &C, i: &Inertia<S>) -> Inertia<S> {
-        let (z, o) = (cx.lit(0.0), cx.lit(1.0));
-        let rz = [[self.c, -self.s, z], [self.s, self.c, z], [z, z, o]];
-        let mut j = i.rotated(&rz);
-        if let Some(d) = self.slide(cx) {
-            j = j.shifted(d);
-        }
+        let j = match self.slide(cx) {
+            None => i.rotated_z(cx, self.c, self.s),
+            Some(d) => i.shifted(d),
+        };
         let rot: [V3<S>; 3] = std::array::from_fn(|r| lit3(cx, &self.joint.rot[r]));
         j.rotated(&rot).shifted(lit3(cx, &self.joint.trans))
     }

@@ -1,0 +1,113 @@
+//! The macro's expansion is the build-script API's module: the same tokens, and compiled,
+//! the same bits.
+
+use dyngen::expand::{MacroInput, Source, expand};
+use dyngen::generate::{Options, ScalarType};
+use proc_macro2::TokenStream;
+use std::path::Path;
+
+dyngen_macros::robot!(
+    "../examples/robots/scara_rrp.toml",
+    scalar = both,
+    module = scara_from_macro
+);
+
+/// The build-script API's output for the same robot, compiled.
+#[allow(dead_code)]
+mod from_build {
+    include!("../golden/scara_rrp.rs");
+}
+
+fn workspace() -> &'static Path {
+    Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/.."))
+}
+
+#[test]
+fn macro_and_build_script_emit_the_same_tokens() {
+    for (robot, scalar) in [
+        ("examples/robots/scara_rrp.toml", ScalarType::Both),
+        ("examples/robots/ur5.urdf", ScalarType::F64),
+        ("examples/robots/tree.toml", ScalarType::F32),
+    ] {
+        let out = std::env::temp_dir().join(format!("dyngen-tokens-{}", std::process::id()));
+        let files = dyngen::build::Builder::new()
+            .robot(workspace().join(robot))
+            .scalar(scalar)
+            .out_dir(&out)
+            .cargo_directives(false)
+            .generate()
+            .expect("build API generates");
+        let written = std::fs::read_to_string(&files[0]).unwrap();
+        std::fs::remove_dir_all(&out).ok();
+        let built: syn::File = syn::parse_str(&written).expect("the written file is Rust");
+        let input = MacroInput {
+            source: Source::Path(robot.to_owned()),
+            options: Options {
+                scalar,
+                ..Options::default()
+            },
+        };
+        let expansion = expand(&input, workspace());
+        assert!(expansion.errors.is_empty(), "{:?}", expansion.errors);
+        let tracking = format!(
+            "const _ : & str = include_str ! ({:?}) ;",
+            workspace().join(robot).display().to_string()
+        );
+        let expanded = expansion.tokens.to_string();
+        let rest = expanded
+            .strip_prefix(&tracking)
+            .unwrap_or_else(|| panic!("{robot}: no tracking item first:\n{}", &expanded[..200]));
+        let rest: TokenStream = rest.parse().expect("tokens");
+        let expanded: syn::File = syn::parse2(rest).expect("the expansion is a file of items");
+        // Compared after one formatter pass: the token trees are equal up to doc-comment
+        // quoting and trailing commas, which the formatter normalises.
+        assert_eq!(
+            prettyplease::unparse(&expanded),
+            prettyplease::unparse(&built),
+            "{robot}: macro and build.rs tokens differ"
+        );
+    }
+}
+
+#[test]
+fn macro_and_build_script_code_compute_the_same_bits() {
+    let mut rng = dyngen::random::Rng::new(9);
+    for _ in 0..100 {
+        let q = [
+            rng.uniform(-3.0, 3.0),
+            rng.uniform(-3.0, 3.0),
+            rng.uniform(0.0, 0.2),
+        ];
+        let qd = [
+            rng.uniform(-2.0, 2.0),
+            rng.uniform(-2.0, 2.0),
+            rng.uniform(-0.5, 0.5),
+        ];
+        let qdd = [
+            rng.uniform(-5.0, 5.0),
+            rng.uniform(-5.0, 5.0),
+            rng.uniform(-1.0, 1.0),
+        ];
+        assert_eq!(
+            scara_from_macro::mass_matrix(&q),
+            from_build::scara_rrp::mass_matrix(&q)
+        );
+        assert_eq!(
+            scara_from_macro::coriolis_matrix(&q, &qd),
+            from_build::scara_rrp::coriolis_matrix(&q, &qd)
+        );
+        assert_eq!(
+            scara_from_macro::inverse_dynamics(&q, &qd, &qdd),
+            from_build::scara_rrp::inverse_dynamics(&q, &qd, &qdd)
+        );
+        assert_eq!(
+            scara_from_macro::forward_dynamics(&q, &qd, &qdd),
+            from_build::scara_rrp::forward_dynamics(&q, &qd, &qdd)
+        );
+        let qf = q.map(|x| x as f32);
+        assert_eq!(
+            scara_from_macro::f32::gravity(&qf),
+            from_build::scara_rrp::f32::gravity(&qf)
+        );
+    }
+}

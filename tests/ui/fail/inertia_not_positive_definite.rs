@@ -1,0 +1,3 @@
+dyngen_macros::robot!("robots/platform_003.toml");
+
+fn main() {}

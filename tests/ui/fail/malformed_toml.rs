@@ -1,0 +1,3 @@
+dyngen_macros::robot!("robots/malformed.toml");
+
+fn main() {}

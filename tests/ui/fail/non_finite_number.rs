@@ -1,0 +1,3 @@
+dyngen_macros::robot!("robots/non_finite.toml");
+
+fn main() {}
