@@ -117,6 +117,41 @@ fn main() -> Result<(), dyngen::build::BuildError> {
             loaded.robot.dof(),
         );
     }
+    let sanitised_dir = Path::new("bad/sanitised");
+    println!("cargo:rerun-if-changed={}", sanitised_dir.display());
+    let mut sanitised: Vec<PathBuf> = std::fs::read_dir(sanitised_dir)
+        .expect("tests/bad/sanitised")
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .collect();
+    sanitised.sort();
+    for (k, path) in sanitised.iter().enumerate() {
+        let loaded = dyngen::load_path(path)?;
+        let module = format!("sanitised_{k}");
+        let options = Options {
+            module: Some(module.clone()),
+            ..Options::default()
+        };
+        let text = dyngen::generate::generate(&loaded.robot, &path.display().to_string(), &options)
+            .expect("sanitised robots generate");
+        let file = out.join(format!("{module}.rs"));
+        dyngen::build::write_if_changed(&file, &text)?;
+        writeln!(code, "include!({:?});", file.display().to_string()).unwrap();
+        adapters(
+            &mut adapt,
+            &format!("adapt_{module}"),
+            &format!("crate::{module}"),
+        );
+        let source = format!(
+            "Source::Sanitised({:?})",
+            path.file_name().unwrap().to_str().unwrap()
+        );
+        entry(
+            &mut f64s,
+            &format!("adapt_{module}"),
+            &source,
+            loaded.robot.dof(),
+        );
+    }
     for k in 0..RANDOM_ROBOTS {
         let seed = random_seed(k);
         let text = dyngen::random::random_robot_toml(seed, RANDOM_MAX_DOF);

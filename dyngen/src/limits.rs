@@ -9,3 +9,6 @@ pub const MAX_DOF: usize = 64;
 pub const MAX_ELEMENTS: usize = 1024;
 /// Longest robot, link or joint name, in bytes.
 pub const MAX_NAME_LEN: usize = 128;
+/// Largest magnitude of any number in a description, in SI units: far beyond any robot, and
+/// small enough that no product the algorithms form can overflow f64.
+pub const MAX_MAGNITUDE: f64 = 1e9;

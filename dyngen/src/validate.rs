@@ -147,6 +147,17 @@ fn check_name_length(name: &Sp<String>, what: &str, r: &mut Reporter) -> bool {
         r.error(name.span.clone(), format!("empty {what} name"));
         return false;
     }
+    if let Some(c) = name.value.chars().find(|c| c.is_control()) {
+        r.error(
+            name.span.clone(),
+            format!(
+                "{what} name {:?} contains the control character U+{:04X}",
+                name.value, c as u32
+            ),
+        )
+        .with_hint("names are one line of printable text");
+        return false;
+    }
     true
 }
 
@@ -162,6 +173,9 @@ fn check_inertial(i: &InertialDesc, what: &str, r: &mut Reporter) -> Option<Iner
     if !mass.is_finite() {
         r.error(i.mass.span.clone(), format!("mass of {what} is {mass}"))
             .with_hint("write a finite number of kg");
+        ok = false;
+    } else if mass > limits::MAX_MAGNITUDE {
+        out_of_range(&i.mass.span, "mass", &mass.to_string(), r);
         ok = false;
     } else if mass < 0.0 {
         r.error(
@@ -180,6 +194,9 @@ fn check_inertial(i: &InertialDesc, what: &str, r: &mut Reporter) -> Option<Iner
             if !x.is_finite() {
                 r.error(span.clone(), format!("inertia entry of {what} is {x}"))
                     .with_hint("write a finite number of kg m^2");
+                ok = false;
+            } else if x.abs() > limits::MAX_MAGNITUDE {
+                out_of_range(span, "inertia", &x.to_string(), r);
                 ok = false;
             }
         }
@@ -248,18 +265,31 @@ fn finite3(v: &Sp<[f64; 3]>, what: &str, r: &mut Reporter) -> Vec3 {
             format!("`{what}` has a non-finite entry: {:?}", v.value),
         )
         .with_hint("write finite numbers");
+    } else if v.value.iter().any(|x| x.abs() > limits::MAX_MAGNITUDE) {
+        out_of_range(&v.span, what, &format!("{:?}", v.value), r);
     }
     v.value
 }
 
 fn finite(v: &Sp<f64>, what: &str, r: &mut Reporter) -> Option<f64> {
-    if v.value.is_finite() {
-        Some(v.value)
-    } else {
+    if !v.value.is_finite() {
         r.error(v.span.clone(), format!("`{what}` is {}", v.value))
             .with_hint("write a finite number");
         None
+    } else if v.value.abs() > limits::MAX_MAGNITUDE {
+        out_of_range(&v.span, what, &v.value.to_string(), r);
+        None
+    } else {
+        Some(v.value)
     }
+}
+
+fn out_of_range(span: &Span, what: &str, value: &str, r: &mut Reporter) {
+    r.error(
+        span.clone(),
+        format!("`{what}` = {value} is beyond +-{:e}", limits::MAX_MAGNITUDE),
+    )
+    .with_hint("dyngen works in SI units (m, kg, kg m^2, N, rad); no robot quantity is this large");
 }
 
 /// What validation keeps of one joint.
@@ -456,6 +486,16 @@ fn check_limits(
         return out;
     }
     let continuous = matches!(kind, Some(Kind::Moving(_, true)));
+    if continuous && let Some(limit) = l.lower.as_ref().or(l.upper.as_ref()) {
+        r.warning(
+            limit.span.clone(),
+            format!(
+                "joint {:?} is continuous: its position limits are ignored",
+                joint.name.value
+            ),
+        )
+        .with_hint("make it `revolute` to keep the limits");
+    }
     if let (Some(lo), Some(hi)) = (lower, upper) {
         let empty = lo == hi && desc.format == Format::Urdf;
         if lo > hi || (lo == hi && desc.format == Format::Toml) {
@@ -623,12 +663,12 @@ fn check_tree(
                     stack.push(links[&desc.joints[j].child.value].index);
                 }
             }
-            let cycle: Vec<&str> = desc
+            let cycle: Vec<String> = desc
                 .joints
                 .iter()
                 .zip(&reached)
                 .filter(|(_, reached)| !**reached)
-                .map(|(j, _)| j.name.value.as_str())
+                .map(|(j, _)| format!("{:?}", j.name.value))
                 .collect();
             if let Some(first) = desc.joints.iter().zip(&reached).find(|(_, r)| !**r) {
                 r.error(
@@ -774,6 +814,15 @@ fn build(
             let child = links[&desc.joints[j].child.value].index;
             stack.push((child, body, offset, Some(j)));
         }
+    }
+    for load in loads
+        .iter()
+        .filter(|l| l.inertia.is_some() && frame_of_link[&l.link].0.is_none())
+    {
+        r.warning(
+            load.span.clone(),
+            "a payload on the fixed base has no effect on the dynamics",
+        );
     }
     let mut forces = Vec::new();
     for load in loads {

@@ -9,6 +9,8 @@ use dyngen_tests::{Rng, assert_close, load, load_text, random_q, random_robot_to
 pub enum Source {
     File(&'static str),
     Random(u64),
+    /// A corpus file whose names were sanitised (tests/bad/sanitised).
+    Sanitised(&'static str),
 }
 
 type F1 = fn(&[f64]) -> Vec<f64>;
@@ -78,6 +80,11 @@ fn robot_of(c: &Compiled) -> Robot {
     match c.source {
         Source::File(name) => load(&dyngen_examples::robots_dir().join(name)),
         Source::Random(seed) => load_text("random.toml", &random_robot_toml(seed, 10)),
+        Source::Sanitised(name) => load(
+            &std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+                .join("bad/sanitised")
+                .join(name),
+        ),
     }
 }
 
@@ -158,6 +165,19 @@ fn every_bundled_robot_agrees_with_the_reference() {
     assert_eq!(bundled.len(), dyngen_examples::bundled_robots().len());
     for c in bundled {
         check(c, &robot_of(c), 21, 20, 1e-9);
+    }
+}
+
+/// Descriptions with hostile names compile (they are in this binary) and only compute.
+#[test]
+fn sanitised_corpus_robots_compile_and_agree_with_the_reference() {
+    let sanitised: Vec<&Compiled> = COMPILED
+        .iter()
+        .filter(|c| matches!(c.source, Source::Sanitised(_)))
+        .collect();
+    assert!(sanitised.len() >= 10);
+    for c in sanitised {
+        check(c, &robot_of(c), 26, 3, 1e-9);
     }
 }
 

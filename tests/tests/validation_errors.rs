@@ -158,7 +158,7 @@ fn cycle() {
         "{HEADER}[[link]]\nname = \"a\"\n[[link]]\nname = \"b\"\n[[joint]]\nname = \"j1\"\ntype = \"revolute\"\nparent = \"base\"\nchild = \"base2\"\n[[link]]\nname = \"base2\"\n[[joint]]\nname = \"ab\"\ntype = \"revolute\"\nparent = \"a\"\nchild = \"b\"\n[[joint]]\nname = \"ba\"\ntype = \"revolute\"\nparent = \"b\"\nchild = \"a\"\n"
     );
     let (m, _) = expect_error("a.toml", &text, "16:1", "form a cycle");
-    assert!(m.contains("ab, ba"), "{m}");
+    assert!(m.contains("\"ab\", \"ba\""), "{m}");
 }
 
 #[test]

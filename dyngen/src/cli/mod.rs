@@ -67,7 +67,6 @@ pub fn run(args: &[String], out: &mut dyn Write) -> Result<(), Failure> {
             check(&path, out)
         }
         "eval" => {
-            let path = args.path()?;
             let states = args
                 .value("--states")?
                 .ok_or_else(|| Failure::usage("eval needs --states STATES.json"))?;
@@ -81,11 +80,11 @@ pub fn run(args: &[String], out: &mut dyn Write) -> Result<(), Failure> {
                     )));
                 }
             };
+            let path = args.path()?;
             args.finish()?;
             eval::eval(&path, Path::new(&states), friction, backend, out)
         }
         "generate" => {
-            let path = args.path()?;
             let scalar = match args.value("--scalar")?.as_deref() {
                 None | Some("f64") => ScalarType::F64,
                 Some("f32") => ScalarType::F32,
@@ -98,6 +97,7 @@ pub fn run(args: &[String], out: &mut dyn Write) -> Result<(), Failure> {
             };
             let module = args.value("--module")?;
             let output = args.value("-o")?;
+            let path = args.path()?;
             args.finish()?;
             generate(
                 &path,

@@ -114,6 +114,10 @@ fn read_inertial(
     let com = t.vec3("com", Dimension::Length, r);
     let inertia = t.inertia("inertia", r);
     let Some(mass) = mass else {
+        if t.has("mass") {
+            // `mass` is there but unreadable; that error says enough.
+            return None;
+        }
         if let Some(com) = &com {
             r.error(com.span.clone(), "`com` given without `mass`")
                 .with_hint("add `mass = ...` (kg) to this table");
@@ -275,7 +279,10 @@ struct TableReader<'a, 'i> {
     table: &'a DeTable<'i>,
     span: Span,
     what: &'static str,
-    used: Vec<&'static str>,
+    /// Keys asked for: the keys this table accepts.
+    used: Vec<String>,
+    /// Misspelt keys already reported as such.
+    misspelt: Vec<String>,
 }
 
 impl<'a, 'i> TableReader<'a, 'i> {
@@ -285,6 +292,7 @@ impl<'a, 'i> TableReader<'a, 'i> {
             span,
             what,
             used: Vec::new(),
+            misspelt: Vec::new(),
         }
     }
 
@@ -293,11 +301,36 @@ impl<'a, 'i> TableReader<'a, 'i> {
     }
 
     fn get(&mut self, key: &'static str) -> Option<&'a Value<'i>> {
-        self.used.push(key);
+        self.used.push(key.to_owned());
         self.table.get(key)
     }
 
-    fn missing(&self, key: &str, r: &mut Reporter) {
+    /// Reports a missing key; when a key present in the table looks like a misspelling of
+    /// it, the error points there instead (and that key counts as seen).
+    fn missing(&mut self, key: &'static str, r: &mut Reporter) {
+        let present: Vec<&str> = self
+            .table
+            .iter()
+            .map(|(k, _)| k.get_ref().as_ref())
+            .collect();
+        let typo = present
+            .iter()
+            .filter(|k| **k != key)
+            .find(|k| crate::diag::closest_name(k, &[key]).is_some());
+        if let Some(typo) = typo {
+            let span = self
+                .table
+                .iter()
+                .find(|(k, _)| k.get_ref().as_ref() as &str == *typo)
+                .map_or(self.span.clone(), |(k, _)| k.span());
+            r.error(
+                span,
+                format!("missing `{key}` in {}: found `{typo}`", self.what),
+            )
+            .with_hint(format!("did you mean `{key}`?"));
+            self.misspelt.push(typo.to_string());
+            return;
+        }
         r.error(
             self.span.start..self.span.start,
             format!("missing `{key}` in {}", self.what),
@@ -320,7 +353,7 @@ impl<'a, 'i> TableReader<'a, 'i> {
 
     fn number(&mut self, key: &'static str, dim: Dimension, r: &mut Reporter) -> Option<Sp<f64>> {
         if !self.has(key) {
-            self.used.push(key);
+            self.used.push(key.to_owned());
             self.missing(key, r);
             return None;
         }
@@ -439,7 +472,7 @@ impl<'a, 'i> TableReader<'a, 'i> {
 
     fn table(&mut self, key: &'static str, r: &mut Reporter) -> Option<TableReader<'a, 'i>> {
         if !self.has(key) {
-            self.used.push(key);
+            self.used.push(key.to_owned());
             return None;
         }
         self.optional_table(key, r)
@@ -490,11 +523,12 @@ impl<'a, 'i> TableReader<'a, 'i> {
     fn finish(&mut self, r: &mut Reporter) {
         for (key, _) in self.table.iter() {
             let name: &str = key.get_ref();
-            if self.used.contains(&name) {
+            if self.used.iter().chain(&self.misspelt).any(|u| u == name) {
                 continue;
             }
             let d = r.error(key.span(), format!("unknown key `{name}` in {}", self.what));
-            match crate::diag::closest_name(name, &self.used) {
+            let known: Vec<&str> = self.used.iter().map(String::as_str).collect();
+            match crate::diag::closest_name(name, &known) {
                 Some(best) => d.with_hint(format!("did you mean `{best}`?")),
                 None => d.with_hint(format!("keys accepted here: {}", self.used.join(", "))),
             };

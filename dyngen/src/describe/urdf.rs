@@ -69,7 +69,7 @@ pub fn parse(file: Arc<SourceFile>) -> (Option<Description>, Diagnostics) {
 
 fn read_link(node: Node<'_, '_>, r: &mut Reporter) -> Option<LinkDesc> {
     let name = required_attr(node, "name", r)?;
-    let inertial = child(node, "inertial").and_then(|i| read_inertial(i, r));
+    let inertial = unique(node, "inertial", r).and_then(|i| read_inertial(i, r));
     Some(LinkDesc {
         name,
         inertial,
@@ -79,14 +79,14 @@ fn read_link(node: Node<'_, '_>, r: &mut Reporter) -> Option<LinkDesc> {
 
 fn read_inertial(node: Node<'_, '_>, r: &mut Reporter) -> Option<InertialDesc> {
     let (com, rpy) = read_origin(node, r);
-    let mass = match child(node, "mass") {
+    let mass = match unique(node, "mass", r) {
         Some(m) => number_attr(m, "value", r, true)?,
         None => {
             r.error(node.range(), "<inertial> without <mass value=\"...\"/>");
             return None;
         }
     };
-    let inertia = match child(node, "inertia") {
+    let inertia = match unique(node, "inertia", r) {
         Some(i) => {
             let mut matrix = [[0.0; 3]; 3];
             let mut spans: [[Span; 3]; 3] =
@@ -137,20 +137,20 @@ fn read_joint(node: Node<'_, '_>, r: &mut Reporter) -> Option<JointDesc> {
     let parent = link_ref(node, "parent", r);
     let child_link = link_ref(node, "child", r);
     let (xyz, rpy) = read_origin(node, r);
-    let axis = child(node, "axis").and_then(|a| vector_attr(a, "xyz", r));
+    let axis = unique(node, "axis", r).and_then(|a| vector_attr(a, "xyz", r));
     let mut limits = LimitsDesc::default();
-    if let Some(l) = child(node, "limit") {
+    if let Some(l) = unique(node, "limit", r) {
         limits.lower = number_attr(l, "lower", r, false);
         limits.upper = number_attr(l, "upper", r, false);
         limits.velocity = number_attr(l, "velocity", r, false);
         limits.effort = number_attr(l, "effort", r, false);
     }
     let mut actuator = ActuatorDesc::default();
-    if let Some(d) = child(node, "dynamics") {
+    if let Some(d) = unique(node, "dynamics", r) {
         actuator.viscous = number_attr(d, "damping", r, false);
         actuator.coulomb = number_attr(d, "friction", r, false);
     }
-    let mimic = child(node, "mimic").map(|m| m.range());
+    let mimic = unique(node, "mimic", r).map(|m| m.range());
     Some(JointDesc {
         name: name?,
         kind: kind?,
@@ -168,7 +168,7 @@ fn read_joint(node: Node<'_, '_>, r: &mut Reporter) -> Option<JointDesc> {
 /// `<origin xyz="..." rpy="..."/>` below `node`; both default to zero.
 fn read_origin(node: Node<'_, '_>, r: &mut Reporter) -> (Sp<[f64; 3]>, Sp<[f64; 3]>) {
     let zero = |span: Span| Sp::new([0.0; 3], span);
-    match child(node, "origin") {
+    match unique(node, "origin", r) {
         Some(o) => (
             vector_attr(o, "xyz", r).unwrap_or_else(|| zero(o.range())),
             vector_attr(o, "rpy", r).unwrap_or_else(|| zero(o.range())),
@@ -178,7 +178,7 @@ fn read_origin(node: Node<'_, '_>, r: &mut Reporter) -> (Sp<[f64; 3]>, Sp<[f64; 
 }
 
 fn link_ref(node: Node<'_, '_>, tag: &str, r: &mut Reporter) -> Option<Sp<String>> {
-    match child(node, tag) {
+    match unique(node, tag, r) {
         Some(c) => required_attr(c, "link", r),
         None => {
             r.error(
@@ -190,9 +190,23 @@ fn link_ref(node: Node<'_, '_>, tag: &str, r: &mut Reporter) -> Option<Sp<String
     }
 }
 
-fn child<'a, 'i>(node: Node<'a, 'i>, tag: &str) -> Option<Node<'a, 'i>> {
-    node.children()
-        .find(|c| c.is_element() && c.tag_name().name() == tag)
+/// The one `<tag>` child of `node`; a second one is an error (URDF allows one).
+fn unique<'a, 'i>(node: Node<'a, 'i>, tag: &str, r: &mut Reporter) -> Option<Node<'a, 'i>> {
+    let mut found = node
+        .children()
+        .filter(|c| c.is_element() && c.tag_name().name() == tag);
+    let first = found.next();
+    if let Some(second) = found.next() {
+        r.error(
+            second.range(),
+            format!("a second <{tag}> in <{}>", node.tag_name().name()),
+        )
+        .with_hint(format!(
+            "a <{}> has at most one <{tag}>; remove one",
+            node.tag_name().name()
+        ));
+    }
+    first
 }
 
 fn required_attr(node: Node<'_, '_>, key: &str, r: &mut Reporter) -> Option<Sp<String>> {

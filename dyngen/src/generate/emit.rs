@@ -256,6 +256,19 @@ impl Emitter<'_> {
     }
 
     fn literal(&self, value: f64) -> (TokenStream, Prec) {
+        if !value.is_finite() {
+            // Validation bounds every input, so this is unreachable in practice; if it ever
+            // happens the code still compiles and computes what the graph computes.
+            let ty = self.float_type();
+            let name = if value.is_nan() {
+                quote!(NAN)
+            } else if value > 0.0 {
+                quote!(INFINITY)
+            } else {
+                quote!(NEG_INFINITY)
+            };
+            return (quote!(#ty::#name), Prec::Atom);
+        }
         let lit = match self.float {
             Float::F64 => Literal::f64_unsuffixed(value.abs()),
             Float::F32 => Literal::f32_unsuffixed(value.abs() as f32),

@@ -22,7 +22,7 @@ pub enum Input {
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum Op {
-    /// A constant, stored as its bits (never -0.0, never NaN).
+    /// A constant, stored as its bits (never -0.0).
     Const(u64),
     Input(Input),
     Add(Id, Id),
@@ -96,7 +96,6 @@ impl Graph {
 
     pub fn lit(&mut self, value: f64) -> Id {
         let value = if value == 0.0 { 0.0 } else { value };
-        debug_assert!(!value.is_nan(), "NaN constant in an expression graph");
         self.intern(Op::Const(value.to_bits()))
     }
 

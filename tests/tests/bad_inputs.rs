@@ -1,0 +1,264 @@
+//! The bad-input corpus (tests/bad, see its README and expected.tsv) through every way in:
+//! the CLI, the build-script API and the macro expansion. Each must give the expected located
+//! error (or, in tests/bad/sanitised, a documented sanitisation), never panic, and finish in
+//! bounded time. Absurd sizes are generated here rather than committed.
+
+use dyngen::expand::{MacroInput, Source, expand};
+use dyngen::generate::Options;
+use std::path::{Path, PathBuf};
+use std::time::{Duration, Instant};
+
+const BOUND: Duration = Duration::from_secs(5);
+
+fn corpus() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("bad")
+}
+
+struct Row {
+    file: String,
+    exit: u8,
+    at: String,
+    substring: String,
+}
+
+fn rows() -> Vec<Row> {
+    let text = std::fs::read_to_string(corpus().join("expected.tsv")).expect("expected.tsv");
+    text.lines()
+        .skip(1)
+        .filter(|l| !l.trim().is_empty())
+        .map(|l| {
+            let f: Vec<&str> = l.split('\t').collect();
+            assert_eq!(f.len(), 4, "bad row {l:?}");
+            Row {
+                file: f[0].to_owned(),
+                exit: f[1].parse().expect("exit code"),
+                at: f[2].to_owned(),
+                substring: f[3].to_owned(),
+            }
+        })
+        .collect()
+}
+
+/// The first `error:` (or, for accepted files, `warning:`) line of a rendered report.
+fn first_line(report: &str, accepted: bool) -> &str {
+    let tag = if accepted { ": warning: " } else { ": error: " };
+    report
+        .lines()
+        .find(|l| l.contains(tag))
+        .unwrap_or_else(|| report.lines().next().unwrap_or(""))
+}
+
+fn check_location(row: &Row, path: &str, line: &str, via: &str) {
+    if row.at != "-" {
+        assert!(
+            line.starts_with(&format!("{path}:{}:", row.at)),
+            "{} via {via}: expected {}:{}, got {line:?}",
+            row.file,
+            path,
+            row.at
+        );
+    }
+    assert!(
+        line.contains(&row.substring),
+        "{} via {via}: expected {:?} in {line:?}",
+        row.file,
+        row.substring
+    );
+}
+
+#[test]
+fn every_corpus_file_gets_its_located_error_through_every_way_in() {
+    let rows = rows();
+    assert!(rows.len() >= 100, "the corpus has {} files", rows.len());
+    let listed: Vec<&str> = rows.iter().map(|r| r.file.as_str()).collect();
+    for entry in std::fs::read_dir(corpus()).unwrap() {
+        let name = entry.unwrap().file_name().into_string().unwrap();
+        if name.ends_with(".toml") || name.ends_with(".urdf") {
+            assert!(
+                listed.contains(&name.as_str()),
+                "{name} is not in expected.tsv"
+            );
+        }
+    }
+    for row in &rows {
+        let full = corpus().join(&row.file);
+        let path = full.to_str().unwrap().to_owned();
+        let accepted = row.exit == 0;
+        let start = Instant::now();
+
+        // CLI, in-process.
+        let args = vec!["check".to_owned(), path.clone()];
+        let mut out = Vec::new();
+        match dyngen::cli::run(&args, &mut out) {
+            Ok(()) => assert!(accepted, "{}: accepted by the CLI", row.file),
+            Err(f) => {
+                assert!(!accepted, "{}: refused by the CLI: {}", row.file, f.message);
+                assert_eq!(f.code, row.exit, "{}: exit status", row.file);
+                check_location(row, &path, first_line(&f.message, false), "cli");
+            }
+        }
+
+        // Build-script API.
+        match dyngen::build::generate_string(&full, &Options::default()) {
+            Ok(code) => {
+                assert!(accepted, "{}: accepted by the build API", row.file);
+                only_computes(&row.file, &code);
+            }
+            Err(e) => {
+                assert!(!accepted, "{}: refused by the build API: {e}", row.file);
+                check_location(row, &path, first_line(&e.to_string(), false), "build API");
+            }
+        }
+
+        // Macro expansion (what robot!() does), with the path relative to the corpus.
+        let input = MacroInput {
+            source: Source::Path(row.file.clone()),
+            options: Options::default(),
+        };
+        let expansion = expand(&input, &corpus());
+        if accepted {
+            assert!(
+                expansion.errors.is_empty(),
+                "{}: {:?}",
+                row.file,
+                expansion.errors
+            );
+        } else {
+            let first = expansion
+                .errors
+                .first()
+                .unwrap_or_else(|| panic!("{}: no macro error", row.file));
+            // The macro writes `path:line:col: message`, without a second "error:".
+            let line = first.lines().next().unwrap();
+            if row.at != "-" {
+                assert!(
+                    line.starts_with(&format!("{}:{}:", row.file, row.at)),
+                    "{} via macro: {line:?}",
+                    row.file
+                );
+            }
+            assert!(
+                line.contains(&row.substring),
+                "{} via macro: expected {:?} in {line:?}",
+                row.file,
+                row.substring
+            );
+            syn::parse2::<syn::File>(expansion.tokens).expect("stub items parse");
+        }
+        assert!(
+            start.elapsed() < BOUND,
+            "{}: took {:?}",
+            row.file,
+            start.elapsed()
+        );
+    }
+}
+
+/// Generated code for a sanitised description holds only the contract's items.
+fn only_computes(file: &str, code: &str) {
+    let parsed: syn::File = syn::parse_str(code)
+        .unwrap_or_else(|e| panic!("{file}: generated code does not parse: {e}"));
+    assert_eq!(parsed.items.len(), 1, "{file}: one module");
+    let syn::Item::Mod(module) = &parsed.items[0] else {
+        panic!("{file}: not a module")
+    };
+    let allowed = [
+        "DOF",
+        "JOINT_NAMES",
+        "joint",
+        "mass_matrix",
+        "coriolis_matrix",
+        "coriolis_vector",
+        "gravity",
+        "inverse_dynamics",
+        "forward_dynamics",
+        "kinetic_energy",
+        "potential_energy",
+        "sign",
+    ];
+    for item in &module.content.as_ref().expect("inline module").1 {
+        let name = match item {
+            syn::Item::Const(c) => c.ident.to_string(),
+            syn::Item::Fn(f) => f.sig.ident.to_string(),
+            syn::Item::Mod(m) => m.ident.to_string(),
+            other => panic!("{file}: unexpected item {}", quote::quote!(#other)),
+        };
+        assert!(
+            allowed.contains(&name.as_str()),
+            "{file}: unexpected item `{name}`"
+        );
+    }
+    assert!(
+        !code
+            .lines()
+            .any(|l| l.trim_start().starts_with("pub fn evil") || l.contains("process::exit")),
+        "{file}: injected code"
+    );
+}
+
+fn refused_with(text: &str, name: &str, message: &str) {
+    let start = Instant::now();
+    match dyngen::load_str(Path::new(name), text) {
+        Ok(_) => panic!("{name}: accepted"),
+        Err(e) => {
+            let e = e.to_string();
+            assert!(
+                e.contains(message),
+                "{name}: expected {message:?} in {}",
+                &e[..e.len().min(600)]
+            );
+            assert!(e.len() < 20_000, "{name}: a {}-byte report", e.len());
+        }
+    }
+    assert!(
+        start.elapsed() < BOUND,
+        "{name}: took {:?}",
+        start.elapsed()
+    );
+}
+
+#[test]
+fn absurd_sizes_get_clear_errors_quickly() {
+    let mut chain = String::from("[robot]\nname = \"long\"\n[[link]]\nname = \"l0\"\n");
+    for i in 1..=10_000 {
+        chain.push_str(&format!("[[link]]\nname = \"l{i}\"\nmass = 1\n[[joint]]\nname = \"j{i}\"\ntype = \"revolute\"\nparent = \"l{}\"\nchild = \"l{i}\"\n", i - 1));
+    }
+    refused_with(&chain, "chain.toml", "links or joints; the limit is 1024");
+
+    let long_name = "r".repeat(1_000_000);
+    refused_with(
+        &format!("[robot]\nname = \"{long_name}\"\n[[link]]\nname = \"base\"\n"),
+        "name.toml",
+        "the limit is 128",
+    );
+    refused_with(
+        &format!("<robot name=\"{long_name}\"><link name=\"a\"/></robot>"),
+        "name.urdf",
+        "the limit is 128",
+    );
+
+    let mut huge = String::from("[robot]\nname = \"big\"\n");
+    huge.push_str(&"# padding\n".repeat(500_000));
+    refused_with(
+        &huge,
+        "huge.toml",
+        "descriptions are limited to 4194304 bytes",
+    );
+
+    let deep = format!(
+        "[robot]\nname = \"deep\"\nx = {}{}\n",
+        "[".repeat(100_000),
+        "]".repeat(100_000)
+    );
+    refused_with(&deep, "deep.toml", "malformed TOML");
+
+    let mut moving = String::from("[robot]\nname = \"many\"\n[[link]]\nname = \"l0\"\n");
+    for i in 1..=65 {
+        moving.push_str(&format!("[[link]]\nname = \"l{i}\"\nmass = 1\ninertia = {{ ixx = 1, iyy = 1, izz = 1 }}\n[[joint]]\nname = \"j{i}\"\ntype = \"revolute\"\nparent = \"l{}\"\nchild = \"l{i}\"\n", i - 1));
+    }
+    refused_with(
+        &moving,
+        "many.toml",
+        "the robot has 65 moving joints; dyngen supports at most 64",
+    );
+}
