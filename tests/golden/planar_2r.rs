@@ -5,7 +5,7 @@
 // Operation counts per call:
 //   function            mul   add   neg   div  trig  sqrt
 //   mass_matrix            2     2     0     0     1     0
-//   coriolis_matrix       12     7     1     0     2     0
+//   coriolis_matrix        9     4     1     0     2     0
 //   coriolis_vector       16     8     0     0     2     0
 //   gravity               11     5     0     0     4     0
 //   inverse_dynamics      27    20     0     0     4     0
@@ -42,18 +42,15 @@ pub mod planar_2r {
     }
     /// The Christoffel-consistent Coriolis matrix C(q, qd), so that dM/dt = C + C^T (Echeandia-Wensing recursion).
     ///
-    /// Operations: 12 mul, 7 add, 1 neg, 0 div, 2 trig, 0 sqrt.
+    /// Operations: 9 mul, 4 add, 1 neg, 0 div, 2 trig, 0 sqrt.
     pub fn coriolis_matrix(q: &[f64; DOF], qd: &[f64; DOF]) -> [[f64; DOF]; DOF] {
         let (s1, c1) = ::libm::sincos(q[1]);
-        let x1 = qd[0] + qd[1];
-        let x2 = 1.5 * (qd[0] * c1);
-        let x3 = 0.6000000000000001 * x1;
-        let x4 = x2 + x3;
-        let x5 = s1 * (0.5 * (x2 - x3 - x4));
-        let x6 = 0.6000000000000001 * (qd[0] * s1)
-            + s1 * (0.5 * (x4 + (-0.6000000000000001 * x1 - x2)));
-        let x7 = -(s1 * (0.6000000000000001 * qd[1]));
-        [[x7, x5], [x6, 0.0]]
+        let x1 = 1.5 * (qd[0] * c1);
+        let x2 = 0.6000000000000001 * (qd[0] + qd[1]);
+        let x3 = 0.6000000000000001 * (qd[0] * s1);
+        let x4 = s1 * (0.5 * (x1 - x2 - (x1 + x2)));
+        let x5 = -(s1 * (0.6000000000000001 * qd[1]));
+        [[x5, x4], [x3, 0.0]]
     }
     /// C(q, qd) qd, the velocity-product torques (Newton-Euler with qdd = 0 and no gravity).
     ///
@@ -176,17 +173,15 @@ pub mod planar_2r {
         }
         /// The Christoffel-consistent Coriolis matrix C(q, qd), so that dM/dt = C + C^T (Echeandia-Wensing recursion).
         ///
-        /// Operations: 12 mul, 7 add, 1 neg, 0 div, 2 trig, 0 sqrt.
+        /// Operations: 9 mul, 4 add, 1 neg, 0 div, 2 trig, 0 sqrt.
         pub fn coriolis_matrix(q: &[f32; DOF], qd: &[f32; DOF]) -> [[f32; DOF]; DOF] {
             let (s1, c1) = ::libm::sincosf(q[1]);
-            let x1 = qd[0] + qd[1];
-            let x2 = 1.5 * (qd[0] * c1);
-            let x3 = 0.6 * x1;
-            let x4 = x2 + x3;
-            let x5 = s1 * (0.5 * (x2 - x3 - x4));
-            let x6 = 0.6 * (qd[0] * s1) + s1 * (0.5 * (x4 + (-0.6 * x1 - x2)));
-            let x7 = -(s1 * (0.6 * qd[1]));
-            [[x7, x5], [x6, 0.0]]
+            let x1 = 1.5 * (qd[0] * c1);
+            let x2 = 0.6 * (qd[0] + qd[1]);
+            let x3 = 0.6 * (qd[0] * s1);
+            let x4 = s1 * (0.5 * (x1 - x2 - (x1 + x2)));
+            let x5 = -(s1 * (0.6 * qd[1]));
+            [[x5, x4], [x3, 0.0]]
         }
         /// C(q, qd) qd, the velocity-product torques (Newton-Euler with qdd = 0 and no gravity).
         ///

@@ -5,7 +5,7 @@
 // Operation counts per call:
 //   function            mul   add   neg   div  trig  sqrt
 //   mass_matrix            2     2     0     0     1     0
-//   coriolis_matrix       20     9     0     0     2     0
+//   coriolis_matrix       19     9     0     0     2     0
 //   coriolis_vector       28    16     0     0     2     0
 //   gravity                0     0     0     0     0     0
 //   inverse_dynamics      45    33     0     0     2     0
@@ -44,7 +44,7 @@ pub mod scara_rrp {
     }
     /// The Christoffel-consistent Coriolis matrix C(q, qd), so that dM/dt = C + C^T (Echeandia-Wensing recursion).
     ///
-    /// Operations: 20 mul, 9 add, 0 neg, 0 div, 2 trig, 0 sqrt.
+    /// Operations: 19 mul, 9 add, 0 neg, 0 div, 2 trig, 0 sqrt.
     pub fn coriolis_matrix(q: &[f64; DOF], qd: &[f64; DOF]) -> [[f64; DOF]; DOF] {
         let (s1, c1) = ::libm::sincos(q[1]);
         let x1 = 0.4 * qd[0];
@@ -52,10 +52,11 @@ pub mod scara_rrp {
         let x3 = qd[0] + qd[1];
         let x4 = 11.0 * x2 + 2.65 * x3 + 1.15 * (x2 + 0.4 * x3);
         let x5 = 12.15 * x2;
-        let x6 = 0.4 * (s1 * (0.5 * (x5 - 3.11 * x3 - x4)));
-        let x7 = 3.11 * (s1 * x1) + 0.4 * (s1 * (0.5 * (x4 + (-3.11 * x3 - x5))));
-        let x8 = -0.4 * (s1 * (3.11 * qd[1]));
-        [[x8, x6, 0.0], [x7, 0.0, 0.0], [0.0, 0.0, 0.0]]
+        let x6 = 3.11 * x3;
+        let x7 = 0.4 * (s1 * (0.5 * (x5 - x6 - x4)));
+        let x8 = 3.11 * (s1 * x1) + 0.4 * (s1 * (0.5 * (x4 - (x5 + x6))));
+        let x9 = -0.4 * (s1 * (3.11 * qd[1]));
+        [[x9, x7, 0.0], [x8, 0.0, 0.0], [0.0, 0.0, 0.0]]
     }
     /// C(q, qd) qd, the velocity-product torques (Newton-Euler with qdd = 0 and no gravity).
     ///
@@ -205,7 +206,7 @@ pub mod scara_rrp {
         }
         /// The Christoffel-consistent Coriolis matrix C(q, qd), so that dM/dt = C + C^T (Echeandia-Wensing recursion).
         ///
-        /// Operations: 20 mul, 9 add, 0 neg, 0 div, 2 trig, 0 sqrt.
+        /// Operations: 19 mul, 9 add, 0 neg, 0 div, 2 trig, 0 sqrt.
         pub fn coriolis_matrix(q: &[f32; DOF], qd: &[f32; DOF]) -> [[f32; DOF]; DOF] {
             let (s1, c1) = ::libm::sincosf(q[1]);
             let x1 = 0.4 * qd[0];
@@ -213,10 +214,11 @@ pub mod scara_rrp {
             let x3 = qd[0] + qd[1];
             let x4 = 11.0 * x2 + 2.65 * x3 + 1.15 * (x2 + 0.4 * x3);
             let x5 = 12.15 * x2;
-            let x6 = 0.4 * (s1 * (0.5 * (x5 - 3.11 * x3 - x4)));
-            let x7 = 3.11 * (s1 * x1) + 0.4 * (s1 * (0.5 * (x4 + (-3.11 * x3 - x5))));
-            let x8 = -0.4 * (s1 * (3.11 * qd[1]));
-            [[x8, x6, 0.0], [x7, 0.0, 0.0], [0.0, 0.0, 0.0]]
+            let x6 = 3.11 * x3;
+            let x7 = 0.4 * (s1 * (0.5 * (x5 - x6 - x4)));
+            let x8 = 3.11 * (s1 * x1) + 0.4 * (s1 * (0.5 * (x4 - (x5 + x6))));
+            let x9 = -0.4 * (s1 * (3.11 * qd[1]));
+            [[x9, x7, 0.0], [x8, 0.0, 0.0], [0.0, 0.0, 0.0]]
         }
         /// C(q, qd) qd, the velocity-product torques (Newton-Euler with qdd = 0 and no gravity).
         ///

@@ -5,7 +5,7 @@
 // Operation counts per call:
 //   function            mul   add   neg   div  trig  sqrt
 //   mass_matrix            2     2     0     0     1     0
-//   coriolis_matrix       16     7     0     0     2     0
+//   coriolis_matrix       12     4     0     0     2     0
 //   coriolis_vector       18     8     0     0     2     0
 //   gravity                0     0     0     0     0     0
 //   inverse_dynamics      26    16     0     0     2     0
@@ -42,18 +42,16 @@ pub mod scara_simple {
     }
     /// The Christoffel-consistent Coriolis matrix C(q, qd), so that dM/dt = C + C^T (Echeandia-Wensing recursion).
     ///
-    /// Operations: 16 mul, 7 add, 0 neg, 0 div, 2 trig, 0 sqrt.
+    /// Operations: 12 mul, 4 add, 0 neg, 0 div, 2 trig, 0 sqrt.
     pub fn coriolis_matrix(q: &[f64; DOF], qd: &[f64; DOF]) -> [[f64; DOF]; DOF] {
         let (s1, c1) = ::libm::sincos(q[1]);
         let x1 = 0.4 * qd[0];
-        let x2 = qd[0] + qd[1];
-        let x3 = 12.15 * (c1 * x1);
-        let x4 = 2.73375 * x2;
-        let x5 = x3 + x4;
-        let x6 = 0.4 * (s1 * (0.5 * (x3 - x4 - x5)));
-        let x7 = 2.73375 * (s1 * x1) + 0.4 * (s1 * (0.5 * (x5 + (-2.73375 * x2 - x3))));
-        let x8 = -0.4 * (s1 * (2.73375 * qd[1]));
-        [[x8, x6], [x7, 0.0]]
+        let x2 = 12.15 * (c1 * x1);
+        let x3 = 2.73375 * (qd[0] + qd[1]);
+        let x4 = 2.73375 * (s1 * x1);
+        let x5 = 0.4 * (s1 * (0.5 * (x2 - x3 - (x2 + x3))));
+        let x6 = -0.4 * (s1 * (2.73375 * qd[1]));
+        [[x6, x5], [x4, 0.0]]
     }
     /// C(q, qd) qd, the velocity-product torques (Newton-Euler with qdd = 0 and no gravity).
     ///
@@ -170,19 +168,16 @@ pub mod scara_simple {
         }
         /// The Christoffel-consistent Coriolis matrix C(q, qd), so that dM/dt = C + C^T (Echeandia-Wensing recursion).
         ///
-        /// Operations: 16 mul, 7 add, 0 neg, 0 div, 2 trig, 0 sqrt.
+        /// Operations: 12 mul, 4 add, 0 neg, 0 div, 2 trig, 0 sqrt.
         pub fn coriolis_matrix(q: &[f32; DOF], qd: &[f32; DOF]) -> [[f32; DOF]; DOF] {
             let (s1, c1) = ::libm::sincosf(q[1]);
             let x1 = 0.4 * qd[0];
-            let x2 = qd[0] + qd[1];
-            let x3 = 12.15 * (c1 * x1);
-            let x4 = 2.73375 * x2;
-            let x5 = x3 + x4;
-            let x6 = 0.4 * (s1 * (0.5 * (x3 - x4 - x5)));
-            let x7 = 2.73375 * (s1 * x1)
-                + 0.4 * (s1 * (0.5 * (x5 + (-2.73375 * x2 - x3))));
-            let x8 = -0.4 * (s1 * (2.73375 * qd[1]));
-            [[x8, x6], [x7, 0.0]]
+            let x2 = 12.15 * (c1 * x1);
+            let x3 = 2.73375 * (qd[0] + qd[1]);
+            let x4 = 2.73375 * (s1 * x1);
+            let x5 = 0.4 * (s1 * (0.5 * (x2 - x3 - (x2 + x3))));
+            let x6 = -0.4 * (s1 * (2.73375 * qd[1]));
+            [[x6, x5], [x4, 0.0]]
         }
         /// C(q, qd) qd, the velocity-product torques (Newton-Euler with qdd = 0 and no gravity).
         ///

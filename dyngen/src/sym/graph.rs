@@ -255,8 +255,8 @@ impl Graph {
         match self.op(a) {
             Op::Neg(x) => x,
             Op::Sub(x, y) => self.intern(Op::Sub(y, x)),
-            Op::Mul(c, x) if self.constant(c).is_some() => {
-                let k = self.lit(-self.constant(c).unwrap_or(1.0));
+            Op::Mul(c, x) if self.constant(c).is_some_and(|c| c < 0.0) => {
+                let k = self.lit(-self.constant(c).unwrap_or(-1.0));
                 self.mul(k, x)
             }
             _ => self.intern(Op::Neg(a)),
