@@ -8,6 +8,7 @@ pub mod build;
 pub mod describe;
 pub mod diag;
 pub mod expand;
+pub mod fuzzing;
 pub mod generate;
 pub mod geom;
 pub mod ident;
