@@ -230,18 +230,17 @@ impl<S: Scalar> Inertia<S> {
         }
     }
 
-    /// This inertia turned by `Rz(q)` about the origin, given `cos q`, `sin q`, with the
-    /// double-angle form of `R I R^T` (9 multiplications instead of ~30):
-    /// `Ixx' = (Ixx + Iyy)/2 + (Ixx - Iyy)/2 cos 2q - Ixy sin 2q`, and so on.
+    /// This inertia turned by `Rz(q)` about the origin, given `cos q`, `sin q`. With
+    /// `d = Ixx - Iyy`: `Ixx' = Iyy + c^2 d - sin 2q Ixy`, `Iyy' = Ixx + Iyy - Ixx'`,
+    /// `Ixy' = cs d + cos 2q Ixy` (8 multiplications instead of ~30 for `R I R^T`).
     fn rotated_z<C: Context<S = S>>(&self, cx: &C, c: S, s: S) -> Self {
         let [xx, yy, zz, xy, xz, yz] = self.i;
-        let half_cos2 = c * c - cx.lit(0.5);
-        let half_sin2 = c * s;
-        let cos2 = half_cos2 + half_cos2;
-        let sin2 = half_sin2 + half_sin2;
-        let mean = cx.lit(0.5) * (xx + yy);
-        let diff = xx - yy;
-        let u = diff * half_cos2 - xy * sin2;
+        let cc = c * c;
+        let cs = c * s;
+        let cos2 = cc + cc - cx.lit(1.0);
+        let sin2 = cs + cs;
+        let d = xx - yy;
+        let w = cc * d - sin2 * xy;
         Inertia {
             m: self.m,
             h: [
@@ -250,10 +249,10 @@ impl<S: Scalar> Inertia<S> {
                 self.h[2],
             ],
             i: [
-                mean + u,
-                mean - u,
+                yy + w,
+                xx - w,
                 zz,
-                diff * half_sin2 + xy * cos2,
+                cs * d + cos2 * xy,
                 c * xz - s * yz,
                 s * xz + c * yz,
             ],
