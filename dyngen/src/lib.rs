@@ -4,6 +4,7 @@
 //! [`reference`] computes the dynamics plainly from the model, as the yardstick for the
 //! generated code. See `docs/ARCHITECTURE.md` for the map.
 
+pub mod analysis;
 pub mod build;
 pub mod describe;
 pub mod diag;
@@ -18,6 +19,7 @@ pub mod model;
 pub mod random;
 #[cfg(feature = "reference")]
 pub mod reference;
+pub mod trajectory;
 pub mod validate;
 
 pub use load::{LoadError, Loaded, load_path, load_str};

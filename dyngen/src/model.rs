@@ -88,14 +88,44 @@ pub struct Limits {
 }
 
 /// Drive-train parameters of one joint. Friction acts at the joint (output side):
-/// `tau_f = viscous * qd + coulomb * sign(qd)`. The rotor adds `gear_ratio^2 * rotor_inertia`
-/// to the diagonal of M (gyroscopic coupling of the rotor is neglected).
+/// `tau_f = viscous * qd + coulomb * s(qd)` with `s = sign`, or with
+/// `coulomb_smoothing = v_s > 0` the smooth `s(v) = v / sqrt(v^2 + v_s^2)` (for simulation
+/// with large steps). The rotor adds `gear_ratio^2 * rotor_inertia` to the diagonal of M
+/// (gyroscopic coupling of the rotor is neglected), a hydraulic piston its mass.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Actuator {
     pub gear_ratio: f64,
     pub rotor_inertia: f64,
     pub viscous: f64,
     pub coulomb: f64,
+    pub coulomb_smoothing: f64,
+    pub drive: Drive,
+}
+
+/// What the joint's input `u` is in the state model `x' = A(x) + B(x) u`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Drive {
+    /// `u` is the joint torque or force itself.
+    Torque,
+    /// Paper 004's DC motor, `u` its voltage: the joint receives
+    /// `n K / R u - n^2 (K^2 / R + Kd) qd`.
+    DcMotor {
+        resistance: f64,
+        torque_constant: f64,
+        viscous: f64,
+    },
+    /// Paper 004's electro-hydraulic actuator, `u` the servo-valve current: the joint
+    /// receives `S p`, and the load pressure obeys
+    /// `p' = 4 b / V (Kq u - (Kc + C) p - S qd)`.
+    Hydraulic {
+        piston_area: f64,
+        piston_mass: f64,
+        leakage: f64,
+        bulk_modulus: f64,
+        volume: f64,
+        flow_gain: f64,
+        pressure_gain: f64,
+    },
 }
 
 impl Default for Actuator {
@@ -105,14 +135,33 @@ impl Default for Actuator {
             rotor_inertia: 0.0,
             viscous: 0.0,
             coulomb: 0.0,
+            coulomb_smoothing: 0.0,
+            drive: Drive::Torque,
         }
     }
 }
 
 impl Actuator {
-    /// The rotor inertia seen at the joint, `n^2 I_r`.
+    /// The drive-train inertia seen at the joint: `n^2 I_r`, plus a hydraulic piston's mass.
     pub fn reflected_inertia(&self) -> f64 {
-        self.gear_ratio * self.gear_ratio * self.rotor_inertia
+        let piston = match self.drive {
+            Drive::Hydraulic { piston_mass, .. } => piston_mass,
+            _ => 0.0,
+        };
+        self.gear_ratio * self.gear_ratio * self.rotor_inertia + piston
+    }
+
+    /// The smoothed or exact direction of Coulomb friction at joint velocity `v`.
+    pub fn coulomb_direction(&self, v: f64) -> f64 {
+        if self.coulomb_smoothing > 0.0 {
+            v / (v * v + self.coulomb_smoothing * self.coulomb_smoothing).sqrt()
+        } else if v > 0.0 {
+            1.0
+        } else if v < 0.0 {
+            -1.0
+        } else {
+            0.0
+        }
     }
 }
 

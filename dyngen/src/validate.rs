@@ -548,7 +548,13 @@ fn check_limits(
 fn check_actuator(joint: &JointDesc, kind: Option<Kind>, r: &mut Reporter) -> Actuator {
     let a = &joint.actuator;
     let mut out = Actuator::default();
-    let given = [&a.gear_ratio, &a.rotor_inertia, &a.viscous, &a.coulomb];
+    let given = [
+        &a.gear_ratio,
+        &a.rotor_inertia,
+        &a.viscous,
+        &a.coulomb,
+        &a.coulomb_smoothing,
+    ];
     if kind == Some(Kind::Fixed) {
         if let Some(v) = given
             .iter()
@@ -560,6 +566,16 @@ fn check_actuator(joint: &JointDesc, kind: Option<Kind>, r: &mut Reporter) -> Ac
                 format!("fixed joint {:?} has actuator parameters", joint.name.value),
             )
             .with_hint("a fixed joint has no motion to drive; remove them or make the joint move");
+        }
+        let drive = a.dc_motor.as_ref().map(|d| &d.span);
+        if let Some(span) = drive.or(a.hydraulic.as_ref().map(|h| &h.span)) {
+            r.error(
+                span.clone(),
+                format!("fixed joint {:?} has a drive", joint.name.value),
+            )
+            .with_hint(
+                "a fixed joint has no motion to drive; remove the table or make the joint move",
+            );
         }
         return out;
     }
@@ -592,7 +608,111 @@ fn check_actuator(joint: &JointDesc, kind: Option<Kind>, r: &mut Reporter) -> Ac
             }
         }
     }
+    if let Some(v) = &a.coulomb_smoothing {
+        out.coulomb_smoothing = non_negative(v, "coulomb_smoothing", limits::MAX_MAGNITUDE, r);
+    }
+    let moving = match kind {
+        Some(Kind::Moving(k, _)) => Some(k),
+        _ => None,
+    };
+    match (&a.dc_motor, &a.hydraulic) {
+        (Some(_), Some(h)) => {
+            r.error(
+                h.span.clone(),
+                format!(
+                    "joint {:?} has both a DC motor and a hydraulic actuator",
+                    joint.name.value
+                ),
+            )
+            .with_hint("a joint has one drive: keep `dc_motor` or `hydraulic`");
+        }
+        (Some(d), None) => {
+            if moving == Some(JointKind::Prismatic) {
+                r.error(d.span.clone(), format!("prismatic joint {:?} has a DC motor", joint.name.value))
+                    .with_hint("the DC-motor model drives a revolute joint; a linear joint takes `hydraulic`, or a plain force input without a drive table");
+            }
+            let resistance = positive(&d.resistance, "resistance", limits::MAX_MAGNITUDE, r);
+            let torque_constant = positive(
+                &d.torque_constant,
+                "torque_constant",
+                limits::MAX_MAGNITUDE,
+                r,
+            );
+            let viscous = d.viscous.as_ref().map_or(0.0, |v| {
+                non_negative(v, "viscous", limits::MAX_MAGNITUDE, r)
+            });
+            out.drive = Drive::DcMotor {
+                resistance,
+                torque_constant,
+                viscous,
+            };
+        }
+        (None, Some(h)) => {
+            if moving == Some(JointKind::Revolute) {
+                r.error(h.span.clone(), format!("revolute joint {:?} has a hydraulic piston", joint.name.value))
+                    .with_hint("the hydraulic model drives a prismatic joint; a revolute joint takes `dc_motor`");
+            }
+            if let Some(n) = a.gear_ratio.as_ref().filter(|_| out.gear_ratio != 1.0) {
+                r.error(n.span.clone(), "a hydraulic piston has no gear ratio")
+                    .with_hint("the piston drives the joint directly; remove `gear_ratio`");
+            }
+            let opt = |v: &Option<Sp<f64>>, what: &str, r: &mut Reporter| {
+                v.as_ref()
+                    .map_or(0.0, |v| non_negative(v, what, limits::MAX_MAGNITUDE, r))
+            };
+            out.drive = Drive::Hydraulic {
+                piston_area: positive(&h.piston_area, "piston_area", limits::MAX_MAGNITUDE, r),
+                piston_mass: opt(&h.piston_mass, "piston_mass", r),
+                leakage: opt(&h.leakage, "leakage", r),
+                bulk_modulus: positive(&h.bulk_modulus, "bulk_modulus", MAX_BULK_MODULUS, r),
+                volume: positive(&h.volume, "volume", limits::MAX_MAGNITUDE, r),
+                flow_gain: positive(&h.flow_gain, "flow_gain", limits::MAX_MAGNITUDE, r),
+                pressure_gain: opt(&h.pressure_gain, "pressure_gain", r),
+            };
+        }
+        (None, None) => {}
+    }
     out
+}
+
+/// Oil is about 1.5e9 Pa, steel 1.6e11: the bulk modulus is the one quantity allowed past
+/// `limits::MAX_MAGNITUDE`.
+const MAX_BULK_MODULUS: f64 = 1e12;
+
+/// A drive parameter that must be finite and above zero (a missing one was reported by the
+/// front end, and becomes 1 so that validation goes on).
+fn positive(v: &Option<Sp<f64>>, what: &str, max: f64, r: &mut Reporter) -> f64 {
+    let Some(v) = v else { return 1.0 };
+    let x = non_negative(v, what, max, r);
+    if x == 0.0 && v.value == 0.0 {
+        r.error(v.span.clone(), format!("`{what}` is 0"))
+            .with_hint("this drive parameter divides or scales the model; give its measured value");
+    }
+    x
+}
+
+fn non_negative(v: &Sp<f64>, what: &str, max: f64, r: &mut Reporter) -> f64 {
+    if !v.value.is_finite() {
+        r.error(v.span.clone(), format!("`{what}` is {}", v.value))
+            .with_hint("write a finite number");
+        0.0
+    } else if v.value.abs() > max {
+        r.error(
+            v.span.clone(),
+            format!("`{what}` = {} is beyond {max:e}", v.value),
+        )
+        .with_hint("drive parameters are in SI units (ohm, N m/A, m^2, Pa, m^3)");
+        0.0
+    } else if v.value < 0.0 {
+        r.error(
+            v.span.clone(),
+            format!("`{what}` is negative ({})", v.value),
+        )
+        .with_hint("drive parameters are zero or positive");
+        0.0
+    } else {
+        v.value
+    }
 }
 
 /// The tree's shape: the root link and, for each link, its child joints in file order.

@@ -11,7 +11,9 @@
 //! | [`inverse_dynamics`] | RNEA + rotor + friction | everything |
 //! | [`forward_dynamics`] | CRBA, RNEA bias, tree-sparse `L^T D L` | everything |
 //! | [`kinetic_energy`], [`potential_energy`] | body velocities, heights | rotors; gravity and forces |
+//! | [`drive::state_derivative`] | drive laws + forward dynamics | paper 004's actuator models |
 
+pub mod drive;
 pub mod prepare;
 pub mod spatial;
 
@@ -136,13 +138,21 @@ pub fn gravity<C: Context>(cx: &C, m: &Model, q: &[C::S]) -> Vec<C::S> {
     rnea(cx, m, q, &zero, &zero, true)
 }
 
-/// Joint friction `viscous qd + coulomb sign(qd)`.
+/// Joint friction `viscous qd + coulomb s(qd)`: `s = sign`, or `v / sqrt(v^2 + v_s^2)` where
+/// the joint has a Coulomb smoothing velocity `v_s`.
 pub fn friction<C: Context>(cx: &C, m: &Model, qd: &[C::S]) -> Vec<C::S> {
     use crate::sym::Scalar;
     m.joints
         .iter()
         .zip(qd)
-        .map(|(j, &v)| cx.lit(j.viscous) * v + cx.lit(j.coulomb) * v.sign())
+        .map(|(j, &v)| {
+            let direction = if j.smoothing > 0.0 {
+                v / (v * v + cx.lit(j.smoothing * j.smoothing)).sqrt()
+            } else {
+                v.sign()
+            };
+            cx.lit(j.viscous) * v + cx.lit(j.coulomb) * direction
+        })
         .collect()
 }
 

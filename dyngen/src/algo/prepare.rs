@@ -8,7 +8,7 @@
 //! permutations to within 1e-9 were already made exact by validation).
 
 use crate::geom::{self, Mat3, Vec3};
-use crate::model::{JointKind, Robot};
+use crate::model::{Drive, JointKind, Robot};
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Kind {
@@ -33,6 +33,10 @@ pub struct JointModel {
     pub reflected: f64,
     pub viscous: f64,
     pub coulomb: f64,
+    pub gear_ratio: f64,
+    /// `v_s` of the smooth Coulomb law, 0 for `sign`.
+    pub smoothing: f64,
+    pub drive: Drive,
 }
 
 #[derive(Debug, Clone)]
@@ -83,6 +87,9 @@ impl Model {
                     reflected: j.actuator.reflected_inertia(),
                     viscous: j.actuator.viscous,
                     coulomb: j.actuator.coulomb,
+                    gear_ratio: j.actuator.gear_ratio,
+                    smoothing: j.actuator.coulomb_smoothing,
+                    drive: j.actuator.drive,
                 }
             })
             .collect();
@@ -106,6 +113,23 @@ impl Model {
 
     pub fn dof(&self) -> usize {
         self.joints.len()
+    }
+
+    /// True when some joint names a drive model, so the state model is generated.
+    pub fn has_drives(&self) -> bool {
+        self.joints.iter().any(|j| j.drive != Drive::Torque)
+    }
+
+    /// The joints whose hydraulic load pressure is a state, in coordinate order.
+    pub fn pressure_joints(&self) -> Vec<usize> {
+        (0..self.dof())
+            .filter(|&i| matches!(self.joints[i].drive, Drive::Hydraulic { .. }))
+            .collect()
+    }
+
+    /// Length of the state `x = (q, qd, p)`.
+    pub fn state_len(&self) -> usize {
+        2 * self.dof() + self.pressure_joints().len()
     }
 
     /// The chain of ancestors of joint `i`, nearest first (excluding `i`).

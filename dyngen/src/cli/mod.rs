@@ -3,7 +3,9 @@
 //! Built only with the `cli` feature, so that build-dependency users of dyngen never compile
 //! JSON or argument handling.
 
+mod analyze;
 mod eval;
+mod plot;
 
 use crate::generate::{Options, ScalarType};
 use crate::load::{LoadError, Loaded, load_path};
@@ -21,6 +23,16 @@ usage:
   dyngen generate PATH [--scalar f64|f32|both] [--module NAME] [-o FILE]
                                          write the generated Rust module
   dyngen stats PATH                      operation counts of every generated function
+  dyngen analyze PATH TRAJECTORY [--out DIR]
+                                         peak, RMS, power, energy and limit check per joint;
+                                         writes DIR/analysis.csv and torque, velocity and
+                                         power plots (.svg); DIR defaults to target/dyngen/ROBOT
+  dyngen simulate PATH TRAJECTORY --controller ctc [--kp K] [--kd K] [--dt S]
+        [--mismatch R] [--unmodelled-friction] [--offset Q] [--out DIR]
+                                         computed-torque tracking (RK4); K and Q are one
+                                         number or one per joint (comma-separated); defaults
+                                         K_P 50, K_D 100 (paper 003), dt 0.001 s, offset 0;
+                                         writes DIR/simulation.csv, tracking_error.svg, torque.svg
   dyngen help                            this text
 
 exit status: 0 on success, 1 when the description or input is invalid, 2 on usage errors";
@@ -114,6 +126,56 @@ pub fn run(args: &[String], out: &mut dyn Write) -> Result<(), Failure> {
             let path = args.path()?;
             args.finish()?;
             stats(&path, out)
+        }
+        "analyze" => {
+            let out_dir = args.value("--out")?.map(PathBuf::from);
+            let path = args.path()?;
+            let trajectory = args.positional("TRAJECTORY file")?;
+            args.finish()?;
+            let inputs = analyze::inputs(&path, &trajectory, out_dir)?;
+            analyze::analyze(&inputs, out)
+        }
+        "simulate" => {
+            match args.value("--controller")?.as_deref() {
+                Some("ctc") => {}
+                Some(other) => {
+                    return Err(Failure::usage(format!(
+                        "--controller takes ctc (computed torque), not {other:?}"
+                    )));
+                }
+                None => return Err(Failure::usage("simulate needs --controller ctc")),
+            }
+            let kp = args.value("--kp")?;
+            let kd = args.value("--kd")?;
+            let offset = args.value("--offset")?;
+            let dt = number(args.value("--dt")?, "--dt", 1e-3)?;
+            let mismatch = number(args.value("--mismatch")?, "--mismatch", 0.0)?;
+            let unmodelled_friction = args.flag("--unmodelled-friction");
+            let out_dir = args.value("--out")?.map(PathBuf::from);
+            let path = args.path()?;
+            let trajectory = args.positional("TRAJECTORY file")?;
+            args.finish()?;
+            if !(dt > 0.0 && dt.is_finite()) {
+                return Err(Failure::usage(format!(
+                    "--dt must be a positive step in seconds, not {dt}"
+                )));
+            }
+            if !(mismatch > -1.0 && mismatch.is_finite()) {
+                return Err(Failure::usage(format!(
+                    "--mismatch is the controller's relative mass error, above -1, not {mismatch}"
+                )));
+            }
+            let inputs = analyze::inputs(&path, &trajectory, out_dir)?;
+            let n = inputs.robot.dof();
+            let options = analyze::SimulateOptions {
+                kp: per_joint(kp, "--kp", 50.0, n)?,
+                kd: per_joint(kd, "--kd", 100.0, n)?,
+                dt,
+                mismatch,
+                unmodelled_friction,
+                offset: per_joint(offset, "--offset", 0.0, n)?,
+            };
+            analyze::simulate(&inputs, &options, out)
         }
         "help" | "--help" | "-h" => {
             write_out(out, USAGE)?;
@@ -210,6 +272,42 @@ fn write_out(out: &mut dyn Write, text: &str) -> Result<(), Failure> {
         .map_err(|e| Failure::invalid(format!("error: cannot write output: {e}")))
 }
 
+/// A number option, or its default.
+fn number(value: Option<String>, key: &str, default: f64) -> Result<f64, Failure> {
+    match value {
+        None => Ok(default),
+        Some(v) => v
+            .trim()
+            .parse::<f64>()
+            .ok()
+            .filter(|x| x.is_finite())
+            .ok_or_else(|| Failure::usage(format!("{key} takes a number, not {v:?}"))),
+    }
+}
+
+/// One number for every joint, or a comma-separated list with one per joint.
+fn per_joint(
+    value: Option<String>,
+    key: &str,
+    default: f64,
+    n: usize,
+) -> Result<Vec<f64>, Failure> {
+    let Some(v) = value else {
+        return Ok(vec![default; n]);
+    };
+    let items: Vec<f64> = v
+        .split(',')
+        .map(|x| number(Some(x.to_owned()), key, default))
+        .collect::<Result<_, _>>()?;
+    match items.len() {
+        1 => Ok(vec![items[0]; n]),
+        len if len == n => Ok(items),
+        len => Err(Failure::usage(format!(
+            "{key} has {len} values; give one, or one per joint ({n})"
+        ))),
+    }
+}
+
 /// A small argument reader: positional path, `--key value` options, flags.
 struct Args<'a> {
     rest: Vec<&'a str>,
@@ -228,6 +326,15 @@ impl<'a> Args<'a> {
             .iter()
             .position(|a| !a.starts_with("--"))
             .ok_or_else(|| Failure::usage("missing PATH of a robot description"))?;
+        Ok(PathBuf::from(self.rest.remove(at)))
+    }
+
+    fn positional(&mut self, what: &str) -> Result<PathBuf, Failure> {
+        let at = self
+            .rest
+            .iter()
+            .position(|a| !a.starts_with("--"))
+            .ok_or_else(|| Failure::usage(format!("missing {what}")))?;
         Ok(PathBuf::from(self.rest.remove(at)))
     }
 

@@ -139,6 +139,43 @@ pub struct ActuatorDesc {
     pub rotor_inertia: Option<Sp<f64>>,
     pub viscous: Option<Sp<f64>>,
     pub coulomb: Option<Sp<f64>>,
+    pub coulomb_smoothing: Option<Sp<f64>>,
+    pub dc_motor: Option<DcMotorDesc>,
+    pub hydraulic: Option<HydraulicDesc>,
+}
+
+/// Paper 004's permanent-magnet DC motor with negligible inductance. The rotor inertia and
+/// the gear ratio are the actuator's own `rotor_inertia` and `gear_ratio`.
+#[derive(Debug, Clone)]
+pub struct DcMotorDesc {
+    /// R, ohm.
+    pub resistance: Option<Sp<f64>>,
+    /// K, N m/A (equal to the back-EMF constant in V s/rad).
+    pub torque_constant: Option<Sp<f64>>,
+    /// Kd, viscous friction on the motor shaft, N m s/rad.
+    pub viscous: Option<Sp<f64>>,
+    pub span: Span,
+}
+
+/// Paper 004's third-order linearised electro-hydraulic actuator (servo-valve and piston).
+/// Its viscous friction B is the actuator's `viscous`.
+#[derive(Debug, Clone)]
+pub struct HydraulicDesc {
+    /// S, m^2.
+    pub piston_area: Option<Sp<f64>>,
+    /// m, kg: moves with the joint, added to the diagonal of M.
+    pub piston_mass: Option<Sp<f64>>,
+    /// C, oil leakage, m^3/(s Pa).
+    pub leakage: Option<Sp<f64>>,
+    /// b, oil bulk modulus, Pa.
+    pub bulk_modulus: Option<Sp<f64>>,
+    /// V, trapped oil volume, m^3.
+    pub volume: Option<Sp<f64>>,
+    /// Kq, servo-valve flow gain, m^3/(s A).
+    pub flow_gain: Option<Sp<f64>>,
+    /// Kc, servo-valve flow-pressure coefficient, m^3/(s Pa).
+    pub pressure_gain: Option<Sp<f64>>,
+    pub span: Span,
 }
 
 /// A payload rigidly attached to a link, or a constant force on it.

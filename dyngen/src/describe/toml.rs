@@ -10,7 +10,7 @@ use crate::diag::{Diagnostics, Reporter};
 use ::toml::de::{DeTable, DeValue};
 use serde_spanned::Spanned;
 
-type Value<'a> = Spanned<DeValue<'a>>;
+pub(crate) type Value<'a> = Spanned<DeValue<'a>>;
 
 /// Parses a TOML description. Returns the description and every problem found; the
 /// description is `None` when the file could not be read as a robot at all.
@@ -229,6 +229,29 @@ fn read_joint(t: &mut TableReader<'_, '_>, r: &mut Reporter) -> Option<JointDesc
         actuator.rotor_inertia = a.optional_number("rotor_inertia", Dimension::Inertia, r);
         actuator.viscous = a.optional_number("viscous", Dimension::Damping, r);
         actuator.coulomb = a.optional_number("coulomb", Dimension::Torque, r);
+        actuator.coulomb_smoothing = a.optional_number("coulomb_smoothing", Dimension::Ratio, r);
+        if let Some(mut d) = a.optional_table("dc_motor", r) {
+            actuator.dc_motor = Some(DcMotorDesc {
+                resistance: d.number("resistance", Dimension::Ratio, r),
+                torque_constant: d.number("torque_constant", Dimension::Ratio, r),
+                viscous: d.optional_number("viscous", Dimension::Ratio, r),
+                span: d.span.clone(),
+            });
+            d.finish(r);
+        }
+        if let Some(mut h) = a.optional_table("hydraulic", r) {
+            actuator.hydraulic = Some(HydraulicDesc {
+                piston_area: h.number("piston_area", Dimension::Ratio, r),
+                piston_mass: h.optional_number("piston_mass", Dimension::Mass, r),
+                leakage: h.optional_number("leakage", Dimension::Ratio, r),
+                bulk_modulus: h.number("bulk_modulus", Dimension::Ratio, r),
+                volume: h.number("volume", Dimension::Ratio, r),
+                flow_gain: h.number("flow_gain", Dimension::Ratio, r),
+                pressure_gain: h.optional_number("pressure_gain", Dimension::Ratio, r),
+                span: h.span.clone(),
+            });
+            h.finish(r);
+        }
         a.finish(r);
     }
     Some(JointDesc {
@@ -275,9 +298,9 @@ fn read_load(t: &mut TableReader<'_, '_>, r: &mut Reporter) -> Option<LoadDesc> 
 }
 
 /// Reads one table, remembering which keys were used so that unknown keys can be reported.
-struct TableReader<'a, 'i> {
+pub(crate) struct TableReader<'a, 'i> {
     table: &'a DeTable<'i>,
-    span: Span,
+    pub(crate) span: Span,
     what: &'static str,
     /// Keys asked for: the keys this table accepts.
     used: Vec<String>,
@@ -286,7 +309,7 @@ struct TableReader<'a, 'i> {
 }
 
 impl<'a, 'i> TableReader<'a, 'i> {
-    fn new(table: &'a DeTable<'i>, span: Span, what: &'static str) -> Self {
+    pub(crate) fn new(table: &'a DeTable<'i>, span: Span, what: &'static str) -> Self {
         TableReader {
             table,
             span,
@@ -296,11 +319,11 @@ impl<'a, 'i> TableReader<'a, 'i> {
         }
     }
 
-    fn has(&self, key: &str) -> bool {
+    pub(crate) fn has(&self, key: &str) -> bool {
         self.table.get(key).is_some()
     }
 
-    fn get(&mut self, key: &'static str) -> Option<&'a Value<'i>> {
+    pub(crate) fn get(&mut self, key: &'static str) -> Option<&'a Value<'i>> {
         self.used.push(key.to_owned());
         self.table.get(key)
     }
@@ -337,7 +360,7 @@ impl<'a, 'i> TableReader<'a, 'i> {
         );
     }
 
-    fn string(&mut self, key: &'static str, r: &mut Reporter) -> Option<Sp<String>> {
+    pub(crate) fn string(&mut self, key: &'static str, r: &mut Reporter) -> Option<Sp<String>> {
         let Some(v) = self.get(key) else {
             self.missing(key, r);
             return None;
@@ -351,7 +374,25 @@ impl<'a, 'i> TableReader<'a, 'i> {
         }
     }
 
-    fn number(&mut self, key: &'static str, dim: Dimension, r: &mut Reporter) -> Option<Sp<f64>> {
+    pub(crate) fn optional_string(
+        &mut self,
+        key: &'static str,
+        r: &mut Reporter,
+    ) -> Option<Sp<String>> {
+        if self.has(key) {
+            self.string(key, r)
+        } else {
+            self.used.push(key.to_owned());
+            None
+        }
+    }
+
+    pub(crate) fn number(
+        &mut self,
+        key: &'static str,
+        dim: Dimension,
+        r: &mut Reporter,
+    ) -> Option<Sp<f64>> {
         if !self.has(key) {
             self.used.push(key.to_owned());
             self.missing(key, r);
@@ -360,7 +401,7 @@ impl<'a, 'i> TableReader<'a, 'i> {
         self.optional_number(key, dim, r)
     }
 
-    fn optional_number(
+    pub(crate) fn optional_number(
         &mut self,
         key: &'static str,
         dim: Dimension,
@@ -470,7 +511,11 @@ impl<'a, 'i> TableReader<'a, 'i> {
         }
     }
 
-    fn table(&mut self, key: &'static str, r: &mut Reporter) -> Option<TableReader<'a, 'i>> {
+    pub(crate) fn table(
+        &mut self,
+        key: &'static str,
+        r: &mut Reporter,
+    ) -> Option<TableReader<'a, 'i>> {
         if !self.has(key) {
             self.used.push(key.to_owned());
             return None;
@@ -478,7 +523,7 @@ impl<'a, 'i> TableReader<'a, 'i> {
         self.optional_table(key, r)
     }
 
-    fn optional_table(
+    pub(crate) fn optional_table(
         &mut self,
         key: &'static str,
         r: &mut Reporter,
@@ -493,7 +538,11 @@ impl<'a, 'i> TableReader<'a, 'i> {
         }
     }
 
-    fn array_of_tables(&mut self, key: &'static str, r: &mut Reporter) -> Vec<TableReader<'a, 'i>> {
+    pub(crate) fn array_of_tables(
+        &mut self,
+        key: &'static str,
+        r: &mut Reporter,
+    ) -> Vec<TableReader<'a, 'i>> {
         let Some(v) = self.get(key) else {
             return Vec::new();
         };
@@ -520,7 +569,7 @@ impl<'a, 'i> TableReader<'a, 'i> {
     }
 
     /// Reports keys that no reader asked for.
-    fn finish(&mut self, r: &mut Reporter) {
+    pub(crate) fn finish(&mut self, r: &mut Reporter) {
         for (key, _) in self.table.iter() {
             let name: &str = key.get_ref();
             if self.used.iter().chain(&self.misspelt).any(|u| u == name) {
@@ -546,11 +595,19 @@ fn table_name(key: &str) -> &'static str {
         "dh" => "the dh table",
         "limits" => "the limits table",
         "actuator" => "the actuator table",
+        "trajectory" => "[trajectory]",
+        "dc_motor" => "the dc_motor table",
+        "hydraulic" => "the hydraulic table",
         _ => "a table",
     }
 }
 
-fn read_number(v: &Value<'_>, dim: Dimension, key: &str, r: &mut Reporter) -> Option<Sp<f64>> {
+pub(crate) fn read_number(
+    v: &Value<'_>,
+    dim: Dimension,
+    key: &str,
+    r: &mut Reporter,
+) -> Option<Sp<f64>> {
     let span = v.span();
     let value = match v.get_ref() {
         DeValue::Integer(i) => match i64::from_str_radix(i.as_str(), i.radix()) {
@@ -588,7 +645,7 @@ fn read_number(v: &Value<'_>, dim: Dimension, key: &str, r: &mut Reporter) -> Op
     Some(Sp::new(value, span))
 }
 
-fn array_of<'a, 'i>(
+pub(crate) fn array_of<'a, 'i>(
     v: &'a Value<'i>,
     len: usize,
     key: &str,
@@ -610,7 +667,13 @@ fn array_of<'a, 'i>(
     }
 }
 
-fn wrong_type(v: &Value<'_>, found: &DeValue<'_>, expected: &str, key: &str, r: &mut Reporter) {
+pub(crate) fn wrong_type(
+    v: &Value<'_>,
+    found: &DeValue<'_>,
+    expected: &str,
+    key: &str,
+    r: &mut Reporter,
+) {
     r.error(
         v.span(),
         format!("`{key}` should be {expected}, found {}", found.type_str()),

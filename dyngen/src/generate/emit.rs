@@ -110,15 +110,15 @@ pub fn function(traced: &Traced, float: Float, math: Math) -> EmittedFunction {
             }
         }
     }
-    let n = (traced.outputs.len() as f64).sqrt() as usize;
+    let columns = traced.columns;
     let result = match traced.shape {
         Shape::Scalar => e.expr(traced.outputs[0]).0,
-        Shape::Vector => {
+        Shape::Vector | Shape::State => {
             let items = traced.outputs.iter().map(|&o| e.expr(o).0);
             quote!([#(#items),*])
         }
-        Shape::Matrix => {
-            let rows = traced.outputs.chunks(n.max(1)).map(|row| {
+        Shape::Matrix | Shape::StateByInput => {
+            let rows = traced.outputs.chunks(columns.max(1)).map(|row| {
                 let items = row.iter().map(|&o| e.expr(o).0);
                 quote!([#(#items),*])
             });
@@ -132,13 +132,19 @@ pub fn function(traced: &Traced, float: Float, math: Math) -> EmittedFunction {
         if !uses_arg(graph, &live, *arg) {
             unused.push(quote!(let _ = #name;));
         }
-        quote!(#name: &[#float_ty; DOF])
+        if arg.is_state() {
+            quote!(#name: &[#float_ty; STATE])
+        } else {
+            quote!(#name: &[#float_ty; DOF])
+        }
     });
     let params: Vec<TokenStream> = params.collect();
     let ret = match traced.shape {
         Shape::Scalar => quote!(#float_ty),
         Shape::Vector => quote!([#float_ty; DOF]),
         Shape::Matrix => quote!([[#float_ty; DOF]; DOF]),
+        Shape::State => quote!([#float_ty; STATE]),
+        Shape::StateByInput => quote!([[#float_ty; DOF]; STATE]),
     };
     let counts = Counts::of(graph, &traced.outputs);
     let doc = [
@@ -170,6 +176,8 @@ fn uses_arg(graph: &Graph, live: &[bool], arg: Arg) -> bool {
                 | (Op::Input(Input::Qd(_)), Arg::Qd)
                 | (Op::Input(Input::Qdd(_)), Arg::Qdd)
                 | (Op::Input(Input::Tau(_)), Arg::Tau)
+                | (Op::Input(Input::X(_)), Arg::X)
+                | (Op::Input(Input::U(_)), Arg::U)
         )
     })
 }
@@ -305,6 +313,8 @@ impl Emitter<'_> {
             Op::Input(Input::Qd(i)) => input("qd", i),
             Op::Input(Input::Qdd(i)) => input("qdd", i),
             Op::Input(Input::Tau(i)) => input("tau", i),
+            Op::Input(Input::X(i)) => input("x", i),
+            Op::Input(Input::U(i)) => input("u", i),
             Op::Add(a, b) | Op::Sub(a, b) => {
                 let sub = matches!(self.graph.op(id), Op::Sub(..));
                 // x + (-c) is written x - c, and x - (-c) as x + c: the same IEEE result.

@@ -104,6 +104,24 @@ fn assemble(
         let doc = format!(" Index of joint {:?}.", j.name);
         quote!(#[doc = #doc] pub const #ident: usize = #i;)
     });
+    let model = Model::new(robot);
+    let state = model.has_drives().then(|| {
+        let len = Literal::usize_unsuffixed(model.state_len());
+        quote! {
+            /// Length of the state `x = (q, qd, p)` of the robot-and-drive model: joint
+            /// positions, joint velocities, then the load pressure of each hydraulic joint.
+            pub const STATE: usize = #len;
+        }
+    });
+    let uses = if model.has_drives() {
+        quote!(
+            use super::{DOF, STATE};
+        )
+    } else {
+        quote!(
+            use super::DOF;
+        )
+    };
     let (primary, nested) = match options.scalar {
         ScalarType::F64 => (Float::F64, None),
         ScalarType::F32 => (Float::F32, None),
@@ -115,7 +133,7 @@ fn assemble(
         quote! {
             /// The same functions in single precision.
             pub mod f32 {
-                use super::DOF;
+                #uses
                 #body
             }
         }
@@ -134,6 +152,7 @@ fn assemble(
             pub const DOF: usize = #dof;
             /// Joint names in coordinate order.
             pub const JOINT_NAMES: [&str; DOF] = [#(#names),*];
+            #state
             /// The coordinate index of each joint.
             pub mod joint {
                 #(#indices)*

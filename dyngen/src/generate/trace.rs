@@ -2,7 +2,7 @@
 //! giving its own expression graph and the graph nodes of its outputs.
 
 use crate::algo::{self, prepare::Model};
-use crate::sym::{Graph, Id, Input, Sym, Tracer};
+use crate::sym::{Context, Graph, Id, Input, Sym, Tracer};
 
 /// Which arguments a function takes, in order.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -11,6 +11,10 @@ pub enum Arg {
     Qd,
     Qdd,
     Tau,
+    /// The state `(q, qd, p)`, `STATE` long.
+    X,
+    /// The drive inputs, one per joint.
+    U,
 }
 
 impl Arg {
@@ -20,6 +24,21 @@ impl Arg {
             Arg::Qd => "qd",
             Arg::Qdd => "qdd",
             Arg::Tau => "tau",
+            Arg::X => "x",
+            Arg::U => "u",
+        }
+    }
+
+    /// True for `[T; STATE]` arguments, false for `[T; DOF]`.
+    pub fn is_state(self) -> bool {
+        self == Arg::X
+    }
+
+    fn len(self, model: &Model) -> usize {
+        if self.is_state() {
+            model.state_len()
+        } else {
+            model.dof()
         }
     }
 
@@ -30,6 +49,8 @@ impl Arg {
             Arg::Qd => Input::Qd(i),
             Arg::Qdd => Input::Qdd(i),
             Arg::Tau => Input::Tau(i),
+            Arg::X => Input::X(i),
+            Arg::U => Input::U(i),
         }
     }
 }
@@ -37,8 +58,14 @@ impl Arg {
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Shape {
     Scalar,
+    /// `[T; DOF]`.
     Vector,
+    /// `[[T; DOF]; DOF]`.
     Matrix,
+    /// `[T; STATE]`.
+    State,
+    /// `[[T; DOF]; STATE]`: a state row per entry, a column per input.
+    StateByInput,
 }
 
 /// One function of the generated module, traced.
@@ -51,6 +78,8 @@ pub struct Traced {
     pub graph: Graph,
     /// Output nodes, row-major for matrices.
     pub outputs: Vec<Id>,
+    /// Columns of a matrix output (DOF for both matrix shapes).
+    pub columns: usize,
 }
 
 type Algo = for<'t> fn(&&'t Tracer, &Model, &[Vec<Sym<'t>>]) -> Vec<Sym<'t>>;
@@ -132,9 +161,70 @@ const SPECS: &[Spec] = &[
     },
 ];
 
+/// The coupled robot-and-drive state model, generated where a joint names a drive.
+const STATE_SPECS: &[Spec] = &[
+    Spec {
+        name: "actuator_forces",
+        doc: "The torques and forces the drives apply to the joints at state `x` under inputs `u` (paper 004's DC-motor and hydraulic laws; `u` itself where a joint names no drive).",
+        args: &[Arg::X, Arg::U],
+        shape: Shape::Vector,
+        run: |cx, m, a| {
+            let n = m.dof();
+            algo::drive::actuator_forces(cx, m, &a[0][n..2 * n], &a[0][2 * n..], &a[1])
+        },
+    },
+    Spec {
+        name: "state_derivative",
+        doc: "x' = A(x) + B(x) u for the state x = (q, qd, p), p the hydraulic load pressures: the robot and its drives as one system (paper 004, eq. 16).",
+        args: &[Arg::X, Arg::U],
+        shape: Shape::State,
+        run: |cx, m, a| algo::drive::state_derivative(cx, m, &a[0], &a[1]),
+    },
+    Spec {
+        name: "state_drift",
+        doc: "A(x): the state derivative with every input zero.",
+        args: &[Arg::X],
+        shape: Shape::State,
+        run: |cx, m, a| {
+            let zero = vec![cx.lit(0.0); m.dof()];
+            algo::drive::state_derivative(cx, m, &a[0], &zero)
+        },
+    },
+];
+
 /// Traces every function of the generated module's contract.
 pub fn trace_all(model: &Model) -> Vec<Traced> {
-    SPECS.iter().map(|spec| trace(model, spec)).collect()
+    let mut out: Vec<Traced> = SPECS.iter().map(|spec| trace(model, spec)).collect();
+    if model.has_drives() {
+        out.extend(STATE_SPECS.iter().map(|spec| trace(model, spec)));
+        out.push(trace_input_matrix(model));
+    }
+    out
+}
+
+/// B(x) = d x' / d u: the state model is affine in `u`, so its forward-mode derivative is
+/// free of `u`.
+fn trace_input_matrix(model: &Model) -> Traced {
+    let derivative = trace(model, &STATE_SPECS[1]);
+    let mut graph = derivative.graph;
+    let columns: Vec<Vec<Id>> = (0..model.dof())
+        .map(|j| {
+            let j = u16::try_from(j).expect("DOF is limited far below u16::MAX");
+            graph.derivative(&derivative.outputs, Input::U(j))
+        })
+        .collect();
+    let outputs = (0..model.state_len())
+        .flat_map(|row| columns.iter().map(move |c| c[row]))
+        .collect();
+    Traced {
+        name: "state_input_matrix",
+        doc: "B(x): how each input moves the state derivative, d x' / d u (one column per joint).",
+        args: &[Arg::X],
+        shape: Shape::StateByInput,
+        graph,
+        outputs,
+        columns: model.dof(),
+    }
 }
 
 fn trace(model: &Model, spec: &Spec) -> Traced {
@@ -143,7 +233,7 @@ fn trace(model: &Model, spec: &Spec) -> Traced {
         .args
         .iter()
         .map(|arg| {
-            (0..model.dof())
+            (0..arg.len(model))
                 .map(|i| tracer.input(arg.input(i)))
                 .collect()
         })
@@ -160,17 +250,29 @@ fn trace(model: &Model, spec: &Spec) -> Traced {
         shape: spec.shape,
         graph: tracer.into_graph(),
         outputs,
+        columns: model.dof(),
     }
 }
 
 impl Traced {
-    /// Evaluates the traced graph numerically: the "graph" backend of `dyngen eval`.
+    /// Evaluates a joint-space function's graph numerically: the "graph" backend of
+    /// `dyngen eval`. The state-model functions read `x` and `u`: use [`Traced::eval_state`].
     pub fn eval(&self, q: &[f64], qd: &[f64], qdd: &[f64], tau: &[f64]) -> Vec<f64> {
         self.graph.eval(&self.outputs, |input| match input {
             Input::Q(i) => q[i as usize],
             Input::Qd(i) => qd[i as usize],
             Input::Qdd(i) => qdd[i as usize],
             Input::Tau(i) => tau[i as usize],
+            Input::X(_) | Input::U(_) => f64::NAN,
+        })
+    }
+
+    /// Evaluates a state-model function's graph at state `x` and inputs `u`.
+    pub fn eval_state(&self, x: &[f64], u: &[f64]) -> Vec<f64> {
+        self.graph.eval(&self.outputs, |input| match input {
+            Input::X(i) => x[i as usize],
+            Input::U(i) => u[i as usize],
+            _ => f64::NAN,
         })
     }
 }

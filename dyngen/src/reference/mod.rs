@@ -18,8 +18,9 @@
 //! - [`friction`]: viscous and Coulomb friction at the joints.
 //! - [`inverse_dynamics`]: `M qdd + C qd + G + friction`.
 //! - [`forward_dynamics`]: its inverse by a Cholesky solve.
+//! - [`state_derivative`]: the robot with paper 004's DC-motor and hydraulic drives.
 
-use crate::model::{JointKind, Robot};
+use crate::model::{Drive, JointKind, Robot};
 use nalgebra::{DMatrix, DVector, Matrix3, Rotation3, Unit, Vector3};
 
 fn v3(a: &[f64; 3]) -> Vector3<f64> {
@@ -247,19 +248,14 @@ pub fn gravity(robot: &Robot, q: &[f64]) -> DVector<f64> {
     out
 }
 
-/// Joint friction `viscous * qd + coulomb * sign(qd)`, with sign(0) = 0.
+/// Joint friction `viscous * qd + coulomb * s(qd)`: `s` is sign (sign(0) = 0) or its smooth
+/// form, see [`crate::model::Actuator`].
 pub fn friction(robot: &Robot, qd: &[f64]) -> DVector<f64> {
     DVector::from_iterator(
         robot.dof(),
         robot.joints.iter().zip(qd).map(|(joint, &v)| {
-            let sign = if v > 0.0 {
-                1.0
-            } else if v < 0.0 {
-                -1.0
-            } else {
-                0.0
-            };
-            joint.actuator.viscous * v + joint.actuator.coulomb * sign
+            let a = &joint.actuator;
+            a.viscous * v + a.coulomb * a.coulomb_direction(v)
         }),
     )
 }
@@ -298,6 +294,58 @@ pub fn forward_dynamics(
         - friction(robot, qd);
     let cholesky = mass_matrix(robot, q).cholesky().ok_or(SingularMassMatrix)?;
     Ok(cholesky.solve(&rhs))
+}
+
+/// Paper 004's robot-and-drive state model `x' = f(x, u)`, `x = (q, qd, p)`, written out
+/// from the drive laws in [`Drive`] over this module's forward dynamics.
+pub fn state_derivative(
+    robot: &Robot,
+    x: &[f64],
+    u: &[f64],
+) -> Result<DVector<f64>, SingularMassMatrix> {
+    let n = robot.dof();
+    let (q, qd) = (&x[..n], &x[n..2 * n]);
+    let mut pressure = x[2 * n..].iter();
+    let mut pressure_rates = Vec::new();
+    let mut tau = vec![0.0; n];
+    for (i, joint) in robot.joints.iter().enumerate() {
+        let gear = joint.actuator.gear_ratio;
+        tau[i] = match joint.actuator.drive {
+            Drive::Torque => u[i],
+            Drive::DcMotor {
+                resistance: r,
+                torque_constant: k,
+                viscous: kd,
+            } => {
+                let current = (u[i] - k * gear * qd[i]) / r;
+                gear * (k * current - kd * gear * qd[i])
+            }
+            Drive::Hydraulic {
+                piston_area: s,
+                leakage: c,
+                bulk_modulus: b,
+                volume: v,
+                flow_gain: kq,
+                pressure_gain: kc,
+                ..
+            } => {
+                let p = *pressure
+                    .next()
+                    .expect("x holds one pressure per hydraulic joint");
+                let flow = kq * u[i] - kc * p;
+                pressure_rates.push(4.0 * b / v * (flow - c * p - s * qd[i]));
+                s * p
+            }
+        };
+    }
+    let qdd = forward_dynamics(robot, q, qd, &tau)?;
+    Ok(DVector::from_iterator(
+        x.len(),
+        qd.iter()
+            .copied()
+            .chain(qdd.iter().copied())
+            .chain(pressure_rates),
+    ))
 }
 
 /// `1/2 qd^T M qd`, rotor energy included.

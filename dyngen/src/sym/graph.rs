@@ -18,6 +18,10 @@ pub enum Input {
     Qd(u16),
     Qdd(u16),
     Tau(u16),
+    /// The state `(q, qd, p)` of the coupled robot-and-drive model.
+    X(u16),
+    /// The drive inputs (voltage, current, or torque).
+    U(u16),
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]

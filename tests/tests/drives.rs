@@ -1,0 +1,253 @@
+//! Paper 004's drive models: the generated state model against the reference interpreter,
+//! its split into A(x) + B(x) u, analytic steady states of a DC motor and of a hydraulic
+//! piston, and the validation of drive tables.
+
+use dyngen::reference;
+use dyngen_tests::{Rng, assert_close, load, load_text, random_q};
+use std::path::Path;
+
+dyngen_macros::robot!("../examples/robots/daiv1.toml");
+
+dyngen_macros::robot!(
+    toml = r#"
+[robot]
+name = "motor_joint"
+gravity = [0, 0, -9.81]
+
+[[link]]
+name = "base"
+
+[[link]]
+name = "disc"
+mass = 2.0
+inertia = { ixx = 0.01, iyy = 0.01, izz = 0.02 }
+
+[[joint]]
+name = "spin"
+type = "continuous"
+parent = "base"
+child = "disc"
+axis = [0, 0, 1]
+actuator.gear_ratio = 50
+actuator.rotor_inertia = 2e-5
+actuator.viscous = 0.3
+actuator.dc_motor = { resistance = 0.8, torque_constant = 0.05, viscous = 2e-5 }
+"#
+);
+
+const PISTON: &str = r#"
+[robot]
+name = "piston"
+gravity = [0, 0, 0]
+
+[[link]]
+name = "base"
+
+[[link]]
+name = "rod"
+mass = 3.0
+inertia = { ixx = 0.01, iyy = 0.01, izz = 0.001 }
+
+[[joint]]
+name = "stroke"
+type = "prismatic"
+parent = "base"
+child = "rod"
+axis = [1, 0, 0]
+actuator.viscous = 400
+actuator.hydraulic = { piston_area = 1e-3, piston_mass = 0.4, leakage = 1e-13, bulk_modulus = 1.4e9, volume = 2e-4, flow_gain = 0.01, pressure_gain = 3e-12 }
+"#;
+
+dyngen_macros::robot!(
+    toml = r#"
+[robot]
+name = "piston"
+gravity = [0, 0, 0]
+
+[[link]]
+name = "base"
+
+[[link]]
+name = "rod"
+mass = 3.0
+inertia = { ixx = 0.01, iyy = 0.01, izz = 0.001 }
+
+[[joint]]
+name = "stroke"
+type = "prismatic"
+parent = "base"
+child = "rod"
+axis = [1, 0, 0]
+actuator.viscous = 400
+actuator.hydraulic = { piston_area = 1e-3, piston_mass = 0.4, leakage = 1e-13, bulk_modulus = 1.4e9, volume = 2e-4, flow_gain = 0.01, pressure_gain = 3e-12 }
+"#
+);
+
+/// Fixed-step RK4 on `x' = f(x)`.
+fn rk4<const N: usize>(x: &mut [f64; N], dt: f64, f: impl Fn(&[f64; N]) -> [f64; N]) {
+    let step = |x: &[f64; N], k: &[f64; N], s: f64| std::array::from_fn(|i| x[i] + s * k[i]);
+    let k1 = f(x);
+    let k2 = f(&step(x, &k1, dt / 2.0));
+    let k3 = f(&step(x, &k2, dt / 2.0));
+    let k4 = f(&step(x, &k3, dt));
+    for i in 0..N {
+        x[i] += dt / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
+    }
+}
+
+#[test]
+fn daiv1_state_model_matches_the_reference() {
+    let robot = load(&Path::new(env!("CARGO_MANIFEST_DIR")).join("../examples/robots/daiv1.toml"));
+    assert_eq!(daiv1::STATE, 7);
+    let mut rng = Rng::new(4);
+    for _ in 0..50 {
+        let q = random_q(&robot, &mut rng);
+        let mut x = [0.0; daiv1::STATE];
+        x[..3].copy_from_slice(&q);
+        for v in &mut x[3..6] {
+            *v = rng.uniform(-2.0, 2.0);
+        }
+        x[6] = rng.uniform(-5e6, 5e6);
+        let u = [
+            rng.uniform(-48.0, 48.0),
+            rng.uniform(-48.0, 48.0),
+            rng.uniform(-0.01, 0.01),
+        ];
+        let want = reference::state_derivative(&robot, &x, &u).expect("M is regular");
+        let got = daiv1::state_derivative(&x, &u);
+        assert_close("state_derivative", &got, want.as_slice(), 1e-9);
+
+        let drift = daiv1::state_drift(&x);
+        let gain = daiv1::state_input_matrix(&x);
+        let split: Vec<f64> = (0..daiv1::STATE)
+            .map(|r| drift[r] + (0..daiv1::DOF).map(|c| gain[r][c] * u[c]).sum::<f64>())
+            .collect();
+        assert_close("A(x) + B(x) u", &split, &got, 1e-9);
+
+        let forces = daiv1::actuator_forces(&x, &u);
+        let qdd = daiv1::forward_dynamics(
+            &q.clone().try_into().unwrap(),
+            &x[3..6].try_into().unwrap(),
+            &forces,
+        );
+        assert_close("qdd from actuator_forces", &qdd, &got[3..6], 1e-12);
+    }
+}
+
+#[test]
+fn dc_motor_settles_at_the_analytic_speed() {
+    // Constant voltage u, no load but joint friction b: at steady state the motor torque
+    // n K (u - K n w) / R - n^2 Kd w balances b w, so
+    // w = n K u / R / (b + n^2 (K^2 / R + Kd)), and the current is (u - K n w) / R.
+    let (n, k, r, kd, b, u) = (50.0, 0.05, 0.8, 2e-5, 0.3, 12.0);
+    let w = n * k * u / r / (b + n * n * (k * k / r + kd));
+    let mut x = [0.0; motor_joint::STATE];
+    for _ in 0..20_000 {
+        rk4(&mut x, 1e-4, |x| motor_joint::state_derivative(x, &[u]));
+    }
+    assert!(
+        (x[1] - w).abs() < 1e-9 * w,
+        "speed {} vs analytic {w}",
+        x[1]
+    );
+    let current = (u - k * n * x[1]) / r;
+    let torque = motor_joint::actuator_forces(&x, &[u])[0];
+    assert!((torque - n * (k * current - kd * n * x[1])).abs() < 1e-9);
+    assert!(
+        (torque - b * w).abs() < 1e-8,
+        "torque {torque} vs friction {}",
+        b * w
+    );
+}
+
+#[test]
+fn hydraulic_piston_settles_at_the_analytic_speed_and_pressure() {
+    // Constant current i, no gravity: S p = B v and Kq i = (Kc + C) p + S v, so
+    // v = Kq i / (S + (Kc + C) B / S) and p = B v / S.
+    let (s, c, kq, kc, b, i) = (1e-3, 1e-13, 0.01, 3e-12, 400.0, 0.005);
+    let v = kq * i / (s + (kc + c) * b / s);
+    let p = b * v / s;
+    let mut x = [0.0; piston::STATE];
+    for _ in 0..40_000 {
+        rk4(&mut x, 2.5e-5, |x| piston::state_derivative(x, &[i]));
+    }
+    assert!(
+        (x[1] - v).abs() < 1e-9 * v,
+        "speed {} vs analytic {v}",
+        x[1]
+    );
+    assert!(
+        (x[2] - p).abs() < 1e-6 * p,
+        "pressure {} vs analytic {p}",
+        x[2]
+    );
+    let robot = load_text("piston.toml", PISTON);
+    assert_eq!(
+        reference::mass_matrix(&robot, &[0.0])[(0, 0)],
+        3.4,
+        "piston mass in M"
+    );
+}
+
+fn errors(text: &str) -> String {
+    match dyngen::load_str(Path::new("drive.toml"), text) {
+        Ok(_) => panic!("accepted:\n{text}"),
+        Err(e) => e.to_string(),
+    }
+}
+
+#[test]
+fn bad_drive_tables_get_located_errors() {
+    let hydraulic_line = PISTON
+        .lines()
+        .find(|l| l.starts_with("actuator.hydraulic"))
+        .unwrap();
+    let dc_on_prismatic = PISTON.replace(
+        hydraulic_line,
+        "actuator.dc_motor = { resistance = 1, torque_constant = 0.1 }",
+    );
+    let e = errors(&dc_on_prismatic);
+    assert!(e.contains("drive.toml:21:21"), "{e}");
+    assert!(
+        e.contains("prismatic joint \"stroke\" has a DC motor"),
+        "{e}"
+    );
+
+    let typo = PISTON.replace("actuator.hydraulic", "actuator.hydraulik");
+    let e = errors(&typo);
+    assert!(e.contains("unknown key `hydraulik`"), "{e}");
+    assert!(e.contains("did you mean `hydraulic`?"), "{e}");
+
+    let missing = PISTON.replace("bulk_modulus = 1.4e9, ", "");
+    let e = errors(&missing);
+    assert!(
+        e.contains("drive.toml:21:22: error: missing `bulk_modulus`"),
+        "{e}"
+    );
+    assert!(e.contains("bulk_modulus"), "{e}");
+
+    let zero = PISTON.replace("piston_area = 1e-3", "piston_area = 0");
+    let e = errors(&zero);
+    assert!(e.contains("`piston_area` is 0"), "{e}");
+
+    let both = PISTON.replace(
+        "actuator.viscous = 400",
+        "actuator.viscous = 400\nactuator.dc_motor = { resistance = 1, torque_constant = 0.1 }",
+    );
+    let e = errors(&both);
+    assert!(
+        e.contains("has both a DC motor and a hydraulic actuator"),
+        "{e}"
+    );
+
+    let geared = PISTON.replace(
+        "actuator.viscous = 400",
+        "actuator.viscous = 400\nactuator.gear_ratio = 3",
+    );
+    let e = errors(&geared);
+    assert!(e.contains("a hydraulic piston has no gear ratio"), "{e}");
+
+    let negative = PISTON.replace("leakage = 1e-13", "leakage = -1e-13");
+    let e = errors(&negative);
+    assert!(e.contains("`leakage` is negative"), "{e}");
+}
