@@ -93,7 +93,11 @@ for robot in ['ur5', 'panda_arm', 'puma560', 'arm5_dh', 'tree', 'scara_rrp', 'sc
         g, r, c = res[f'{robot}/{fn}/generated'], res[f'{robot}/{fn}/reference'], stats[robot][fn]
         W(f"| {robot} | {stats[robot]['dof']} | {fn} | {g:.1f} | {r:.0f} | {r / g:.0f}x | {c['mul']} | {c['add']} | {c['neg']} | {c['div']} | {c['trig']} |")
 W("\nThe reference interpreter is deliberately plain (nalgebra, heap matrices, exact derivatives of M for C); its numbers show the cost of the obvious way, not a competitor. `potential_energy` is not timed; its counts are in each generated file's header (`dyngen stats PATH` prints them all).\n")
+sys.path.insert(0, str(Path(__file__).parent))
+import analysis
+for line in analysis.section():
+    W(line)
 W("## Reproducing\n")
-W("```bash\nRUSTFLAGS=\"-C target-cpu=native\" cargo bench -p generated > /tmp/bench.txt   # dyngen, reference, dynibo\ncargo run -q -p dyngen --features cli -- stats examples/robots/ur5.urdf            # operation counts\n# peers: ../shared/peers/pinocchio/README.md (setup.sh, make_robots.py, build.sh, build_casadi.sh), then\n#   /tmp/peers-build/pinocchio/bench robots/ur5.pinmodel robots/panda_arm.pinmodel >> docs/bench/peers.jsonl\n#   /tmp/peers-build/pinocchio/bench_casadi robots/ur5.pinmodel robots/panda_arm.pinmodel >> docs/bench/peers.jsonl\npython3 docs/bench/summarize.py /tmp/bench.txt /tmp/stats.txt\n```\n")
+W("```bash\nRUSTFLAGS=\"-C target-cpu=native\" cargo bench -p generated > /tmp/bench.txt   # dyngen, reference, dynibo\ncargo run -q -p dyngen --features cli -- stats examples/robots/ur5.urdf            # operation counts\n# peers: ../shared/peers/pinocchio/README.md (setup.sh, make_robots.py, build.sh, build_casadi.sh), then\n#   /tmp/peers-build/pinocchio/bench robots/ur5.pinmodel robots/panda_arm.pinmodel >> docs/bench/peers.jsonl\n#   /tmp/peers-build/pinocchio/bench_casadi robots/ur5.pinmodel robots/panda_arm.pinmodel >> docs/bench/peers.jsonl\npython3 docs/bench/summarize.py /tmp/bench.txt /tmp/stats.txt\nRUSTFLAGS=\"-C target-cpu=native\" cargo bench -p generated --bench analysis > /tmp/analysis.txt\npython3 docs/bench/analysis.py /tmp/analysis.txt\n```\n")
 (root / 'docs/PERFORMANCE.md').write_text('\n'.join(out))
 print("wrote docs/PERFORMANCE.md;", "missed:", missed or "none")

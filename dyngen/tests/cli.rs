@@ -164,3 +164,115 @@ fn eval_graph_backend_agrees_with_the_reference_backend() {
         assert!((x - y).abs() <= 1e-9 * x.abs().max(1.0), "{x} vs {y}");
     }
 }
+
+#[test]
+fn analyze_writes_the_table_csv_and_plots() {
+    let out = std::env::temp_dir().join(format!("dyngen-analyze-{}", std::process::id()));
+    let robot = workspace().join("examples/robots/daiv1.toml");
+    let traj = workspace().join("examples/trajectories/scara_rrp_cycloidal.toml");
+    let o = dyngen(&[
+        "analyze",
+        robot.to_str().unwrap(),
+        traj.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    let stdout = text(&o.stdout);
+    for want in [
+        "peak torque/force",
+        "joint3",
+        "DC motor",
+        "copper (J)",
+        "mechanical energy E",
+        "analysis.csv",
+    ] {
+        assert!(stdout.contains(want), "{want:?} missing from\n{stdout}");
+    }
+    let csv = std::fs::read_to_string(out.join("analysis.csv")).unwrap();
+    assert_eq!(
+        csv.lines().count(),
+        1 + 2001,
+        "header and one row per sample"
+    );
+    assert!(csv.starts_with("t,q[joint1],qd[joint1],qdd[joint1],tau[joint1],power[joint1],"));
+    for plot in ["torque.svg", "velocity.svg", "power.svg"] {
+        let svg = std::fs::read_to_string(out.join(plot)).unwrap();
+        assert!(
+            svg.starts_with("<svg") && svg.contains("<polyline"),
+            "{plot}"
+        );
+    }
+    std::fs::remove_dir_all(&out).ok();
+}
+
+#[test]
+fn simulate_runs_computed_torque_control() {
+    let out = std::env::temp_dir().join(format!("dyngen-simulate-{}", std::process::id()));
+    let robot = workspace().join("examples/robots/scara_rrp.toml");
+    let traj = workspace().join("examples/trajectories/scara_rrp_cycloidal.toml");
+    let (robot, traj, dir) = (
+        robot.to_str().unwrap(),
+        traj.to_str().unwrap(),
+        out.to_str().unwrap(),
+    );
+    let o = dyngen(&[
+        "simulate",
+        robot,
+        traj,
+        "--controller",
+        "ctc",
+        "--kp",
+        "50",
+        "--kd",
+        "100,100,100",
+        "--offset",
+        "0.01",
+        "--out",
+        dir,
+    ]);
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    assert!(text(&o.stdout).contains("2000 RK4 steps"));
+    assert!(out.join("tracking_error.svg").exists() && out.join("simulation.csv").exists());
+    let bad = dyngen(&["simulate", robot, traj, "--controller", "pid"]);
+    assert_eq!(bad.status.code(), Some(2));
+    assert!(text(&bad.stderr).contains("--controller takes ctc"));
+    let bad = dyngen(&[
+        "simulate",
+        robot,
+        traj,
+        "--controller",
+        "ctc",
+        "--kp",
+        "1,2",
+    ]);
+    assert!(text(&bad.stderr).contains("--kp has 2 values; give one, or one per joint (3)"));
+    std::fs::remove_dir_all(&out).ok();
+}
+
+#[test]
+fn analyze_reports_a_bad_trajectory_located() {
+    let dir = std::env::temp_dir().join(format!("dyngen-badtraj-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let traj = dir.join("bad.toml");
+    std::fs::write(
+        &traj,
+        "[[joint]]\nname = \"joint9\"\nlaw = \"cubic\"\npoints = [[0, 0, 0], [1, 1, 0]]\n",
+    )
+    .unwrap();
+    let robot = workspace().join("examples/robots/scara_rrp.toml");
+    let o = dyngen(&[
+        "analyze",
+        robot.to_str().unwrap(),
+        traj.to_str().unwrap(),
+        "--out",
+        dir.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(1));
+    let err = text(&o.stderr);
+    assert!(
+        err.contains("bad.toml:2:8: error: robot `scara_rrp` has no joint \"joint9\""),
+        "{err}"
+    );
+    std::fs::remove_dir_all(&dir).ok();
+}
