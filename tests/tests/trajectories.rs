@@ -210,7 +210,7 @@ fn bad_trajectory_files_get_located_errors() {
         ),
         (
             "[[joint]]\nname = \"joint1\"\nlaw = \"cycloidal\"\nt0 = 2\nt1 = 1\nq1 = 1\n",
-            &["move.toml:1:1: error: cycloidal law ends at t1 = 1, not after t0 = 2"],
+            &["move.toml:5:6: error: cycloidal law ends at t1 = 1, not after t0 = 2"],
         ),
         (
             "[[joint]]\nname = \"joint1\"\nlaw = \"sinusoid\"\namplitude = 1\nfrequency = -2\n",

@@ -212,12 +212,14 @@ fn read_law(
             ))
         }
         "cycloidal" => {
-            let (t0, t1) = (opt(t, "t0", r), num(t, "t1", r));
+            let t0 = opt(t, "t0", r);
+            let t1 = t.number("t1", Dimension::Ratio, r);
             let (q0, q1) = (opt(t, "q0", r), num(t, "q1", r));
-            let (t0, t1) = (t0?, t1?);
+            let t1_span = t1.as_ref().map_or(t.span.clone(), |v| v.span.clone());
+            let (t0, t1) = (t0?, t1.and_then(|v| finite(&v, "t1", r))?);
             if t1 <= t0 {
                 r.error(
-                    t.span.clone(),
+                    t1_span,
                     format!("cycloidal law ends at t1 = {t1}, not after t0 = {t0}"),
                 )
                 .with_hint("t1 is the time the motion ends, in seconds");
