@@ -214,33 +214,7 @@ fn ctc_with_mismatch_and_unmodelled_friction_stays_bounded() {
 
 #[test]
 fn dc_motor_current_voltage_and_energies_match_the_motor_law() {
-    let robot = load_text(
-        "motor.toml",
-        r#"
-[robot]
-name = "motor"
-gravity = [0, 0, -9.81]
-
-[[link]]
-name = "base"
-
-[[link]]
-name = "disc"
-mass = 2.0
-inertia = { ixx = 0.01, iyy = 0.01, izz = 0.02 }
-
-[[joint]]
-name = "spin"
-type = "continuous"
-parent = "base"
-child = "disc"
-axis = [0, 0, 1]
-actuator.gear_ratio = 50
-actuator.rotor_inertia = 2e-5
-actuator.viscous = 0.3
-actuator.dc_motor = { resistance = 0.8, torque_constant = 0.05, viscous = 2e-5 }
-"#,
-    );
+    let robot = load(&Path::new(env!("CARGO_MANIFEST_DIR")).join("robots/motor_joint.toml"));
     let (n, r, k, kd, b) = (50.0, 0.8, 0.05, 2e-5, 0.3);
     let inertia = 0.02 + n * n * 2e-5;
     let (a, f) = (2.0, 0.5);

@@ -3,85 +3,20 @@
 //! piston, and the validation of drive tables.
 
 use dyngen::reference;
-use dyngen_tests::{Rng, assert_close, load, load_text, random_q};
+use dyngen_tests::{Rng, assert_close, load, random_q};
 use std::path::Path;
 
 dyngen_macros::robot!("../examples/robots/daiv1.toml");
 
-dyngen_macros::robot!(
-    toml = r#"
-[robot]
-name = "motor_joint"
-gravity = [0, 0, -9.81]
+dyngen_macros::robot!("robots/motor_joint.toml");
 
-[[link]]
-name = "base"
+dyngen_macros::robot!("robots/piston.toml");
 
-[[link]]
-name = "disc"
-mass = 2.0
-inertia = { ixx = 0.01, iyy = 0.01, izz = 0.02 }
-
-[[joint]]
-name = "spin"
-type = "continuous"
-parent = "base"
-child = "disc"
-axis = [0, 0, 1]
-actuator.gear_ratio = 50
-actuator.rotor_inertia = 2e-5
-actuator.viscous = 0.3
-actuator.dc_motor = { resistance = 0.8, torque_constant = 0.05, viscous = 2e-5 }
-"#
-);
-
-const PISTON: &str = r#"
-[robot]
-name = "piston"
-gravity = [0, 0, 0]
-
-[[link]]
-name = "base"
-
-[[link]]
-name = "rod"
-mass = 3.0
-inertia = { ixx = 0.01, iyy = 0.01, izz = 0.001 }
-
-[[joint]]
-name = "stroke"
-type = "prismatic"
-parent = "base"
-child = "rod"
-axis = [1, 0, 0]
-actuator.viscous = 400
-actuator.hydraulic = { piston_area = 1e-3, piston_mass = 0.4, leakage = 1e-13, bulk_modulus = 1.4e9, volume = 2e-4, flow_gain = 0.01, pressure_gain = 3e-12 }
-"#;
-
-dyngen_macros::robot!(
-    toml = r#"
-[robot]
-name = "piston"
-gravity = [0, 0, 0]
-
-[[link]]
-name = "base"
-
-[[link]]
-name = "rod"
-mass = 3.0
-inertia = { ixx = 0.01, iyy = 0.01, izz = 0.001 }
-
-[[joint]]
-name = "stroke"
-type = "prismatic"
-parent = "base"
-child = "rod"
-axis = [1, 0, 0]
-actuator.viscous = 400
-actuator.hydraulic = { piston_area = 1e-3, piston_mass = 0.4, leakage = 1e-13, bulk_modulus = 1.4e9, volume = 2e-4, flow_gain = 0.01, pressure_gain = 3e-12 }
-"#
-);
+/// The piston robot's text, for the validation cases that edit it.
+fn piston_text() -> String {
+    std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("robots/piston.toml"))
+        .unwrap()
+}
 
 /// Fixed-step RK4 on `x' = f(x)`.
 fn rk4<const N: usize>(x: &mut [f64; N], dt: f64, f: impl Fn(&[f64; N]) -> [f64; N]) {
@@ -181,7 +116,7 @@ fn hydraulic_piston_settles_at_the_analytic_speed_and_pressure() {
         "pressure {} vs analytic {p}",
         x[2]
     );
-    let robot = load_text("piston.toml", PISTON);
+    let robot = load(&Path::new(env!("CARGO_MANIFEST_DIR")).join("robots/piston.toml"));
     assert_eq!(
         reference::mass_matrix(&robot, &[0.0])[(0, 0)],
         3.4,
@@ -198,11 +133,12 @@ fn errors(text: &str) -> String {
 
 #[test]
 fn bad_drive_tables_get_located_errors() {
-    let hydraulic_line = PISTON
+    let piston = piston_text();
+    let hydraulic_line = piston
         .lines()
         .find(|l| l.starts_with("actuator.hydraulic"))
         .unwrap();
-    let dc_on_prismatic = PISTON.replace(
+    let dc_on_prismatic = piston.replace(
         hydraulic_line,
         "actuator.dc_motor = { resistance = 1, torque_constant = 0.1 }",
     );
@@ -213,12 +149,12 @@ fn bad_drive_tables_get_located_errors() {
         "{e}"
     );
 
-    let typo = PISTON.replace("actuator.hydraulic", "actuator.hydraulik");
+    let typo = piston.replace("actuator.hydraulic", "actuator.hydraulik");
     let e = errors(&typo);
     assert!(e.contains("unknown key `hydraulik`"), "{e}");
     assert!(e.contains("did you mean `hydraulic`?"), "{e}");
 
-    let missing = PISTON.replace("bulk_modulus = 1.4e9, ", "");
+    let missing = piston.replace("bulk_modulus = 1.4e9, ", "");
     let e = errors(&missing);
     assert!(
         e.contains("drive.toml:21:22: error: missing `bulk_modulus`"),
@@ -226,11 +162,11 @@ fn bad_drive_tables_get_located_errors() {
     );
     assert!(e.contains("bulk_modulus"), "{e}");
 
-    let zero = PISTON.replace("piston_area = 1e-3", "piston_area = 0");
+    let zero = piston.replace("piston_area = 1e-3", "piston_area = 0");
     let e = errors(&zero);
     assert!(e.contains("`piston_area` is 0"), "{e}");
 
-    let both = PISTON.replace(
+    let both = piston.replace(
         "actuator.viscous = 400",
         "actuator.viscous = 400\nactuator.dc_motor = { resistance = 1, torque_constant = 0.1 }",
     );
@@ -240,14 +176,14 @@ fn bad_drive_tables_get_located_errors() {
         "{e}"
     );
 
-    let geared = PISTON.replace(
+    let geared = piston.replace(
         "actuator.viscous = 400",
         "actuator.viscous = 400\nactuator.gear_ratio = 3",
     );
     let e = errors(&geared);
     assert!(e.contains("a hydraulic piston has no gear ratio"), "{e}");
 
-    let negative = PISTON.replace("leakage = 1e-13", "leakage = -1e-13");
+    let negative = piston.replace("leakage = 1e-13", "leakage = -1e-13");
     let e = errors(&negative);
     assert!(e.contains("`leakage` is negative"), "{e}");
 }

@@ -26,6 +26,17 @@ pub struct Sample {
     pub qdd: f64,
 }
 
+impl Sample {
+    /// Standing still at `q`.
+    pub fn at_rest(q: f64) -> Sample {
+        Sample {
+            q,
+            qd: 0.0,
+            qdd: 0.0,
+        }
+    }
+}
+
 /// One coordinate's motion, in SI units (rad or m, s).
 #[derive(Debug, Clone, PartialEq)]
 pub enum Law {
@@ -59,16 +70,10 @@ pub enum Law {
 /// `h0 + (h1 - h0) s^2 (3 - 2 s)`, `s = (t - t0) / (t1 - t0)`; with its two time derivatives.
 pub fn step(t: f64, t0: f64, h0: f64, t1: f64, h1: f64) -> Sample {
     if t <= t0 {
-        return Sample {
-            q: h0,
-            ..Sample::default()
-        };
+        return Sample::at_rest(h0);
     }
     if t >= t1 {
-        return Sample {
-            q: h1,
-            ..Sample::default()
-        };
+        return Sample::at_rest(h1);
     }
     let span = t1 - t0;
     let s = (t - t0) / span;
@@ -83,10 +88,7 @@ pub fn step(t: f64, t0: f64, h0: f64, t1: f64, h1: f64) -> Sample {
 impl Law {
     pub fn sample(&self, t: f64) -> Sample {
         match self {
-            Law::Constant(q) => Sample {
-                q: *q,
-                ..Sample::default()
-            },
+            Law::Constant(q) => Sample::at_rest(*q),
             Law::Cubic(points) => segments(points, t, |a, b, t| {
                 hermite(
                     t - a[0],
@@ -107,16 +109,10 @@ impl Law {
             }),
             &Law::Cycloidal { t0, t1, q0, q1 } => {
                 if t <= t0 {
-                    return Sample {
-                        q: q0,
-                        ..Sample::default()
-                    };
+                    return Sample::at_rest(q0);
                 }
                 if t >= t1 {
-                    return Sample {
-                        q: q1,
-                        ..Sample::default()
-                    };
+                    return Sample::at_rest(q1);
                 }
                 let span = t1 - t0;
                 let s = (t - t0) / span;
@@ -142,20 +138,16 @@ impl Law {
                     qdd: -amplitude * w * w * s,
                 }
             }
-            Law::Steps { offset, steps } => steps.iter().fold(
-                Sample {
-                    q: *offset,
-                    ..Sample::default()
-                },
-                |acc, r| {
+            Law::Steps { offset, steps } => {
+                steps.iter().fold(Sample::at_rest(*offset), |acc, r| {
                     let s = step(t, r[0], r[1], r[2], r[3]);
                     Sample {
                         q: acc.q + s.q,
                         qd: acc.qd + s.qd,
                         qdd: acc.qdd + s.qdd,
                     }
-                },
-            ),
+                })
+            }
         }
     }
 
@@ -180,16 +172,10 @@ fn segments<const N: usize>(
 ) -> Sample {
     let (first, last) = (&points[0], &points[points.len() - 1]);
     if t <= first[0] {
-        return Sample {
-            q: first[1],
-            ..Sample::default()
-        };
+        return Sample::at_rest(first[1]);
     }
     if t >= last[0] {
-        return Sample {
-            q: last[1],
-            ..Sample::default()
-        };
+        return Sample::at_rest(last[1]);
     }
     let k = points.partition_point(|p| p[0] <= t) - 1;
     segment(&points[k], &points[k + 1], t)
