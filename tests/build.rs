@@ -69,28 +69,41 @@ fn mechanisms(out: &Path) -> Result<(), dyngen::build::BuildError> {
             std::fs::read_dir(dir)
                 .expect("mechanism folder")
                 .filter_map(|e| e.ok().map(|e| e.path()))
-                .filter(|p| p.extension().and_then(|e| e.to_str()) == Some("toml"))
-                .filter(|p| {
-                    std::fs::read_to_string(p).is_ok_and(|t| dyngen::parallel::is_mechanism(&t))
-                }),
+                .filter(|p| p.extension().and_then(|e| e.to_str()) == Some("toml")),
         );
     }
     paths.sort();
     let mut code = String::new();
     for path in &paths {
-        let mech = dyngen::parallel::load_path(path)?;
         let options = Options {
             scalar: ScalarType::Both,
             ..Options::default()
         };
-        let text =
-            dyngen::parallel::generate::generate(&mech, &path.display().to_string(), &options)
-                .expect("bundled mechanisms generate");
-        let file = out.join(format!("mechanism_{}.rs", mech.name));
+        let (system, text) = generated(path, &options)?;
+        if system.mechanism().is_none() {
+            continue;
+        }
+        let file = out.join(format!("mechanism_{}.rs", system.name()));
         dyngen::build::write_if_changed(&file, &text)?;
         writeln!(code, "include!({:?});", file.display().to_string()).unwrap();
     }
     dyngen::build::write_if_changed(&out.join("mechanisms.rs"), &code)
+}
+
+/// A description loaded and generated, with the options' header source set to its path.
+fn generated(
+    path: &Path,
+    options: &Options,
+) -> Result<(dyngen::System, String), dyngen::build::BuildError> {
+    let system = dyngen::load_path(path)?.system;
+    let options = Options {
+        source: Some(path.display().to_string()),
+        ..options.clone()
+    };
+    let code = dyngen::generate::generate(&system, &options)
+        .expect("valid descriptions generate")
+        .code;
+    Ok((system, code))
 }
 
 fn main() -> Result<(), dyngen::build::BuildError> {
@@ -113,14 +126,12 @@ fn main() -> Result<(), dyngen::build::BuildError> {
     let mut f64s = String::from("pub static COMPILED: &[Compiled] = &[\n");
     let mut f32s = String::from("pub static COMPILED_F32: &[Compiled] = &[\n");
     for path in &bundled {
-        let loaded = dyngen::load_path(path)?;
         let options = Options {
             scalar: ScalarType::Both,
             ..Options::default()
         };
-        let name = loaded.robot.name.clone();
-        let text = dyngen::generate::generate(&loaded.robot, &path.display().to_string(), &options)
-            .expect("bundled robots generate");
+        let (system, text) = generated(path, &options)?;
+        let name = system.name().to_owned();
         let file = out.join(format!("{name}.rs"));
         dyngen::build::write_if_changed(&file, &text)?;
         writeln!(code, "include!({:?});", file.display().to_string()).unwrap();
@@ -138,17 +149,12 @@ fn main() -> Result<(), dyngen::build::BuildError> {
             &format!("adapt_{name}_f32"),
             &format!("crate::{name}::f32"),
         );
-        entry(
-            &mut f64s,
-            &format!("adapt_{name}"),
-            &source,
-            loaded.robot.dof(),
-        );
+        entry(&mut f64s, &format!("adapt_{name}"), &source, system.dof());
         entry(
             &mut f32s,
             &format!("adapt_{name}_f32"),
             &source,
-            loaded.robot.dof(),
+            system.dof(),
         );
     }
     let sanitised_dir = Path::new("bad/sanitised");
@@ -159,14 +165,12 @@ fn main() -> Result<(), dyngen::build::BuildError> {
         .collect();
     sanitised.sort();
     for (k, path) in sanitised.iter().enumerate() {
-        let loaded = dyngen::load_path(path)?;
         let module = format!("sanitised_{k}");
         let options = Options {
             module: Some(module.clone()),
             ..Options::default()
         };
-        let text = dyngen::generate::generate(&loaded.robot, &path.display().to_string(), &options)
-            .expect("sanitised robots generate");
+        let (system, text) = generated(path, &options)?;
         let file = out.join(format!("{module}.rs"));
         dyngen::build::write_if_changed(&file, &text)?;
         writeln!(code, "include!({:?});", file.display().to_string()).unwrap();
@@ -179,24 +183,19 @@ fn main() -> Result<(), dyngen::build::BuildError> {
             "Source::Sanitised({:?})",
             path.file_name().unwrap().to_str().unwrap()
         );
-        entry(
-            &mut f64s,
-            &format!("adapt_{module}"),
-            &source,
-            loaded.robot.dof(),
-        );
+        entry(&mut f64s, &format!("adapt_{module}"), &source, system.dof());
     }
     for k in 0..RANDOM_ROBOTS {
         let seed = random_seed(k);
         let text = dyngen::random::random_robot_toml(seed, RANDOM_MAX_DOF);
-        let loaded = dyngen::load_str(Path::new("random.toml"), &text)?;
+        let system = dyngen::load_str(Path::new("random.toml"), &text)?.system;
         let module = format!("random_{k}");
         let options = Options {
             module: Some(module.clone()),
             ..Options::default()
         };
-        let tokens =
-            dyngen::generate::tokens(&loaded.robot, &options).expect("random robots generate");
+        let (tokens, _) =
+            dyngen::generate::tokens(&system, &options).expect("random robots generate");
         let file = out.join(format!("{module}.rs"));
         dyngen::build::write_if_changed(&file, &tokens.to_string())?;
         writeln!(code, "include!({:?});", file.display().to_string()).unwrap();
@@ -209,7 +208,7 @@ fn main() -> Result<(), dyngen::build::BuildError> {
             &mut f64s,
             &format!("adapt_{module}"),
             &format!("Source::Random({seed})"),
-            loaded.robot.dof(),
+            system.dof(),
         );
     }
     mechanisms(&out)?;

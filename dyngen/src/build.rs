@@ -31,17 +31,26 @@
 //! render as `path:line:col` diagnostics; returning them from `main` fails the build with
 //! that text.
 
-use crate::generate::{self, GenerateError, Math, Options, ScalarType};
+use crate::generate::{self, GenerateError, Generated, Math, Options, ScalarType};
 use crate::load::LoadError;
+use crate::system::System;
 use std::path::{Path, PathBuf};
 
 /// Why a build step failed. Its `Debug` form is the rendered message, so that a build script
 /// returning it from `main` prints readable diagnostics.
 pub enum BuildError {
     Load(LoadError),
-    Generate { path: PathBuf, error: GenerateError },
-    Io { path: PathBuf, message: String },
+    Generate {
+        path: PathBuf,
+        error: GenerateError,
+    },
+    Io {
+        path: PathBuf,
+        message: String,
+    },
     NoOutDir,
+    /// The builder was used in a way that cannot do what was meant.
+    Usage(String),
 }
 
 impl std::fmt::Display for BuildError {
@@ -50,6 +59,7 @@ impl std::fmt::Display for BuildError {
             BuildError::Load(e) => e.fmt(f),
             BuildError::Generate { path, error } => write!(f, "{}: error: {error}", path.display()),
             BuildError::Io { path, message } => write!(f, "{}: error: {message}", path.display()),
+            BuildError::Usage(message) => write!(f, "error: {message}"),
             BuildError::NoOutDir => f.write_str(
                 "error: OUT_DIR is not set: call dyngen::build from a build script, or give Builder::out_dir",
             ),
@@ -78,13 +88,6 @@ pub fn compile(path: impl AsRef<Path>) -> Result<PathBuf, BuildError> {
     Ok(files.remove(0))
 }
 
-/// The generated source of one description, without touching the file system beyond
-/// reading it: for tests and for build systems other than cargo.
-pub fn generate_string(path: &Path, options: &Options) -> Result<String, BuildError> {
-    let builder = Builder::new().cargo_directives(false);
-    Ok(builder.source(path, path, options)?.1)
-}
-
 struct RobotInput {
     path: PathBuf,
     module: Option<String>,
@@ -98,6 +101,8 @@ pub struct Builder {
     out_dir: Option<PathBuf>,
     format: bool,
     cargo_directives: bool,
+    /// The first misuse, reported by [`Builder::generate`].
+    misuse: Option<String>,
 }
 
 impl Default for Builder {
@@ -109,6 +114,7 @@ impl Default for Builder {
             out_dir: None,
             format: true,
             cargo_directives: true,
+            misuse: None,
         }
     }
 }
@@ -129,8 +135,14 @@ impl Builder {
 
     /// Names the module (and file) of the robot added last, instead of the robot's name.
     pub fn module(mut self, name: impl Into<String>) -> Self {
-        if let Some(last) = self.robots.last_mut() {
-            last.module = Some(name.into());
+        let name = name.into();
+        match self.robots.last_mut() {
+            Some(last) => last.module = Some(name),
+            None => {
+                self.misuse.get_or_insert(format!(
+                    "Builder::module({name:?}) comes before any .robot(..): it names the module of the robot added last"
+                ));
+            }
         }
         self
     }
@@ -165,6 +177,9 @@ impl Builder {
 
     /// Generates every robot; returns the files, in the order the robots were added.
     pub fn generate(&self) -> Result<Vec<PathBuf>, BuildError> {
+        if let Some(error) = &self.misuse {
+            return Err(BuildError::Usage(error.clone()));
+        }
         let out_dir = match &self.out_dir {
             Some(dir) => dir.clone(),
             None => std::env::var_os("OUT_DIR")
@@ -172,7 +187,7 @@ impl Builder {
                 .ok_or(BuildError::NoOutDir)?,
         };
         let root = std::env::var_os("CARGO_MANIFEST_DIR").map(PathBuf::from);
-        let mut written = Vec::new();
+        let mut written: Vec<PathBuf> = Vec::new();
         for input in &self.robots {
             let full = match &root {
                 Some(root) if input.path.is_relative() => root.join(&input.path),
@@ -181,59 +196,74 @@ impl Builder {
             if self.cargo_directives {
                 println!("cargo:rerun-if-changed={}", full.display());
             }
+            let loaded = crate::load_path(&full)?;
             let options = Options {
                 scalar: self.scalar,
                 module: input.module.clone(),
                 math: self.math,
+                source: Some(shown(&input.path, root.as_deref())),
             };
-            let (name, code) = self.source(&full, &input.path, &options)?;
-            let module = input.module.clone().unwrap_or(name);
+            let generated = self.source(&loaded.system, &options, &input.path)?;
+            if self.cargo_directives {
+                for w in loaded.warnings.warnings() {
+                    println!("cargo:warning={}: {}", w.location(), w.message);
+                }
+                for w in &generated.warnings {
+                    println!("cargo:warning={}: {w}", input.path.display());
+                }
+            }
+            let module = input
+                .module
+                .clone()
+                .unwrap_or_else(|| loaded.system.name().to_owned());
             let file = out_dir.join(format!("{module}.rs"));
-            write_if_changed(&file, &code)?;
+            if written.contains(&file) {
+                return Err(BuildError::Usage(format!(
+                    "{}: two robots generate module `{module}` (one file would overwrite the other); give one of them .module(\"other_name\")",
+                    input.path.display()
+                )));
+            }
+            write_if_changed(&file, &generated.code)?;
             written.push(file);
         }
         Ok(written)
     }
-}
 
-impl Builder {
-    /// The default module name and the code of one description: a serial robot, or a
-    /// parallel mechanism (a file with a `[mechanism]` table).
+    /// The generated module, formatted or as raw tokens.
     fn source(
         &self,
-        full: &Path,
-        shown: &Path,
+        system: &System,
         options: &Options,
-    ) -> Result<(String, String), BuildError> {
-        let gen_error = |error| BuildError::Generate {
-            path: shown.to_path_buf(),
+        path: &Path,
+    ) -> Result<Generated, BuildError> {
+        let error = |error| BuildError::Generate {
+            path: path.to_path_buf(),
             error,
         };
-        let text = crate::load::read_file(full)?;
-        if crate::parallel::is_mechanism(&text) {
-            let mech = crate::parallel::parse_str(full, &text)?;
-            let code = if self.format {
-                crate::parallel::generate::generate(&mech, &shown.display().to_string(), options)
-            } else {
-                crate::parallel::generate::tokens(&mech, options).map(|t| t.to_string())
-            };
-            return Ok((mech.name.clone(), code.map_err(gen_error)?));
+        if self.format {
+            return generate::generate(system, options).map_err(error);
         }
-        let loaded = crate::load::load_str(full, &text)?;
-        if self.cargo_directives {
-            for w in loaded.warnings.warnings() {
-                println!("cargo:warning={}: {}", w.location(), w.message);
-            }
-        }
-        let code = if self.format {
-            generate::generate(&loaded.robot, &shown.display().to_string(), options)
-                .map_err(gen_error)?
-        } else {
-            generate::tokens(&loaded.robot, options)
-                .map_err(gen_error)?
-                .to_string()
-        };
-        Ok((loaded.robot.name.clone(), code))
+        let (tokens, warnings) = generate::tokens(system, options).map_err(error)?;
+        Ok(Generated {
+            code: tokens.to_string(),
+            warnings,
+            counts: Vec::new(),
+        })
+    }
+}
+
+/// How the header names a description: as given when relative (to the crate root), else
+/// relative to the crate root when inside it, else by its file name; never an absolute
+/// path, so the generated file is the same wherever the crate is built.
+fn shown(path: &Path, root: Option<&Path>) -> String {
+    if path.is_relative() {
+        return path.display().to_string();
+    }
+    match root.and_then(|root| path.strip_prefix(root).ok()) {
+        Some(inside) => inside.display().to_string(),
+        None => path
+            .file_name()
+            .map_or_else(String::new, |n| n.to_string_lossy().into_owned()),
     }
 }
 

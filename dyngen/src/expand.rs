@@ -3,9 +3,11 @@
 //! result's errors into `compile_error!`s on the argument's span.
 
 use crate::diag::Diagnostics;
+use crate::generate::trace::{Len, Shape, Signature};
 use crate::generate::{self, Options};
 use crate::ident;
-use crate::load::{LoadError, load_str, read_file};
+use crate::load::{LoadError, load_str, looks_like_mechanism, read_file};
+use crate::parallel::PoseError;
 use proc_macro2::TokenStream;
 use quote::{format_ident, quote};
 use std::path::{Path, PathBuf};
@@ -40,9 +42,9 @@ pub fn expand(input: &MacroInput, manifest_dir: &Path) -> Expansion {
                 Ok(text) => (PathBuf::from(path), text, Some(full)),
                 Err(LoadError::Io { message, .. }) => {
                     let message = format!("{path}: {message} (looked for {})", full.display());
-                    return failure(input, path, vec![message]);
+                    return failure(input, path, false, vec![message]);
                 }
-                Err(LoadError::Invalid(d)) => return failure(input, path, rendered(&d)),
+                Err(LoadError::Invalid(d)) => return failure(input, path, false, rendered(&d)),
             }
         }
         Source::Inline(text) => (PathBuf::from("<inline robot>.toml"), text.clone(), None),
@@ -51,39 +53,18 @@ pub fn expand(input: &MacroInput, manifest_dir: &Path) -> Expansion {
         Source::Path(p) => p.clone(),
         Source::Inline(_) => "robot".to_owned(),
     };
-    if crate::parallel::is_mechanism(&text) {
-        let module = crate::parallel::parse_str(&label, &text)
-            .map_err(|e| match e {
-                LoadError::Invalid(d) => rendered(&d),
-                other => vec![other.to_string()],
-            })
-            .and_then(|mech| {
-                crate::parallel::generate::tokens(&mech, &input.options)
-                    .map_err(|e| vec![e.to_string()])
-            });
-        return match module {
-            Ok(module) => finish(module, tracked),
-            Err(errors) => mechanism_failure(input, &fallback, errors),
-        };
+    let module = load_str(&label, &text)
+        .map_err(|e| match e {
+            LoadError::Invalid(d) => rendered(&d),
+            other => vec![other.to_string().replacen(": error: ", ": ", 1)],
+        })
+        .and_then(|loaded| {
+            generate::tokens(&loaded.system, &input.options).map_err(|e| vec![e.to_string()])
+        });
+    match module {
+        Ok((module, _)) => finish(module, tracked),
+        Err(errors) => failure(input, &fallback, looks_like_mechanism(&text), errors),
     }
-    let loaded = match load_str(&label, &text) {
-        Ok(loaded) => loaded,
-        Err(LoadError::Invalid(diagnostics)) => {
-            return failure(input, &fallback, rendered(&diagnostics));
-        }
-        Err(e) => {
-            return failure(
-                input,
-                &fallback,
-                vec![e.to_string().replacen(": error: ", ": ", 1)],
-            );
-        }
-    };
-    let module = match generate::tokens(&loaded.robot, &input.options) {
-        Ok(tokens) => tokens,
-        Err(e) => return failure(input, &fallback, vec![e.to_string()]),
-    };
-    finish(module, tracked)
 }
 
 /// The module, with an `include_str!` of its file so cargo rebuilds when it changes.
@@ -122,37 +103,64 @@ fn stub_name(input: &MacroInput, fallback: &str) -> proc_macro2::Ident {
     format_ident!("{}", name)
 }
 
-/// Stub items with the contract's names and signatures, generic over the size, so that the
-/// user sees the description's errors and nothing else.
-fn failure(input: &MacroInput, fallback: &str, errors: Vec<String>) -> Expansion {
+/// Stub items with the contract's names and signatures (from the kind's rows), generic over
+/// the sizes, so that the user sees the description's errors and nothing else.
+fn failure(input: &MacroInput, fallback: &str, mechanism: bool, errors: Vec<String>) -> Expansion {
     let name = stub_name(input, fallback);
-    let body = quote!(::core::unreachable!("the robot description has errors"));
+    let (signatures, items): (Vec<Signature>, TokenStream) = if mechanism {
+        let variants = PoseError::VARIANTS.iter().map(|(name, _)| {
+            let v = format_ident!("{name}");
+            match *name {
+                "Unreachable" | "LegSingular" => quote!(#v { leg: usize },),
+                _ => quote!(#v,),
+            }
+        });
+        let sizes = ["DOF", "ACTUATORS", "LEG_JOINTS"].map(|c| format_ident!("{c}"));
+        let names =
+            ["COORDINATE_NAMES", "ACTUATOR_NAMES", "LEG_JOINT_NAMES"].map(|c| format_ident!("{c}"));
+        (
+            crate::parallel::generate::ROWS
+                .iter()
+                .map(|r| r.sig())
+                .collect(),
+            quote! {
+                #(pub const #sizes: usize = 0;)*
+                #(pub const #names: [&str; 0] = [];)*
+                #[derive(Debug, Clone, Copy, PartialEq, Eq)]
+                pub enum PoseError { #(#variants)* }
+            },
+        )
+    } else {
+        (
+            generate::robot::ROWS.iter().map(|r| r.sig()).collect(),
+            quote! {
+                pub const DOF: usize = 0;
+                pub const JOINT_NAMES: [&str; 0] = [];
+            },
+        )
+    };
     let stubs = |ty: TokenStream| {
-        quote! {
-            pub fn mass_matrix<const N: usize>(_: &[#ty; N]) -> [[#ty; N]; N] { #body }
-            pub fn coriolis_matrix<const N: usize>(_: &[#ty; N], _: &[#ty; N]) -> [[#ty; N]; N] { #body }
-            pub fn coriolis_vector<const N: usize>(_: &[#ty; N], _: &[#ty; N]) -> [#ty; N] { #body }
-            pub fn gravity<const N: usize>(_: &[#ty; N]) -> [#ty; N] { #body }
-            pub fn inverse_dynamics<const N: usize>(_: &[#ty; N], _: &[#ty; N], _: &[#ty; N]) -> [#ty; N] { #body }
-            pub fn forward_dynamics<const N: usize>(_: &[#ty; N], _: &[#ty; N], _: &[#ty; N]) -> [#ty; N] { #body }
-            pub fn kinetic_energy<const N: usize>(_: &[#ty; N], _: &[#ty; N]) -> #ty { #body }
-            pub fn potential_energy<const N: usize>(_: &[#ty; N]) -> #ty { #body }
-        }
+        let fns = signatures.iter().map(|sig| stub(sig, &ty, mechanism));
+        quote!(#(#fns)*)
     };
     let primary = match input.options.scalar {
         generate::ScalarType::F32 => stubs(quote!(f32)),
         _ => stubs(quote!(f64)),
     };
+    let shared = mechanism.then(|| {
+        quote!(
+            use super::PoseError;
+        )
+    });
     let nested = (input.options.scalar == generate::ScalarType::Both).then(|| {
         let f32s = stubs(quote!(f32));
-        quote!(pub mod f32 { #f32s })
+        quote!(pub mod f32 { #shared #f32s })
     });
     Expansion {
         tokens: quote! {
             #[allow(dead_code, unreachable_code)]
             pub mod #name {
-                pub const DOF: usize = 0;
-                pub const JOINT_NAMES: [&str; 0] = [];
+                #items
                 #primary
                 #nested
             }
@@ -161,55 +169,46 @@ fn failure(input: &MacroInput, fallback: &str, errors: Vec<String>) -> Expansion
     }
 }
 
-/// As [`failure`], with a parallel mechanism's contract (every function a `Result`).
-fn mechanism_failure(input: &MacroInput, fallback: &str, errors: Vec<String>) -> Expansion {
-    let name = stub_name(input, fallback);
-    let body = quote!(::core::unreachable!("the mechanism description has errors"));
-    let stubs = |ty: TokenStream| {
-        quote! {
-            pub fn leg_joints<const N: usize, const L: usize>(_: &[#ty; N]) -> Result<[#ty; L], PoseError> { #body }
-            pub fn actuator_positions<const N: usize, const A: usize>(_: &[#ty; N]) -> Result<[#ty; A], PoseError> { #body }
-            pub fn actuation_jacobian<const N: usize, const A: usize>(_: &[#ty; N]) -> Result<[[#ty; N]; A], PoseError> { #body }
-            pub fn mass_matrix<const N: usize>(_: &[#ty; N]) -> Result<[[#ty; N]; N], PoseError> { #body }
-            pub fn coriolis_matrix<const N: usize>(_: &[#ty; N], _: &[#ty; N]) -> Result<[[#ty; N]; N], PoseError> { #body }
-            pub fn gravity<const N: usize>(_: &[#ty; N]) -> Result<[#ty; N], PoseError> { #body }
-            pub fn external_force<const N: usize>(_: &[#ty; N]) -> Result<[#ty; N], PoseError> { #body }
-            pub fn inverse_dynamics<const N: usize>(_: &[#ty; N], _: &[#ty; N], _: &[#ty; N]) -> Result<[#ty; N], PoseError> { #body }
-            pub fn actuator_forces<const N: usize, const A: usize>(_: &[#ty; N], _: &[#ty; N], _: &[#ty; N]) -> Result<[#ty; A], PoseError> { #body }
-            pub fn forward_dynamics<const N: usize, const A: usize>(_: &[#ty; N], _: &[#ty; N], _: &[#ty; A]) -> Result<[#ty; N], PoseError> { #body }
-            pub fn kinetic_energy<const N: usize>(_: &[#ty; N], _: &[#ty; N]) -> Result<#ty, PoseError> { #body }
-            pub fn potential_energy<const N: usize>(_: &[#ty; N]) -> Result<#ty, PoseError> { #body }
+/// One stub function: `pub fn name<const N: usize, ..>(_: &[T; N], ..) -> R { unreachable!() }`.
+fn stub(sig: &Signature, ty: &TokenStream, fallible: bool) -> TokenStream {
+    let generic = |len: Len| format_ident!("{}", len.generic);
+    let mut lens: Vec<Len> = sig.args.iter().map(|a| a.len).collect();
+    lens.extend(match sig.shape {
+        Shape::Scalar => vec![],
+        Shape::Vector(len) => vec![len],
+        Shape::Matrix(rows, columns) => vec![rows, columns],
+    });
+    let mut generics: Vec<Len> = Vec::new();
+    for len in lens {
+        if !generics.contains(&len) {
+            generics.push(len);
+        }
+    }
+    let generics = generics.into_iter().map(generic);
+    let params = sig.args.iter().map(|a| {
+        let n = generic(a.len);
+        quote!(_: &[#ty; #n])
+    });
+    let ret = match sig.shape {
+        Shape::Scalar => quote!(#ty),
+        Shape::Vector(len) => {
+            let n = generic(len);
+            quote!([#ty; #n])
+        }
+        Shape::Matrix(rows, columns) => {
+            let (r, c) = (generic(rows), generic(columns));
+            quote!([[#ty; #c]; #r])
         }
     };
-    let primary = match input.options.scalar {
-        generate::ScalarType::F32 => stubs(quote!(f32)),
-        _ => stubs(quote!(f64)),
+    let ret = if fallible {
+        quote!(Result<#ret, PoseError>)
+    } else {
+        ret
     };
-    let nested = (input.options.scalar == generate::ScalarType::Both).then(|| {
-        let f32s = stubs(quote!(f32));
-        quote!(pub mod f32 { use super::PoseError; #f32s })
-    });
-    Expansion {
-        tokens: quote! {
-            #[allow(dead_code, unreachable_code)]
-            pub mod #name {
-                pub const DOF: usize = 0;
-                pub const ACTUATORS: usize = 0;
-                pub const LEG_JOINTS: usize = 0;
-                pub const COORDINATE_NAMES: [&str; 0] = [];
-                pub const ACTUATOR_NAMES: [&str; 0] = [];
-                pub const LEG_JOINT_NAMES: [&str; 0] = [];
-                #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-                pub enum PoseError {
-                    Unreachable { leg: usize },
-                    LegSingular { leg: usize },
-                    ActuationSingular,
-                    MassSingular,
-                }
-                #primary
-                #nested
-            }
-        },
-        errors,
+    let name = format_ident!("{}", sig.name);
+    quote! {
+        pub fn #name<#(const #generics: usize),*>(#(#params),*) -> #ret {
+            ::core::unreachable!("the description has errors")
+        }
     }
 }

@@ -1,9 +1,12 @@
-//! Reading a description file from disk or from a string, parsing and validating it.
+//! The front door: a description file read once, parsed once, and turned into a
+//! [`System`] (a serial robot or a parallel mechanism) with every problem located. The CLI,
+//! the build API, the macro and the fuzzers all come in here.
 
+use crate::describe::reader::{TableReader, parse_toml};
 use crate::describe::{self, Description};
-use crate::diag::{Diagnostics, SourceFile};
+use crate::diag::{Diagnostics, Reporter, SourceFile};
 use crate::limits;
-use crate::model::Robot;
+use crate::system::System;
 use crate::validate::validate;
 use std::path::Path;
 
@@ -30,15 +33,16 @@ impl std::fmt::Display for LoadError {
 
 impl std::error::Error for LoadError {}
 
-/// A validated robot with the warnings met on the way.
+/// A validated system with the warnings met on the way.
 #[derive(Debug, Clone)]
 pub struct Loaded {
-    pub robot: Robot,
+    pub system: System,
     pub warnings: Diagnostics,
 }
 
-/// Reads, parses and validates a `.toml` or `.urdf` file (decided by the extension; anything
-/// else is read as TOML unless it starts with `<`).
+/// Reads, parses and validates a description file: `.urdf` (or `.xml`) is URDF, anything
+/// else TOML unless it starts with `<`. A TOML file with a `[mechanism]` table is a parallel
+/// mechanism, any other a serial robot.
 pub fn load_path(path: &Path) -> Result<Loaded, LoadError> {
     let text = read_file(path)?;
     load_str(path, &text)
@@ -69,19 +73,6 @@ pub fn read_file(path: &Path) -> Result<String, LoadError> {
 
 /// Parses and validates description text; `path` names it in messages and picks the format.
 pub fn load_str(path: &Path, text: &str) -> Result<Loaded, LoadError> {
-    let description = parse_str(path, text)?;
-    let (robot, diagnostics) = validate(&description);
-    match robot {
-        Some(robot) => Ok(Loaded {
-            robot,
-            warnings: diagnostics,
-        }),
-        None => Err(LoadError::Invalid(diagnostics)),
-    }
-}
-
-/// Parses description text without validating it.
-pub fn parse_str(path: &Path, text: &str) -> Result<Description, LoadError> {
     if text.len() > limits::MAX_FILE_BYTES {
         return Err(LoadError::Io {
             path: path.to_path_buf(),
@@ -98,16 +89,46 @@ pub fn parse_str(path: &Path, text: &str) -> Result<Description, LoadError> {
         Some(e) if e.eq_ignore_ascii_case("toml") => false,
         _ => text.trim_start().starts_with('<'),
     };
-    let (description, diagnostics) = if urdf {
-        describe::urdf::parse(file.clone())
+    if urdf {
+        let (description, diagnostics) = describe::urdf::parse(file.clone());
+        return robot(description, diagnostics, file);
+    }
+    let mut r = Reporter::new(file.clone());
+    let hint = if looks_like_mechanism(text) {
+        "see docs/FORMAT.md, \"Parallel mechanisms\""
     } else {
-        describe::toml::parse(file.clone())
+        "see docs/FORMAT.md for the description format"
     };
-    let mut diagnostics = diagnostics;
+    let Some(root) = parse_toml(text, &mut r, hint) else {
+        return Err(LoadError::Invalid(r.finish()));
+    };
+    let mut doc = TableReader::new(root.get_ref(), root.span(), "the top level");
+    if root.get_ref().contains_key("mechanism") {
+        let mech = crate::parallel::parse::read_document(&mut doc, &mut r);
+        let diagnostics = r.finish();
+        return match mech {
+            Some(m) if !diagnostics.has_errors() => Ok(Loaded {
+                system: System::Mechanism(m),
+                warnings: diagnostics,
+            }),
+            _ => Err(LoadError::Invalid(diagnostics)),
+        };
+    }
+    let description = describe::toml::read(&mut doc, &mut r, file.clone());
+    doc.finish(&mut r);
+    robot(description, r.finish(), file)
+}
+
+/// A robot description checked against the size limit, then validated.
+fn robot(
+    description: Option<Description>,
+    mut diagnostics: Diagnostics,
+    file: std::sync::Arc<SourceFile>,
+) -> Result<Loaded, LoadError> {
     if let Some(d) = &description {
         let count = d.links.len().max(d.joints.len());
         if count > limits::MAX_ELEMENTS {
-            let mut r = crate::diag::Reporter::new(file);
+            let mut r = Reporter::new(file);
             r.error(
                 d.name.span.clone(),
                 format!(
@@ -118,8 +139,26 @@ pub fn parse_str(path: &Path, text: &str) -> Result<Description, LoadError> {
             diagnostics.extend(r.finish());
         }
     }
-    match description {
-        Some(d) if !diagnostics.has_errors() => Ok(d),
-        _ => Err(LoadError::Invalid(diagnostics)),
+    let description = match description {
+        Some(d) if !diagnostics.has_errors() => d,
+        _ => return Err(LoadError::Invalid(diagnostics)),
+    };
+    let (robot, found) = validate(&description);
+    diagnostics.extend(found);
+    match robot {
+        Some(robot) => Ok(Loaded {
+            system: System::Robot(robot),
+            warnings: diagnostics,
+        }),
+        None => Err(LoadError::Invalid(diagnostics)),
     }
+}
+
+/// A textual guess at a mechanism file (a `[mechanism]` header line), for what must be said
+/// before the text parses: the hint of a TOML syntax error, the macro's stub items.
+pub(crate) fn looks_like_mechanism(text: &str) -> bool {
+    text.lines().any(|l| {
+        let l: String = l.chars().filter(|c| !c.is_whitespace()).collect();
+        l.starts_with("[mechanism]") || l.starts_with("[\"mechanism\"]")
+    })
 }

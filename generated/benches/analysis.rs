@@ -43,7 +43,10 @@ fn inputs() -> (dyngen::Robot, Trajectory) {
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
     let robot = dyngen::load_path(&root.join("examples/robots/puma560.toml"))
         .expect("bundled robot")
-        .robot;
+        .system
+        .robot()
+        .cloned()
+        .expect("a robot");
     let trajectory = trajectory::load(
         &root.join("examples/trajectories/puma560_pick.toml"),
         &robot,

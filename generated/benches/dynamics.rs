@@ -51,7 +51,10 @@ fn load(file: &str) -> Robot {
         .join(file);
     dyngen::load_path(&path)
         .unwrap_or_else(|e| panic!("{e}"))
-        .robot
+        .system
+        .robot()
+        .cloned()
+        .expect("a robot")
 }
 
 /// Times `f` over the states, one state per iteration.

@@ -11,8 +11,11 @@ use std::path::Path;
 
 fn load(name: &str) -> dyngen::parallel::Mechanism {
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
-    dyngen::parallel::load_path(&root.join(format!("examples/mechanisms/{name}.toml")))
-        .expect("bundled mechanism")
+    let path = root.join(format!("examples/mechanisms/{name}.toml"));
+    match dyngen::load_path(&path).expect("bundled mechanism").system {
+        dyngen::System::Mechanism(m) => m,
+        dyngen::System::Robot(_) => panic!("{name} is a mechanism"),
+    }
 }
 
 /// A pose near home with a velocity and an acceleration.

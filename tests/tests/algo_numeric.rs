@@ -100,13 +100,7 @@ proptest! {
 
 /// The traced, folded graphs (what is emitted) evaluated numerically.
 fn check_graphs(robot: &Robot, seed: u64, samples: usize) {
-    let traced = dyngen::generate::trace(robot);
-    let by_name = |name: &str| {
-        traced
-            .iter()
-            .find(|t| t.name == name)
-            .expect("traced function")
-    };
+    let traced = dyngen::System::Robot(robot.clone()).trace();
     let mut rng = Rng::new(seed);
     let n = robot.dof();
     for _ in 0..samples {
@@ -114,7 +108,7 @@ fn check_graphs(robot: &Robot, seed: u64, samples: usize) {
         let qd = rng.vector(n, -2.0, 2.0);
         let qdd = rng.vector(n, -5.0, 5.0);
         let tau = rng.vector(n, -10.0, 10.0);
-        let eval = |name: &str| by_name(name).eval(&q, &qd, &qdd, &tau);
+        let eval = |name: &str| dyngen_tests::call(&traced, name, &q, &qd, &qdd, &tau);
         let name = &robot.name;
         let tol = 1e-10;
         assert_close(

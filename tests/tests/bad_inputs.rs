@@ -99,10 +99,22 @@ fn every_corpus_file_gets_its_located_error_through_every_way_in() {
         }
 
         // Build-script API.
-        match dyngen::build::generate_string(&full, &Options::default()) {
-            Ok(code) => {
+        let out_dir = std::env::temp_dir().join(format!(
+            "dyngen-bad-inputs-{}-{}",
+            std::process::id(),
+            row.file.replace(['/', '.'], "_")
+        ));
+        let built = dyngen::build::Builder::new()
+            .robot(&full)
+            .out_dir(&out_dir)
+            .cargo_directives(false)
+            .generate();
+        match built {
+            Ok(files) => {
                 assert!(accepted, "{}: accepted by the build API", row.file);
+                let code = std::fs::read_to_string(&files[0]).expect("written module");
                 only_computes(&row.file, &code);
+                std::fs::remove_dir_all(&out_dir).expect("temporary folder");
             }
             Err(e) => {
                 assert!(!accepted, "{}: refused by the build API: {e}", row.file);

@@ -52,11 +52,8 @@ fn eval(
     qdd: &[f64],
     tau: &[f64],
 ) -> Vec<f64> {
-    dyngen::generate::trace(robot)
-        .iter()
-        .find(|t| t.name == name)
-        .expect("function")
-        .eval(q, qd, qdd, tau)
+    let traced = dyngen::System::Robot(robot.clone()).trace();
+    dyngen_tests::call(&traced, name, q, qd, qdd, tau)
 }
 
 #[test]

@@ -17,17 +17,17 @@ mod golden {
 }
 
 fn check_golden(robot: &str) {
-    let source = format!("examples/robots/{robot}.toml");
     let path = Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("..")
-        .join(&source);
+        .join("../examples/robots")
+        .join(format!("{robot}.toml"));
     let loaded = dyngen::load_path(&path).expect("bundled robot");
     let options = Options {
         scalar: ScalarType::Both,
+        source: Some(format!("{robot}.toml")),
         ..Options::default()
     };
-    let code = dyngen::generate::generate(&loaded.robot, &source, &options).expect("generates");
-    compare(robot, &code);
+    let code = dyngen::generate::generate(&loaded.system, &options).expect("generates");
+    compare(robot, &code.code);
 }
 
 fn compare(robot: &str, code: &str) {
@@ -56,12 +56,15 @@ fn compare(robot: &str, code: &str) {
 
 /// The golden file of a parallel mechanism from tests/robots.
 fn check_golden_mechanism(name: &str) {
-    let source = format!("tests/robots/{name}.toml");
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("robots/{name}.toml"));
-    let mech = dyngen::parallel::load_path(&path).expect("test mechanism");
-    let code = dyngen::parallel::generate::generate(&mech, &source, &Options::default())
-        .expect("generates");
-    compare(name, &code);
+    let loaded = dyngen::load_path(&path).expect("test mechanism");
+    assert!(loaded.system.mechanism().is_some());
+    let options = Options {
+        source: Some(format!("{name}.toml")),
+        ..Options::default()
+    };
+    let code = dyngen::generate::generate(&loaded.system, &options).expect("generates");
+    compare(name, &code.code);
 }
 
 #[test]
@@ -120,8 +123,8 @@ fn generating_twice_gives_identical_bytes() {
     let path = dyngen_examples::robots_dir().join("ur5.urdf");
     let loaded = dyngen::load_path(&path).unwrap();
     let options = Options::default();
-    let a = dyngen::generate::generate(&loaded.robot, "ur5.urdf", &options).unwrap();
+    let a = dyngen::generate::generate(&loaded.system, &options).unwrap();
     let again = dyngen::load_path(&path).unwrap();
-    let b = dyngen::generate::generate(&again.robot, "ur5.urdf", &options).unwrap();
-    assert_eq!(a, b);
+    let b = dyngen::generate::generate(&again.system, &options).unwrap();
+    assert_eq!(a.code, b.code);
 }

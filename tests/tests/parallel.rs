@@ -9,7 +9,7 @@ mod compiled {
 }
 
 use dyngen::parallel::reference::{Reference, State};
-use dyngen::parallel::{self, Mechanism};
+use dyngen::parallel::{self, Mechanism, PoseError};
 use dyngen_tests::Rng;
 use nalgebra::{DMatrix, DVector};
 use std::path::{Path, PathBuf};
@@ -130,10 +130,7 @@ fn mechanisms_dir() -> PathBuf {
 }
 
 fn load(file: &str) -> Mechanism {
-    match parallel::load_path(&Path::new(env!("CARGO_MANIFEST_DIR")).join("..").join(file)) {
-        Ok(m) => m,
-        Err(e) => panic!("{e}"),
-    }
+    dyngen_tests::load_mechanism(&Path::new(env!("CARGO_MANIFEST_DIR")).join("..").join(file))
 }
 
 /// `max |a - b| <= tol * max |b|` (relative to the largest expected entry).
@@ -471,21 +468,23 @@ fn singular_poses_of_a_flat_platform() {
         .unwrap()
         .replace("length = [\"650 mm\", \"1100 mm\"]\n", "")
         .replace("name = \"gough_stewart\"", "name = \"flat\"");
-    let mech = parallel::parse_str(Path::new("flat.toml"), &text).unwrap();
-    let code =
-        dyngen::parallel::generate::generate(&mech, "flat.toml", &Default::default()).unwrap();
+    let system = dyngen::load_str(Path::new("flat.toml"), &text)
+        .unwrap()
+        .system;
+    let code = dyngen::generate::generate(&system, &Default::default())
+        .unwrap()
+        .code;
     assert!(code.contains("return Err(PoseError::ActuationSingular)"));
     assert!(code.contains("return Err(PoseError::LegSingular { leg: 0 })"));
     // Evaluate the traced graphs, which the emitted code computes exactly.
-    let traced = dyngen::parallel::generate::trace_all(&mech);
-    let eval = |name: &str, x: &[f64]| {
-        dyngen::parallel::runtime::evaluate(&traced, name, x, &[0.0; 6], &[0.0; 6])
-    };
+    let mech = system.mechanism().unwrap();
+    let rt = parallel::runtime::Runtime::new(mech);
+    let eval = |name: &str, x: &[f64]| rt.call(name, x, &[0.0; 6], &[0.0; 6]);
     let flat = [0.0, 0.0, 0.0, 0.0, 0.0, 0.0];
     assert!(eval("mass_matrix", &flat).is_ok());
     assert_eq!(
         eval("actuator_forces", &flat).unwrap_err(),
-        "ActuationSingular"
+        PoseError::ActuationSingular
     );
     // Leg 1 from its base point along its first universal-joint axis.
     let leg = &mech.legs[0];
@@ -495,7 +494,7 @@ fn singular_poses_of_a_flat_platform() {
     let along = [tip[0], tip[1], tip[2], 0.0, 0.0, 0.0];
     assert_eq!(
         eval("mass_matrix", &along).unwrap_err(),
-        "LegSingular { leg: 0 }"
+        PoseError::LegSingular { leg: 0 }
     );
 }
 

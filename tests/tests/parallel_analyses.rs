@@ -3,10 +3,10 @@
 //! and paper 003's computed-torque loop follows its error equation.
 
 use dyngen::analysis::ctc::{self, Gains};
+use dyngen::parallel::Mechanism;
 use dyngen::parallel::analysis as pa;
 use dyngen::parallel::reference::Reference;
 use dyngen::parallel::runtime::Runtime;
-use dyngen::parallel::{self, Mechanism};
 use dyngen::trajectory::Trajectory;
 use dyngen::trajectory::parse::{Target, load_for};
 use std::path::PathBuf;
@@ -16,10 +16,10 @@ fn examples() -> PathBuf {
 }
 
 fn inputs(mechanism: &str, trajectory: &str) -> (Mechanism, Trajectory) {
-    let mech = parallel::load_path(&examples().join("mechanisms").join(mechanism)).unwrap();
+    let mech = dyngen_tests::load_mechanism(&examples().join("mechanisms").join(mechanism));
     let traj = load_for(
         &examples().join("trajectories").join(trajectory),
-        &Target::mechanism(&mech),
+        &Target::of(&dyngen::System::Mechanism(mech.clone())),
     )
     .unwrap();
     (mech, traj)
@@ -108,7 +108,7 @@ fn paper_003_computed_torque_follows_its_error_equation() {
     let offset = [0.01, -0.005];
     let mut peak = 0.0f64;
     let tracking = ctc::simulate(&rt, &rt, &traj, &gains, 1e-3, &offset, |s| {
-        let f = pa::actuator_forces(&rt, s.q, s.tau).unwrap();
+        let f = rt.actuator_forces(s.q, s.tau).unwrap();
         peak = peak.max(f.iter().fold(0.0f64, |m, v| m.max(v.abs())));
     });
     assert!(tracking.finite && tracking.steps == 3000);

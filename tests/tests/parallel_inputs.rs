@@ -17,12 +17,20 @@ fn bundled(name: &str) -> String {
     std::fs::read_to_string(path).expect("bundled mechanism")
 }
 
+/// Loads mechanism text under a made-up path.
+fn parse_str(path: &Path, text: &str) -> Result<parallel::Mechanism, dyngen::LoadError> {
+    dyngen::load_str(path, text).map(|l| match l.system {
+        dyngen::System::Mechanism(m) => m,
+        dyngen::System::Robot(r) => panic!("`{}` loaded as a robot", r.name),
+    })
+}
+
 /// Replaces `from` (which must occur) and returns the rendered errors.
 fn errors_after(name: &str, from: &str, to: &str) -> String {
     let text = bundled(name);
     assert!(text.contains(from), "{name} has no {from:?}");
     let edited = text.replacen(from, to, 1);
-    match parallel::parse_str(Path::new(name), &edited) {
+    match parse_str(Path::new(name), &edited) {
         Ok(_) => panic!("{name} with {to:?} was accepted"),
         Err(e) => e.to_string(),
     }
@@ -179,7 +187,7 @@ fn mechanism_level_mistakes_are_refused() {
         &["coordinate `roll` moves nothing"],
     );
     let text = bundled("sps3u.toml").replace("actuated = [\"length\"]\n", "");
-    let e = parallel::parse_str(Path::new("sps3u.toml"), &text)
+    let e = parse_str(Path::new("sps3u.toml"), &text)
         .unwrap_err()
         .to_string();
     assert_has(
@@ -206,16 +214,16 @@ fn mechanism_level_mistakes_are_refused() {
         ),
         &["listed twice"],
     );
-    let e = parallel::parse_str(Path::new("empty.toml"), "x = 1\n")
+    let e = dyngen::load_str(Path::new("empty.toml"), "x = 1\n")
         .unwrap_err()
         .to_string();
-    assert_has(&e, &["missing [mechanism] table"]);
+    assert_has(&e, &["missing [robot] table", "[mechanism]"]);
 }
 
 #[test]
 fn trajectories_name_the_mechanisms_coordinates() {
-    let mech = parallel::parse_str(Path::new("rrs3.toml"), &bundled("rrs3.toml")).unwrap();
-    let target = dyngen::trajectory::parse::Target::mechanism(&mech);
+    let mech = parse_str(Path::new("rrs3.toml"), &bundled("rrs3.toml")).unwrap();
+    let target = dyngen::trajectory::parse::Target::of(&dyngen::System::Mechanism(mech));
     let text = "[[coordinate]]\nname = \"zz\"\nlaw = \"constant\"\nvalue = 0.2\n[trajectory]\nduration = 1\n";
     let e = dyngen::trajectory::parse::parse_for(Path::new("t.toml"), text, &target)
         .unwrap_err()
@@ -275,17 +283,19 @@ fn names_and_expressions_cannot_break_the_generated_file() {
         &format!("position = [\"0\", \"0\", {chain}]"),
         1,
     );
-    assert!(parallel::parse_str(Path::new("lift_free.toml"), &text).is_ok());
+    assert!(parse_str(Path::new("lift_free.toml"), &text).is_ok());
 }
 
 #[test]
 fn a_leg_without_range_refuses_zero_length() {
-    let mech =
-        parallel::parse_str(Path::new("lift_free.toml"), &bundled("lift_free.toml")).unwrap();
-    let traced = parallel::generate::trace_all(&mech);
-    let eval = |x: f64| parallel::runtime::evaluate(&traced, "mass_matrix", &[x], &[0.0], &[0.0]);
+    let mech = parse_str(Path::new("lift_free.toml"), &bundled("lift_free.toml")).unwrap();
+    let rt = parallel::runtime::Runtime::new(&mech);
+    let eval = |x: f64| rt.call("mass_matrix", &[x], &[0.0], &[0.0]);
     assert!(eval(0.5).is_ok());
-    assert_eq!(eval(0.0).unwrap_err(), "Unreachable { leg: 0 }");
+    assert_eq!(
+        eval(0.0).unwrap_err(),
+        parallel::PoseError::Unreachable { leg: 0 }
+    );
     let e = errors_after(
         "ups3_bionic.toml",
         "[[leg.rotor]]\njoint = \"length\"",

@@ -227,7 +227,7 @@ fn robot_name_that_is_not_an_identifier() {
 fn urdf_robot_name_is_sanitised_with_a_warning() {
     let urdf = "<robot name=\"UR5 (copy)\">\n<link name=\"a\"/>\n<link name=\"b\"><inertial><mass value=\"1\"/><inertia ixx=\"1\" iyy=\"1\" izz=\"1\"/></inertial></link>\n<joint name=\"j\" type=\"revolute\"><parent link=\"a\"/><child link=\"b\"/></joint>\n</robot>\n";
     let loaded = dyngen::load_str(Path::new("a.urdf"), urdf).unwrap();
-    assert_eq!(loaded.robot.name, "ur5_copy");
+    assert_eq!(loaded.system.name(), "ur5_copy");
     let w: Vec<_> = loaded.warnings.warnings().collect();
     assert_eq!(w.len(), 1);
     assert!(w[0].message.contains("the module is named `ur5_copy`"));

@@ -5,7 +5,8 @@
 //! paper). With an exact model every joint's error obeys `e'' + K_D e' + K_P e = 0`.
 
 use super::Dynamics;
-use crate::model::Robot;
+use crate::model::{Inertia, Robot};
+use crate::parallel::Mechanism;
 use crate::trajectory::Trajectory;
 
 /// A controller's imperfect model of `robot`: every mass, inertia and rotor inertia scaled
@@ -24,6 +25,29 @@ pub fn controller_model(robot: &Robot, mismatch: f64, unmodelled_friction: bool)
         if unmodelled_friction {
             j.actuator.viscous = 0.0;
             j.actuator.coulomb = 0.0;
+        }
+    }
+    model
+}
+
+/// A controller's imperfect model of a mechanism: the platform, every leg body and every
+/// reflected rotor inertia scaled by `1 + mismatch` (mechanism files describe no friction).
+pub fn controller_mechanism(mech: &Mechanism, mismatch: f64) -> Mechanism {
+    let k = 1.0 + mismatch;
+    let scale = |i: &mut Inertia| {
+        i.mass *= k;
+        for x in i.inertia.iter_mut().flatten() {
+            *x *= k;
+        }
+    };
+    let mut model = mech.clone();
+    scale(&mut model.platform);
+    for leg in &mut model.legs {
+        for (_, body) in &mut leg.bodies {
+            scale(body);
+        }
+        for a in &mut leg.actuated {
+            a.reflected_inertia *= k;
         }
     }
     model

@@ -5,12 +5,11 @@ use super::plot::{Series, chart};
 use super::{Failure, write_out};
 use crate::analysis::ctc::{self, Gains};
 use crate::analysis::{self, Check, Peak, RuntimeDynamics};
-use crate::load::{Loaded, load_path};
 use crate::model::Robot;
-use crate::trajectory::{self, Trajectory};
+use crate::trajectory::Trajectory;
 use std::fmt::Write as _;
 use std::io::{BufWriter, Write};
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 /// Runs with more samples than this print a progress line every tenth.
 const PROGRESS_FROM: usize = 200_000;
@@ -18,37 +17,7 @@ const PROGRESS_FROM: usize = 200_000;
 /// Plots keep about this many points per series.
 const PLOT_POINTS: usize = 4000;
 
-pub struct Inputs {
-    pub robot: Robot,
-    pub trajectory: Trajectory,
-    pub out_dir: PathBuf,
-}
-
-/// Loads the robot and the trajectory, and makes the output folder.
-pub fn inputs(
-    robot: &Path,
-    trajectory: &Path,
-    out_dir: Option<PathBuf>,
-) -> Result<Inputs, Failure> {
-    let Loaded { robot, warnings } = load_path(robot)?;
-    if !warnings.is_empty() {
-        eprintln!("{warnings}");
-    }
-    let trajectory =
-        trajectory::load(trajectory, &robot).map_err(|e| Failure::invalid(e.to_string()))?;
-    let out_dir = out_dir.unwrap_or_else(|| Path::new("target/dyngen").join(&robot.name));
-    std::fs::create_dir_all(&out_dir).map_err(|e| {
-        Failure::invalid(format!(
-            "{}: error: cannot create the output folder: {e}",
-            out_dir.display()
-        ))
-    })?;
-    Ok(Inputs {
-        robot,
-        trajectory,
-        out_dir,
-    })
-}
+pub type Inputs = super::Inputs<Robot>;
 
 pub(super) fn create(path: &Path) -> Result<BufWriter<std::fs::File>, Failure> {
     std::fs::File::create(path)
@@ -132,7 +101,7 @@ impl Plots {
 
 pub fn analyze(inputs: &Inputs, out: &mut dyn Write) -> Result<(), Failure> {
     let Inputs {
-        robot,
+        system: robot,
         trajectory,
         out_dir,
     } = inputs;
@@ -324,7 +293,7 @@ pub struct SimulateOptions {
 
 pub fn simulate(inputs: &Inputs, o: &SimulateOptions, out: &mut dyn Write) -> Result<(), Failure> {
     let Inputs {
-        robot,
+        system: robot,
         trajectory,
         out_dir,
     } = inputs;

@@ -1,11 +1,15 @@
-//! `dyngen eval`: the dynamics at given states, as JSON.
+//! `dyngen eval`: the dynamics at given states, as JSON, for a robot or a mechanism (whose
+//! `q`, `qd`, `qdd` are its platform coordinates and their rates, `tau` generalised forces).
 
 use super::{Failure, write_out};
-use crate::generate::Traced;
-use crate::load::load_path;
+use crate::generate::trace::{Traced, find};
 use crate::model::Robot;
+use crate::parallel::Mechanism;
+use crate::parallel::reference::Reference;
+use crate::parallel::runtime::Runtime;
 use crate::reference;
-use nalgebra::DMatrix;
+use crate::system::System;
+use nalgebra::{DMatrix, DVector};
 use serde::{Deserialize, Serialize};
 use std::io::Write;
 use std::path::Path;
@@ -26,7 +30,10 @@ pub struct State {
 #[derive(Debug, Serialize)]
 pub struct Output {
     pub dof: usize,
+    /// Joint names of a robot, coordinate names of a mechanism.
     pub joints: Vec<String>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub actuators: Option<Vec<String>>,
     pub states: Vec<StateOutput>,
 }
 
@@ -43,6 +50,9 @@ pub struct StateOutput {
     pub qdd: Option<Vec<f64>>,
     pub kinetic_energy: f64,
     pub potential_energy: f64,
+    /// A mechanism's actuator forces and torques for `tau` (least-norm where redundant).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub actuator_forces: Option<Vec<f64>>,
 }
 
 /// Which implementation computes the numbers.
@@ -61,48 +71,31 @@ pub fn eval(
     backend: Backend,
     out: &mut dyn Write,
 ) -> Result<(), Failure> {
-    let loaded = load_path(path)?;
-    if !loaded.warnings.is_empty() {
-        eprintln!("{}", loaded.warnings);
-    }
-    let mut robot = loaded.robot;
-    if !friction {
+    let mut system = super::load(path)?;
+    if let (System::Robot(robot), false) = (&mut system, friction) {
         for joint in &mut robot.joints {
             joint.actuator.viscous = 0.0;
             joint.actuator.coulomb = 0.0;
         }
     }
-    let text = std::fs::read_to_string(states).map_err(|e| {
-        Failure::invalid(format!(
-            "{}: error: cannot read the states file: {e}",
-            states.display()
-        ))
-    })?;
-    let parsed: Vec<State> = serde_json::from_str(&text).map_err(|e| {
-        Failure::invalid(format!(
-            "{}:{}:{}: error: {e}\n  = hint: the states file is a JSON array of objects {{\"q\": [..], \"qd\": [..], \"qdd\": [..], \"tau\": [..]}}",
-            states.display(),
-            e.line(),
-            e.column()
-        ))
-    })?;
-    let graphs = match backend {
-        Backend::Graph => Some(crate::generate::trace(&robot)),
-        Backend::Reference => None,
-    };
+    let parsed = read_states(states)?;
+    let evaluator = Evaluator::new(&system, backend)?;
     let mut results = Vec::with_capacity(parsed.len());
     for (index, state) in parsed.iter().enumerate() {
-        let result = evaluate(&robot, state, graphs.as_deref()).map_err(|message| {
-            Failure::invalid(format!(
-                "{}: error: state {index}: {message}",
-                states.display()
-            ))
-        })?;
+        let result = checked(state, system.dof())
+            .and_then(|(q, qd, qdd)| evaluator.state(q, qd, qdd, state.tau.as_deref()))
+            .map_err(|message| {
+                Failure::invalid(format!(
+                    "{}: error: state {index}: {message}",
+                    states.display()
+                ))
+            })?;
         results.push(result);
     }
     let output = Output {
-        dof: robot.dof(),
-        joints: robot.joint_names().iter().map(|s| s.to_string()).collect(),
+        dof: system.dof(),
+        joints: system.coordinate_names(),
+        actuators: system.mechanism().map(Mechanism::actuator_names),
         states: results,
     };
     let json = serde_json::to_string_pretty(&output)
@@ -110,27 +103,38 @@ pub fn eval(
     write_out(out, &json)
 }
 
-/// All quantities at one state, from the reference interpreter or from traced graphs.
-pub fn evaluate(
-    robot: &Robot,
-    state: &State,
-    graphs: Option<&[Traced]>,
-) -> Result<StateOutput, String> {
-    let n = robot.dof();
-    let zeros = vec![0.0; n];
-    let q = &state.q;
-    let qd = state.qd.as_ref().unwrap_or(&zeros);
-    let qdd = state.qdd.as_ref().unwrap_or(&zeros);
+fn read_states(states: &Path) -> Result<Vec<State>, Failure> {
+    let text = std::fs::read_to_string(states).map_err(|e| {
+        Failure::invalid(format!(
+            "{}: error: cannot read the states file: {e}",
+            states.display()
+        ))
+    })?;
+    serde_json::from_str(&text).map_err(|e| {
+        Failure::invalid(format!(
+            "{}:{}:{}: error: {e}\n  = hint: the states file is a JSON array of objects {{\"q\": [..], \"qd\": [..], \"qdd\": [..], \"tau\": [..]}}",
+            states.display(),
+            e.line(),
+            e.column()
+        ))
+    })
+}
+
+/// `q`, `qd`, `qdd` (zeros where absent), each of `n` finite entries, and `tau` likewise.
+/// A state's `q`, `qd` and `qdd`.
+type Arrays<'a> = (&'a [f64], &'a [f64], &'a [f64]);
+
+fn checked(state: &State, n: usize) -> Result<Arrays<'_>, String> {
     for (name, v) in [
-        ("q", Some(q)),
-        ("qd", Some(qd)),
-        ("qdd", Some(qdd)),
+        ("q", Some(&state.q)),
+        ("qd", state.qd.as_ref()),
+        ("qdd", state.qdd.as_ref()),
         ("tau", state.tau.as_ref()),
     ] {
         if let Some(v) = v {
             if v.len() != n {
                 return Err(format!(
-                    "`{name}` has {} entries; the robot has {n} joints",
+                    "`{name}` has {} entries; the system has {n} coordinates",
                     v.len()
                 ));
             }
@@ -139,28 +143,85 @@ pub fn evaluate(
             }
         }
     }
-    let tau_in = state.tau.as_ref().unwrap_or(&zeros);
-    if let Some(graphs) = graphs {
-        let run = |name: &str| {
-            graphs
-                .iter()
-                .find(|t| t.name == name)
-                .map(|t| t.eval(q, qd, qdd, tau_in))
-                .unwrap_or_default()
-        };
-        let rows = |flat: Vec<f64>| flat.chunks(n).map(<[f64]>::to_vec).collect();
-        return Ok(StateOutput {
-            m: rows(run("mass_matrix")),
-            c: rows(run("coriolis_matrix")),
-            g: run("gravity"),
-            tau: run("inverse_dynamics"),
-            qdd: state.tau.as_ref().map(|_| run("forward_dynamics")),
-            kinetic_energy: run("kinetic_energy")[0],
-            potential_energy: run("potential_energy")[0],
-        });
+    Ok((
+        &state.q,
+        state.qd.as_deref().unwrap_or_default(),
+        state.qdd.as_deref().unwrap_or_default(),
+    ))
+}
+
+/// What computes the quantities: the reference interpreters, or the traced graphs.
+// One value per command.
+#[allow(clippy::large_enum_variant)]
+enum Evaluator<'a> {
+    Robot(&'a Robot),
+    /// The mechanism's reference, and the same without its load (whose difference is
+    /// `F_ext`, kept out of `G`).
+    Mechanism(Reference, Reference),
+    Graph(Vec<Traced>, Option<Runtime>),
+}
+
+impl<'a> Evaluator<'a> {
+    fn new(system: &'a System, backend: Backend) -> Result<Self, Failure> {
+        match (backend, system) {
+            (Backend::Graph, System::Robot(_)) => Ok(Evaluator::Graph(system.trace(), None)),
+            (Backend::Graph, System::Mechanism(m)) => {
+                Ok(Evaluator::Graph(system.trace(), Some(Runtime::new(m))))
+            }
+            (Backend::Reference, System::Robot(r)) => Ok(Evaluator::Robot(r)),
+            (Backend::Reference, System::Mechanism(m)) => {
+                let unloaded = Mechanism {
+                    load: None,
+                    ..m.clone()
+                };
+                let close = |m: &Mechanism| {
+                    Reference::new(m).map_err(|e| {
+                        Failure::invalid(format!(
+                            "error: the reference cannot close mechanism `{}` at its home pose: {e:?}",
+                            m.name
+                        ))
+                    })
+                };
+                Ok(Evaluator::Mechanism(close(m)?, close(&unloaded)?))
+            }
+        }
     }
-    let m = reference::mass_matrix(robot, q);
-    let qdd_out = match &state.tau {
+
+    /// Every quantity at one state; empty `qd`, `qdd` are zeros.
+    fn state(
+        &self,
+        q: &[f64],
+        qd: &[f64],
+        qdd: &[f64],
+        tau: Option<&[f64]>,
+    ) -> Result<StateOutput, String> {
+        let zeros = vec![0.0; q.len()];
+        let or_zeros = |v: &'_ [f64]| {
+            if v.is_empty() {
+                zeros.clone()
+            } else {
+                v.to_vec()
+            }
+        };
+        let (qd, qdd) = (or_zeros(qd), or_zeros(qdd));
+        match self {
+            Evaluator::Robot(robot) => robot_reference(robot, q, &qd, &qdd, tau),
+            Evaluator::Mechanism(loaded, unloaded) => {
+                mechanism_reference(loaded, unloaded, q, &qd, &qdd, tau)
+            }
+            Evaluator::Graph(traced, runtime) => graph(traced, runtime.as_ref(), q, &qd, &qdd, tau),
+        }
+    }
+}
+
+fn robot_reference(
+    robot: &Robot,
+    q: &[f64],
+    qd: &[f64],
+    qdd: &[f64],
+    tau: Option<&[f64]>,
+) -> Result<StateOutput, String> {
+    let qdd_out = match tau {
         Some(t) => Some(
             reference::forward_dynamics(robot, q, qd, t)
                 .map_err(|e| e.to_string())?
@@ -171,7 +232,7 @@ pub fn evaluate(
         None => None,
     };
     Ok(StateOutput {
-        m: rows(&m),
+        m: rows(&reference::mass_matrix(robot, q)),
         c: rows(&reference::coriolis_matrix(robot, q, qd)),
         g: reference::gravity(robot, q).iter().copied().collect(),
         tau: reference::inverse_dynamics(robot, q, qd, qdd)
@@ -181,6 +242,125 @@ pub fn evaluate(
         qdd: qdd_out,
         kinetic_energy: reference::kinetic_energy(robot, q, qd),
         potential_energy: reference::potential_energy(robot, q),
+        actuator_forces: None,
+    })
+}
+
+/// Step of the central differences of M that give a mechanism's reference C.
+const C_STEP: f64 = 1e-6;
+
+/// A mechanism by its reference: generalised forces by d'Alembert body by body, M column by
+/// column from unit accelerations, C as Christoffel symbols of central differences of M.
+fn mechanism_reference(
+    loaded: &Reference,
+    unloaded: &Reference,
+    x: &[f64],
+    xd: &[f64],
+    xdd: &[f64],
+    tau: Option<&[f64]>,
+) -> Result<StateOutput, String> {
+    let n = x.len();
+    let zeros = vec![0.0; n];
+    let fault = |e| format!("the pose has no solution ({e:?})");
+    let generalized = |r: &Reference, x: &[f64], xd: &[f64], xdd: &[f64]| {
+        r.state(x, xd, xdd).map(|s| s.generalized).map_err(fault)
+    };
+    let mass = |x: &[f64]| -> Result<DMatrix<f64>, String> {
+        let rest = generalized(unloaded, x, &zeros, &zeros)?;
+        let mut m = DMatrix::zeros(n, n);
+        for k in 0..n {
+            let mut e = zeros.clone();
+            e[k] = 1.0;
+            m.set_column(k, &(generalized(unloaded, x, &zeros, &e)? - &rest));
+        }
+        Ok(m)
+    };
+    let m = mass(x)?;
+    let dm: Vec<DMatrix<f64>> = (0..n)
+        .map(|k| {
+            let (mut plus, mut minus) = (x.to_vec(), x.to_vec());
+            plus[k] += C_STEP;
+            minus[k] -= C_STEP;
+            Ok((mass(&plus)? - mass(&minus)?) / (2.0 * C_STEP))
+        })
+        .collect::<Result<_, String>>()?;
+    let c = DMatrix::from_fn(n, n, |i, j| {
+        (0..n)
+            .map(|k| 0.5 * (dm[k][(i, j)] + dm[j][(i, k)] - dm[i][(j, k)]) * xd[k])
+            .sum()
+    });
+    let state = loaded.state(x, xd, xdd).map_err(fault)?;
+    let g = generalized(unloaded, x, &zeros, &zeros)?;
+    let j = &state.jacobian;
+    let force_map = |tau: &DVector<f64>| {
+        (j.transpose() * j)
+            .cholesky()
+            .map(|c| j * c.solve(tau))
+            .ok_or_else(|| "the actuation Jacobian loses rank here".to_string())
+    };
+    let qdd = match tau {
+        Some(t) => {
+            let bias = generalized(loaded, x, xd, &zeros)?;
+            let rhs = DVector::from_column_slice(t) - bias;
+            let solved = m
+                .clone()
+                .cholesky()
+                .ok_or("the mass matrix is not positive definite here")?
+                .solve(&rhs);
+            Some(solved.as_slice().to_vec())
+        }
+        None => None,
+    };
+    Ok(StateOutput {
+        m: rows(&m),
+        c: rows(&c),
+        g: g.as_slice().to_vec(),
+        tau: state.generalized.as_slice().to_vec(),
+        qdd,
+        kinetic_energy: state.kinetic,
+        potential_energy: state.potential,
+        actuator_forces: Some(force_map(&state.generalized)?.as_slice().to_vec()),
+    })
+}
+
+/// The traced graphs, as the generated code computes them (guards included).
+fn graph(
+    traced: &[Traced],
+    runtime: Option<&Runtime>,
+    q: &[f64],
+    qd: &[f64],
+    qdd: &[f64],
+    tau: Option<&[f64]>,
+) -> Result<StateOutput, String> {
+    let n = q.len();
+    let run = |name: &str, third: &[f64]| {
+        let t = find(traced, name);
+        t.call(&[q, qd, third][..t.args.len()])
+            .map_err(|e| format!("`{name}` refuses the pose: {e}"))
+    };
+    let rows = |flat: Vec<f64>| flat.chunks(n).map(<[f64]>::to_vec).collect();
+    let qdd_out = match (tau, runtime) {
+        (Some(t), Some(rt)) => {
+            let f = rt
+                .actuator_forces(q, t)
+                .map_err(|e| format!("the pose has no actuator forces: {e}"))?;
+            Some(run("forward_dynamics", &f)?)
+        }
+        (Some(t), None) => Some(run("forward_dynamics", t)?),
+        (None, _) => None,
+    };
+    Ok(StateOutput {
+        m: rows(run("mass_matrix", qdd)?),
+        c: rows(run("coriolis_matrix", qdd)?),
+        g: run("gravity", qdd)?,
+        tau: run("inverse_dynamics", qdd)?,
+        qdd: qdd_out,
+        kinetic_energy: run("kinetic_energy", qdd)?[0],
+        potential_energy: run("potential_energy", qdd)?[0],
+        actuator_forces: match runtime {
+            Some(_) => Some(run("actuator_forces", qdd)?),
+            None => None,
+        },
     })
 }
 

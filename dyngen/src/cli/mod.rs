@@ -10,6 +10,11 @@ mod plot;
 
 use crate::generate::{Options, ScalarType};
 use crate::load::{LoadError, Loaded, load_path};
+use crate::model::Robot;
+use crate::parallel::Mechanism;
+use crate::system::System;
+use crate::trajectory::Trajectory;
+use crate::trajectory::parse::{Target, load_for};
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
@@ -138,12 +143,10 @@ pub fn run(args: &[String], out: &mut dyn Write) -> Result<(), Failure> {
             let path = args.path()?;
             let trajectory = args.positional("TRAJECTORY file")?;
             args.finish()?;
-            if is_mechanism_file(&path) {
-                let inputs = parallel::inputs(&path, &trajectory, out_dir)?;
-                return parallel::analyze(&inputs, out);
+            match Study::new(&path, &trajectory, out_dir)? {
+                Study::Robot(inputs) => analyze::analyze(&inputs, out),
+                Study::Mechanism(inputs) => parallel::analyze(&inputs, out),
             }
-            let inputs = analyze::inputs(&path, &trajectory, out_dir)?;
-            analyze::analyze(&inputs, out)
         }
         "simulate" => {
             match args.value("--controller")?.as_deref() {
@@ -175,24 +178,8 @@ pub fn run(args: &[String], out: &mut dyn Write) -> Result<(), Failure> {
                     "--mismatch is the controller's relative mass error, above -1, not {mismatch}"
                 )));
             }
-            if is_mechanism_file(&path) {
-                if mismatch != 0.0 || unmodelled_friction {
-                    return Err(Failure::usage(
-                        "--mismatch and --unmodelled-friction apply to serial robots only",
-                    ));
-                }
-                let inputs = parallel::inputs(&path, &trajectory, out_dir)?;
-                let n = inputs.mechanism.dof();
-                let options = parallel::SimulateOptions {
-                    kp: per_joint(kp, "--kp", 50.0, n)?,
-                    kd: per_joint(kd, "--kd", 100.0, n)?,
-                    dt,
-                    offset: per_joint(offset, "--offset", 0.0, n)?,
-                };
-                return parallel::simulate(&inputs, &options, out);
-            }
-            let inputs = analyze::inputs(&path, &trajectory, out_dir)?;
-            let n = inputs.robot.dof();
+            let study = Study::new(&path, &trajectory, out_dir)?;
+            let n = study.dof();
             let options = analyze::SimulateOptions {
                 kp: per_joint(kp, "--kp", 50.0, n)?,
                 kd: per_joint(kd, "--kd", 100.0, n)?,
@@ -201,7 +188,10 @@ pub fn run(args: &[String], out: &mut dyn Write) -> Result<(), Failure> {
                 unmodelled_friction,
                 offset: per_joint(offset, "--offset", 0.0, n)?,
             };
-            analyze::simulate(&inputs, &options, out)
+            match study {
+                Study::Robot(inputs) => analyze::simulate(&inputs, &options, out),
+                Study::Mechanism(inputs) => parallel::simulate(&inputs, &options, out),
+            }
         }
         "help" | "--help" | "-h" => {
             write_out(out, USAGE)?;
@@ -211,79 +201,97 @@ pub fn run(args: &[String], out: &mut dyn Write) -> Result<(), Failure> {
     }
 }
 
-fn check(path: &Path, out: &mut dyn Write) -> Result<(), Failure> {
-    if is_mechanism_file(path) {
-        let mech = crate::parallel::load_path(path)?;
-        let legs: Vec<String> = mech
-            .legs
-            .iter()
-            .map(|l| format!("{}({})", l.name, l.kind.name()))
-            .collect();
-        return write_out(
-            out,
-            &format!(
-                "{}: ok: mechanism `{}`, coordinates {}, legs {}, actuators {}",
-                path.display(),
-                mech.name,
-                mech.coordinates.join(" "),
-                legs.join(" "),
-                mech.actuator_names().join(" ")
-            ),
-        );
-    }
-    let Loaded { robot, warnings } = load_path(path)?;
+/// Loads a description, printing its warnings on stderr.
+fn load(path: &Path) -> Result<System, Failure> {
+    let Loaded { system, warnings } = load_path(path)?;
     if !warnings.is_empty() {
         eprintln!("{warnings}");
     }
-    let kinds: Vec<String> = robot
-        .joints
-        .iter()
-        .map(|j| {
-            let kind = match (j.kind, j.continuous) {
-                (crate::model::JointKind::Prismatic, _) => "P",
-                (_, true) => "C",
-                _ => "R",
-            };
-            format!("{}({kind})", j.name)
+    Ok(system)
+}
+
+/// What `analyze` and `simulate` work on: the system, its trajectory, the output folder.
+pub struct Inputs<S> {
+    pub system: S,
+    pub trajectory: Trajectory,
+    pub out_dir: PathBuf,
+}
+
+// One value per command.
+#[allow(clippy::large_enum_variant)]
+enum Study {
+    Robot(Inputs<Robot>),
+    Mechanism(Inputs<Mechanism>),
+}
+
+impl Study {
+    fn new(path: &Path, trajectory: &Path, out_dir: Option<PathBuf>) -> Result<Study, Failure> {
+        let system = load(path)?;
+        let trajectory = load_for(trajectory, &Target::of(&system))
+            .map_err(|e| Failure::invalid(e.to_string()))?;
+        let out_dir = out_dir.unwrap_or_else(|| Path::new("target/dyngen").join(system.name()));
+        std::fs::create_dir_all(&out_dir).map_err(|e| {
+            Failure::invalid(format!(
+                "{}: error: cannot create the output folder: {e}",
+                out_dir.display()
+            ))
+        })?;
+        Ok(match system {
+            System::Robot(system) => Study::Robot(Inputs {
+                system,
+                trajectory,
+                out_dir,
+            }),
+            System::Mechanism(system) => Study::Mechanism(Inputs {
+                system,
+                trajectory,
+                out_dir,
+            }),
         })
-        .collect();
+    }
+
+    fn dof(&self) -> usize {
+        match self {
+            Study::Robot(i) => i.system.dof(),
+            Study::Mechanism(i) => i.system.dof(),
+        }
+    }
+}
+
+fn check(path: &Path, out: &mut dyn Write) -> Result<(), Failure> {
+    let system = load(path)?;
     write_out(
         out,
-        &format!(
-            "{}: ok: robot `{}`, {} DOF, joints {}",
-            path.display(),
-            robot.name,
-            robot.dof(),
-            kinds.join(" ")
-        ),
+        &format!("{}: ok: {}", path.display(), system.summary()),
     )
 }
 
 fn generate(
     path: &Path,
-    options: Options,
+    mut options: Options,
     output: Option<&Path>,
     out: &mut dyn Write,
 ) -> Result<(), Failure> {
-    let code = crate::build::generate_string(path, &options)
-        .map_err(|e| Failure::invalid(e.to_string()))?;
+    let system = load(path)?;
+    options.source = path.file_name().map(|n| n.to_string_lossy().into_owned());
+    let generated = crate::generate::generate(&system, &options)
+        .map_err(|e| Failure::invalid(format!("{}: error: {e}", path.display())))?;
+    for w in &generated.warnings {
+        eprintln!("{}: warning: {w}", path.display());
+    }
     match output {
-        Some(file) => std::fs::write(file, code)
+        Some(file) => std::fs::write(file, generated.code)
             .map_err(|e| Failure::invalid(format!("{}: error: cannot write: {e}", file.display()))),
-        None => write!(out, "{code}")
+        None => write!(out, "{}", generated.code)
             .map_err(|e| Failure::invalid(format!("error: cannot write output: {e}"))),
     }
 }
 
 fn stats(path: &Path, out: &mut dyn Write) -> Result<(), Failure> {
-    let (what, traced) = if is_mechanism_file(path) {
-        let mech = crate::parallel::load_path(path)?;
-        let what = format!("mechanism `{}`, {} coordinates", mech.name, mech.dof());
-        (what, crate::parallel::generate::trace_all(&mech))
-    } else {
-        let Loaded { robot, .. } = load_path(path)?;
-        let what = format!("robot `{}`, {} DOF", robot.name, robot.dof());
-        (what, crate::generate::trace(&robot))
+    let system = load(path)?;
+    let what = match &system {
+        System::Robot(r) => format!("robot `{}`, {} DOF", r.name, r.dof()),
+        System::Mechanism(m) => format!("mechanism `{}`, {} coordinates", m.name, m.dof()),
     };
     let mut text = format!(
         "{}: {what}\n{:<18} {:>6} {:>6} {:>6} {:>6} {:>6} {:>6} {:>7}\n",
@@ -297,7 +305,7 @@ fn stats(path: &Path, out: &mut dyn Write) -> Result<(), Failure> {
         "sqrt",
         "total"
     );
-    for t in traced {
+    for t in system.trace() {
         let c = crate::generate::Counts::of(&t.graph, &t.outputs);
         text.push_str(&format!(
             "{:<18} {:>6} {:>6} {:>6} {:>6} {:>6} {:>6} {:>7}\n",
@@ -312,12 +320,6 @@ fn stats(path: &Path, out: &mut dyn Write) -> Result<(), Failure> {
         ));
     }
     write!(out, "{text}").map_err(|e| Failure::invalid(format!("error: cannot write output: {e}")))
-}
-
-/// True for a parallel-mechanism file (it has a `[mechanism]` table); unreadable files are
-/// left to the serial loader, whose errors say why.
-fn is_mechanism_file(path: &Path) -> bool {
-    crate::load::read_file(path).is_ok_and(|text| crate::parallel::is_mechanism(&text))
 }
 
 fn write_out(out: &mut dyn Write, text: &str) -> Result<(), Failure> {

@@ -2,52 +2,28 @@
 //! `[mechanism]` table): trajectories in platform coordinates, actuator forces and torques,
 //! paper 000's peak model, paper 001's energy, paper 003's computed-torque tracking.
 
+use super::analyze::SimulateOptions;
 use super::analyze::{Plots, Progress, create, csv_field, io_error};
 use super::{Failure, write_out};
 use crate::analysis::ctc::{self, Gains};
+use crate::parallel::Mechanism;
 use crate::parallel::analysis::{self as pa, Sample};
 use crate::parallel::runtime::Runtime;
-use crate::parallel::{self, Mechanism};
-use crate::trajectory::Trajectory;
-use crate::trajectory::parse::{Target, load_for};
 use std::fmt::Write as _;
 use std::io::Write;
-use std::path::{Path, PathBuf};
 
-pub struct Inputs {
-    pub mechanism: Mechanism,
-    pub trajectory: Trajectory,
-    pub out_dir: PathBuf,
-}
-
-pub fn inputs(path: &Path, trajectory: &Path, out_dir: Option<PathBuf>) -> Result<Inputs, Failure> {
-    let mechanism = parallel::load_path(path)?;
-    let trajectory = load_for(trajectory, &Target::mechanism(&mechanism))
-        .map_err(|e| Failure::invalid(e.to_string()))?;
-    let out_dir = out_dir.unwrap_or_else(|| Path::new("target/dyngen").join(&mechanism.name));
-    std::fs::create_dir_all(&out_dir).map_err(|e| {
-        Failure::invalid(format!(
-            "{}: error: cannot create the output folder: {e}",
-            out_dir.display()
-        ))
-    })?;
-    Ok(Inputs {
-        mechanism,
-        trajectory,
-        out_dir,
-    })
-}
+pub type Inputs = super::Inputs<Mechanism>;
 
 fn stopped(s: &pa::Stopped) -> Failure {
     Failure::invalid(format!(
-        "error: at t = {} s the pose x = {:?} has no solution ({}); the trajectory leaves the workspace",
+        "error: at t = {} s the pose x = {:?} has no solution ({:?}); the trajectory leaves the workspace",
         s.t, s.x, s.error
     ))
 }
 
 pub fn analyze(inputs: &Inputs, out: &mut dyn Write) -> Result<(), Failure> {
     let Inputs {
-        mechanism,
+        system: mechanism,
         trajectory,
         out_dir,
     } = inputs;
@@ -141,16 +117,9 @@ pub fn analyze(inputs: &Inputs, out: &mut dyn Write) -> Result<(), Failure> {
     write_out(out, s.trim_end())
 }
 
-pub struct SimulateOptions {
-    pub kp: Vec<f64>,
-    pub kd: Vec<f64>,
-    pub dt: f64,
-    pub offset: Vec<f64>,
-}
-
 pub fn simulate(inputs: &Inputs, o: &SimulateOptions, out: &mut dyn Write) -> Result<(), Failure> {
     let Inputs {
-        mechanism,
+        system: mechanism,
         trajectory,
         out_dir,
     } = inputs;
@@ -180,8 +149,17 @@ pub fn simulate(inputs: &Inputs, o: &SimulateOptions, out: &mut dyn Write) -> Re
         kp: o.kp.clone(),
         kd: o.kd.clone(),
     };
-    let tracking = ctc::simulate(&rt, &rt, trajectory, &gains, o.dt, &o.offset, |s| {
-        let f = match pa::actuator_forces(&rt, s.q, s.tau) {
+    if o.unmodelled_friction {
+        return Err(Failure::usage(format!(
+            "mechanism `{}` has no joint friction in its description, so --unmodelled-friction has nothing to leave out",
+            mechanism.name
+        )));
+    }
+    let controller = (o.mismatch != 0.0)
+        .then(|| Runtime::new(&ctc::controller_mechanism(mechanism, o.mismatch)));
+    let model = controller.as_ref().unwrap_or(&rt);
+    let tracking = ctc::simulate(&rt, model, trajectory, &gains, o.dt, &o.offset, |s| {
+        let f = match rt.actuator_forces(s.q, s.tau) {
             Ok(f) => f,
             Err(e) => {
                 failure.get_or_insert((s.t, s.q.to_vec(), e));
@@ -230,10 +208,11 @@ pub fn simulate(inputs: &Inputs, o: &SimulateOptions, out: &mut dyn Write) -> Re
         &names,
     )?;
     let mut s = format!(
-        "mechanism `{}`: computed-torque control in platform coordinates, {} RK4 steps of {} s\n\n{:<10} {:>8} {:>8} {:>14} {:>14} {:>14}\n",
+        "mechanism `{}`: computed-torque control in platform coordinates, {} RK4 steps of {} s, mismatch {}\n\n{:<10} {:>8} {:>8} {:>14} {:>14} {:>14}\n",
         mechanism.name,
         tracking.steps,
         o.dt,
+        o.mismatch,
         "coordinate",
         "K_P",
         "K_D",

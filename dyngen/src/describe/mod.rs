@@ -1,9 +1,10 @@
 //! The robot description as written, before validation: every value keeps the span it was read
-//! from so that [`crate::validate`] can point at it.
+//! from so that validation can point at it.
 //!
 //! Both front ends ([`toml`] and [`urdf`]) produce the same [`Description`]; values are already
 //! converted to SI units, but nothing is checked beyond syntax and types.
 
+pub mod reader;
 pub mod toml;
 pub mod units;
 pub mod urdf;

@@ -10,7 +10,8 @@ use super::*;
 use crate::diag::{Diagnostics, Reporter};
 use roxmltree::{Document, Node};
 
-/// Parses a URDF description; see [`super::toml::parse`] for the contract.
+/// Parses a URDF description: the description, or `None` when the file could not be read as
+/// a robot at all, and every problem found.
 pub fn parse(file: Arc<SourceFile>) -> (Option<Description>, Diagnostics) {
     let mut r = Reporter::new(file.clone());
     let doc = match Document::parse(file.text()) {

@@ -163,24 +163,24 @@ pub fn function(traced: &Traced, float: Float, math: Math) -> EmittedFunction {
     let float_ty = e.float_type();
     let mut unused = Vec::new();
     let params = traced.args.iter().map(|arg| {
-        let name = format_ident!("{}", arg.name());
+        let name = format_ident!("{}", arg.name);
         if !uses_arg(graph, &live, *arg) {
             unused.push(quote!(let _ = #name;));
         }
-        let len = format_ident!("{}", arg.len_kind().constant());
+        let len = format_ident!("{}", arg.len.constant);
         quote!(#name: &[#float_ty; #len])
     });
     let params: Vec<TokenStream> = params.collect();
     let ret = match traced.shape {
         Shape::Scalar => quote!(#float_ty),
         Shape::Vector(len) => {
-            let len = format_ident!("{}", len.constant());
+            let len = format_ident!("{}", len.constant);
             quote!([#float_ty; #len])
         }
         Shape::Matrix(rows, cols) => {
             let (rows, cols) = (
-                format_ident!("{}", rows.constant()),
-                format_ident!("{}", cols.constant()),
+                format_ident!("{}", rows.constant),
+                format_ident!("{}", cols.constant),
             );
             quote!([[#float_ty; #cols]; #rows])
         }
@@ -245,8 +245,8 @@ impl Emitter<'_> {
             (false, true) => quote!(!(..=#max).contains(&#v)),
             (false, false) => quote!(#v.is_nan()),
         };
-        let error = format_ident!("{}", g.error);
-        let error = match g.leg {
+        let error = format_ident!("{}", g.error.name());
+        let error = match g.error.leg() {
             Some(leg) => {
                 let leg = Literal::usize_unsuffixed(leg);
                 quote!(PoseError::#error { leg: #leg })
@@ -393,7 +393,7 @@ impl Emitter<'_> {
             Op::Const(bits) => self.literal(f64::from_bits(bits)),
             Op::Input(input) => {
                 let arg = self.args.iter().find(|a| a.holds(input));
-                let name = Ident::new(arg.map_or("_", |a| a.name()), Span::call_site());
+                let name = Ident::new(arg.map_or("_", |a| a.name), Span::call_site());
                 let i = match input {
                     Input::Q(i)
                     | Input::Qd(i)

@@ -1,22 +1,24 @@
-//! From a validated [`Robot`] to formatted Rust source: trace every function of the contract,
-//! emit each as straight-line code, assemble one `pub mod <robot>`, format with prettyplease.
+//! From a loaded [`System`] to formatted Rust source: each kind supplies its rows of the
+//! generation contract ([`trace`]) and its module's own items; tracing, module assembly, the
+//! header, the f32/f64 variants, formatting and operation counts are written once here.
 //!
-//! The emitted file holds items only, so it can be `include!`d. Its contract:
-//! `DOF`, `JOINT_NAMES`, `joint::<NAME>` index constants, and `mass_matrix`,
-//! `coriolis_matrix`, `coriolis_vector`, `gravity`, `inverse_dynamics`, `forward_dynamics`,
-//! `kinetic_energy`, `potential_energy` over `[T; DOF]` arrays. With [`ScalarType::Both`]
-//! the f64 functions sit in the module and the f32 ones in its `f32` submodule.
+//! The emitted file holds items only, so it can be `include!`d. A robot's module has `DOF`,
+//! `JOINT_NAMES`, `joint::<NAME>` index constants, and `mass_matrix`, `coriolis_matrix`,
+//! `coriolis_vector`, `gravity`, `inverse_dynamics`, `forward_dynamics`, `kinetic_energy`,
+//! `potential_energy` over `[T; DOF]` arrays; a mechanism's module is described in
+//! `parallel::generate`. With [`ScalarType::Both`] the f64 functions sit in the module and
+//! the f32 ones in its `f32` submodule.
 
 pub mod counts;
 pub mod emit;
+pub mod robot;
 pub mod trace;
 
-use crate::algo::prepare::Model;
 use crate::ident;
-use crate::model::Robot;
+use crate::system::System;
 pub use counts::Counts;
 pub use emit::{Float, Math};
-use proc_macro2::{Literal, TokenStream};
+use proc_macro2::TokenStream;
 use quote::{format_ident, quote};
 pub use trace::Traced;
 
@@ -31,25 +33,33 @@ pub enum ScalarType {
 }
 
 /// Generation options; [`Options::default`] is f64 with libm, the module named after the
-/// robot.
+/// robot, no source named in the header.
 #[derive(Debug, Clone, Default, PartialEq, Eq)]
 pub struct Options {
     pub scalar: ScalarType,
     /// The module name; `None` uses the robot's (validated) name.
     pub module: Option<String>,
     pub math: Math,
+    /// The description's name in the header (`arm.toml`, or a path relative to the crate);
+    /// never an absolute path, so the output is the same from any directory.
+    pub source: Option<String>,
 }
 
 /// Why generation failed (the description itself was already validated).
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub enum GenerateError {
-    /// The requested module name is not a Rust identifier.
+    /// The requested module name is not a Rust identifier, or shadows a crate.
     ModuleName(String),
 }
 
 impl std::fmt::Display for GenerateError {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         match self {
+            GenerateError::ModuleName(name) if CRATES.contains(&name.as_str()) => write!(
+                f,
+                "module name {name:?} would shadow the `{name}` crate in your crate (try {:?})",
+                format!("{name}_robot")
+            ),
             GenerateError::ModuleName(name) => write!(
                 f,
                 "module name {name:?} is not a Rust identifier (try {:?})",
@@ -61,117 +71,121 @@ impl std::fmt::Display for GenerateError {
 
 impl std::error::Error for GenerateError {}
 
-/// The traced functions of a robot, with their operation counts.
-pub fn trace(robot: &Robot) -> Vec<Traced> {
-    trace::trace_all(&Model::new(robot))
+/// Crates a generated module must not shadow: `include!` and `robot!` put the module in the
+/// user's crate, where `mod core` would hide `::core` from every path but absolute ones.
+const CRATES: &[&str] = &["core", "std", "alloc", "libm"];
+
+/// The generated module: its source (formatted, with the header), what generation had to
+/// say, and the operation counts of each function.
+#[derive(Debug, Clone)]
+pub struct Generated {
+    pub code: String,
+    /// Generation's own warnings (the description's are in [`crate::Loaded`]).
+    pub warnings: Vec<String>,
+    pub counts: FunctionCounts,
 }
 
-/// The generated module as tokens (what the proc macro expands to).
-pub fn tokens(robot: &Robot, options: &Options) -> Result<TokenStream, GenerateError> {
-    Ok(assemble(robot, options, &trace(robot))?.0)
+/// What a kind of system contributes to its module; everything else is shared.
+pub struct Module {
+    /// The default module name.
+    pub name: String,
+    pub doc: String,
+    /// Lints allowed on the module.
+    pub lints: TokenStream,
+    /// Constants, names and types at the top of the module.
+    pub items: TokenStream,
+    /// What the `f32` submodule uses from its parent (a `use` tree after `super::`).
+    pub shared: TokenStream,
+    /// The header's description of the system.
+    pub summary: String,
+    /// Width of the function-name column in the header's counts.
+    pub width: usize,
+    pub traced: Vec<Traced>,
 }
 
-/// The generated module as formatted source, with a header naming `source` (the path to
-/// show, as the user gave it), the generator version and the operation counts.
-pub fn generate(robot: &Robot, source: &str, options: &Options) -> Result<String, GenerateError> {
-    let traced = trace(robot);
-    let (tokens, counts) = assemble(robot, options, &traced)?;
+/// The operation counts of each emitted function, by name.
+pub type FunctionCounts = Vec<(&'static str, Counts)>;
+
+/// The generated module as formatted source with its header.
+pub fn generate(system: &System, options: &Options) -> Result<Generated, GenerateError> {
+    let module = system.module();
+    let (tokens, counts, warnings) = assemble(&module, options)?;
     let file: syn::File = syn::parse2(tokens).expect("emitted tokens are a valid file");
-    let mut out = header(robot, source, &counts);
-    out.push_str(&prettyplease::unparse(&file));
-    Ok(out)
+    let mut code = header(&module, options, &counts);
+    code.push_str(&prettyplease::unparse(&file));
+    Ok(Generated {
+        code,
+        warnings,
+        counts,
+    })
 }
 
-fn module_name(robot: &Robot, options: &Options) -> Result<String, GenerateError> {
+/// The generated module as tokens (what the proc macro expands to), with generation's
+/// warnings.
+pub fn tokens(
+    system: &System,
+    options: &Options,
+) -> Result<(TokenStream, Vec<String>), GenerateError> {
+    let (tokens, _, warnings) = assemble(&system.module(), options)?;
+    Ok((tokens, warnings))
+}
+
+/// The module name, and a warning when the system's own name had to change.
+fn module_name(module: &Module, options: &Options) -> Result<(String, Vec<String>), GenerateError> {
     match &options.module {
-        Some(name) if ident::is_identifier(name) => Ok(name.clone()),
+        Some(name) if ident::is_identifier(name) && !CRATES.contains(&name.as_str()) => {
+            Ok((name.clone(), Vec::new()))
+        }
         Some(name) => Err(GenerateError::ModuleName(name.clone())),
-        None => Ok(robot.name.clone()),
+        None if CRATES.contains(&module.name.as_str()) => {
+            let renamed = format!("{}_robot", module.name);
+            let warning = format!(
+                "module `{}` would shadow the `{}` crate in your crate; generated as `{renamed}` (choose another with the module option)",
+                module.name, module.name
+            );
+            Ok((renamed, vec![warning]))
+        }
+        None => Ok((module.name.clone(), Vec::new())),
     }
 }
 
 fn assemble(
-    robot: &Robot,
+    module: &Module,
     options: &Options,
-    traced: &[Traced],
-) -> Result<(TokenStream, FunctionCounts), GenerateError> {
-    let name = format_ident!("{}", module_name(robot, options)?);
-    let dof = Literal::usize_unsuffixed(robot.dof());
-    let names = robot.joints.iter().map(|j| Literal::string(&j.name));
-    let indices = robot.joints.iter().enumerate().map(|(i, j)| {
-        let ident = format_ident!("{}", j.ident);
-        let i = Literal::usize_unsuffixed(i);
-        let doc = format!(" Index of joint {:?}.", j.name);
-        quote!(#[doc = #doc] pub const #ident: usize = #i;)
-    });
-    let model = Model::new(robot);
-    let state = model.has_drives().then(|| {
-        let len = Literal::usize_unsuffixed(model.state_len());
-        quote! {
-            /// Length of the state `x = (q, qd, p)` of the robot-and-drive model: joint
-            /// positions, joint velocities, then the load pressure of each hydraulic joint.
-            pub const STATE: usize = #len;
-        }
-    });
-    let uses = if model.has_drives() {
-        quote!(
-            use super::{DOF, STATE};
-        )
-    } else {
-        quote!(
-            use super::DOF;
-        )
-    };
+) -> Result<(TokenStream, FunctionCounts, Vec<String>), GenerateError> {
+    let (name, warnings) = module_name(module, options)?;
+    let name = format_ident!("{name}");
     let (primary, nested) = match options.scalar {
         ScalarType::F64 => (Float::F64, None),
         ScalarType::F32 => (Float::F32, None),
         ScalarType::Both => (Float::F64, Some(Float::F32)),
     };
-    let (body, counts) = functions(traced, primary, options.math);
+    let (body, counts) = functions(&module.traced, primary, options.math);
+    let shared = &module.shared;
     let nested = nested.map(|float| {
-        let (body, _) = functions(traced, float, options.math);
+        let (body, _) = functions(&module.traced, float, options.math);
         quote! {
             /// The same functions in single precision.
             pub mod f32 {
-                #uses
+                use super::#shared;
                 #body
             }
         }
     });
-    let doc = format!(
-        " Dynamics of robot `{}` ({} DOF), generated by dyngen {}. Do not edit.",
-        robot.name,
-        robot.dof(),
-        env!("CARGO_PKG_VERSION")
-    );
+    let (doc, lints, items) = (&module.doc, &module.lints, &module.items);
     let tokens = quote! {
         #[doc = #doc]
-        #[allow(clippy::approx_constant, clippy::excessive_precision, clippy::unreadable_literal)]
+        #[allow(#lints)]
         pub mod #name {
-            /// Number of joint coordinates.
-            pub const DOF: usize = #dof;
-            /// Joint names in coordinate order.
-            pub const JOINT_NAMES: [&str; DOF] = [#(#names),*];
-            #state
-            /// The coordinate index of each joint.
-            pub mod joint {
-                #(#indices)*
-            }
+            #items
             #body
             #nested
         }
     };
-    Ok((tokens, counts))
+    Ok((tokens, counts, warnings))
 }
 
-/// The operation counts of each emitted function, by name.
-pub(crate) type FunctionCounts = Vec<(&'static str, Counts)>;
-
-pub(crate) fn functions(
-    traced: &[Traced],
-    float: Float,
-    math: Math,
-) -> (TokenStream, FunctionCounts) {
+fn functions(traced: &[Traced], float: Float, math: Math) -> (TokenStream, FunctionCounts) {
     let mut body = TokenStream::new();
     let mut counts = Vec::new();
     let mut uses_sign = false;
@@ -216,38 +230,28 @@ pub(crate) fn comment_safe(text: &str) -> String {
         .collect()
 }
 
-/// The header's table of operation counts, one `//` row per function, names padded to
-/// `width`, and a blank line after it.
-pub(crate) fn counts_table(counts: &[(&str, Counts)], width: usize) -> String {
-    let mut t = format!(
-        "//   {:<width$} mul   add   neg   div  trig  sqrt\n",
-        "function",
-        width = width + 1
+fn header(module: &Module, options: &Options, counts: &[(&str, Counts)]) -> String {
+    let source = match &options.source {
+        Some(source) => format!(" from {}", comment_safe(source)),
+        None => String::new(),
+    };
+    let mut h = format!(
+        "// @generated by dyngen {}{source}. Do not edit.\n//\n// {}\n//\n// Operation counts per call:\n",
+        env!("CARGO_PKG_VERSION"),
+        module.summary,
     );
+    let width = module.width;
+    h.push_str(&format!(
+        "//   {:<wide$} mul   add   neg   div  trig  sqrt\n",
+        "function",
+        wide = width + 1
+    ));
     for (name, c) in counts {
-        t.push_str(&format!(
+        h.push_str(&format!(
             "//   {name:<width$} {:>5} {:>5} {:>5} {:>5} {:>5} {:>5}\n",
             c.mul, c.add, c.neg, c.div, c.trig, c.sqrt
         ));
     }
-    t.push('\n');
-    t
-}
-
-fn header(robot: &Robot, source: &str, counts: &[(&str, Counts)]) -> String {
-    let names: Vec<String> = robot
-        .joint_names()
-        .iter()
-        .map(|n| comment_safe(n))
-        .collect();
-    let mut h = format!(
-        "// @generated by dyngen {} from {}. Do not edit.\n//\n// Robot `{}`, {} DOF: {}.\n//\n// Operation counts per call:\n",
-        env!("CARGO_PKG_VERSION"),
-        comment_safe(source),
-        robot.name,
-        robot.dof(),
-        names.join(", ")
-    );
-    h.push_str(&counts_table(counts, 18));
+    h.push('\n');
     h
 }

@@ -3,8 +3,7 @@
 //! - [`analyze`]: actuator forces and torques along a trajectory, their peaks (value, time,
 //!   pose), the energy `E = integral of sum |f_a q_a'| dt` (paper 001) and paper 000's peak
 //!   model `|f|max <= |D|max |H|max |x''|max + |D|max |K|max` beside the actual peaks;
-//! - [`actuator_forces`]: the least-norm `f` with `J^T f = tau` for any generalised force,
-//!   so computed-torque runs (`analysis::ctc` on [`Runtime`]) report actuator efforts.
+//!   the least-norm `f = D tau` coming from [`Runtime::force_map`].
 //!
 //! Norms are infinity norms: `|f| = max_a |f_a|`, `|D|` the largest row sum of `|D_ak|`,
 //! with `D = J (J^T J)^-1` (so `f = D tau`; `J^-T` for as many actuators as coordinates),
@@ -12,32 +11,10 @@
 //! paper does, so it holds where they are small. Each actuator also gets its own bound with
 //! its row of `D`, which separates forces (N) from torques (N m) like the paper's two figures.
 
+use super::PoseError;
 use super::runtime::Runtime;
 use crate::trajectory::Trajectory;
 use nalgebra::{DMatrix, DVector};
-
-/// `D = J (J^T J)^-1` at `x`, or the pose's error: the generated `actuator_forces` decides
-/// (its guards, pivot margin included), so the analyses refuse exactly the poses the
-/// generated code refuses.
-pub fn force_map(rt: &Runtime, x: &[f64]) -> Result<DMatrix<f64>, String> {
-    let n = x.len();
-    let zero = vec![0.0; n];
-    rt.call("actuator_forces", x, &zero, &zero)?;
-    let j = rt.call("actuation_jacobian", x, &zero, &zero)?;
-    let j = DMatrix::from_row_slice(j.len() / n, n, &j);
-    let normal = j.transpose() * &j;
-    let inv = normal
-        .cholesky()
-        .ok_or_else(|| "ActuationSingular".to_string())?
-        .inverse();
-    Ok(j * inv)
-}
-
-/// The least-norm actuator forces for generalised forces `tau` at `x`.
-pub fn actuator_forces(rt: &Runtime, x: &[f64], tau: &[f64]) -> Result<Vec<f64>, String> {
-    let d = force_map(rt, x)?;
-    Ok((d * DVector::from_column_slice(tau)).as_slice().to_vec())
-}
 
 /// One sample of an analysis, for CSV rows and plots.
 #[derive(Debug, Clone, Copy)]
@@ -97,7 +74,7 @@ pub struct Report {
 pub struct Stopped {
     pub t: f64,
     pub x: Vec<f64>,
-    pub error: String,
+    pub error: PoseError,
 }
 
 fn inf_norm_rows(m: &DMatrix<f64>) -> f64 {
@@ -138,13 +115,13 @@ pub fn analyze(
     for k in 0..samples {
         let t = trajectory.time(k);
         trajectory.sample(t, &mut x, &mut xd, &mut xdd);
-        let stop = |error: String| Stopped {
+        let stop = |error: PoseError| Stopped {
             t,
             x: x.clone(),
             error,
         };
         let tau = rt.call("inverse_dynamics", &x, &xd, &xdd).map_err(stop)?;
-        let d = force_map(rt, &x).map_err(stop)?;
+        let d = rt.force_map(&x).map_err(stop)?;
         let f = (&d * DVector::from_column_slice(&tau)).as_slice().to_vec();
         let m = rt.call("mass_matrix", &x, &zero, &zero).map_err(stop)?;
         let g = rt.call("gravity", &x, &zero, &zero).map_err(stop)?;

@@ -1,76 +1,80 @@
-//! A parallel mechanism's generated module: each function traced into its own graph over
-//! [`Terms`], every leg's workspace and singularity checks as guards, and the module with
-//! its `PoseError`, names and sizes.
+//! A parallel mechanism's rows of the generation contract, each computed from [`Terms`] at
+//! the traced pose with every leg's workspace and singularity checks as guards, and the
+//! items of its module: sizes, names and the `PoseError` it can return.
 
+use super::PoseError;
 use super::dynamics::{self, Terms};
+use super::kinematics::{Check, Fault};
 use super::model::Mechanism;
-use crate::generate::emit::Float;
-use crate::generate::trace::{Arg, Guard, Len, Shape, Traced};
-use crate::generate::{
-    FunctionCounts, GenerateError, Options, ScalarType, comment_safe, functions,
-};
-use crate::ident;
-use crate::sym::{Id, Sym, Tracer};
+use crate::generate::trace::{Arg, Built, DOF, Len, Row, Shape, Slot, Traced, trace};
+use crate::generate::{Module, comment_safe};
+use crate::sym::{Sym, Tracer};
 use proc_macro2::{Literal, TokenStream};
 use quote::{format_ident, quote};
 
-struct Built<'t> {
-    outputs: Vec<Sym<'t>>,
-    /// Extra guards: (value, smallest accepted value, error name).
-    pivots: Vec<(Sym<'t>, f64, &'static str)>,
-}
+/// The number of actuated joints.
+pub const ACTUATORS: Len = Len::new("ACTUATORS", "A");
+/// The number of leg joint values.
+pub const LEG_JOINTS: Len = Len::new("LEG_JOINTS", "L");
 
-type Run = for<'t> fn(&'t Tracer, &Terms<'t>, &[Vec<Sym<'t>>]) -> Built<'t>;
+const POSE: Arg = Arg::new("x", Slot::Q, DOF);
+const RATE: Arg = Arg::new("xd", Slot::Qd, DOF);
+const ACCEL: Arg = Arg::new("xdd", Slot::Qdd, DOF);
+const FORCE: Arg = Arg::new("f", Slot::Tau, ACTUATORS);
 
-struct Spec {
-    name: &'static str,
-    doc: &'static str,
-    args: &'static [Arg],
-    shape: Shape,
-    run: Run,
-}
+/// A mechanism row's algorithm, over the terms at the traced pose.
+pub type MechanismRun = for<'t> fn(&'t Tracer, &Terms<'t>, &[Vec<Sym<'t>>]) -> Built<'t>;
 
 fn plain(outputs: Vec<Sym<'_>>) -> Built<'_> {
+    outputs.into()
+}
+
+/// Outputs of a solve whose pivots must stay above their minimum, else `error`.
+fn pivoted<'t>(outputs: Vec<Sym<'t>>, pivots: Vec<(Sym<'t>, f64)>, error: PoseError) -> Built<'t> {
     Built {
         outputs,
-        pivots: Vec::new(),
+        guards: pivots
+            .into_iter()
+            .map(|(p, min)| (p, min, f64::INFINITY, error))
+            .collect(),
     }
 }
 
-const SPECS: &[Spec] = &[
-    Spec {
+/// Every mechanism's functions.
+pub const ROWS: &[Row<MechanismRun>] = &[
+    Row {
         name: "leg_joints",
         doc: "Every leg's joint values at pose `x` (closed-form inverse kinematics; names in `LEG_JOINT_NAMES`).",
-        args: &[Arg::Pose],
-        shape: Shape::Vector(Len::LegJoints),
+        args: &[POSE],
+        shape: Shape::Vector(LEG_JOINTS),
         run: |_, terms, _| plain(terms.leg_joints.clone()),
     },
-    Spec {
+    Row {
         name: "actuator_positions",
         doc: "The actuated joints' values at pose `x` (names in `ACTUATOR_NAMES`).",
-        args: &[Arg::Pose],
-        shape: Shape::Vector(Len::Actuators),
+        args: &[POSE],
+        shape: Shape::Vector(ACTUATORS),
         run: |_, terms, _| plain(terms.actuators.clone()),
     },
-    Spec {
+    Row {
         name: "actuation_jacobian",
         doc: "J(x): actuator rates = J xd, one row per actuator.",
-        args: &[Arg::Pose],
-        shape: Shape::Matrix(Len::Actuators, Len::Dof),
+        args: &[POSE],
+        shape: Shape::Matrix(ACTUATORS, DOF),
         run: |_, terms, _| plain(terms.jacobian.iter().flatten().copied().collect()),
     },
-    Spec {
+    Row {
         name: "mass_matrix",
         doc: "M(x): the inertia matrix in platform coordinates, platform, leg bodies and reflected rotor inertia.",
-        args: &[Arg::Pose],
-        shape: Shape::Matrix(Len::Dof, Len::Dof),
+        args: &[POSE],
+        shape: Shape::Matrix(DOF, DOF),
         run: |t, terms, _| plain(terms.mass_matrix(t).into_iter().flatten().collect()),
     },
-    Spec {
+    Row {
         name: "coriolis_matrix",
         doc: "C(x, xd), with dM/dt = C + C^T.",
-        args: &[Arg::Pose, Arg::Rate],
-        shape: Shape::Matrix(Len::Dof, Len::Dof),
+        args: &[POSE, RATE],
+        shape: Shape::Matrix(DOF, DOF),
         run: |t, terms, a| {
             plain(
                 terms
@@ -81,75 +85,63 @@ const SPECS: &[Spec] = &[
             )
         },
     },
-    Spec {
+    Row {
         name: "gravity",
         doc: "G(x) = dV/dx of gravity, legs included.",
-        args: &[Arg::Pose],
-        shape: Shape::Vector(Len::Dof),
+        args: &[POSE],
+        shape: Shape::Vector(DOF),
         run: |t, terms, _| plain(terms.gravity(t)),
     },
-    Spec {
+    Row {
         name: "external_force",
         doc: "F_ext(x): the description's constant platform wrench as generalised forces.",
-        args: &[Arg::Pose],
-        shape: Shape::Vector(Len::Dof),
+        args: &[POSE],
+        shape: Shape::Vector(DOF),
         run: |_, terms, _| plain(terms.external_force()),
     },
-    Spec {
+    Row {
         name: "inverse_dynamics",
         doc: "The generalised forces M xdd + C xd + G - F_ext that the actuators must supply (J^T f).",
-        args: &[Arg::Pose, Arg::Rate, Arg::Accel],
-        shape: Shape::Vector(Len::Dof),
+        args: &[POSE, RATE, ACCEL],
+        shape: Shape::Vector(DOF),
         run: |t, terms, a| plain(terms.generalized_forces(t, &a[1], Some(&a[2]))),
     },
-    Spec {
+    Row {
         name: "actuator_forces",
         doc: "The actuator forces and torques f with J^T f = M xdd + C xd + G - F_ext (the least-norm solution when actuation is redundant). `Err(ActuationSingular)` where J loses rank.",
-        args: &[Arg::Pose, Arg::Rate, Arg::Accel],
-        shape: Shape::Vector(Len::Actuators),
+        args: &[POSE, RATE, ACCEL],
+        shape: Shape::Vector(ACTUATORS),
         run: |t, terms, a| {
             let tau = terms.generalized_forces(t, &a[1], Some(&a[2]));
             let (f, pivots) = dynamics::actuator_forces(t, &terms.jacobian, &tau);
-            Built {
-                outputs: f,
-                pivots: pivots
-                    .into_iter()
-                    .map(|(p, min)| (p, min, "ActuationSingular"))
-                    .collect(),
-            }
+            pivoted(f, pivots, PoseError::ActuationSingular)
         },
     },
-    Spec {
+    Row {
         name: "forward_dynamics",
         doc: "xdd = M^-1 (J^T f + F_ext - C xd - G) under actuator forces `f`, by a dense L D L^T factorisation of M.",
-        args: &[Arg::Pose, Arg::Rate, Arg::Force],
-        shape: Shape::Vector(Len::Dof),
+        args: &[POSE, RATE, FORCE],
+        shape: Shape::Vector(DOF),
         run: |t, terms, a| {
             let n = a[0].len();
             let bias = terms.generalized_forces(t, &a[1], None);
             let drive = dynamics::transpose_times(t, &terms.jacobian, &a[2], n);
             let rhs: Vec<Sym<'_>> = drive.iter().zip(&bias).map(|(&d, &b)| d - b).collect();
             let (xdd, pivots) = dynamics::ldl_solve(t, &terms.mass_matrix(t), &rhs);
-            Built {
-                outputs: xdd,
-                pivots: pivots
-                    .into_iter()
-                    .map(|(p, min)| (p, min, "MassSingular"))
-                    .collect(),
-            }
+            pivoted(xdd, pivots, PoseError::MassSingular)
         },
     },
-    Spec {
+    Row {
         name: "kinetic_energy",
         doc: "Kinetic energy 1/2 xd^T M(x) xd.",
-        args: &[Arg::Pose, Arg::Rate],
+        args: &[POSE, RATE],
         shape: Shape::Scalar,
         run: |t, terms, a| plain(vec![terms.kinetic_energy(t, &a[1])]),
     },
-    Spec {
+    Row {
         name: "potential_energy",
         doc: "Potential energy of gravity and of the load's force (-F . p), zero with every body at the base origin.",
-        args: &[Arg::Pose],
+        args: &[POSE],
         shape: Shape::Scalar,
         run: |t, terms, _| plain(vec![terms.potential_energy(t)]),
     },
@@ -157,73 +149,38 @@ const SPECS: &[Spec] = &[
 
 /// Traces every function of a mechanism's module.
 pub fn trace_all(mech: &Mechanism) -> Vec<Traced> {
-    SPECS.iter().map(|spec| trace(mech, spec)).collect()
+    let len = |l: Len| match l.constant {
+        "ACTUATORS" => mech.actuator_count(),
+        "LEG_JOINTS" => mech.leg_joint_count(),
+        _ => mech.dof(),
+    };
+    ROWS.iter()
+        .map(|row| {
+            trace(&row.sig(), len, |t, a| {
+                let terms = Terms::new(t, mech, &a[0]);
+                let built = (row.run)(t, &terms, a);
+                let mut guards: Vec<_> = terms.checks.iter().map(guard).collect();
+                guards.extend(built.guards);
+                Built {
+                    outputs: built.outputs,
+                    guards,
+                }
+            })
+        })
+        .collect()
 }
 
-fn trace(mech: &Mechanism, spec: &Spec) -> Traced {
-    let tracer = Tracer::new();
-    let t = &tracer;
-    let args: Vec<Vec<Sym<'_>>> = spec
-        .args
-        .iter()
-        .map(|arg| {
-            let len = match arg {
-                Arg::Force => mech.actuator_count(),
-                _ => mech.dof(),
-            };
-            (0..len).map(|i| t.input(arg.input(i))).collect()
-        })
-        .collect();
-    let terms = Terms::new(t, mech, &args[0]);
-    let built = (spec.run)(t, &terms, &args);
-    let mut guards: Vec<Guard> = terms
-        .checks
-        .iter()
-        .map(|c| Guard {
-            value: c.value.id,
-            min: c.min,
-            max: c.max,
-            error: c.fault.name(),
-            leg: Some(c.leg),
-        })
-        .collect();
-    guards.extend(built.pivots.iter().map(|&(p, min, error)| Guard {
-        value: p.id,
-        min,
-        max: f64::INFINITY,
-        error,
-        leg: None,
-    }));
-    let outputs: Vec<Id> = built.outputs.iter().map(|s| s.id).collect();
-    let columns = match spec.shape {
-        Shape::Matrix(..) => mech.dof(),
-        _ => 1,
+/// A leg's check as a guard of the generated code.
+fn guard<'t>(c: &Check<Sym<'t>>) -> (Sym<'t>, f64, f64, PoseError) {
+    let error = match c.fault {
+        Fault::Unreachable => PoseError::Unreachable { leg: c.leg },
+        Fault::LegSingular => PoseError::LegSingular { leg: c.leg },
     };
-    drop((terms, args, built));
-    Traced {
-        name: spec.name,
-        doc: spec.doc,
-        args: spec.args,
-        shape: spec.shape,
-        graph: tracer.into_graph(),
-        outputs,
-        columns,
-        guards,
-    }
+    (c.value, c.min, c.max, error)
 }
 
-/// The module as tokens, and each function's counts.
-pub fn assemble(
-    mech: &Mechanism,
-    options: &Options,
-    traced: &[Traced],
-) -> Result<(TokenStream, FunctionCounts), GenerateError> {
-    let module = match &options.module {
-        Some(name) if ident::is_identifier(name) => name.clone(),
-        Some(name) => return Err(GenerateError::ModuleName(name.clone())),
-        None => mech.name.clone(),
-    };
-    let name = format_ident!("{module}");
+/// The mechanism's module, less what every kind shares.
+pub fn module(mech: &Mechanism) -> Module {
     let dof = Literal::usize_unsuffixed(mech.dof());
     let actuators = Literal::usize_unsuffixed(mech.actuator_count());
     let leg_joints = Literal::usize_unsuffixed(mech.leg_joint_count());
@@ -232,34 +189,24 @@ pub fn assemble(
     let actuator_names = actuator_names.iter().map(|c| Literal::string(c));
     let joint_names = mech.leg_joint_names();
     let joint_names = joint_names.iter().map(|c| Literal::string(c));
-    let (primary, nested) = match options.scalar {
-        ScalarType::F64 => (Float::F64, None),
-        ScalarType::F32 => (Float::F32, None),
-        ScalarType::Both => (Float::F64, Some(Float::F32)),
-    };
-    let (body, counts) = functions(traced, primary, options.math);
-    let variants = pose_errors(traced);
-    let nested = nested.map(|float| {
-        let (body, _) = functions(traced, float, options.math);
-        quote! {
-            /// The same functions in single precision.
-            pub mod f32 {
-                use super::{ACTUATORS, DOF, LEG_JOINTS, PoseError};
-                #body
-            }
-        }
-    });
-    let doc = format!(
-        " Dynamics of parallel mechanism `{}` ({} coordinates, {} actuators), generated by dyngen {}. Do not edit.",
-        mech.name,
-        mech.dof(),
-        mech.actuator_count(),
-        env!("CARGO_PKG_VERSION")
-    );
-    let tokens = quote! {
-        #[doc = #doc]
-        #[allow(clippy::approx_constant, clippy::excessive_precision, clippy::unreadable_literal, clippy::too_many_lines)]
-        pub mod #name {
+    let traced = trace_all(mech);
+    let variants = pose_errors(&traced);
+    Module {
+        name: mech.name.clone(),
+        doc: format!(
+            " Dynamics of parallel mechanism `{}` ({} coordinates, {} actuators), generated by dyngen {}. Do not edit.",
+            mech.name,
+            mech.dof(),
+            mech.actuator_count(),
+            env!("CARGO_PKG_VERSION")
+        ),
+        lints: quote!(
+            clippy::approx_constant,
+            clippy::excessive_precision,
+            clippy::unreadable_literal,
+            clippy::too_many_lines
+        ),
+        items: quote! {
             /// Number of platform coordinates.
             pub const DOF: usize = #dof;
             /// Number of actuated joints.
@@ -277,81 +224,41 @@ pub fn assemble(
             pub enum PoseError {
                 #(#variants)*
             }
-            #body
-            #nested
-        }
-    };
-    Ok((tokens, counts))
+        },
+        shared: quote!({ACTUATORS, DOF, LEG_JOINTS, PoseError}),
+        summary: format!(
+            "Parallel mechanism `{}`: coordinates {}; actuators {}.",
+            mech.name,
+            mech.coordinates.join(", "),
+            comment_safe(&mech.actuator_names().join(", ")),
+        ),
+        width: 19,
+        traced,
+    }
 }
 
 /// The `PoseError` variants some guard returns (an SPS-only mechanism never reports
 /// `LegSingular`, and an unused variant would be dead code in the user's crate).
 fn pose_errors(traced: &[Traced]) -> Vec<TokenStream> {
-    const VARIANTS: [(&str, &str); 4] = [
-        (
-            "Unreachable",
-            "Leg `leg` (0-based) cannot reach the pose: its length or slide is out of range, or its crank and link cannot close.",
-        ),
-        (
-            "LegSingular",
-            "Leg `leg` is at a singularity of its own joints (a universal joint folded onto its first axis, or the platform point on a crank axis).",
-        ),
-        (
-            "ActuationSingular",
-            "The actuation Jacobian loses rank: the actuators cannot hold the platform.",
-        ),
-        (
-            "MassSingular",
-            "The mass matrix is not positive definite here.",
-        ),
-    ];
-    VARIANTS
+    let returned: Vec<PoseError> = traced
         .iter()
-        .filter(|(name, _)| {
-            traced
-                .iter()
-                .flat_map(|t| &t.guards)
-                .any(|g| g.error == *name)
-        })
+        .flat_map(|t| &t.guards)
+        .map(|g| g.error)
+        .collect();
+    PoseError::VARIANTS
+        .iter()
+        .filter(|(name, _)| returned.iter().any(|e| e.name() == *name))
         .map(|(name, doc)| {
             let ident = format_ident!("{name}");
             let doc = format!(" {doc}");
-            let with_leg = traced
+            if returned
                 .iter()
-                .flat_map(|t| &t.guards)
-                .any(|g| g.error == *name && g.leg.is_some());
-            if with_leg {
+                .any(|e| e.name() == *name && e.leg().is_some())
+            {
                 quote!(#[doc = #doc] #ident { leg: usize },)
             } else {
                 quote!(#[doc = #doc] #ident,)
             }
         })
         .collect()
-}
-
-/// The module as formatted source with the header (source, version, counts).
-pub fn generate(
-    mech: &Mechanism,
-    source: &str,
-    options: &Options,
-) -> Result<String, GenerateError> {
-    let traced = trace_all(mech);
-    let (tokens, counts) = assemble(mech, options, &traced)?;
-    let file: syn::File = syn::parse2(tokens).expect("emitted tokens are a valid file");
-    let mut out = format!(
-        "// @generated by dyngen {} from {}. Do not edit.\n//\n// Parallel mechanism `{}`: coordinates {}; actuators {}.\n//\n// Operation counts per call:\n",
-        env!("CARGO_PKG_VERSION"),
-        comment_safe(source),
-        mech.name,
-        mech.coordinates.join(", "),
-        comment_safe(&mech.actuator_names().join(", ")),
-    );
-    out.push_str(&crate::generate::counts_table(&counts, 19));
-    out.push_str(&prettyplease::unparse(&file));
-    Ok(out)
-}
-
-/// The module as tokens (for the proc macro).
-pub fn tokens(mech: &Mechanism, options: &Options) -> Result<TokenStream, GenerateError> {
-    Ok(assemble(mech, options, &trace_all(mech))?.0)
 }

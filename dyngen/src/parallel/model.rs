@@ -3,7 +3,7 @@
 
 use super::expr::Expr;
 use crate::geom::Vec3;
-use crate::model::Inertia;
+use crate::model::{Inertia, JointKind};
 
 #[derive(Debug, Clone, PartialEq)]
 pub struct Mechanism {
@@ -133,6 +133,22 @@ pub struct Actuated {
 impl Mechanism {
     pub fn dof(&self) -> usize {
         self.coordinates.len()
+    }
+
+    /// What each coordinate measures: an angle where only the Euler angles use it
+    /// (`Revolute`), a length where only the position does (`Prismatic`), else either.
+    pub fn coordinate_kinds(&self) -> Vec<Option<JointKind>> {
+        (0..self.dof())
+            .map(|i| {
+                let angle = self.angles.iter().any(|e| e.uses(i));
+                let length = self.position.iter().any(|e| e.uses(i));
+                match (angle, length) {
+                    (true, false) => Some(JointKind::Revolute),
+                    (false, true) => Some(JointKind::Prismatic),
+                    _ => None,
+                }
+            })
+            .collect()
     }
 
     pub fn actuator_count(&self) -> usize {

@@ -6,19 +6,16 @@ use super::expr::Expr;
 use super::kinematics;
 use super::model::{Actuated, Leg, LegKind, Mechanism, Wrench};
 use crate::describe::Sp;
-use crate::describe::toml::{
-    TableReader, Value, parse_toml, read_inertial, read_number, wrong_type,
-};
+use crate::describe::reader::{TableReader, Value, read_number, wrong_type};
+use crate::describe::toml::read_inertial;
 use crate::describe::units::Dimension;
-use crate::diag::{Reporter, SourceFile, Span, closest_name};
+use crate::diag::{Reporter, Span, closest_name};
 use crate::geom::{self, Vec3};
 use crate::ident;
-use crate::load::{LoadError, read_file};
 use crate::model::Inertia;
 use crate::sym::Numeric;
 use crate::validate::check_inertial;
 use ::toml::de::DeValue;
-use std::path::Path;
 
 /// Most platform coordinates (a rigid body has six).
 pub const MAX_COORDINATES: usize = 6;
@@ -28,36 +25,15 @@ pub const MAX_LEGS: usize = 12;
 /// `a + a + ...` nests once per operator).
 pub const MAX_EXPRESSION_LEN: usize = 2000;
 
-/// True when the text is a mechanism file rather than a serial robot (it has `[mechanism]`).
-pub fn is_mechanism(text: &str) -> bool {
-    text.lines().any(|l| {
-        let l: String = l.chars().filter(|c| !c.is_whitespace()).collect();
-        l.starts_with("[mechanism]") || l.starts_with("[\"mechanism\"]")
-    })
-}
-
-pub fn load_path(path: &Path) -> Result<Mechanism, LoadError> {
-    let text = read_file(path)?;
-    parse_str(path, &text)
-}
-
-pub fn parse_str(path: &Path, text: &str) -> Result<Mechanism, LoadError> {
-    let file = SourceFile::new(path, text);
-    let mut r = Reporter::new(file.clone());
-    let Some(root) = parse_toml(text, &mut r, "see docs/FORMAT.md, \"Parallel mechanisms\"") else {
-        return Err(LoadError::Invalid(r.finish()));
-    };
-    let mut doc = TableReader::new(root.get_ref(), root.span(), "the top level");
-    let mech = read(&mut doc, &mut r);
-    // After an early stop the unread keys are not unknown: report them only for a full read.
+/// Reads a mechanism from its parsed document, `doc` being the top level (see
+/// `crate::load`, which parses the text once and decides what it describes). After an early
+/// stop the unread keys are not unknown: they are reported only after a full read.
+pub(crate) fn read_document(doc: &mut TableReader<'_, '_>, r: &mut Reporter) -> Option<Mechanism> {
+    let mech = read(doc, r);
     if mech.is_some() {
-        doc.finish(&mut r);
+        doc.finish(r);
     }
-    let diagnostics = r.finish();
-    match mech {
-        Some(m) if !diagnostics.has_errors() => Ok(m),
-        _ => Err(LoadError::Invalid(diagnostics)),
-    }
+    mech
 }
 
 fn read(doc: &mut TableReader<'_, '_>, r: &mut Reporter) -> Option<Mechanism> {
@@ -356,7 +332,7 @@ fn read_expressions(
             .with_hint(format!("{key} = three expressions of the coordinates, e.g. [\"x\", \"y\", \"z\"] or [\"0\", \"0\", \"0.5\"]"));
         return None;
     };
-    let items = crate::describe::toml::array_of(v, 3, key, r)?;
+    let items = crate::describe::reader::array_of(v, 3, key, r)?;
     let mut out = Vec::new();
     for item in items {
         let text = match item.get_ref() {
@@ -662,7 +638,7 @@ fn read_range(
     r: &mut Reporter,
 ) -> Option<(f64, f64)> {
     let v = t.get(key)?;
-    let items = crate::describe::toml::array_of(v, 2, key, r)?;
+    let items = crate::describe::reader::array_of(v, 2, key, r)?;
     let lo = read_number(&items[0], Dimension::Length, key, r)?.value;
     let hi = read_number(&items[1], Dimension::Length, key, r)?.value;
     let positive = kind != LegKind::Pus;

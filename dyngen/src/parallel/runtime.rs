@@ -1,47 +1,11 @@
 //! A mechanism's traced functions evaluated on `f64`, guards included: the CLI's analyses
-//! and the tests use it without a compile step. It computes what the emitted code computes.
+//! and the tests use it without a compile step. It computes what the emitted code computes,
+//! and refuses the poses the emitted code refuses, with the same [`PoseError`].
 
-use super::Mechanism;
-use super::generate::trace_all;
+use super::{Mechanism, PoseError};
 use crate::analysis::Dynamics;
-use crate::generate::Traced;
-use crate::sym::Input;
-
-/// Evaluates function `name` of `traced` at `x` with rates `xd` and third argument `third`
-/// (`xdd` or `f`). The error is the `PoseError` the generated code returns, as its `Debug`
-/// text (`"Unreachable { leg: 0 }"`).
-pub fn evaluate(
-    traced: &[Traced],
-    name: &str,
-    x: &[f64],
-    xd: &[f64],
-    third: &[f64],
-) -> Result<Vec<f64>, String> {
-    let t = traced
-        .iter()
-        .find(|t| t.name == name)
-        .unwrap_or_else(|| panic!("no generated function {name}"));
-    let inputs = |input: Input| match input {
-        Input::Q(i) => x[i as usize],
-        Input::Qd(i) => xd[i as usize],
-        Input::Qdd(i) | Input::Tau(i) => third[i as usize],
-        _ => f64::NAN,
-    };
-    let mut guards: Vec<_> = t.guards.iter().collect();
-    guards.sort_by_key(|g| g.value);
-    let values = t
-        .graph
-        .eval(&guards.iter().map(|g| g.value).collect::<Vec<_>>(), inputs);
-    for (g, v) in guards.iter().zip(values) {
-        if !(v >= g.min && v <= g.max) {
-            return Err(match g.leg {
-                Some(leg) => format!("{} {{ leg: {leg} }}", g.error),
-                None => g.error.to_string(),
-            });
-        }
-    }
-    Ok(t.graph.eval(&t.outputs, inputs))
-}
+use crate::generate::trace::{Traced, find};
+use nalgebra::{DMatrix, DVector};
 
 /// A mechanism's dynamics at run time.
 pub struct Runtime {
@@ -53,19 +17,44 @@ impl Runtime {
     pub fn new(mechanism: &Mechanism) -> Runtime {
         Runtime {
             mechanism: mechanism.clone(),
-            traced: trace_all(mechanism),
+            traced: super::generate::trace_all(mechanism),
         }
     }
 
-    /// Function `name` (see the generated module's contract) at one state.
+    /// Function `name` of the generated module at pose `x`, rates `xd` and third argument
+    /// `third` (`xdd` or `f`), each passed only when the function takes it.
     pub fn call(
         &self,
         name: &str,
         x: &[f64],
         xd: &[f64],
         third: &[f64],
-    ) -> Result<Vec<f64>, String> {
-        evaluate(&self.traced, name, x, xd, third)
+    ) -> Result<Vec<f64>, PoseError> {
+        let t = find(&self.traced, name);
+        t.call(&[x, xd, third][..t.args.len()])
+    }
+
+    /// `D = J (J^T J)^-1` at `x`, or the pose's error: the generated `actuator_forces`
+    /// decides (its guards, pivot margin included), so the analyses refuse exactly the poses
+    /// the generated code refuses.
+    pub fn force_map(&self, x: &[f64]) -> Result<DMatrix<f64>, PoseError> {
+        let n = x.len();
+        let zero = vec![0.0; n];
+        self.call("actuator_forces", x, &zero, &zero)?;
+        let j = self.call("actuation_jacobian", x, &zero, &zero)?;
+        let j = DMatrix::from_row_slice(j.len() / n, n, &j);
+        let normal = j.transpose() * &j;
+        let inv = normal
+            .cholesky()
+            .ok_or(PoseError::ActuationSingular)?
+            .inverse();
+        Ok(j * inv)
+    }
+
+    /// The least-norm actuator forces for generalised forces `tau` at `x`.
+    pub fn actuator_forces(&self, x: &[f64], tau: &[f64]) -> Result<Vec<f64>, PoseError> {
+        let d = self.force_map(x)?;
+        Ok((d * DVector::from_column_slice(tau)).as_slice().to_vec())
     }
 }
 
@@ -86,7 +75,8 @@ impl Dynamics for Runtime {
     /// Through the generated `forward_dynamics` (its guards included) with the least-norm
     /// actuator forces `f = D tau`, for which `J^T f = tau`.
     fn forward_dynamics(&self, q: &[f64], qd: &[f64], tau: &[f64], qdd: &mut [f64]) {
-        let f = super::analysis::actuator_forces(self, q, tau)
+        let f = self
+            .actuator_forces(q, tau)
             .and_then(|f| self.call("forward_dynamics", q, qd, &f));
         match f {
             Ok(a) => qdd.copy_from_slice(&a),

@@ -2,12 +2,13 @@
 //! file gets the same located errors (`PATH:LINE:COL: error: WHAT` and a hint).
 
 use super::{Law, Trajectory};
-use crate::describe::toml::{TableReader, Value, array_of, parse_toml, read_number, wrong_type};
+use crate::describe::reader::{TableReader, Value, array_of, parse_toml, read_number, wrong_type};
 use crate::describe::units::Dimension;
 use crate::diag::{Reporter, SourceFile, Span, closest_name};
 use crate::limits;
 use crate::load::{LoadError, read_file};
 use crate::model::{JointKind, Robot};
+use crate::system::System;
 use ::toml::de::DeValue;
 use std::path::Path;
 
@@ -41,25 +42,16 @@ impl Target {
         }
     }
 
-    /// A mechanism's coordinates: angles where only `angles` use them, lengths where only
-    /// `position` does.
-    pub fn mechanism(mech: &crate::parallel::Mechanism) -> Target {
-        let kinds = (0..mech.dof())
-            .map(|i| {
-                let angle = mech.angles.iter().any(|e| e.uses(i));
-                let length = mech.position.iter().any(|e| e.uses(i));
-                match (angle, length) {
-                    (true, false) => Some(JointKind::Revolute),
-                    (false, true) => Some(JointKind::Prismatic),
-                    _ => None,
-                }
-            })
-            .collect();
-        Target {
-            owner: format!("mechanism `{}`", mech.name),
-            key: "coordinate",
-            names: mech.coordinates.clone(),
-            kinds,
+    /// A robot's joints or a mechanism's platform coordinates.
+    pub fn of(system: &System) -> Target {
+        match system {
+            System::Robot(robot) => Target::robot(robot),
+            System::Mechanism(mech) => Target {
+                owner: format!("mechanism `{}`", mech.name),
+                key: "coordinate",
+                names: mech.coordinates.clone(),
+                kinds: mech.coordinate_kinds(),
+            },
         }
     }
 }

@@ -36,7 +36,7 @@ axis = [0, 1, 0]
 "#, module = swinging);
 
 fn main() {
-    let robot = dyngen::load_str(std::path::Path::new("pendulum.toml"), PENDULUM).expect("valid").robot;
+    let robot = dyngen::load_str(std::path::Path::new("pendulum.toml"), PENDULUM).expect("valid").system.robot().cloned().expect("a robot");
     for k in 0..40 {
         let q = [-3.0 + 0.15 * k as f64];
         let g = swinging::gravity(&q);

@@ -4,7 +4,7 @@ dyngen_macros::robot!("robots/two_link.toml");
 fn main() {
     let robot = dyngen::load_str(std::path::Path::new("two_link.toml"), include_str!("../robots/two_link.toml"))
         .expect("valid")
-        .robot;
+        .system.robot().cloned().expect("a robot");
     let mut rng = dyngen::random::Rng::new(3);
     for _ in 0..50 {
         let q = [rng.uniform(-3.0, 3.0), rng.uniform(-3.0, 3.0)];

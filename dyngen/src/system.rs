@@ -1,0 +1,112 @@
+//! What a description describes: a serial robot or a parallel mechanism. Every stage after
+//! loading takes a [`System`]; the two physics modules ([`crate::generate::robot`] and
+//! [`crate::parallel::generate`]) supply their rows of the one generation contract.
+
+use crate::generate::{self, Module, Traced};
+use crate::model::{JointKind, Robot};
+use crate::parallel::Mechanism;
+
+/// A validated description.
+// One value per loaded file, never in bulk: boxing the larger variant would buy nothing.
+#[allow(clippy::large_enum_variant)]
+#[derive(Debug, Clone)]
+pub enum System {
+    /// A kinematic tree of bodies on joints.
+    Robot(Robot),
+    /// A platform on legs, in platform coordinates.
+    Mechanism(Mechanism),
+}
+
+impl System {
+    pub fn name(&self) -> &str {
+        match self {
+            System::Robot(r) => &r.name,
+            System::Mechanism(m) => &m.name,
+        }
+    }
+
+    /// The number of coordinates: joints of a robot, platform coordinates of a mechanism.
+    pub fn dof(&self) -> usize {
+        match self {
+            System::Robot(r) => r.dof(),
+            System::Mechanism(m) => m.dof(),
+        }
+    }
+
+    /// The coordinates' names in order.
+    pub fn coordinate_names(&self) -> Vec<String> {
+        match self {
+            System::Robot(r) => r.joints.iter().map(|j| j.name.clone()).collect(),
+            System::Mechanism(m) => m.coordinates.clone(),
+        }
+    }
+
+    /// The robot, when this is one.
+    pub fn robot(&self) -> Option<&Robot> {
+        match self {
+            System::Robot(r) => Some(r),
+            System::Mechanism(_) => None,
+        }
+    }
+
+    /// The mechanism, when this is one.
+    pub fn mechanism(&self) -> Option<&Mechanism> {
+        match self {
+            System::Mechanism(m) => Some(m),
+            System::Robot(_) => None,
+        }
+    }
+
+    /// Every function of the generated module, traced.
+    pub fn trace(&self) -> Vec<Traced> {
+        self.module().traced
+    }
+
+    /// The kind's part of the generated module.
+    pub(crate) fn module(&self) -> Module {
+        match self {
+            System::Robot(r) => generate::robot::module(r),
+            System::Mechanism(m) => crate::parallel::generate::module(m),
+        }
+    }
+
+    /// One line of what it is: `robot `arm`, 2 DOF, joints a(R) b(P)`.
+    pub fn summary(&self) -> String {
+        match self {
+            System::Robot(robot) => {
+                let kinds: Vec<String> = robot
+                    .joints
+                    .iter()
+                    .map(|j| {
+                        let kind = match (j.kind, j.continuous) {
+                            (JointKind::Prismatic, _) => "P",
+                            (_, true) => "C",
+                            _ => "R",
+                        };
+                        format!("{}({kind})", j.name)
+                    })
+                    .collect();
+                format!(
+                    "robot `{}`, {} DOF, joints {}",
+                    robot.name,
+                    robot.dof(),
+                    kinds.join(" ")
+                )
+            }
+            System::Mechanism(mech) => {
+                let legs: Vec<String> = mech
+                    .legs
+                    .iter()
+                    .map(|l| format!("{}({})", l.name, l.kind.name()))
+                    .collect();
+                format!(
+                    "mechanism `{}`, coordinates {}, legs {}, actuators {}",
+                    mech.name,
+                    mech.coordinates.join(" "),
+                    legs.join(" "),
+                    mech.actuator_names().join(" ")
+                )
+            }
+        }
+    }
+}
