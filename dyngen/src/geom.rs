@@ -1,88 +1,127 @@
-//! Small fixed-size f64 geometry for building the model: rigid transforms, rotations from
-//! roll-pitch-yaw and DH parameters, and a symmetric 3x3 eigenvalue solver for inertia checks.
+//! The one geometry module: small 3-vectors and row-major 3x3 matrices, written once over any
+//! [`Scalar`] (plain f64 for building and checking the model, graph nodes when tracing, jets
+//! in the parallel reference), and the f64-only geometry of the front end: rigid transforms,
+//! rotations from roll-pitch-yaw and DH parameters, and a symmetric 3x3 eigenvalue solver for
+//! inertia checks.
 //!
-//! Kept free of nalgebra so that the front end, validation and generator build with no
-//! linear-algebra dependency.
+//! Arrays are passed by value. Each formula has one fixed operation order (sums left to
+//! right, `a1 b2 - a2 b1` first in a cross product): traced, that order is the expression
+//! graph, and the golden files pin it. Kept free of nalgebra so that the front end,
+//! validation and generator build with no linear-algebra dependency.
 
-pub type Vec3 = [f64; 3];
-pub type Mat3 = [[f64; 3]; 3];
+use crate::sym::{Context, Numeric, Scalar};
+
+pub type Vec3<S = f64> = [S; 3];
+/// Row-major.
+pub type Mat3<S = f64> = [[S; 3]; 3];
 
 pub const IDENTITY: Mat3 = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
 
-pub fn mat_mul(a: &Mat3, b: &Mat3) -> Mat3 {
-    std::array::from_fn(|i| std::array::from_fn(|j| (0..3).map(|k| a[i][k] * b[k][j]).sum()))
+pub fn add<S: Scalar>(a: Vec3<S>, b: Vec3<S>) -> Vec3<S> {
+    [a[0] + b[0], a[1] + b[1], a[2] + b[2]]
 }
 
-pub fn mat_vec(a: &Mat3, v: &Vec3) -> Vec3 {
-    std::array::from_fn(|i| (0..3).map(|k| a[i][k] * v[k]).sum())
+pub fn sub<S: Scalar>(a: Vec3<S>, b: Vec3<S>) -> Vec3<S> {
+    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
 }
 
-pub fn transpose(a: &Mat3) -> Mat3 {
-    std::array::from_fn(|i| std::array::from_fn(|j| a[j][i]))
+pub fn scale<S: Scalar>(a: Vec3<S>, s: S) -> Vec3<S> {
+    [a[0] * s, a[1] * s, a[2] * s]
 }
 
-pub fn add(a: &Vec3, b: &Vec3) -> Vec3 {
-    std::array::from_fn(|i| a[i] + b[i])
-}
-
-pub fn sub(a: &Vec3, b: &Vec3) -> Vec3 {
-    std::array::from_fn(|i| a[i] - b[i])
-}
-
-pub fn scale(a: &Vec3, s: f64) -> Vec3 {
-    a.map(|x| x * s)
-}
-
-pub fn dot(a: &Vec3, b: &Vec3) -> f64 {
+pub fn dot<S: Scalar>(a: Vec3<S>, b: Vec3<S>) -> S {
     a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
 }
 
-pub fn norm(a: &Vec3) -> f64 {
+pub fn cross<S: Scalar>(a: Vec3<S>, b: Vec3<S>) -> Vec3<S> {
+    [
+        a[1] * b[2] - a[2] * b[1],
+        a[2] * b[0] - a[0] * b[2],
+        a[0] * b[1] - a[1] * b[0],
+    ]
+}
+
+pub fn norm(a: Vec3) -> f64 {
     dot(a, a).sqrt()
 }
 
+/// Constants as scalars of `cx`.
+pub fn lit3<C: Context>(cx: &C, v: Vec3) -> Vec3<C::S> {
+    [cx.lit(v[0]), cx.lit(v[1]), cx.lit(v[2])]
+}
+
+/// `M v` for the matrix with entries `m(i, k)`, each fetched just before the product it is
+/// part of (so constants lifted by `m` are created in that order when tracing).
+fn mat_vec_by<S: Scalar>(m: impl Fn(usize, usize) -> S, v: Vec3<S>) -> Vec3<S> {
+    std::array::from_fn(|i| m(i, 0) * v[0] + m(i, 1) * v[1] + m(i, 2) * v[2])
+}
+
+pub fn mat_vec<S: Scalar>(m: Mat3<S>, v: Vec3<S>) -> Vec3<S> {
+    mat_vec_by(|i, k| m[i][k], v)
+}
+
+/// `M^T v`.
+pub fn mat_t_vec<S: Scalar>(m: Mat3<S>, v: Vec3<S>) -> Vec3<S> {
+    mat_vec_by(|i, k| m[k][i], v)
+}
+
+/// A constant matrix times a vector; zero and unit entries fold away when tracing.
+pub fn lit_mat_vec<C: Context>(cx: &C, m: &Mat3, v: Vec3<C::S>) -> Vec3<C::S> {
+    mat_vec_by(|i, k| cx.lit(m[i][k]), v)
+}
+
+/// The transpose of a constant matrix times a vector.
+pub fn lit_mat_t_vec<C: Context>(cx: &C, m: &Mat3, v: Vec3<C::S>) -> Vec3<C::S> {
+    mat_vec_by(|i, k| cx.lit(m[k][i]), v)
+}
+
+pub fn mat_mul<S: Scalar>(a: Mat3<S>, b: Mat3<S>) -> Mat3<S> {
+    std::array::from_fn(|i| {
+        std::array::from_fn(|j| a[i][0] * b[0][j] + a[i][1] * b[1][j] + a[i][2] * b[2][j])
+    })
+}
+
+pub fn transpose<S: Copy>(m: Mat3<S>) -> Mat3<S> {
+    std::array::from_fn(|i| std::array::from_fn(|j| m[j][i]))
+}
+
+/// The matrix with these columns.
+pub fn columns<S: Copy>(x: Vec3<S>, y: Vec3<S>, z: Vec3<S>) -> Mat3<S> {
+    [[x[0], y[0], z[0]], [x[1], y[1], z[1]], [x[2], y[2], z[2]]]
+}
+
+pub fn mat_add<S: Scalar>(a: Mat3<S>, b: Mat3<S>) -> Mat3<S> {
+    std::array::from_fn(|i| std::array::from_fn(|j| a[i][j] + b[i][j]))
+}
+
 /// `R I R^T`: an inertia tensor expressed in a rotated frame.
-pub fn rotate_tensor(r: &Mat3, i: &Mat3) -> Mat3 {
-    mat_mul(&mat_mul(r, i), &transpose(r))
+pub fn rotate_tensor<S: Scalar>(r: Mat3<S>, i: Mat3<S>) -> Mat3<S> {
+    mat_mul(mat_mul(r, i), transpose(r))
 }
 
 /// Inertia of a point mass `m` at offset `c` about the origin: `m (|c|^2 E - c c^T)`.
-pub fn steiner(m: f64, c: &Vec3) -> Mat3 {
+pub fn steiner(m: f64, c: Vec3) -> Mat3 {
     let cc = dot(c, c);
     std::array::from_fn(|i| {
         std::array::from_fn(|j| m * (if i == j { cc } else { 0.0 } - c[i] * c[j]))
     })
 }
 
-pub fn mat_add(a: &Mat3, b: &Mat3) -> Mat3 {
-    std::array::from_fn(|i| std::array::from_fn(|j| a[i][j] + b[i][j]))
-}
-
-pub fn mat_sub(a: &Mat3, b: &Mat3) -> Mat3 {
-    std::array::from_fn(|i| std::array::from_fn(|j| a[i][j] - b[i][j]))
-}
-
-pub fn rot_x(angle: f64) -> Mat3 {
-    let (s, c) = angle.sin_cos();
-    [[1.0, 0.0, 0.0], [0.0, c, -s], [0.0, s, c]]
-}
-
-pub fn rot_y(angle: f64) -> Mat3 {
-    let (s, c) = angle.sin_cos();
-    [[c, 0.0, s], [0.0, 1.0, 0.0], [-s, 0.0, c]]
-}
-
-pub fn rot_z(angle: f64) -> Mat3 {
-    let (s, c) = angle.sin_cos();
-    [[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]]
+/// The rotation about base axis `axis` (0 = x, 1 = y, 2 = z) by `angle`.
+pub fn elementary<C: Context>(cx: &C, axis: usize, angle: C::S) -> Mat3<C::S> {
+    let (s, c) = (angle.sin(), angle.cos());
+    let (o, z) = (cx.lit(1.0), cx.lit(0.0));
+    match axis {
+        0 => [[o, z, z], [z, c, -s], [z, s, c]],
+        1 => [[c, z, s], [z, o, z], [-s, z, c]],
+        _ => [[c, -s, z], [s, c, z], [z, z, o]],
+    }
 }
 
 /// Fixed-axis roll, pitch, yaw as in URDF: `Rz(yaw) Ry(pitch) Rx(roll)`.
-pub fn rpy(angles: &Vec3) -> Mat3 {
-    mat_mul(
-        &rot_z(angles[2]),
-        &mat_mul(&rot_y(angles[1]), &rot_x(angles[0])),
-    )
+pub fn rpy(angles: Vec3) -> Mat3 {
+    let r = |axis| elementary(&Numeric, axis, angles[axis]);
+    mat_mul(r(2), mat_mul(r(1), r(0)))
 }
 
 /// A rigid transform `x -> rotation * x + translation` (a frame expressed in its parent).
@@ -116,41 +155,38 @@ impl Transform {
     /// `self * other`: first `other`, then `self` (child frame of a child frame).
     pub fn then(&self, other: &Transform) -> Transform {
         Transform {
-            rotation: mat_mul(&self.rotation, &other.rotation),
-            translation: add(
-                &mat_vec(&self.rotation, &other.translation),
-                &self.translation,
-            ),
+            rotation: mat_mul(self.rotation, other.rotation),
+            translation: self.apply(other.translation),
         }
     }
 
     pub fn inverse(&self) -> Transform {
-        let rt = transpose(&self.rotation);
+        let rt = transpose(self.rotation);
         Transform {
             rotation: rt,
-            translation: scale(&mat_vec(&rt, &self.translation), -1.0),
+            translation: scale(mat_vec(rt, self.translation), -1.0),
         }
     }
 
-    pub fn apply(&self, p: &Vec3) -> Vec3 {
-        add(&mat_vec(&self.rotation, p), &self.translation)
+    pub fn apply(&self, p: Vec3) -> Vec3 {
+        add(mat_vec(self.rotation, p), self.translation)
     }
 }
 
 /// A rotation within 1e-9 of a signed permutation (axis-aligned frames written with a
 /// rounded pi/2, such as URDF's `1.570796325`, whose cosine is 5e-12) becomes exactly that
 /// permutation; any other rotation is returned unchanged.
-pub fn snap_rotation(m: &Mat3) -> Mat3 {
+pub fn snap_rotation(m: Mat3) -> Mat3 {
     let near = |x: f64| x.abs() < 1e-9 || (x.abs() - 1.0).abs() < 1e-9;
     if !m.iter().flatten().all(|&x| near(x)) {
-        return *m;
+        return m;
     }
     m.map(|row| row.map(|x| if x.abs() < 1e-9 { 0.0 } else { x.signum() }))
 }
 
 /// Eigenvalues of a symmetric 3x3 matrix, ascending (cyclic Jacobi rotations).
-pub fn symmetric_eigenvalues(m: &Mat3) -> Vec3 {
-    let mut a = *m;
+pub fn symmetric_eigenvalues(m: Mat3) -> Vec3 {
+    let mut a = m;
     for _ in 0..50 {
         let off = a[0][1].powi(2) + a[0][2].powi(2) + a[1][2].powi(2);
         let diag = a[0][0].powi(2) + a[1][1].powi(2) + a[2][2].powi(2);
@@ -171,7 +207,7 @@ pub fn symmetric_eigenvalues(m: &Mat3) -> Vec3 {
             j[q][q] = c;
             j[p][q] = s;
             j[q][p] = -s;
-            a = mat_mul(&transpose(&j), &mat_mul(&a, &j));
+            a = mat_mul(transpose(j), mat_mul(a, j));
         }
     }
     let mut e = [a[0][0], a[1][1], a[2][2]];
@@ -185,9 +221,9 @@ mod tests {
 
     #[test]
     fn eigenvalues_of_a_rotated_diagonal_tensor() {
-        let r = rpy(&[0.3, -0.7, 1.9]);
+        let r = rpy([0.3, -0.7, 1.9]);
         let d = [[1.0, 0.0, 0.0], [0.0, 2.0, 0.0], [0.0, 0.0, 5.0]];
-        let e = symmetric_eigenvalues(&rotate_tensor(&r, &d));
+        let e = symmetric_eigenvalues(rotate_tensor(r, d));
         for (got, want) in e.iter().zip([1.0, 2.0, 5.0]) {
             assert!((got - want).abs() < 1e-12, "{e:?}");
         }
@@ -195,13 +231,13 @@ mod tests {
 
     #[test]
     fn transform_inverse_composes_to_identity() {
-        let t = Transform::new(rpy(&[0.1, 0.2, 0.3]), [1.0, -2.0, 0.5]);
+        let t = Transform::new(rpy([0.1, 0.2, 0.3]), [1.0, -2.0, 0.5]);
         let i = t.then(&t.inverse());
         for (row, want) in i.rotation.iter().zip(IDENTITY) {
             for (a, b) in row.iter().zip(want) {
                 assert!((a - b).abs() < 1e-15);
             }
         }
-        assert!(norm(&i.translation) < 1e-15);
+        assert!(norm(i.translation) < 1e-15);
     }
 }

@@ -58,8 +58,7 @@ pub mod expand;
 #[cfg(feature = "testing")]
 #[doc(hidden)]
 pub mod fuzzing;
-#[doc(hidden)]
-pub mod geom;
+pub(crate) mod geom;
 pub(crate) mod ident;
 #[doc(hidden)]
 pub mod limits;

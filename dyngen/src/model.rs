@@ -181,8 +181,8 @@ impl Inertia {
         use crate::geom::rotate_tensor;
         Inertia {
             mass: self.mass,
-            com: x.apply(&self.com),
-            inertia: rotate_tensor(&x.rotation, &self.inertia),
+            com: x.apply(self.com),
+            inertia: rotate_tensor(x.rotation, self.inertia),
         }
     }
 
@@ -194,19 +194,19 @@ impl Inertia {
             return Inertia {
                 mass: 0.0,
                 com: [0.0; 3],
-                inertia: mat_add(&self.inertia, &other.inertia),
+                inertia: mat_add(self.inertia, other.inertia),
             };
         }
         let com = scale(
-            &add(&scale(&self.com, self.mass), &scale(&other.com, other.mass)),
+            add(scale(self.com, self.mass), scale(other.com, other.mass)),
             1.0 / mass,
         );
-        let a = mat_add(&self.inertia, &steiner(self.mass, &sub(&self.com, &com)));
-        let b = mat_add(&other.inertia, &steiner(other.mass, &sub(&other.com, &com)));
+        let a = mat_add(self.inertia, steiner(self.mass, sub(self.com, com)));
+        let b = mat_add(other.inertia, steiner(other.mass, sub(other.com, com)));
         Inertia {
             mass,
             com,
-            inertia: mat_add(&a, &b),
+            inertia: mat_add(a, b),
         }
     }
 }

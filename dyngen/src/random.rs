@@ -194,12 +194,12 @@ fn write_link(out: &mut String, rng: &mut Rng, name: &str) {
     let a = rng.uniform(0.001, 0.1);
     let b = rng.uniform(0.001, 0.1);
     let c = rng.uniform((a - b).abs() + 1e-4, a + b);
-    let r = crate::geom::rpy(&[
+    let r = crate::geom::rpy([
         rng.uniform(-3.2, 3.2),
         rng.uniform(-1.5, 1.5),
         rng.uniform(-3.2, 3.2),
     ]);
-    let i = crate::geom::rotate_tensor(&r, &[[a, 0.0, 0.0], [0.0, b, 0.0], [0.0, 0.0, c]]);
+    let i = crate::geom::rotate_tensor(r, [[a, 0.0, 0.0], [0.0, b, 0.0], [0.0, 0.0, c]]);
     let com = [
         rng.uniform(-0.2, 0.2),
         rng.uniform(-0.2, 0.2),

@@ -13,6 +13,7 @@ use crate::geom::{self, Transform, Vec3};
 use crate::ident;
 use crate::limits;
 use crate::model::*;
+use crate::sym::Numeric;
 use std::collections::BTreeMap;
 
 /// Validates a description and builds the model. The model is `Some` exactly when there is no
@@ -218,7 +219,7 @@ pub(crate) fn check_inertial(i: &InertialDesc, what: &str, r: &mut Reporter) -> 
             return None;
         }
     }
-    let e = geom::symmetric_eigenvalues(m);
+    let e = geom::symmetric_eigenvalues(*m);
     let tol = 1e-9 * (e[0].abs() + e[1].abs() + e[2].abs());
     if e[0] < -tol {
         r.error(
@@ -246,11 +247,11 @@ pub(crate) fn check_inertial(i: &InertialDesc, what: &str, r: &mut Reporter) -> 
         .with_hint("no rigid body has these moments: each principal moment is at most the sum of the other two");
         return None;
     }
-    let r_inertia = geom::rpy(&rpy);
+    let r_inertia = geom::rpy(rpy);
     Some(Inertia {
         mass,
         com,
-        inertia: geom::rotate_tensor(&r_inertia, m),
+        inertia: geom::rotate_tensor(r_inertia, *m),
     })
 }
 
@@ -416,7 +417,7 @@ fn placement(p: &PlacementDesc, r: &mut Reporter) -> (Transform, Transform) {
             let xyz = finite3(xyz, "xyz", r);
             let rpy = finite3(rpy, "rpy", r);
             (
-                Transform::new(geom::snap_rotation(&geom::rpy(&rpy)), xyz),
+                Transform::new(geom::snap_rotation(geom::rpy(rpy)), xyz),
                 Transform::IDENTITY,
             )
         }
@@ -432,8 +433,14 @@ fn placement(p: &PlacementDesc, r: &mut Reporter) -> (Transform, Transform) {
             let alpha = finite(alpha, "alpha", r).unwrap_or(0.0);
             let d = finite(d, "d", r).unwrap_or(0.0);
             let theta = finite(theta, "theta", r).unwrap_or(0.0);
-            let z = Transform::new(geom::snap_rotation(&geom::rot_z(theta)), [0.0, 0.0, d]);
-            let x = Transform::new(geom::snap_rotation(&geom::rot_x(alpha)), [a, 0.0, 0.0]);
+            let z = Transform::new(
+                geom::snap_rotation(geom::elementary(&Numeric, 2, theta)),
+                [0.0, 0.0, d],
+            );
+            let x = Transform::new(
+                geom::snap_rotation(geom::elementary(&Numeric, 0, alpha)),
+                [a, 0.0, 0.0],
+            );
             match convention.value {
                 DhConvention::Standard => (z, x),
                 DhConvention::Modified => (x.then(&z), Transform::IDENTITY),
@@ -451,7 +458,7 @@ fn check_axis(desc: &Description, joint: &JointDesc, r: &mut Reporter) -> Vec3 {
         return default;
     };
     let v = finite3(axis, "axis", r);
-    let n = geom::norm(&v);
+    let n = geom::norm(v);
     if !n.is_finite() {
         return default;
     }
@@ -465,7 +472,7 @@ fn check_axis(desc: &Description, joint: &JointDesc, r: &mut Reporter) -> Vec3 {
         }
         return default;
     }
-    geom::scale(&v, 1.0 / n)
+    geom::scale(v, 1.0 / n)
 }
 
 fn check_limits(
@@ -952,7 +959,7 @@ fn build(
         match frame_of_link[&load.link] {
             (Some(joint), offset) => forces.push(PointForce {
                 joint,
-                point: offset.apply(&point),
+                point: offset.apply(point),
                 force,
             }),
             (None, _) => {

@@ -17,9 +17,10 @@ pub mod drive;
 pub mod prepare;
 pub mod spatial;
 
+use crate::geom::{Vec3, cross, dot, lit_mat_t_vec, lit3};
 use crate::sym::Context;
 use prepare::{Kind, Model};
-use spatial::{Force, Inertia, JointTransform, Motion, V3, cross, dot, lit3};
+use spatial::{Force, Inertia, JointTransform, Motion};
 
 type Matrix<S> = Vec<Vec<S>>;
 
@@ -35,7 +36,7 @@ fn body_inertia<C: Context>(cx: &C, m: &Model, i: usize) -> Inertia<C::S> {
     let j = &m.joints[i];
     Inertia {
         m: cx.lit(j.mass),
-        h: lit3(cx, &j.h),
+        h: lit3(cx, j.h),
         i: j.inertia.map(|x| cx.lit(x)),
     }
 }
@@ -57,7 +58,7 @@ pub fn rnea<C: Context>(
     let base = Motion {
         w: [z; 3],
         v: if loads {
-            lit3(cx, &m.gravity).map(|g| -g)
+            lit3(cx, m.gravity).map(|g| -g)
         } else {
             [z; 3]
         },
@@ -105,8 +106,8 @@ fn external_forces<C: Context>(
     m.forces
         .iter()
         .map(|&(body, point, force)| {
-            let f = world_vector_in_body(cx, m, x, body, lit3(cx, &force));
-            let p = lit3(cx, &point);
+            let f = world_vector_in_body(cx, m, x, body, lit3(cx, force));
+            let p = lit3(cx, point);
             (body, Force { n: cross(p, f), f })
         })
         .collect()
@@ -118,8 +119,8 @@ fn world_vector_in_body<C: Context>(
     m: &Model,
     x: &[JointTransform<'_, C::S>],
     body: usize,
-    u: V3<C::S>,
-) -> V3<C::S> {
+    u: Vec3<C::S>,
+) -> Vec3<C::S> {
     let mut chain: Vec<usize> = m.ancestors(body).collect();
     chain.reverse();
     chain.push(body);
@@ -341,13 +342,13 @@ pub fn potential_energy<C: Context>(cx: &C, m: &Model, q: &[C::S]) -> C::S {
     let x = transforms(cx, m, q);
     let mut total = cx.lit(0.0);
     // m g . (o + R c) = m (g . o) + (R^T g) . (m c)
-    let (axes, height) = along_tree(cx, m, &x, q, &m.gravity);
+    let (axes, height) = along_tree(cx, m, &x, q, m.gravity);
     for (i, j) in m.joints.iter().enumerate() {
-        total = total - cx.lit(j.mass) * height[i] - dot(axes[i], lit3(cx, &j.h));
+        total = total - cx.lit(j.mass) * height[i] - dot(axes[i], lit3(cx, j.h));
     }
     for (body, point, force) in &m.forces {
-        let (axes, height) = along_tree(cx, m, &x, q, force);
-        total = total - height[*body] - dot(axes[*body], lit3(cx, point));
+        let (axes, height) = along_tree(cx, m, &x, q, *force);
+        total = total - height[*body] - dot(axes[*body], lit3(cx, *point));
     }
     total
 }
@@ -359,19 +360,19 @@ fn along_tree<C: Context>(
     m: &Model,
     x: &[JointTransform<'_, C::S>],
     q: &[C::S],
-    u: &crate::geom::Vec3,
-) -> (Vec<V3<C::S>>, Vec<C::S>) {
+    u: Vec3,
+) -> (Vec<Vec3<C::S>>, Vec<C::S>) {
     let n = m.dof();
-    let mut axes: Vec<V3<C::S>> = Vec::with_capacity(n);
+    let mut axes: Vec<Vec3<C::S>> = Vec::with_capacity(n);
     let mut height: Vec<C::S> = Vec::with_capacity(n);
     for (i, joint) in m.joints.iter().enumerate() {
         let (up, hp) = match joint.parent {
             Some(p) => (axes[p], height[p]),
             None => (lit3(cx, u), cx.lit(0.0)),
         };
-        let mut hi = hp + dot(up, lit3(cx, &joint.trans));
+        let mut hi = hp + dot(up, lit3(cx, joint.trans));
         if joint.kind == Kind::Prismatic {
-            hi = hi + spatial::mat_t_vec(cx, &joint.rot, up)[2] * q[i];
+            hi = hi + lit_mat_t_vec(cx, &joint.rot, up)[2] * q[i];
         }
         axes.push(x[i].vector_to_child(cx, up));
         height.push(hi);

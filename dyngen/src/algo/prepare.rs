@@ -7,7 +7,7 @@
 //! `cos(pi/2)` does not become a multiplication in emitted code (placements that are
 //! permutations to within 1e-9 were already made exact by validation).
 
-use crate::geom::{self, Mat3, Vec3};
+use crate::geom::{self, Mat3, Vec3, columns, cross};
 use crate::model::{Drive, JointKind, Robot};
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -52,27 +52,24 @@ impl Model {
         let align: Vec<Mat3> = robot
             .joints
             .iter()
-            .map(|j| aligning_rotation(&j.axis))
+            .map(|j| aligning_rotation(j.axis))
             .collect();
         let joints = robot
             .joints
             .iter()
             .enumerate()
             .map(|(i, j)| {
-                let a = &align[i];
+                let a = align[i];
                 let pt = match j.parent {
-                    Some(p) => geom::transpose(&align[p]),
+                    Some(p) => geom::transpose(align[p]),
                     None => geom::IDENTITY,
                 };
-                let rot = snap(&geom::mat_mul(
-                    &geom::mat_mul(&pt, &j.placement.rotation),
-                    a,
-                ));
-                let trans = geom::mat_vec(&pt, &j.placement.translation).map(snap_small);
+                let rot = snap(geom::mat_mul(geom::mat_mul(pt, j.placement.rotation), a));
+                let trans = geom::mat_vec(pt, j.placement.translation).map(snap_small);
                 let at = geom::transpose(a);
-                let com = geom::mat_vec(&at, &j.body.com);
-                let ic = geom::rotate_tensor(&at, &j.body.inertia);
-                let io = geom::mat_add(&ic, &geom::steiner(j.body.mass, &com));
+                let com = geom::mat_vec(at, j.body.com);
+                let ic = geom::rotate_tensor(at, j.body.inertia);
+                let io = geom::mat_add(ic, geom::steiner(j.body.mass, com));
                 JointModel {
                     parent: j.parent,
                     kind: match j.kind {
@@ -82,7 +79,7 @@ impl Model {
                     rot,
                     trans,
                     mass: j.body.mass,
-                    h: geom::scale(&com, j.body.mass),
+                    h: geom::scale(com, j.body.mass),
                     inertia: [io[0][0], io[1][1], io[2][2], io[0][1], io[0][2], io[1][2]],
                     reflected: j.actuator.reflected_inertia(),
                     viscous: j.actuator.viscous,
@@ -96,13 +93,7 @@ impl Model {
         let forces = robot
             .forces
             .iter()
-            .map(|f| {
-                (
-                    f.joint,
-                    geom::mat_vec(&geom::transpose(&align[f.joint]), &f.point),
-                    f.force,
-                )
-            })
+            .map(|f| (f.joint, geom::mat_t_vec(align[f.joint], f.point), f.force))
             .collect();
         Model {
             joints,
@@ -139,12 +130,9 @@ impl Model {
 }
 
 /// A rotation `A` with `A e_z = axis` (exact permutations for axis-aligned axes).
-fn aligning_rotation(axis: &Vec3) -> Mat3 {
+fn aligning_rotation(axis: Vec3) -> Mat3 {
     let near = |a: f64, b: f64| (a - b).abs() < 1e-14;
-    let columns = |x: Vec3, y: Vec3, z: Vec3| -> Mat3 {
-        [[x[0], y[0], z[0]], [x[1], y[1], z[1]], [x[2], y[2], z[2]]]
-    };
-    let [ax, ay, az] = *axis;
+    let [ax, ay, az] = axis;
     for s in [1.0, -1.0] {
         if near(az, s) {
             return columns([1.0, 0.0, 0.0], [0.0, s, 0.0], [0.0, 0.0, s]);
@@ -162,23 +150,15 @@ fn aligning_rotation(axis: &Vec3) -> Mat3 {
         .unwrap_or(0);
     let mut e = [0.0; 3];
     e[k] = 1.0;
-    let x = cross(&e, axis);
-    let x = geom::scale(&x, 1.0 / geom::norm(&x));
-    let y = cross(axis, &x);
-    columns(x, y, *axis)
-}
-
-fn cross(a: &Vec3, b: &Vec3) -> Vec3 {
-    [
-        a[1] * b[2] - a[2] * b[1],
-        a[2] * b[0] - a[0] * b[2],
-        a[0] * b[1] - a[1] * b[0],
-    ]
+    let x = cross(e, axis);
+    let x = geom::scale(x, 1.0 / geom::norm(x));
+    let y = cross(axis, x);
+    columns(x, y, axis)
 }
 
 /// Rounds rotation entries within 1e-14 of 0 or +-1 (products of the aligning rotations
 /// with placements that validation already snapped, see [`geom::snap_rotation`]).
-fn snap(m: &Mat3) -> Mat3 {
+fn snap(m: Mat3) -> Mat3 {
     m.map(|row| {
         row.map(|x| {
             if (x.abs() - 1.0).abs() < 1e-14 {
@@ -211,10 +191,10 @@ mod tests {
             [s, -s, s],
             [0.6, 0.0, 0.8],
         ] {
-            let a = aligning_rotation(&axis);
-            let z = geom::mat_vec(&a, &[0.0, 0.0, 1.0]);
-            assert!(geom::norm(&geom::sub(&z, &axis)) < 1e-15, "{axis:?}");
-            let ata = geom::mat_mul(&geom::transpose(&a), &a);
+            let a = aligning_rotation(axis);
+            let z = geom::mat_vec(a, [0.0, 0.0, 1.0]);
+            assert!(geom::norm(geom::sub(z, axis)) < 1e-15, "{axis:?}");
+            let ata = geom::mat_mul(geom::transpose(a), a);
             for (i, row) in ata.iter().enumerate() {
                 for (j, x) in row.iter().enumerate() {
                     assert!((x - f64::from(u8::from(i == j))).abs() < 1e-15);

@@ -6,65 +6,23 @@
 //! which is all a composite of rigid bodies needs and far cheaper to transform than a 6x6.
 
 use super::prepare::{JointModel, Kind};
-use crate::geom::{Mat3, Vec3};
+use crate::geom::{
+    Mat3, Vec3, add, cross, dot, lit_mat_t_vec, lit_mat_vec, lit3, mat_mul, mat_vec, scale, sub,
+};
 use crate::sym::{Context, Scalar};
-
-pub type V3<S> = [S; 3];
-
-pub fn add<S: Scalar>(a: V3<S>, b: V3<S>) -> V3<S> {
-    [a[0] + b[0], a[1] + b[1], a[2] + b[2]]
-}
-
-pub fn sub<S: Scalar>(a: V3<S>, b: V3<S>) -> V3<S> {
-    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
-}
-
-pub fn scale<S: Scalar>(a: V3<S>, s: S) -> V3<S> {
-    [a[0] * s, a[1] * s, a[2] * s]
-}
-
-pub fn cross<S: Scalar>(a: V3<S>, b: V3<S>) -> V3<S> {
-    [
-        a[1] * b[2] - a[2] * b[1],
-        a[2] * b[0] - a[0] * b[2],
-        a[0] * b[1] - a[1] * b[0],
-    ]
-}
-
-pub fn dot<S: Scalar>(a: V3<S>, b: V3<S>) -> S {
-    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
-}
-
-pub fn lit3<C: Context>(cx: &C, v: &Vec3) -> V3<C::S> {
-    [cx.lit(v[0]), cx.lit(v[1]), cx.lit(v[2])]
-}
-
-/// A constant matrix times a vector; zero and unit entries fold away when tracing.
-pub fn mat_vec<C: Context>(cx: &C, m: &Mat3, v: V3<C::S>) -> V3<C::S> {
-    std::array::from_fn(|i| {
-        cx.lit(m[i][0]) * v[0] + cx.lit(m[i][1]) * v[1] + cx.lit(m[i][2]) * v[2]
-    })
-}
-
-/// The transpose of a constant matrix times a vector.
-pub fn mat_t_vec<C: Context>(cx: &C, m: &Mat3, v: V3<C::S>) -> V3<C::S> {
-    std::array::from_fn(|i| {
-        cx.lit(m[0][i]) * v[0] + cx.lit(m[1][i]) * v[1] + cx.lit(m[2][i]) * v[2]
-    })
-}
 
 /// A spatial motion vector `(angular, linear)`.
 #[derive(Clone, Copy)]
 pub struct Motion<S> {
-    pub w: V3<S>,
-    pub v: V3<S>,
+    pub w: Vec3<S>,
+    pub v: Vec3<S>,
 }
 
 /// A spatial force vector `(moment, force)`.
 #[derive(Clone, Copy)]
 pub struct Force<S> {
-    pub n: V3<S>,
-    pub f: V3<S>,
+    pub n: Vec3<S>,
+    pub f: Vec3<S>,
 }
 
 impl<S: Scalar> Motion<S> {
@@ -144,10 +102,8 @@ fn sym_get<S: Copy>(m: &Sym3<S>, i: usize, j: usize) -> S {
     m[IDX[i][j]]
 }
 
-fn sym_mul_vec<S: Scalar>(m: &Sym3<S>, v: V3<S>) -> V3<S> {
-    std::array::from_fn(|i| {
-        sym_get(m, i, 0) * v[0] + sym_get(m, i, 1) * v[1] + sym_get(m, i, 2) * v[2]
-    })
+fn sym_full<S: Copy>(m: &Sym3<S>) -> Mat3<S> {
+    std::array::from_fn(|i| std::array::from_fn(|j| sym_get(m, i, j)))
 }
 
 fn sym_from<S: Scalar>(f: impl Fn(usize, usize) -> S) -> Sym3<S> {
@@ -160,7 +116,7 @@ fn sym_add<S: Scalar>(a: &Sym3<S>, b: &Sym3<S>) -> Sym3<S> {
 
 /// `-( [a]x [b]x + [b]x [a]x )`, symmetric: the cross terms of the parallel-axis theorem.
 /// Entry (i, j) is `2 a.b delta_ij - a_i b_j - a_j b_i`.
-fn sym_cross_pair<S: Scalar>(a: V3<S>, b: V3<S>) -> Sym3<S> {
+fn sym_cross_pair<S: Scalar>(a: Vec3<S>, b: Vec3<S>) -> Sym3<S> {
     let ab = dot(a, b);
     sym_from(|i, j| {
         let off = a[i] * b[j] + a[j] * b[i];
@@ -173,14 +129,14 @@ fn sym_cross_pair<S: Scalar>(a: V3<S>, b: V3<S>) -> Sym3<S> {
 #[derive(Clone, Copy)]
 pub struct Inertia<S> {
     pub m: S,
-    pub h: V3<S>,
+    pub h: Vec3<S>,
     pub i: Sym3<S>,
 }
 
 impl<S: Scalar> Inertia<S> {
     pub fn apply(&self, v: Motion<S>) -> Force<S> {
         Force {
-            n: add(sym_mul_vec(&self.i, v.w), cross(self.h, v.v)),
+            n: add(mat_vec(sym_full(&self.i), v.w), cross(self.h, v.v)),
             f: sub(scale(v.v, self.m), cross(self.h, v.w)),
         }
     }
@@ -212,20 +168,12 @@ impl<S: Scalar> Inertia<S> {
         }
     }
 
-    /// This inertia rotated by `r` (`R I R^T`, `R h`); `r` is given by rows.
-    fn rotated(&self, r: &[V3<S>; 3]) -> Self {
-        let rt = |v: V3<S>| -> V3<S> { std::array::from_fn(|i| dot(r[i], v)) };
-        let ri: [V3<S>; 3] = std::array::from_fn(|i| {
-            // row i of R I
-            std::array::from_fn(|j| {
-                r[i][0] * sym_get(&self.i, 0, j)
-                    + r[i][1] * sym_get(&self.i, 1, j)
-                    + r[i][2] * sym_get(&self.i, 2, j)
-            })
-        });
+    /// This inertia rotated by `r` (`R I R^T`, `R h`).
+    fn rotated(&self, r: Mat3<S>) -> Self {
+        let ri = mat_mul(r, sym_full(&self.i));
         Inertia {
             m: self.m,
-            h: rt(self.h),
+            h: mat_vec(r, self.h),
             i: sym_from(|i, j| dot(ri[i], r[j])),
         }
     }
@@ -261,7 +209,7 @@ impl<S: Scalar> Inertia<S> {
 
     /// This inertia expressed in a frame in which the current origin sits at `r` (axes
     /// unchanged): `h' = h + m r`, `I' = I - [r]x[h]x - [h]x[r]x - m [r]x[r]x`.
-    fn shifted(&self, r: V3<S>) -> Self {
+    fn shifted(&self, r: Vec3<S>) -> Self {
         let mr = scale(r, self.m);
         let cross_terms = sym_cross_pair(r, self.h);
         let rr = dot(r, mr);
@@ -277,7 +225,7 @@ impl<S: Scalar> Inertia<S> {
     }
 }
 
-fn skew_entry<C: Context>(cx: &C, w: V3<C::S>, i: usize, j: usize) -> C::S {
+fn skew_entry<C: Context>(cx: &C, w: Vec3<C::S>, i: usize, j: usize) -> C::S {
     match (i, j) {
         (0, 1) => -w[2],
         (0, 2) => w[1],
@@ -340,7 +288,7 @@ impl<'m, S: Scalar> JointTransform<'m, S> {
     }
 
     /// Rotation by `Rz(q)^T` (joint axes to child axes).
-    fn to_child_axes(&self, u: V3<S>) -> V3<S> {
+    fn to_child_axes(&self, u: Vec3<S>) -> Vec3<S> {
         [
             self.c * u[0] + self.s * u[1],
             self.c * u[1] - self.s * u[0],
@@ -349,7 +297,7 @@ impl<'m, S: Scalar> JointTransform<'m, S> {
     }
 
     /// Rotation by `Rz(q)` (child axes to joint axes).
-    fn to_joint_axes(&self, u: V3<S>) -> V3<S> {
+    fn to_joint_axes(&self, u: Vec3<S>) -> Vec3<S> {
         [
             self.c * u[0] - self.s * u[1],
             self.s * u[0] + self.c * u[1],
@@ -358,7 +306,7 @@ impl<'m, S: Scalar> JointTransform<'m, S> {
     }
 
     /// The child origin in the joint frame: zero, or `q e_z` for a prismatic joint.
-    fn slide<C: Context<S = S>>(&self, cx: &C) -> Option<V3<S>> {
+    fn slide<C: Context<S = S>>(&self, cx: &C) -> Option<Vec3<S>> {
         match self.joint.kind {
             Kind::Revolute => None,
             Kind::Prismatic => {
@@ -369,16 +317,16 @@ impl<'m, S: Scalar> JointTransform<'m, S> {
     }
 
     /// A free vector (direction) from parent to child axes.
-    pub fn vector_to_child<C: Context<S = S>>(&self, cx: &C, u: V3<S>) -> V3<S> {
-        self.to_child_axes(mat_t_vec(cx, &self.joint.rot, u))
+    pub fn vector_to_child<C: Context<S = S>>(&self, cx: &C, u: Vec3<S>) -> Vec3<S> {
+        self.to_child_axes(lit_mat_t_vec(cx, &self.joint.rot, u))
     }
 
     /// A motion vector from parent to child coordinates.
     pub fn motion_to_child<C: Context<S = S>>(&self, cx: &C, m: Motion<S>) -> Motion<S> {
-        let p = lit3(cx, &self.joint.trans);
+        let p = lit3(cx, self.joint.trans);
         // In joint coordinates, at the joint origin.
-        let w = mat_t_vec(cx, &self.joint.rot, m.w);
-        let mut v = mat_t_vec(cx, &self.joint.rot, sub(m.v, cross(p, m.w)));
+        let w = lit_mat_t_vec(cx, &self.joint.rot, m.w);
+        let mut v = lit_mat_t_vec(cx, &self.joint.rot, sub(m.v, cross(p, m.w)));
         if let Some(d) = self.slide(cx) {
             v = sub(v, cross(d, w));
         }
@@ -395,10 +343,10 @@ impl<'m, S: Scalar> JointTransform<'m, S> {
         if let Some(d) = self.slide(cx) {
             nj = add(nj, cross(d, fj));
         }
-        let p = lit3(cx, &self.joint.trans);
-        let fp = mat_vec(cx, &self.joint.rot, fj);
+        let p = lit3(cx, self.joint.trans);
+        let fp = lit_mat_vec(cx, &self.joint.rot, fj);
         Force {
-            n: add(mat_vec(cx, &self.joint.rot, nj), cross(p, fp)),
+            n: add(lit_mat_vec(cx, &self.joint.rot, nj), cross(p, fp)),
             f: fp,
         }
     }
@@ -409,7 +357,7 @@ impl<'m, S: Scalar> JointTransform<'m, S> {
             None => i.rotated_z(cx, self.c, self.s),
             Some(d) => i.shifted(d),
         };
-        let rot: [V3<S>; 3] = std::array::from_fn(|r| lit3(cx, &self.joint.rot[r]));
-        j.rotated(&rot).shifted(lit3(cx, &self.joint.trans))
+        j.rotated(self.joint.rot.map(|row| lit3(cx, row)))
+            .shifted(lit3(cx, self.joint.trans))
     }
 }

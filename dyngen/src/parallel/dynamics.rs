@@ -12,18 +12,18 @@
 // Index loops mirror the matrix formulas (M_ij, C_ij, tau_k) they compute.
 #![allow(clippy::needless_range_loop)]
 
-use super::kinematics::{
-    self, Attitude, Check, Configuration, M, V, add, cross, dot, mat_mul, mat_vec, scale, sub,
-    transpose,
-};
+use super::kinematics::{self, Attitude, Check, Configuration};
 use super::model::Mechanism;
+use crate::geom::{
+    Mat3, Vec3, add, cross, dot, lit3, mat_mul, mat_vec, rotate_tensor, scale, sub, transpose,
+};
 use crate::sym::{Context, Input, Sym, Tracer};
 
 /// How a body's inertia acts on its angular velocity.
 #[derive(Clone, Copy)]
 enum Rotational<'t> {
     /// World-frame tensor about the COM.
-    Tensor(M<Sym<'t>>),
+    Tensor(Mat3<Sym<'t>>),
     /// An axisymmetric rod without spin: `I_t` times the identity on `w`, which is
     /// perpendicular to the rod.
     Transverse(f64),
@@ -32,19 +32,19 @@ enum Rotational<'t> {
 /// A body's orientation as graph nodes.
 #[derive(Clone, Copy)]
 enum Orientation<'t> {
-    Frame(M<Sym<'t>>),
+    Frame(Mat3<Sym<'t>>),
     /// The direction of a spinless rod.
-    Axis(V<Sym<'t>>),
+    Axis(Vec3<Sym<'t>>),
 }
 
 struct Body<'t> {
     mass: f64,
     orientation: Orientation<'t>,
     /// Velocity Jacobian of the COM: one column per coordinate.
-    jv: Vec<V<Sym<'t>>>,
+    jv: Vec<Vec3<Sym<'t>>>,
     /// Angular velocity Jacobian.
-    jw: Vec<V<Sym<'t>>>,
-    com: V<Sym<'t>>,
+    jw: Vec<Vec3<Sym<'t>>>,
+    com: Vec3<Sym<'t>>,
     inertia: Rotational<'t>,
 }
 
@@ -70,11 +70,11 @@ pub struct Terms<'t> {
     /// Virtual-work seeds of the load: `-F` on its point, `-1/2 [N]x R` on the platform's
     /// rotation (see [`Terms::generalized_forces`]).
     load_seeds: Vec<(Sym<'t>, Sym<'t>)>,
-    gravity: V<f64>,
+    gravity: Vec3,
     pub checks: Vec<Check<Sym<'t>>>,
 }
 
-fn vee<'t>(w: &M<Sym<'t>>) -> V<Sym<'t>> {
+fn vee<'t>(w: Mat3<Sym<'t>>) -> Vec3<Sym<'t>> {
     [w[2][1], w[0][2], w[1][0]]
 }
 
@@ -89,7 +89,7 @@ fn partials<'t>(t: &'t Tracer, values: &[Sym<'t>], n: usize) -> Vec<Vec<Sym<'t>>
         .collect()
 }
 
-fn partials3<'t>(t: &'t Tracer, v: V<Sym<'t>>, n: usize) -> Vec<V<Sym<'t>>> {
+fn partials3<'t>(t: &'t Tracer, v: Vec3<Sym<'t>>, n: usize) -> Vec<Vec3<Sym<'t>>> {
     partials(t, &v, n)
         .into_iter()
         .map(|c| [c[0], c[1], c[2]])
@@ -97,14 +97,14 @@ fn partials3<'t>(t: &'t Tracer, v: V<Sym<'t>>, n: usize) -> Vec<V<Sym<'t>>> {
 }
 
 /// Angular velocity Jacobian of a rotation: column k is `vee(dR/dx_k R^T)`.
-fn rotation_jacobian<'t>(t: &'t Tracer, r: &M<Sym<'t>>, n: usize) -> Vec<V<Sym<'t>>> {
+fn rotation_jacobian<'t>(t: &'t Tracer, r: Mat3<Sym<'t>>, n: usize) -> Vec<Vec3<Sym<'t>>> {
     let flat: Vec<Sym<'t>> = r.iter().flatten().copied().collect();
     let rt = transpose(r);
     partials(t, &flat, n)
         .into_iter()
         .map(|d| {
-            let dr: M<Sym<'t>> = std::array::from_fn(|i| std::array::from_fn(|j| d[3 * i + j]));
-            vee(&mat_mul(&dr, &rt))
+            let dr: Mat3<Sym<'t>> = std::array::from_fn(|i| std::array::from_fn(|j| d[3 * i + j]));
+            vee(mat_mul(dr, rt))
         })
         .collect()
 }
@@ -123,16 +123,17 @@ fn rate<'t>(
     })
 }
 
-fn rate3<'t>(t: &'t Tracer, v: V<Sym<'t>>, xd: &[Sym<'t>], xdd: Option<&[Sym<'t>]>) -> V<Sym<'t>> {
+fn rate3<'t>(
+    t: &'t Tracer,
+    v: Vec3<Sym<'t>>,
+    xd: &[Sym<'t>],
+    xdd: Option<&[Sym<'t>]>,
+) -> Vec3<Sym<'t>> {
     let r = rate(t, &v, xd, xdd);
     [r[0], r[1], r[2]]
 }
 
-fn lit3<'t>(t: &'t Tracer, v: &[f64; 3]) -> V<Sym<'t>> {
-    kinematics::lit3(&t, v)
-}
-
-fn combine<'t>(t: &'t Tracer, columns: &[V<Sym<'t>>], weights: &[Sym<'t>]) -> V<Sym<'t>> {
+fn combine<'t>(t: &'t Tracer, columns: &[Vec3<Sym<'t>>], weights: &[Sym<'t>]) -> Vec3<Sym<'t>> {
     let zero = (&t).lit(0.0);
     columns
         .iter()
@@ -151,27 +152,28 @@ impl<'t> Terms<'t> {
             checks,
         } = kinematics::configuration(cx, mech, x);
         let mut bodies = Vec::new();
-        let mut rigid =
-            |mass: f64, origin: V<Sym<'t>>, r: &M<Sym<'t>>, inertia: &crate::model::Inertia| {
-                let com = add(origin, mat_vec(r, lit3(t, &inertia.com)));
-                let local: M<Sym<'t>> =
-                    std::array::from_fn(|i| std::array::from_fn(|j| cx.lit(inertia.inertia[i][j])));
-                bodies.push(Body {
-                    mass,
-                    orientation: Orientation::Frame(*r),
-                    jv: partials3(t, com, n),
-                    jw: rotation_jacobian(t, r, n),
-                    com,
-                    inertia: Rotational::Tensor(mat_mul(&mat_mul(r, &local), &transpose(r))),
-                });
-            };
-        rigid(mech.platform.mass, position, &rotation, &mech.platform);
+        let mut rigid = |mass: f64,
+                         origin: Vec3<Sym<'t>>,
+                         r: Mat3<Sym<'t>>,
+                         inertia: &crate::model::Inertia| {
+            let com = add(origin, mat_vec(r, lit3(cx, inertia.com)));
+            let local = inertia.inertia.map(|row| lit3(cx, row));
+            bodies.push(Body {
+                mass,
+                orientation: Orientation::Frame(r),
+                jv: partials3(t, com, n),
+                jw: rotation_jacobian(t, r, n),
+                com,
+                inertia: Rotational::Tensor(rotate_tensor(r, local)),
+            });
+        };
+        rigid(mech.platform.mass, position, rotation, &mech.platform);
         let mut rods = Vec::new();
         for (leg, pose) in mech.legs.iter().zip(&legs) {
             for (segment, inertia) in &leg.bodies {
                 let s = pose.segments[*segment];
                 match s.attitude {
-                    Attitude::Frame(r) => rigid(inertia.mass, s.origin, &r, inertia),
+                    Attitude::Frame(r) => rigid(inertia.mass, s.origin, r, inertia),
                     Attitude::Axis(u) => rods.push((s.origin, u, *inertia)),
                 }
             }
@@ -211,14 +213,14 @@ impl<'t> Terms<'t> {
         let (load, load_potential, load_seeds) = match &mech.load {
             None => (vec![zero; n], zero, Vec::new()),
             Some(w) => {
-                let point = add(position, mat_vec(&rotation, lit3(t, &w.point)));
+                let point = add(position, mat_vec(rotation, lit3(cx, w.point)));
                 let jp = partials3(t, point, n);
-                let jw = rotation_jacobian(t, &rotation, n);
-                let (f, m) = (lit3(t, &w.force), lit3(t, &w.moment));
+                let jw = rotation_jacobian(t, rotation, n);
+                let (f, m) = (lit3(cx, w.force), lit3(cx, w.moment));
                 let q = (0..n).map(|k| dot(f, jp[k]) + dot(m, jw[k])).collect();
                 let mut seeds: Vec<(Sym<'t>, Sym<'t>)> =
                     (0..3).map(|i| (point[i], -f[i])).collect();
-                seeds.extend(moment_seeds(t, m, &rotation, -0.5));
+                seeds.extend(moment_seeds(t, m, rotation, -0.5));
                 (q, -dot(f, point), seeds)
             }
         };
@@ -249,7 +251,7 @@ impl<'t> Terms<'t> {
                 for j in i..n {
                     let lin = cx.lit(b.mass) * dot(b.jv[i], b.jv[j]);
                     let rot = match b.inertia {
-                        Rotational::Tensor(iw) => dot(b.jw[i], mat_vec(&iw, b.jw[j])),
+                        Rotational::Tensor(iw) => dot(b.jw[i], mat_vec(iw, b.jw[j])),
                         Rotational::Transverse(it) => cx.lit(it) * dot(b.jw[i], b.jw[j]),
                     };
                     m[i][j] = m[i][j] + lin + rot;
@@ -276,13 +278,15 @@ impl<'t> Terms<'t> {
         let n = self.dof();
         let mut c = vec![vec![cx.lit(0.0); n]; n];
         for b in &self.bodies {
-            let jv_dot: Vec<V<Sym<'t>>> = b.jv.iter().map(|col| rate3(t, *col, xd, None)).collect();
-            let jw_dot: Vec<V<Sym<'t>>> = b.jw.iter().map(|col| rate3(t, *col, xd, None)).collect();
+            let jv_dot: Vec<Vec3<Sym<'t>>> =
+                b.jv.iter().map(|col| rate3(t, *col, xd, None)).collect();
+            let jw_dot: Vec<Vec3<Sym<'t>>> =
+                b.jw.iter().map(|col| rate3(t, *col, xd, None)).collect();
             let w = combine(t, &b.jw, xd);
             for j in 0..n {
                 let rot = match b.inertia {
                     Rotational::Tensor(iw) => {
-                        add(mat_vec(&iw, jw_dot[j]), cross(w, mat_vec(&iw, b.jw[j])))
+                        add(mat_vec(iw, jw_dot[j]), cross(w, mat_vec(iw, b.jw[j])))
                     }
                     Rotational::Transverse(it) => scale(jw_dot[j], cx.lit(it)),
                 };
@@ -331,7 +335,7 @@ impl<'t> Terms<'t> {
         xdd: Option<&[Sym<'t>]>,
     ) -> Vec<Sym<'t>> {
         let cx = &t;
-        let g = lit3(t, &self.gravity);
+        let g = lit3(cx, self.gravity);
         let mut seeds = self.load_seeds.clone();
         for b in &self.bodies {
             let v = rate3(t, b.com, xd, None);
@@ -340,10 +344,10 @@ impl<'t> Terms<'t> {
             seeds.extend((0..3).map(|i| (b.com[i], force[i])));
             match (b.orientation, b.inertia) {
                 (Orientation::Frame(r), Rotational::Tensor(iw)) => {
-                    let w = angular_velocity(t, &r, xd);
+                    let w = angular_velocity(t, r, xd);
                     let alpha = rate3(t, w, xd, xdd);
-                    let moment = add(mat_vec(&iw, alpha), cross(w, mat_vec(&iw, w)));
-                    seeds.extend(moment_seeds(t, moment, &r, 0.5));
+                    let moment = add(mat_vec(iw, alpha), cross(w, mat_vec(iw, w)));
+                    seeds.extend(moment_seeds(t, moment, r, 0.5));
                 }
                 (Orientation::Axis(u), Rotational::Transverse(it)) => {
                     let du = rate3(t, u, xd, None);
@@ -371,8 +375,8 @@ impl<'t> Terms<'t> {
             let v = rate3(t, b.com, xd, None);
             let rot = match (b.orientation, b.inertia) {
                 (Orientation::Frame(r), Rotational::Tensor(iw)) => {
-                    let w = angular_velocity(t, &r, xd);
-                    dot(w, mat_vec(&iw, w))
+                    let w = angular_velocity(t, r, xd);
+                    dot(w, mat_vec(iw, w))
                 }
                 (Orientation::Axis(u), Rotational::Transverse(it)) => {
                     let du = rate3(t, u, xd, None);
@@ -392,7 +396,7 @@ impl<'t> Terms<'t> {
     /// Gravity's potential plus the load force's (`-F . p`).
     pub fn potential_energy(&self, t: &'t Tracer) -> Sym<'t> {
         let cx = &t;
-        let g = lit3(t, &self.gravity);
+        let g = lit3(cx, self.gravity);
         self.bodies.iter().fold(self.load_potential, |acc, b| {
             acc - cx.lit(b.mass) * dot(g, b.com)
         })
@@ -400,19 +404,19 @@ impl<'t> Terms<'t> {
 }
 
 /// `w = vee(R' R^T)` along `x -> xd`.
-fn angular_velocity<'t>(t: &'t Tracer, r: &M<Sym<'t>>, xd: &[Sym<'t>]) -> V<Sym<'t>> {
+fn angular_velocity<'t>(t: &'t Tracer, r: Mat3<Sym<'t>>, xd: &[Sym<'t>]) -> Vec3<Sym<'t>> {
     let flat: Vec<Sym<'t>> = r.iter().flatten().copied().collect();
     let d = rate(t, &flat, xd, None);
-    let dr: M<Sym<'t>> = std::array::from_fn(|i| std::array::from_fn(|j| d[3 * i + j]));
-    vee(&mat_mul(&dr, &transpose(r)))
+    let dr: Mat3<Sym<'t>> = std::array::from_fn(|i| std::array::from_fn(|j| d[3 * i + j]));
+    vee(mat_mul(dr, transpose(r)))
 }
 
 /// The virtual-work seeds of a moment `m` acting through rotation `r`: `k [m]x R` on the
 /// entries of `R` (`k = 1/2`, or `-1/2` for a load that is subtracted).
 fn moment_seeds<'t>(
     t: &'t Tracer,
-    m: V<Sym<'t>>,
-    r: &M<Sym<'t>>,
+    m: Vec3<Sym<'t>>,
+    r: Mat3<Sym<'t>>,
     k: f64,
 ) -> Vec<(Sym<'t>, Sym<'t>)> {
     let cx = &t;
@@ -422,7 +426,7 @@ fn moment_seeds<'t>(
         [m[2], zero, -m[0]],
         [-m[1], m[0], zero],
     ];
-    let w = mat_mul(&skew, r);
+    let w = mat_mul(skew, r);
     let k = cx.lit(k);
     (0..9)
         .map(|e| (r[e / 3][e % 3], k * w[e / 3][e % 3]))

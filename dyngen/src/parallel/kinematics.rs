@@ -4,11 +4,10 @@
 //! [`Check`]s, which the generated code turns into early `Err` returns.
 
 use super::model::{Leg, LegKind, Mechanism};
+use crate::geom::{
+    Mat3, Vec3, add, columns, cross, dot, elementary, lit3, mat_mul, mat_t_vec, mat_vec, scale, sub,
+};
 use crate::sym::{Context, Scalar};
-
-pub type V<S> = [S; 3];
-/// Row-major 3x3.
-pub type M<S> = [[S; 3]; 3];
 
 /// Why a pose is refused.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -44,14 +43,14 @@ pub struct Check<S> {
 #[derive(Debug, Clone, Copy)]
 pub enum Attitude<S> {
     /// A full frame (columns are the segment's axes in the base frame).
-    Frame(M<S>),
+    Frame(Mat3<S>),
     /// An axisymmetric rod along this unit direction, without spin (SPS legs).
-    Axis(V<S>),
+    Axis(Vec3<S>),
 }
 
 #[derive(Debug, Clone, Copy)]
 pub struct Segment<S> {
-    pub origin: V<S>,
+    pub origin: Vec3<S>,
     pub attitude: Attitude<S>,
 }
 
@@ -65,8 +64,8 @@ pub struct LegPose<S> {
 
 #[derive(Debug, Clone)]
 pub struct Configuration<S> {
-    pub position: V<S>,
-    pub rotation: M<S>,
+    pub position: Vec3<S>,
+    pub rotation: Mat3<S>,
     pub legs: Vec<LegPose<S>>,
     pub checks: Vec<Check<S>>,
 }
@@ -79,71 +78,13 @@ pub const PLANE_TOLERANCE: f64 = 1e-6;
 /// The smallest `sqrt(uy^2 + uz^2)` of a universal joint (the cosine of its second angle).
 pub const U_JOINT_MARGIN: f64 = 1e-6;
 
-pub fn add<S: Scalar>(a: V<S>, b: V<S>) -> V<S> {
-    [a[0] + b[0], a[1] + b[1], a[2] + b[2]]
-}
-
-pub fn sub<S: Scalar>(a: V<S>, b: V<S>) -> V<S> {
-    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
-}
-
-pub fn scale<S: Scalar>(a: V<S>, s: S) -> V<S> {
-    [a[0] * s, a[1] * s, a[2] * s]
-}
-
-pub fn dot<S: Scalar>(a: V<S>, b: V<S>) -> S {
-    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
-}
-
-pub fn cross<S: Scalar>(a: V<S>, b: V<S>) -> V<S> {
-    [
-        a[1] * b[2] - a[2] * b[1],
-        a[2] * b[0] - a[0] * b[2],
-        a[0] * b[1] - a[1] * b[0],
-    ]
-}
-
-pub fn mat_vec<S: Scalar>(m: &M<S>, v: V<S>) -> V<S> {
-    [dot(m[0], v), dot(m[1], v), dot(m[2], v)]
-}
-
-pub fn mat_mul<S: Scalar>(a: &M<S>, b: &M<S>) -> M<S> {
-    std::array::from_fn(|i| {
-        std::array::from_fn(|j| a[i][0] * b[0][j] + a[i][1] * b[1][j] + a[i][2] * b[2][j])
-    })
-}
-
-pub fn transpose<S: Scalar>(m: &M<S>) -> M<S> {
-    std::array::from_fn(|i| std::array::from_fn(|j| m[j][i]))
-}
-
-/// The matrix with these columns.
-fn columns<S: Scalar>(x: V<S>, y: V<S>, z: V<S>) -> M<S> {
-    [[x[0], y[0], z[0]], [x[1], y[1], z[1]], [x[2], y[2], z[2]]]
-}
-
-pub fn lit3<C: Context>(cx: &C, v: &[f64; 3]) -> V<C::S> {
-    [cx.lit(v[0]), cx.lit(v[1]), cx.lit(v[2])]
-}
-
-/// The rotation about base axis `axis` (0 = x, 1 = y, 2 = z) by `angle`.
-pub fn elementary<C: Context>(cx: &C, axis: usize, angle: C::S) -> M<C::S> {
-    let (s, c) = (angle.sin(), angle.cos());
-    let (o, z) = (cx.lit(1.0), cx.lit(0.0));
-    match axis {
-        0 => [[o, z, z], [z, c, -s], [z, s, c]],
-        1 => [[c, z, s], [z, o, z], [-s, z, c]],
-        _ => [[c, -s, z], [s, c, z], [z, z, o]],
-    }
-}
-
 /// The platform's position and rotation at coordinates `x`.
-pub fn platform<C: Context>(cx: &C, mech: &Mechanism, x: &[C::S]) -> (V<C::S>, M<C::S>) {
+pub fn platform<C: Context>(cx: &C, mech: &Mechanism, x: &[C::S]) -> (Vec3<C::S>, Mat3<C::S>) {
     let position = std::array::from_fn(|i| mech.position[i].eval(cx, x));
     let mut rotation = elementary(cx, mech.euler[0], mech.angles[0].eval(cx, x));
     for k in 1..3 {
         let e = elementary(cx, mech.euler[k], mech.angles[k].eval(cx, x));
-        rotation = mat_mul(&rotation, &e);
+        rotation = mat_mul(rotation, e);
     }
     (position, rotation)
 }
@@ -157,7 +98,7 @@ pub fn configuration<C: Context>(cx: &C, mech: &Mechanism, x: &[C::S]) -> Config
         .iter()
         .enumerate()
         .map(|(i, leg)| {
-            let tip = add(position, mat_vec(&rotation, lit3(cx, &leg.platform)));
+            let tip = add(position, mat_vec(rotation, lit3(cx, leg.platform)));
             leg_pose(cx, leg, i, tip, &mut checks)
         })
         .collect();
@@ -174,12 +115,12 @@ pub fn configuration<C: Context>(cx: &C, mech: &Mechanism, x: &[C::S]) -> Config
 /// angles. `Rx(u1) Ry(u2)` applied in `frame` turns its z onto `u`.
 fn universal<C: Context>(
     cx: &C,
-    frame: &M<C::S>,
-    u: V<C::S>,
+    frame: Mat3<C::S>,
+    u: Vec3<C::S>,
     leg: usize,
     checks: &mut Vec<Check<C::S>>,
-) -> (M<C::S>, C::S, C::S) {
-    let l = mat_vec(&transpose(frame), u);
+) -> (Mat3<C::S>, C::S, C::S) {
+    let l = mat_t_vec(frame, u);
     let rho = (l[1] * l[1] + l[2] * l[2]).sqrt();
     checks.push(Check {
         value: rho,
@@ -195,7 +136,7 @@ fn universal<C: Context>(
         [s1 * s2, c1, -(s1 * rho)],
         [-(c1 * s2), s1, c1 * rho],
     ];
-    (mat_mul(frame, &local), s1.atan2(c1), s2.atan2(rho))
+    (mat_mul(frame, local), s1.atan2(c1), s2.atan2(rho))
 }
 
 /// The shortest leg accepted without a `length` range (m): the leg direction divides by it.
@@ -216,15 +157,15 @@ fn leg_pose<C: Context>(
     cx: &C,
     leg: &Leg,
     i: usize,
-    tip: V<C::S>,
+    tip: Vec3<C::S>,
     checks: &mut Vec<Check<C::S>>,
 ) -> LegPose<C::S> {
-    let base = lit3(cx, &leg.base);
-    let axis = lit3(cx, &leg.axis);
-    let neutral = lit3(cx, &leg.neutral);
+    let base = lit3(cx, leg.base);
+    let axis = lit3(cx, leg.axis);
+    let neutral = lit3(cx, leg.neutral);
     let w = sub(tip, base);
     let frame =
-        |first: V<C::S>, zero_dir: V<C::S>| columns(first, cross(zero_dir, first), zero_dir);
+        |first: Vec3<C::S>, zero_dir: Vec3<C::S>| columns(first, cross(zero_dir, first), zero_dir);
     match leg.kind {
         LegKind::Ups | LegKind::Sps => {
             let length = dot(w, w).sqrt();
@@ -246,7 +187,7 @@ fn leg_pose<C: Context>(
                     ],
                 };
             }
-            let (r, u1, u2) = universal(cx, &frame(axis, neutral), u, i, checks);
+            let (r, u1, u2) = universal(cx, frame(axis, neutral), u, i, checks);
             LegPose {
                 joints: vec![u1, u2, length],
                 segments: [
@@ -315,7 +256,7 @@ fn leg_pose<C: Context>(
                     segments: [crank, link],
                 };
             }
-            let (r, u1, u2) = universal(cx, &crank_frame, v, i, checks);
+            let (r, u1, u2) = universal(cx, crank_frame, v, i, checks);
             LegPose {
                 joints: vec![crank_angle, u1, u2],
                 segments: [
@@ -350,7 +291,7 @@ fn leg_pose<C: Context>(
             let slider = add(base, scale(axis, slide));
             let v = scale(sub(tip, slider), cx.lit(1.0 / l2));
             let u_frame = frame(cross(neutral, axis), neutral);
-            let (r, u1, u2) = universal(cx, &u_frame, v, i, checks);
+            let (r, u1, u2) = universal(cx, u_frame, v, i, checks);
             LegPose {
                 joints: vec![slide, u1, u2],
                 segments: [

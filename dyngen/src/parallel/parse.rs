@@ -388,13 +388,13 @@ fn read_body(t: &mut TableReader<'_, '_>, what: &str, r: &mut Reporter) -> Optio
 
 fn unit(v: Option<Sp<Vec3>>, key: &str, r: &mut Reporter) -> Option<(Vec3, Span)> {
     let v = v?;
-    let n = geom::norm(&v.value);
+    let n = geom::norm(v.value);
     if !(n > 1e-12 && n.is_finite()) {
         r.error(v.span.clone(), format!("`{key}` has no direction"))
             .with_hint("give a nonzero vector");
         return None;
     }
-    Some((geom::scale(&v.value, 1.0 / n), v.span))
+    Some((geom::scale(v.value, 1.0 / n), v.span))
 }
 
 fn read_leg(t: &mut TableReader<'_, '_>, r: &mut Reporter) -> Option<(Leg, Span)> {
@@ -456,14 +456,14 @@ fn read_leg(t: &mut TableReader<'_, '_>, r: &mut Reporter) -> Option<(Leg, Span)
             return None;
         }
         let ((a, _), (n, nspan)) = (a?, n?);
-        if geom::dot(&a, &n).abs() > 1e-6 {
-            r.error(nspan, format!("`neutral` is not perpendicular to `axis` (cosine {:.3e})", geom::dot(&a, &n)))
+        if geom::dot(a, n).abs() > 1e-6 {
+            r.error(nspan, format!("`neutral` is not perpendicular to `axis` (cosine {:.3e})", geom::dot(a, n)))
                 .with_hint("neutral is the leg or crank direction at zero joint angles, perpendicular to the axis");
             return None;
         }
         // Within 1e-6 (values rounded to six digits): make it exactly perpendicular.
-        let n = geom::sub(&n, &geom::scale(&a, geom::dot(&a, &n)));
-        (axis_u, neutral_u) = (a, geom::scale(&n, 1.0 / geom::norm(&n)));
+        let n = geom::sub(n, geom::scale(a, geom::dot(a, n)));
+        (axis_u, neutral_u) = (a, geom::scale(n, 1.0 / geom::norm(n)));
     } else {
         for (v, key) in [(axis, "axis"), (neutral, "neutral")] {
             if let Some(v) = v {

@@ -9,6 +9,7 @@
 //! equals Lagrange's equations for these bodies.
 
 use super::model::{Leg, LegKind, Mechanism};
+use crate::geom::{Mat3, Vec3, add, lit3, mat_mul, mat_vec, scale};
 use crate::sym::{Context, Scalar};
 use nalgebra::{DMatrix, DVector, Matrix3, Vector3};
 use std::ops::{Add, Div, Mul, Neg, Sub};
@@ -104,35 +105,11 @@ impl Context for Jets {
     }
 }
 
-type V3 = [Jet; 3];
-type M3 = [[Jet; 3]; 3];
-
-fn jv(v: &Vector3<f64>) -> V3 {
-    [
-        Jet::constant(v[0]),
-        Jet::constant(v[1]),
-        Jet::constant(v[2]),
-    ]
-}
-fn vadd(a: V3, b: V3) -> V3 {
-    [a[0] + b[0], a[1] + b[1], a[2] + b[2]]
-}
-fn vscale(a: V3, s: Jet) -> V3 {
-    [a[0] * s, a[1] * s, a[2] * s]
-}
-fn mmul(a: &M3, b: &M3) -> M3 {
-    std::array::from_fn(|i| {
-        std::array::from_fn(|j| a[i][0] * b[0][j] + a[i][1] * b[1][j] + a[i][2] * b[2][j])
-    })
-}
-fn mvec(a: &M3, v: V3) -> V3 {
-    std::array::from_fn(|i| a[i][0] * v[0] + a[i][1] * v[1] + a[i][2] * v[2])
-}
-fn mconst(m: &Matrix3<f64>) -> M3 {
+fn mconst(m: &Matrix3<f64>) -> Mat3<Jet> {
     std::array::from_fn(|i| std::array::from_fn(|j| Jet::constant(m[(i, j)])))
 }
 /// Rotation by `angle` about the unit `axis` (Rodrigues).
-fn rodrigues(axis: &Vector3<f64>, angle: Jet) -> M3 {
+fn rodrigues(axis: &Vector3<f64>, angle: Jet) -> Mat3<Jet> {
     let (s, c) = (angle.sin(), angle.cos());
     let k = axis;
     let one = Jet::constant(1.0);
@@ -154,23 +131,23 @@ fn rodrigues(axis: &Vector3<f64>, angle: Jet) -> M3 {
     })
 }
 
-fn value(v: V3) -> Vector3<f64> {
+fn value(v: Vec3<Jet>) -> Vector3<f64> {
     Vector3::new(v[0].v, v[1].v, v[2].v)
 }
-fn rate(v: V3) -> Vector3<f64> {
+fn rate(v: Vec3<Jet>) -> Vector3<f64> {
     Vector3::new(v[0].d, v[1].d, v[2].d)
 }
-fn accel(v: V3) -> Vector3<f64> {
+fn accel(v: Vec3<Jet>) -> Vector3<f64> {
     Vector3::new(v[0].dd, v[1].dd, v[2].dd)
 }
-fn mat(m: &M3, f: impl Fn(Jet) -> f64) -> Matrix3<f64> {
+fn mat(m: &Mat3<Jet>, f: impl Fn(Jet) -> f64) -> Matrix3<f64> {
     Matrix3::from_fn(|i, j| f(m[i][j]))
 }
 
 /// A segment's pose as jets: origin and rotation (columns are its axes).
 struct SegmentJet {
-    origin: V3,
-    rotation: M3,
+    origin: Vec3<Jet>,
+    rotation: Mat3<Jet>,
 }
 
 /// How one leg's chain is laid out in the base frame.
@@ -223,16 +200,16 @@ impl Chain {
     }
 
     /// Forward kinematics of the chain: the two segments and the tip.
-    fn forward(&self, q: &[Jet]) -> ([SegmentJet; 2], V3) {
-        let base = jv(&self.base);
+    fn forward(&self, q: &[Jet]) -> ([SegmentJet; 2], Vec3<Jet>) {
+        let base = lit3(&Jets, self.base.into());
         let f = mconst(&self.frame);
         let ex = Vector3::x();
         let ey = Vector3::y();
-        let ez = jv(&Vector3::z());
+        let ez = lit3(&Jets, [0.0, 0.0, 1.0]);
         match self.kind {
             LegKind::Ups | LegKind::Sps => {
-                let r = mmul(&mmul(&f, &rodrigues(&ex, q[0])), &rodrigues(&ey, q[1]));
-                let tip = vadd(base, vscale(mvec(&r, ez), q[2]));
+                let r = mat_mul(mat_mul(f, rodrigues(&ex, q[0])), rodrigues(&ey, q[1]));
+                let tip = add(base, scale(mat_vec(r, ez), q[2]));
                 let seg = |o| SegmentJet {
                     origin: o,
                     rotation: r,
@@ -242,14 +219,14 @@ impl Chain {
             LegKind::Rrs | LegKind::Rus => {
                 // In the crank frame (x = axis, z = neutral) the crank turns about x by +q,
                 // which takes the neutral towards axis x neutral.
-                let crank = mmul(&f, &rodrigues(&ex, q[0]));
-                let elbow = vadd(base, vscale(mvec(&crank, ez), Jet::constant(self.crank)));
+                let crank = mat_mul(f, rodrigues(&ex, q[0]));
+                let elbow = add(base, scale(mat_vec(crank, ez), Jet::constant(self.crank)));
                 let link = if self.kind == LegKind::Rrs {
-                    mmul(&crank, &rodrigues(&ex, q[1]))
+                    mat_mul(crank, rodrigues(&ex, q[1]))
                 } else {
-                    mmul(&mmul(&crank, &rodrigues(&ex, q[1])), &rodrigues(&ey, q[2]))
+                    mat_mul(mat_mul(crank, rodrigues(&ex, q[1])), rodrigues(&ey, q[2]))
                 };
-                let tip = vadd(elbow, vscale(mvec(&link, ez), Jet::constant(self.link)));
+                let tip = add(elbow, scale(mat_vec(link, ez), Jet::constant(self.link)));
                 (
                     [
                         SegmentJet {
@@ -265,9 +242,9 @@ impl Chain {
                 )
             }
             LegKind::Pus => {
-                let slider = vadd(base, vscale(jv(&self.axis), q[0]));
-                let link = mmul(&mmul(&f, &rodrigues(&ex, q[1])), &rodrigues(&ey, q[2]));
-                let tip = vadd(slider, vscale(mvec(&link, ez), Jet::constant(self.link)));
+                let slider = add(base, scale(lit3(&Jets, self.axis.into()), q[0]));
+                let link = mat_mul(mat_mul(f, rodrigues(&ex, q[1])), rodrigues(&ey, q[2]));
+                let tip = add(slider, scale(mat_vec(link, ez), Jet::constant(self.link)));
                 (
                     [
                         SegmentJet {
@@ -408,7 +385,7 @@ pub struct State {
 }
 
 /// The platform pose jets (position, rotation) at `x` moving with `xd`, `xdd`.
-fn platform_jets(mech: &Mechanism, x: &[f64], xd: &[f64], xdd: &[f64]) -> (V3, M3) {
+fn platform_jets(mech: &Mechanism, x: &[f64], xd: &[f64], xdd: &[f64]) -> (Vec3<Jet>, Mat3<Jet>) {
     let vars: Vec<Jet> = (0..x.len())
         .map(|i| Jet::new(x[i], xd[i], xdd[i]))
         .collect();
@@ -416,16 +393,16 @@ fn platform_jets(mech: &Mechanism, x: &[f64], xd: &[f64], xdd: &[f64]) -> (V3, M
     let axes = [Vector3::x(), Vector3::y(), Vector3::z()];
     let mut r = mconst(&Matrix3::identity());
     for k in 0..3 {
-        r = mmul(
-            &r,
-            &rodrigues(&axes[mech.euler[k]], mech.angles[k].eval(&Jets, &vars)),
+        r = mat_mul(
+            r,
+            rodrigues(&axes[mech.euler[k]], mech.angles[k].eval(&Jets, &vars)),
         );
     }
     (position, r)
 }
 
 /// Angular velocity and acceleration of a rotation jet: `[w] = R' R^T`, `[a] = R'' R^T + R' R'^T`.
-fn angular(r: &M3) -> (Vector3<f64>, Vector3<f64>) {
+fn angular(r: &Mat3<Jet>) -> (Vector3<f64>, Vector3<f64>) {
     let (r0, r1, r2) = (mat(r, |j| j.v), mat(r, |j| j.d), mat(r, |j| j.dd));
     let w = r1 * r0.transpose();
     let a = r2 * r0.transpose() + r1 * r1.transpose();
@@ -566,7 +543,7 @@ impl Reference {
         )];
         let mut actuators = Vec::new();
         for (i, (leg, chain)) in mech.legs.iter().zip(&self.chains).enumerate() {
-            let tip = vadd(p, mvec(&r, jv(&Vector3::from(leg.platform))));
+            let tip = add(p, mat_vec(r, lit3(&Jets, leg.platform)));
             let joints = chain.follow(&q[i], &[rate(tip), accel(tip)]);
             let (segments, _) = chain.forward(&joints);
             for (s, inertia) in &leg.bodies {
@@ -587,7 +564,7 @@ impl Reference {
         }
         let (load_point, load_velocity) = match &mech.load {
             Some(w) => {
-                let point = vadd(p, mvec(&r, jv(&Vector3::from(w.point))));
+                let point = add(p, mat_vec(r, lit3(&Jets, w.point)));
                 (value(point), rate(point))
             }
             None => (Vector3::zeros(), Vector3::zeros()),
@@ -685,10 +662,7 @@ struct Motion {
 }
 
 fn rigid_body(inertia: &crate::model::Inertia, seg: &SegmentJet) -> BodyMotion {
-    let com = vadd(
-        seg.origin,
-        mvec(&seg.rotation, jv(&Vector3::from(inertia.com))),
-    );
+    let com = add(seg.origin, mat_vec(seg.rotation, lit3(&Jets, inertia.com)));
     let (omega, alpha) = angular(&seg.rotation);
     let r = mat(&seg.rotation, |j| j.v);
     let local = Matrix3::from_fn(|i, j| inertia.inertia[i][j]);
@@ -706,8 +680,8 @@ fn rigid_body(inertia: &crate::model::Inertia, seg: &SegmentJet) -> BodyMotion {
 /// An axisymmetric rod without spin: only the direction `u` of the segment's z axis counts,
 /// `w = u x u'`, `alpha = u x u''`, and the inertia is transverse.
 fn rod_body(inertia: &crate::model::Inertia, seg: &SegmentJet) -> BodyMotion {
-    let u: V3 = std::array::from_fn(|i| seg.rotation[i][2]);
-    let com = vadd(seg.origin, vscale(u, Jet::constant(inertia.com[2])));
+    let u: Vec3<Jet> = std::array::from_fn(|i| seg.rotation[i][2]);
+    let com = add(seg.origin, scale(u, Jet::constant(inertia.com[2])));
     let (u0, u1, u2) = (value(u), rate(u), accel(u));
     BodyMotion {
         mass: inertia.mass,
