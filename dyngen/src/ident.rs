@@ -71,6 +71,20 @@ fn squash(name: &str, case: impl Fn(char) -> char) -> String {
     out
 }
 
+/// Text that is safe inside a `//` comment: control characters (a newline would end the
+/// comment and let the rest become code) are written as escapes.
+pub fn comment_safe(text: &str) -> String {
+    text.chars()
+        .map(|c| {
+            if c.is_control() {
+                c.escape_default().to_string()
+            } else {
+                c.to_string()
+            }
+        })
+        .collect()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

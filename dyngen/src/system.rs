@@ -2,7 +2,7 @@
 //! loading takes a [`System`]; the two physics modules ([`crate::generate::robot`] and
 //! [`crate::parallel::generate`]) supply their rows of the one generation contract.
 
-use crate::generate::{self, Module, Traced};
+use crate::generate::trace::{Module, Traced};
 use crate::model::{JointKind, Robot};
 use crate::parallel::Mechanism;
 
@@ -65,7 +65,7 @@ impl System {
     /// The kind's part of the generated module.
     pub(crate) fn module(&self) -> Module {
         match self {
-            System::Robot(r) => generate::robot::module(r),
+            System::Robot(r) => crate::generate::robot::module(r),
             System::Mechanism(m) => crate::parallel::generate::module(m),
         }
     }

@@ -14,13 +14,13 @@ pub mod emit;
 pub mod robot;
 pub mod trace;
 
-use crate::ident;
+use crate::ident::{self, comment_safe};
 use crate::system::System;
 pub use counts::Counts;
 pub use emit::{Float, Math};
 use proc_macro2::TokenStream;
 use quote::{format_ident, quote};
-pub use trace::Traced;
+pub use trace::{Module, Traced};
 
 /// The scalar type(s) of the generated functions.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -83,24 +83,6 @@ pub struct Generated {
     /// Generation's own warnings (the description's are in [`crate::Loaded`]).
     pub warnings: Vec<String>,
     pub counts: FunctionCounts,
-}
-
-/// What a kind of system contributes to its module; everything else is shared.
-pub struct Module {
-    /// The default module name.
-    pub name: String,
-    pub doc: String,
-    /// Lints allowed on the module.
-    pub lints: TokenStream,
-    /// Constants, names and types at the top of the module.
-    pub items: TokenStream,
-    /// What the `f32` submodule uses from its parent (a `use` tree after `super::`).
-    pub shared: TokenStream,
-    /// The header's description of the system.
-    pub summary: String,
-    /// Width of the function-name column in the header's counts.
-    pub width: usize,
-    pub traced: Vec<Traced>,
 }
 
 /// The operation counts of each emitted function, by name.
@@ -214,20 +196,6 @@ fn functions(traced: &[Traced], float: Float, math: Math) -> (TokenStream, Funct
         });
     }
     (body, counts)
-}
-
-/// Text that is safe inside a `//` comment: control characters (a newline would end the
-/// comment and let the rest become code) are written as escapes.
-pub(crate) fn comment_safe(text: &str) -> String {
-    text.chars()
-        .map(|c| {
-            if c.is_control() {
-                c.escape_default().to_string()
-            } else {
-                c.to_string()
-            }
-        })
-        .collect()
 }
 
 fn header(module: &Module, options: &Options, counts: &[(&str, Counts)]) -> String {

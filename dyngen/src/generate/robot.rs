@@ -1,10 +1,9 @@
 //! A serial robot's rows of the generation contract and the items of its module (`DOF`,
 //! `JOINT_NAMES`, `joint::<NAME>`, and `STATE` where joints name drives).
 
-use super::Module;
-use super::trace::{Arg, DOF, Len, Row, Run, Shape, Slot, Traced, trace};
+use super::trace::{Arg, DOF, Len, Module, Row, Run, Shape, Slot, Traced, trace};
 use crate::algo::{self, prepare::Model};
-use crate::generate::comment_safe;
+use crate::ident::comment_safe;
 use crate::model::Robot;
 use crate::sym::{Context, Input};
 use proc_macro2::Literal;

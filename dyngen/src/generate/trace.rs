@@ -5,6 +5,7 @@
 
 use crate::parallel::PoseError;
 use crate::sym::{Graph, Id, Input, Sym, Tracer};
+use proc_macro2::TokenStream;
 
 /// An array length of the generated code, by the module constant that holds it.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -227,6 +228,24 @@ impl Traced {
         }
         Ok(self.graph.eval(&self.outputs, value))
     }
+}
+
+/// What a kind of system contributes to its module; everything else is shared.
+pub struct Module {
+    /// The default module name.
+    pub name: String,
+    pub doc: String,
+    /// Lints allowed on the module.
+    pub lints: TokenStream,
+    /// Constants, names and types at the top of the module.
+    pub items: TokenStream,
+    /// What the `f32` submodule uses from its parent (a `use` tree after `super::`).
+    pub shared: TokenStream,
+    /// The header's description of the system.
+    pub summary: String,
+    /// Width of the function-name column in the header's counts.
+    pub width: usize,
+    pub traced: Vec<Traced>,
 }
 
 /// The function `name` of a traced module.
