@@ -1,6 +1,6 @@
 //! What a description describes: a serial robot or a parallel mechanism. Every stage after
-//! loading takes a [`System`]; the two physics modules ([`crate::generate::robot`] and
-//! [`crate::parallel::generate`]) supply their rows of the one generation contract.
+//! loading takes a [`System`]; the two physics modules (`generate::robot` and
+//! `parallel::generate`) supply their rows of the one generation contract.
 
 use crate::generate::trace::{Module, Traced};
 use crate::model::{JointKind, Robot};

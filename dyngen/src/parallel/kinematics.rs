@@ -20,15 +20,6 @@ pub enum Fault {
     LegSingular,
 }
 
-impl Fault {
-    pub fn name(self) -> &'static str {
-        match self {
-            Fault::Unreachable => "Unreachable",
-            Fault::LegSingular => "LegSingular",
-        }
-    }
-}
-
 /// `min <= value <= max`, or the pose is refused with `fault` on leg `leg`.
 #[derive(Debug, Clone, Copy)]
 pub struct Check<S> {

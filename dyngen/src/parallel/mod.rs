@@ -1,24 +1,24 @@
 //! Parallel mechanisms: a platform on legs (UPS, SPS, RRS, RUS, PUS), dynamics in platform
 //! coordinates.
 //!
-//! - [`parse`] reads and checks a mechanism file into the IR ([`model`]);
+//! - `parse` reads and checks a mechanism file into the IR ([`model`]);
 //! - [`expr`] holds the expressions that give dependent pose parameters (paper 001);
-//! - [`kinematics`] is the closed-form inverse kinematics over any scalar, with its
+//! - `kinematics` is the closed-form inverse kinematics over any scalar, with its
 //!   workspace and singularity checks;
-//! - [`dynamics`] traces M, C, G, the load, generalised and actuator forces and energies;
-//! - [`generate`] holds the mechanism's rows of the generation contract (every function
+//! - `dynamics` traces M, C, G, the load, generalised and actuator forces and energies;
+//! - `generate` holds the mechanism's rows of the generation contract (every function
 //!   returns `Result<_, PoseError>`);
 //! - `reference` (feature `reference`) solves the loop closure numerically instead and
 //!   computes the same quantities body by body, as the yardstick.
 
 #[cfg(feature = "analysis")]
 pub mod analysis;
-pub mod dynamics;
+pub(crate) mod dynamics;
 pub mod expr;
-pub mod generate;
-pub mod kinematics;
+pub(crate) mod generate;
+pub(crate) mod kinematics;
 pub mod model;
-pub mod parse;
+pub(crate) mod parse;
 #[cfg(feature = "reference")]
 pub mod reference;
 #[cfg(feature = "analysis")]
