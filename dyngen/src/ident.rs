@@ -76,7 +76,7 @@ fn squash(name: &str, case: impl Fn(char) -> char) -> String {
 pub fn comment_safe(text: &str) -> String {
     text.chars()
         .map(|c| {
-            if c.is_control() {
+            if c.is_control() || invisible(c) {
                 c.escape_default().to_string()
             } else {
                 c.to_string()
@@ -85,9 +85,29 @@ pub fn comment_safe(text: &str) -> String {
         .collect()
 }
 
+/// Characters that change or hide how text reads without showing themselves: Unicode's
+/// Bidi_Control set (which rustc refuses in comments), zero-width spaces and joiners, and
+/// the byte-order mark.
+fn invisible(c: char) -> bool {
+    matches!(
+        c,
+        '\u{061C}' | '\u{200B}'..='\u{200F}' | '\u{202A}'..='\u{202E}' | '\u{2060}'..='\u{2069}' | '\u{FEFF}'
+    )
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn comments_show_every_bidi_control_and_invisible_character_as_an_escape() {
+        assert_eq!(
+            comment_safe("a\u{202E}b\u{2066}c\u{200D}d"),
+            "a\\u{202e}b\\u{2066}c\\u{200d}d"
+        );
+        assert_eq!(comment_safe("x\ny"), "x\\ny");
+        assert_eq!(comment_safe("Gelenk ü ✓"), "Gelenk ü ✓");
+    }
 
     #[test]
     fn identifiers() {

@@ -3,7 +3,6 @@
 
 use super::trace::{Arg, DOF, Len, Module, Row, Run, Shape, Slot, Traced, trace};
 use crate::algo::{self, prepare::Model};
-use crate::ident::comment_safe;
 use crate::model::Robot;
 use crate::sym::{Context, Input};
 use proc_macro2::Literal;
@@ -178,11 +177,6 @@ pub fn module(robot: &Robot) -> Module {
     } else {
         quote!(DOF)
     };
-    let names_line: Vec<String> = robot
-        .joint_names()
-        .iter()
-        .map(|n| comment_safe(n))
-        .collect();
     Module {
         name: robot.name.clone(),
         doc: format!(
@@ -212,7 +206,7 @@ pub fn module(robot: &Robot) -> Module {
             "Robot `{}`, {} DOF: {}.",
             robot.name,
             robot.dof(),
-            names_line.join(", ")
+            robot.joint_names().join(", ")
         ),
         width: 18,
         traced: trace_all(&model),

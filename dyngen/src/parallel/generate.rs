@@ -7,7 +7,6 @@ use super::dynamics::{self, Terms};
 use super::kinematics::{Check, Fault};
 use super::model::Mechanism;
 use crate::generate::trace::{Arg, Built, DOF, Len, Module, Row, Shape, Slot, Traced, trace};
-use crate::ident::comment_safe;
 use crate::sym::{Sym, Tracer};
 use proc_macro2::{Literal, TokenStream};
 use quote::{format_ident, quote};
@@ -230,7 +229,7 @@ pub fn module(mech: &Mechanism) -> Module {
             "Parallel mechanism `{}`: coordinates {}; actuators {}.",
             mech.name,
             mech.coordinates.join(", "),
-            comment_safe(&mech.actuator_names().join(", ")),
+            mech.actuator_names().join(", "),
         ),
         width: 19,
         traced,
