@@ -48,21 +48,39 @@ pub fn load_path(path: &Path) -> Result<Loaded, LoadError> {
     load_str(path, &text)
 }
 
-/// Reads a file with the size limit and a readable error.
+/// Reads a file with the size limit and a readable error: only regular files (a FIFO would
+/// block, `/dev/zero` never ends), through a reader that stops one byte past the limit
+/// whatever the metadata says.
 pub fn read_file(path: &Path) -> Result<String, LoadError> {
+    use std::io::Read;
     let io = |message: String| LoadError::Io {
         path: path.to_path_buf(),
         message,
     };
-    let meta = std::fs::metadata(path).map_err(|e| io(format!("cannot read the file: {e}")))?;
-    if meta.len() > limits::MAX_FILE_BYTES as u64 {
-        return Err(io(format!(
-            "the file is {} bytes; descriptions are limited to {} bytes",
-            meta.len(),
+    let too_large = |size: String| {
+        io(format!(
+            "the file is {size} bytes; descriptions are limited to {} bytes",
             limits::MAX_FILE_BYTES
-        )));
+        ))
+    };
+    let meta = std::fs::metadata(path).map_err(|e| io(format!("cannot read the file: {e}")))?;
+    if !meta.is_file() {
+        return Err(io(
+            "not a regular file (a directory, device or pipe); give the path of a .toml or .urdf file"
+                .to_owned(),
+        ));
     }
-    let bytes = std::fs::read(path).map_err(|e| io(format!("cannot read the file: {e}")))?;
+    if meta.len() > limits::MAX_FILE_BYTES as u64 {
+        return Err(too_large(meta.len().to_string()));
+    }
+    let file = std::fs::File::open(path).map_err(|e| io(format!("cannot read the file: {e}")))?;
+    let mut bytes = Vec::new();
+    file.take(limits::MAX_FILE_BYTES as u64 + 1)
+        .read_to_end(&mut bytes)
+        .map_err(|e| io(format!("cannot read the file: {e}")))?;
+    if bytes.len() > limits::MAX_FILE_BYTES {
+        return Err(too_large(format!("more than {}", limits::MAX_FILE_BYTES)));
+    }
     String::from_utf8(bytes).map_err(|e| {
         io(format!(
             "the file is not UTF-8 text (invalid byte at offset {})",

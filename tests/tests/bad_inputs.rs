@@ -274,3 +274,45 @@ fn absurd_sizes_get_clear_errors_quickly() {
         "the robot has 65 moving joints; dyngen supports at most 64",
     );
 }
+
+/// A path that is not a regular file: refused at once by every way in (a FIFO would block
+/// a read forever, `/dev/zero` never ends).
+#[test]
+fn devices_pipes_and_folders_are_refused_without_reading_them() {
+    let dir = std::env::temp_dir().join(format!("dyngen-special-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let fifo = dir.join("robot.toml");
+    let made = std::process::Command::new("mkfifo").arg(&fifo).status();
+    assert!(made.is_ok_and(|s| s.success()), "mkfifo");
+    for path in [fifo.clone(), PathBuf::from("/dev/zero"), dir.clone()] {
+        let start = Instant::now();
+        let e = dyngen::load_path(&path).unwrap_err().to_string();
+        assert!(e.contains("not a regular file"), "{}: {e}", path.display());
+        let args = vec!["check".to_owned(), path.display().to_string()];
+        let f = dyngen::cli::run(&args, &mut Vec::new()).unwrap_err();
+        assert_eq!(f.code, 1, "{}", f.message);
+        let built = dyngen::build::Builder::new()
+            .robot(&path)
+            .out_dir(&dir)
+            .cargo_directives(false)
+            .generate();
+        assert!(built.is_err(), "{}", path.display());
+        let input = MacroInput {
+            source: Source::Path(path.display().to_string()),
+            options: Options::default(),
+        };
+        let expansion = expand(&input, Path::new("/"));
+        assert!(
+            expansion.errors[0].contains("not a regular file"),
+            "{:?}",
+            expansion.errors
+        );
+        assert!(
+            start.elapsed() < BOUND,
+            "{}: {:?}",
+            path.display(),
+            start.elapsed()
+        );
+    }
+    std::fs::remove_dir_all(&dir).ok();
+}
