@@ -35,10 +35,28 @@ pub fn parse(file: Arc<SourceFile>) -> (Option<Description>, Diagnostics) {
         );
         return (None, r.finish());
     }
+    if let Some(node) = doc.descendants().find(|n| unexpanded_xacro(*n)) {
+        r.error(
+            node.range(),
+            "this is an unexpanded xacro file: xacro macros, properties and `${...}` substitutions are not URDF",
+        )
+        .with_hint("expand it first: `xacro robot.urdf.xacro -o robot.urdf`, then give dyngen robot.urdf");
+        return (None, r.finish());
+    }
     let name = required_attr(robot, "name", &mut r);
     let mut links = Vec::new();
     let mut joints = Vec::new();
     for node in robot.children().filter(Node::is_element) {
+        if let Some(namespace) = node.tag_name().namespace() {
+            r.warning(
+                node.range(),
+                format!(
+                    "<{}> is in namespace {namespace:?}, not URDF: ignored",
+                    node.tag_name().name()
+                ),
+            );
+            continue;
+        }
         match node.tag_name().name() {
             "link" => {
                 if let Some(link) = read_link(node, &mut r) {
@@ -108,7 +126,7 @@ fn read_inertial(node: Node<'_, '_>, r: &mut Reporter) -> Option<InertialDesc> {
                         spans[a][b] = x.span.clone();
                         spans[b][a] = x.span;
                     }
-                    None if a == b || i.attribute(key).is_some() => ok = false,
+                    None if a == b || attribute(i, key).is_some() => ok = false,
                     None => {}
                 }
             }
@@ -193,9 +211,9 @@ fn link_ref(node: Node<'_, '_>, tag: &str, r: &mut Reporter) -> Option<Sp<String
 
 /// The one `<tag>` child of `node`; a second one is an error (URDF allows one).
 fn unique<'a, 'i>(node: Node<'a, 'i>, tag: &str, r: &mut Reporter) -> Option<Node<'a, 'i>> {
-    let mut found = node
-        .children()
-        .filter(|c| c.is_element() && c.tag_name().name() == tag);
+    let mut found = node.children().filter(|c| {
+        c.is_element() && c.tag_name().namespace().is_none() && c.tag_name().name() == tag
+    });
     let first = found.next();
     if let Some(second) = found.next() {
         r.error(
@@ -210,8 +228,24 @@ fn unique<'a, 'i>(node: Node<'a, 'i>, tag: &str, r: &mut Reporter) -> Option<Nod
     first
 }
 
+/// The attribute `key` in no namespace: `q:name` is not `name`.
+fn attribute<'a, 'i>(node: Node<'a, 'i>, key: &str) -> Option<roxmltree::Attribute<'a, 'i>> {
+    node.attributes()
+        .find(|a| a.namespace().is_none() && a.name() == key)
+}
+
+/// An element in xacro's namespace, or an attribute with a `${...}` substitution.
+fn unexpanded_xacro(node: Node<'_, '_>) -> bool {
+    node.is_element()
+        && (node
+            .tag_name()
+            .namespace()
+            .is_some_and(|ns| ns.ends_with("wiki/xacro"))
+            || node.attributes().any(|a| a.value().contains("${")))
+}
+
 fn required_attr(node: Node<'_, '_>, key: &str, r: &mut Reporter) -> Option<Sp<String>> {
-    match node.attribute_node(key) {
+    match attribute(node, key) {
         Some(a) => Some(Sp::new(a.value().to_string(), a.range_value())),
         None => {
             r.error(
@@ -224,7 +258,7 @@ fn required_attr(node: Node<'_, '_>, key: &str, r: &mut Reporter) -> Option<Sp<S
 }
 
 fn number_attr(node: Node<'_, '_>, key: &str, r: &mut Reporter, required: bool) -> Option<Sp<f64>> {
-    let Some(a) = node.attribute_node(key) else {
+    let Some(a) = attribute(node, key) else {
         if required {
             r.error(
                 node.range(),
@@ -246,7 +280,7 @@ fn number_attr(node: Node<'_, '_>, key: &str, r: &mut Reporter, required: bool) 
 }
 
 fn vector_attr(node: Node<'_, '_>, key: &str, r: &mut Reporter) -> Option<Sp<[f64; 3]>> {
-    let a = node.attribute_node(key)?;
+    let a = attribute(node, key)?;
     let parts: Vec<&str> = a.value().split_whitespace().collect();
     let numbers: Result<Vec<f64>, _> = parts.iter().map(|p| p.parse::<f64>()).collect();
     match numbers {
