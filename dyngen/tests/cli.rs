@@ -507,3 +507,41 @@ fn analyze_and_simulate_run_the_papers_parallel_analyses() {
     );
     std::fs::remove_dir_all(&out).ok();
 }
+
+#[test]
+fn runs_beyond_the_sample_limit_are_refused_before_they_start() {
+    let start = std::time::Instant::now();
+    let o = dyngen(&[
+        "simulate",
+        "examples/robots/scara_rrp.toml",
+        "examples/trajectories/scara_rrp_cycloidal.toml",
+        "--controller",
+        "ctc",
+        "--dt",
+        "1e-300",
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(text(&o.stderr).contains("takes 2.000e300 steps of --dt; the limit is 1e7"));
+    let o = dyngen(&[
+        "analyze",
+        "examples/robots/puma560.toml",
+        "examples/trajectories/puma560_pick.toml",
+        "--max-samples",
+        "100",
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(text(&o.stderr).contains("samples of the trajectory; the limit is 1e2"));
+    assert!(start.elapsed() < std::time::Duration::from_secs(20));
+    let out = std::env::temp_dir().join(format!("dyngen-max-{}", std::process::id()));
+    let o = dyngen(&[
+        "analyze",
+        "examples/mechanisms/sps3u.toml",
+        "examples/trajectories/sps3u_ctc.toml",
+        "--max-samples",
+        "1e9",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    std::fs::remove_dir_all(&out).ok();
+}

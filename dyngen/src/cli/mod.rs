@@ -9,6 +9,7 @@ mod parallel;
 mod plot;
 
 use crate::generate::{Options, ScalarType};
+use crate::limits;
 use crate::load::{LoadError, Loaded, load_path};
 use crate::model::Robot;
 use crate::parallel::Mechanism;
@@ -30,12 +31,13 @@ usage:
   dyngen generate PATH [--scalar f64|f32|both] [--module NAME] [-o FILE]
                                          write the generated Rust module
   dyngen stats PATH                      operation counts of every generated function
-  dyngen analyze PATH TRAJECTORY [--out DIR]
+  dyngen analyze PATH TRAJECTORY [--out DIR] [--max-samples N]
                                          peak, RMS, power, energy and limit check per joint;
                                          writes DIR/analysis.csv and torque, velocity and
-                                         power plots (.svg); DIR defaults to target/dyngen/ROBOT
+                                         power plots (.svg); DIR defaults to target/dyngen/ROBOT;
+                                         runs of more than N samples (default 1e7) are refused
   dyngen simulate PATH TRAJECTORY --controller ctc [--kp K] [--kd K] [--dt S]
-        [--mismatch R] [--unmodelled-friction] [--offset Q] [--out DIR]
+        [--mismatch R] [--unmodelled-friction] [--offset Q] [--out DIR] [--max-samples N]
                                          computed-torque tracking (RK4); K and Q are one
                                          number or one per joint (comma-separated); defaults
                                          K_P 50, K_D 100 (paper 003), dt 0.001 s, offset 0;
@@ -140,10 +142,18 @@ pub fn run(args: &[String], out: &mut dyn Write) -> Result<(), Failure> {
         }
         "analyze" => {
             let out_dir = args.value("--out")?.map(PathBuf::from);
+            let max = max_samples(&mut args)?;
             let path = args.path()?;
             let trajectory = args.positional("TRAJECTORY file")?;
             args.finish()?;
-            match Study::new(&path, &trajectory, out_dir)? {
+            let study = Study::new(&path, &trajectory, out_dir)?;
+            let t = study.trajectory();
+            within(
+                t.duration * t.sample_rate + 1.0,
+                max,
+                "samples of the trajectory",
+            )?;
+            match study {
                 Study::Robot(inputs) => analyze::analyze(&inputs, out),
                 Study::Mechanism(inputs) => parallel::analyze(&inputs, out),
             }
@@ -164,6 +174,7 @@ pub fn run(args: &[String], out: &mut dyn Write) -> Result<(), Failure> {
             let dt = number(args.value("--dt")?, "--dt", 1e-3)?;
             let mismatch = number(args.value("--mismatch")?, "--mismatch", 0.0)?;
             let unmodelled_friction = args.flag("--unmodelled-friction");
+            let max = max_samples(&mut args)?;
             let out_dir = args.value("--out")?.map(PathBuf::from);
             let path = args.path()?;
             let trajectory = args.positional("TRAJECTORY file")?;
@@ -179,6 +190,7 @@ pub fn run(args: &[String], out: &mut dyn Write) -> Result<(), Failure> {
                 )));
             }
             let study = Study::new(&path, &trajectory, out_dir)?;
+            within(study.trajectory().duration / dt + 1.0, max, "steps of --dt")?;
             let n = study.dof();
             let options = analyze::SimulateOptions {
                 kp: per_joint(kp, "--kp", 50.0, n)?,
@@ -256,6 +268,38 @@ impl Study {
             Study::Mechanism(i) => i.system.dof(),
         }
     }
+
+    fn trajectory(&self) -> &Trajectory {
+        match self {
+            Study::Robot(i) => &i.trajectory,
+            Study::Mechanism(i) => &i.trajectory,
+        }
+    }
+}
+
+/// `--max-samples N`: the most samples or steps a run may take.
+fn max_samples(args: &mut Args<'_>) -> Result<f64, Failure> {
+    let max = number(
+        args.value("--max-samples")?,
+        "--max-samples",
+        limits::MAX_RUN_SAMPLES,
+    )?;
+    if max < 1.0 {
+        return Err(Failure::usage(format!(
+            "--max-samples is a positive count, not {max}"
+        )));
+    }
+    Ok(max)
+}
+
+/// Refuses a run of `count` samples or steps above `max` before it starts.
+fn within(count: f64, max: f64, what: &str) -> Result<(), Failure> {
+    if count <= max {
+        return Ok(());
+    }
+    Err(Failure::usage(format!(
+        "this run takes {count:.3e} {what}; the limit is {max:e} (give --max-samples N to allow more, or a larger --dt or a lower sample rate)"
+    )))
 }
 
 fn check(path: &Path, out: &mut dyn Write) -> Result<(), Failure> {
