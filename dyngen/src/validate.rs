@@ -220,8 +220,10 @@ pub(crate) fn check_inertial(i: &InertialDesc, what: &str, r: &mut Reporter) -> 
         }
     }
     let e = geom::symmetric_eigenvalues(*m);
-    let tol = 1e-9 * (e[0].abs() + e[1].abs() + e[2].abs());
-    if e[0] < -tol {
+    let size = e[0].abs() + e[1].abs() + e[2].abs();
+    // A negative moment is refused unless it is the eigenvalue solver's own round-off: a
+    // relative allowance would let 1e9-sized moments hide a negative one of -1.9.
+    if e[0] < -64.0 * f64::EPSILON * size {
         r.error(
             i.inertia.span.clone(),
             format!(
@@ -232,7 +234,8 @@ pub(crate) fn check_inertial(i: &InertialDesc, what: &str, r: &mut Reporter) -> 
         .with_hint("check the signs of the products of inertia (ixy, ixz, iyz) and that the tensor is about the centre of mass");
         return None;
     }
-    if e[0] + e[1] < e[2] - tol {
+    // Printed tensors of rods and discs sit on the triangle's edge: allow the digits' error.
+    if e[0] + e[1] < e[2] - 1e-9 * size {
         r.error(
             i.inertia.span.clone(),
             format!(
