@@ -303,3 +303,52 @@ fn a_leg_without_range_refuses_zero_length() {
     );
     assert_has(&e, &["a second rotor on \"length\""]);
 }
+
+/// Pose expressions are guarded like the legs' own square roots and divisions: where one is
+/// undefined (or its derivative is infinite) every function returns `Err(Undefined)`, never
+/// `Ok(NaN)`.
+#[test]
+fn undefined_pose_expressions_return_an_error_not_nan() {
+    let position = "position = [\"0\", \"0\", \"z\"]";
+    for (z, at, fine) in [
+        ("z + 0.001 / (z - 0.55)", 0.55, 0.6),
+        ("sqrt(z - 0.5) + 0.5", 0.5, 0.6),
+        ("sqrt(z - 0.5) + 0.5", 0.4, 0.7),
+        ("0.5 + 0.1 * asin(z - 0.5) / 1.6", 1.5, 0.6),
+    ] {
+        let text = bundled("lift_free.toml")
+            .replacen(position, &format!("position = [\"0\", \"0\", \"{z}\"]"), 1)
+            .replacen("home = [0.5]", "home = [0.6]", 1);
+        assert!(text.contains(z) && text.contains("home = [0.6]"));
+        let mech = parse_str(Path::new("lift_free.toml"), &text).unwrap();
+        let rt = parallel::runtime::Runtime::new(&mech);
+        for name in [
+            "mass_matrix",
+            "gravity",
+            "inverse_dynamics",
+            "kinetic_energy",
+        ] {
+            let got = rt.call(name, &[at], &[0.1], &[0.2]);
+            assert_eq!(
+                got,
+                Err(parallel::PoseError::Undefined),
+                "{z} at {at}: {name}"
+            );
+            let ok = rt.call(name, &[fine], &[0.1], &[0.2]).unwrap();
+            assert!(
+                ok.iter().all(|v| v.is_finite()),
+                "{z} at {fine}: {name} {ok:?}"
+            );
+        }
+    }
+    let text = bundled("lift_free.toml").replacen(
+        position,
+        "position = [\"0\", \"0\", \"1 / (z - 0.5)\"]",
+        1,
+    );
+    assert!(text.contains("home = [0.5]"), "lift_free's home is z = 0.5");
+    let e = parse_str(Path::new("lift_free.toml"), &text)
+        .unwrap_err()
+        .to_string();
+    assert_has(&e, &["a pose expression is undefined at the home pose"]);
+}

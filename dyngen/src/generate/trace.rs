@@ -180,16 +180,19 @@ pub fn trace(
         .collect();
     let built = run(t, &args);
     let outputs: Vec<Id> = built.outputs.iter().map(|s| s.id).collect();
-    let guards = built
-        .guards
-        .iter()
-        .map(|&(value, min, max, error)| Guard {
+    // The same check met twice (a pose expression used in several places) is made once.
+    let mut guards: Vec<Guard> = Vec::new();
+    for &(value, min, max, error) in &built.guards {
+        let guard = Guard {
             value: value.id,
             min,
             max,
             error,
-        })
-        .collect();
+        };
+        if !guards.contains(&guard) {
+            guards.push(guard);
+        }
+    }
     drop((args, built));
     Traced {
         name: sig.name,

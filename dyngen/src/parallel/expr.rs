@@ -90,40 +90,78 @@ impl Expr {
 
     /// Evaluates over any scalar: `f64`, the tracer, or the reference's jets.
     pub fn eval<C: Context>(&self, cx: &C, vars: &[C::S]) -> C::S {
+        self.eval_guarded(cx, vars, &mut Vec::new())
+    }
+
+    /// As [`Expr::eval`], recording in `domain` each value that must be at least its bound
+    /// for the result and its derivatives to be finite: every divisor squared, every square
+    /// root's argument and `1 - a^2` of every `asin`, `acos`, each at least [`DIVISOR_MIN`].
+    pub fn eval_guarded<C: Context>(
+        &self,
+        cx: &C,
+        vars: &[C::S],
+        domain: &mut Vec<(C::S, f64)>,
+    ) -> C::S {
+        let mut eval = |e: &Expr| e.eval_guarded(cx, vars, &mut *domain);
         match self {
             Expr::Num(x) => cx.lit(*x),
             Expr::Var(i) => vars[*i],
-            Expr::Neg(a) => -a.eval(cx, vars),
-            Expr::Add(a, b) => a.eval(cx, vars) + b.eval(cx, vars),
-            Expr::Sub(a, b) => a.eval(cx, vars) - b.eval(cx, vars),
-            Expr::Mul(a, b) => a.eval(cx, vars) * b.eval(cx, vars),
-            Expr::Div(a, b) => a.eval(cx, vars) / b.eval(cx, vars),
+            Expr::Neg(a) => -eval(a),
+            Expr::Add(a, b) => eval(a) + eval(b),
+            Expr::Sub(a, b) => eval(a) - eval(b),
+            Expr::Mul(a, b) => eval(a) * eval(b),
+            Expr::Div(a, b) => {
+                let (a, b) = (eval(a), eval(b));
+                domain.push((b * b, DIVISOR_MIN));
+                a / b
+            }
             Expr::Pow(a, n) => {
-                let base = a.eval(cx, vars);
+                let base = eval(a);
                 let mut out = cx.lit(1.0);
                 for _ in 0..n.unsigned_abs() {
                     out = out * base;
                 }
-                if *n < 0 { cx.lit(1.0) / out } else { out }
+                if *n < 0 {
+                    domain.push((out * out, DIVISOR_MIN));
+                    cx.lit(1.0) / out
+                } else {
+                    out
+                }
             }
             Expr::Call(f, args) => {
-                let a = args[0].eval(cx, vars);
+                let a = eval(&args[0]);
                 let one = cx.lit(1.0);
-                let cosine = || (one - a * a).sqrt();
+                let b = args.get(1).map(eval);
+                let mut cosine = || {
+                    let c2 = one - a * a;
+                    domain.push((c2, DIVISOR_MIN));
+                    c2.sqrt()
+                };
                 match f {
                     Func::Sin => a.sin(),
                     Func::Cos => a.cos(),
-                    Func::Tan => a.sin() / a.cos(),
-                    Func::Sqrt => a.sqrt(),
+                    Func::Tan => {
+                        let c = a.cos();
+                        domain.push((c * c, DIVISOR_MIN));
+                        a.sin() / c
+                    }
+                    Func::Sqrt => {
+                        domain.push((a, DIVISOR_MIN));
+                        a.sqrt()
+                    }
                     Func::Asin => a.atan2(cosine()),
                     Func::Acos => cosine().atan2(a),
                     Func::Atan => a.atan2(one),
-                    Func::Atan2 => a.atan2(args[1].eval(cx, vars)),
+                    Func::Atan2 => a.atan2(b.expect("atan2 has two arguments")),
                 }
             }
         }
     }
 }
+
+/// The smallest squared divisor, square-root argument or `1 - a^2` of `asin` and `acos` a
+/// pose expression accepts (the derivatives divide by their roots): positive in f32 as well.
+pub const DIVISOR_MIN: f64 = 1e-30;
 
 struct Parser<'a> {
     text: &'a str,

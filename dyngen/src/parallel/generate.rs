@@ -174,6 +174,7 @@ fn guard<'t>(c: &Check<Sym<'t>>) -> (Sym<'t>, f64, f64, PoseError) {
     let error = match c.fault {
         Fault::Unreachable => PoseError::Unreachable { leg: c.leg },
         Fault::LegSingular => PoseError::LegSingular { leg: c.leg },
+        Fault::Undefined => PoseError::Undefined,
     };
     (c.value, c.min, c.max, error)
 }

@@ -18,6 +18,8 @@ pub enum Fault {
     /// A leg is at a singularity of its own joints (a universal joint folded onto its first
     /// axis, a platform point on a crank axis).
     LegSingular,
+    /// A pose expression is undefined at the coordinates (no leg: `leg` is 0).
+    Undefined,
 }
 
 /// `min <= value <= max`, or the pose is refused with `fault` on leg `leg`.
@@ -70,20 +72,34 @@ pub const PLANE_TOLERANCE: f64 = 1e-6;
 pub const U_JOINT_MARGIN: f64 = 1e-6;
 
 /// The platform's position and rotation at coordinates `x`.
-pub fn platform<C: Context>(cx: &C, mech: &Mechanism, x: &[C::S]) -> (Vec3<C::S>, Mat3<C::S>) {
-    let position = std::array::from_fn(|i| mech.position[i].eval(cx, x));
-    let mut rotation = elementary(cx, mech.euler[0], mech.angles[0].eval(cx, x));
+pub fn platform<C: Context>(
+    cx: &C,
+    mech: &Mechanism,
+    x: &[C::S],
+    checks: &mut Vec<Check<C::S>>,
+) -> (Vec3<C::S>, Mat3<C::S>) {
+    let mut domain = Vec::new();
+    let position = std::array::from_fn(|i| mech.position[i].eval_guarded(cx, x, &mut domain));
+    let angle = |k: usize, domain: &mut Vec<_>| mech.angles[k].eval_guarded(cx, x, domain);
+    let mut rotation = elementary(cx, mech.euler[0], angle(0, &mut domain));
     for k in 1..3 {
-        let e = elementary(cx, mech.euler[k], mech.angles[k].eval(cx, x));
+        let e = elementary(cx, mech.euler[k], angle(k, &mut domain));
         rotation = mat_mul(rotation, e);
     }
+    checks.extend(domain.into_iter().map(|(value, min)| Check {
+        value,
+        min,
+        max: f64::INFINITY,
+        fault: Fault::Undefined,
+        leg: 0,
+    }));
     (position, rotation)
 }
 
 /// Every leg's closed-form inverse kinematics at coordinates `x`.
 pub fn configuration<C: Context>(cx: &C, mech: &Mechanism, x: &[C::S]) -> Configuration<C::S> {
-    let (position, rotation) = platform(cx, mech, x);
     let mut checks = Vec::new();
+    let (position, rotation) = platform(cx, mech, x, &mut checks);
     let legs = mech
         .legs
         .iter()

@@ -34,11 +34,12 @@ pub enum PoseError {
     LegSingular { leg: usize },
     ActuationSingular,
     MassSingular,
+    Undefined,
 }
 
 impl PoseError {
     /// Each variant's name and documentation, in the order the generated enum lists them.
-    pub const VARIANTS: [(&'static str, &'static str); 4] = [
+    pub const VARIANTS: [(&'static str, &'static str); 5] = [
         (
             "Unreachable",
             "Leg `leg` (0-based) cannot reach the pose: its length or slide is out of range, or its crank and link cannot close.",
@@ -55,6 +56,10 @@ impl PoseError {
             "MassSingular",
             "The mass matrix is not positive definite here.",
         ),
+        (
+            "Undefined",
+            "A pose expression is undefined here: a division by zero, or the square root, `asin` or `acos` of a value out of range.",
+        ),
     ];
 
     pub fn name(self) -> &'static str {
@@ -63,6 +68,7 @@ impl PoseError {
             PoseError::LegSingular { .. } => "LegSingular",
             PoseError::ActuationSingular => "ActuationSingular",
             PoseError::MassSingular => "MassSingular",
+            PoseError::Undefined => "Undefined",
         }
     }
 

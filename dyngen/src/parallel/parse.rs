@@ -197,6 +197,11 @@ fn check_home(mech: &Mechanism, span: &Span, r: &mut Reporter) {
             let what = match c.fault {
                 kinematics::Fault::Unreachable => "cannot reach",
                 kinematics::Fault::LegSingular => "is singular at",
+                kinematics::Fault::Undefined => {
+                    r.error(span.clone(), "a pose expression is undefined at the home pose (a division by zero, or a square root, asin or acos out of its domain)")
+                        .with_hint("choose a home pose where every position and angle expression is defined");
+                    return;
+                }
             };
             r.error(span.clone(), format!("leg {:?} ({}) {what} the home pose", leg.name, leg.kind.name()))
                 .with_hint("choose a home pose inside the workspace, or check the leg's points, lengths and range");
