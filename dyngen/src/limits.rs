@@ -12,6 +12,10 @@ pub const MAX_NAME_LEN: usize = 128;
 /// Largest magnitude of any number in a description, in SI units: far beyond any robot, and
 /// small enough that no product the algorithms form can overflow f64.
 pub const MAX_MAGNITUDE: f64 = 1e9;
+/// Smallest nonzero value of a quantity that divides the model (drive parameters such as a
+/// motor's resistance, a piston's oil volume; a Coulomb smoothing width): with every input
+/// within [1e-9, 1e9] the derived constants stay finite in f32 as in f64.
+pub const MIN_DIVISOR: f64 = 1e-9;
 /// Most samples an analysis, or steps a simulation, runs by default: 1e7 (an hour at
 /// 2.8 kHz; about 2 GB of CSV for a 6-DOF robot). `--max-samples` raises it.
 pub const MAX_RUN_SAMPLES: f64 = 1e7;

@@ -620,6 +620,7 @@ fn check_actuator(joint: &JointDesc, kind: Option<Kind>, r: &mut Reporter) -> Ac
     }
     if let Some(v) = &a.coulomb_smoothing {
         out.coulomb_smoothing = non_negative(v, "coulomb_smoothing", limits::MAX_MAGNITUDE, r);
+        not_tiny(v, "coulomb_smoothing", r);
     }
     let moving = match kind {
         Some(Kind::Moving(k, _)) => Some(k),
@@ -698,7 +699,22 @@ fn positive(v: &Option<Sp<f64>>, what: &str, max: f64, r: &mut Reporter) -> f64 
         r.error(v.span.clone(), format!("`{what}` is 0"))
             .with_hint("this drive parameter divides or scales the model; give its measured value");
     }
-    x
+    if x > 0.0 { not_tiny(v, what, r) } else { x }
+}
+
+/// A value that divides the model (a drive parameter, a friction smoothing width) is zero or
+/// at least [`limits::MIN_DIVISOR`]: `resistance = 1e-300` would make the state model's
+/// constants infinite, a smoothing of 1e-200 square to zero.
+fn not_tiny(v: &Sp<f64>, what: &str, r: &mut Reporter) -> f64 {
+    if v.value > 0.0 && v.value < limits::MIN_DIVISOR {
+        r.error(
+            v.span.clone(),
+            format!("`{what}` = {:e} is below {:e}", v.value, limits::MIN_DIVISOR),
+        )
+        .with_hint("it divides the model, whose constants would overflow; check the units (SI: ohm, N m/A, m^2, Pa, m^3, m/s or rad/s)");
+        return 1.0;
+    }
+    v.value
 }
 
 fn non_negative(v: &Sp<f64>, what: &str, max: f64, r: &mut Reporter) -> f64 {
