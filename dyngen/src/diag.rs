@@ -342,3 +342,14 @@ fn edit_distance(a: &str, b: &str) -> usize {
     }
     row[b.len()]
 }
+
+/// A number as messages show it: plain decimals for everyday magnitudes, the shortest
+/// round-trip form with an exponent below 1e-5 or from 1e16 (never 301 digits for 1e300).
+pub fn number(x: f64) -> String {
+    let a = x.abs();
+    if a != 0.0 && a.is_finite() && !(1e-5..1e16).contains(&a) {
+        format!("{x:e}")
+    } else {
+        format!("{x}")
+    }
+}

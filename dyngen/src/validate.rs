@@ -8,7 +8,7 @@
 //! placements; payloads are merged into the body that carries them.
 
 use crate::describe::*;
-use crate::diag::{Diagnostics, Reporter, Span};
+use crate::diag::{Diagnostics, Reporter, Span, number};
 use crate::geom::{self, Transform, Vec3};
 use crate::ident;
 use crate::limits;
@@ -176,7 +176,7 @@ pub(crate) fn check_inertial(i: &InertialDesc, what: &str, r: &mut Reporter) -> 
             .with_hint("write a finite number of kg");
         ok = false;
     } else if mass > limits::MAX_MAGNITUDE {
-        out_of_range(&i.mass.span, "mass", &mass.to_string(), r);
+        out_of_range(&i.mass.span, "mass", &number(mass), r);
         ok = false;
     } else if mass < 0.0 {
         r.error(
@@ -197,7 +197,7 @@ pub(crate) fn check_inertial(i: &InertialDesc, what: &str, r: &mut Reporter) -> 
                     .with_hint("write a finite number of kg m^2");
                 ok = false;
             } else if x.abs() > limits::MAX_MAGNITUDE {
-                out_of_range(span, "inertia", &x.to_string(), r);
+                out_of_range(span, "inertia", &number(*x), r);
                 ok = false;
             }
         }
@@ -241,10 +241,10 @@ pub(crate) fn check_inertial(i: &InertialDesc, what: &str, r: &mut Reporter) -> 
             format!(
                 "inertia tensor of {what} breaks the triangle inequality: principal moments {} kg m^2, and {} + {} = {} < {}",
                 fmt_moments(&e),
-                e[0],
-                e[1],
-                e[0] + e[1],
-                e[2]
+                number(e[0]),
+                number(e[1]),
+                number(e[0] + e[1]),
+                number(e[2])
             ),
         )
         .with_hint("no rigid body has these moments: each principal moment is at most the sum of the other two");
@@ -259,7 +259,7 @@ pub(crate) fn check_inertial(i: &InertialDesc, what: &str, r: &mut Reporter) -> 
 }
 
 fn fmt_moments(e: &Vec3) -> String {
-    format!("{}, {}, {}", e[0], e[1], e[2])
+    format!("{}, {}, {}", number(e[0]), number(e[1]), number(e[2]))
 }
 
 fn finite3(v: &Sp<[f64; 3]>, what: &str, r: &mut Reporter) -> Vec3 {
@@ -281,7 +281,7 @@ fn finite(v: &Sp<f64>, what: &str, r: &mut Reporter) -> Option<f64> {
             .with_hint("write a finite number");
         None
     } else if v.value.abs() > limits::MAX_MAGNITUDE {
-        out_of_range(&v.span, what, &v.value.to_string(), r);
+        out_of_range(&v.span, what, &number(v.value), r);
         None
     } else {
         Some(v.value)
@@ -725,7 +725,7 @@ fn non_negative(v: &Sp<f64>, what: &str, max: f64, r: &mut Reporter) -> f64 {
     } else if v.value.abs() > max {
         r.error(
             v.span.clone(),
-            format!("`{what}` = {} is beyond {max:e}", v.value),
+            format!("`{what}` = {} is beyond {max:e}", number(v.value)),
         )
         .with_hint("drive parameters are in SI units (ohm, N m/A, m^2, Pa, m^3)");
         0.0
