@@ -7,6 +7,8 @@ pub const MAX_FILE_BYTES: usize = 4 * 1024 * 1024;
 pub const MAX_DOF: usize = 64;
 /// Most links, and most joints of any type, in one description.
 pub const MAX_ELEMENTS: usize = 1024;
+/// Most attributes on one XML element (URDF elements have a handful).
+pub const MAX_XML_ATTRIBUTES: usize = 256;
 /// Longest robot, link or joint name, in bytes.
 pub const MAX_NAME_LEN: usize = 128;
 /// Largest magnitude of any number in a description, in SI units: far beyond any robot, and

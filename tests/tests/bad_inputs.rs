@@ -249,6 +249,17 @@ fn absurd_sizes_get_clear_errors_quickly() {
         "the limit is 128",
     );
 
+    // roxmltree checks an element's attributes for duplicates pairwise: 358k never finished.
+    let attributes: Vec<String> = (0..358_000).map(|i| format!("a{i}=\"1\"")).collect();
+    refused_with(
+        &format!(
+            "<robot name=\"x\"><!-- a > b = c --><link name=\"a\" {}/></robot>",
+            attributes.join(" ")
+        ),
+        "crowded.urdf",
+        "1:35: error: this element has more than 256 attributes",
+    );
+
     let mut huge = String::from("[robot]\nname = \"big\"\n");
     huge.push_str(&"# padding\n".repeat(500_000));
     refused_with(

@@ -8,12 +8,24 @@
 
 use super::*;
 use crate::diag::{Diagnostics, Reporter};
+use crate::limits;
 use roxmltree::{Document, Node};
 
 /// Parses a URDF description: the description, or `None` when the file could not be read as
 /// a robot at all, and every problem found.
 pub fn parse(file: Arc<SourceFile>) -> (Option<Description>, Diagnostics) {
     let mut r = Reporter::new(file.clone());
+    if let Some(tag) = crowded_tag(file.text()) {
+        r.error(
+            tag..tag + 1,
+            format!(
+                "this element has more than {} attributes",
+                limits::MAX_XML_ATTRIBUTES
+            ),
+        )
+        .with_hint("a URDF element has a handful of attributes; the file is damaged or not URDF");
+        return (None, r.finish());
+    }
     let doc = match Document::parse(file.text()) {
         Ok(doc) => doc,
         Err(error) => {
@@ -84,6 +96,41 @@ pub fn parse(file: Arc<SourceFile>) -> (Option<Description>, Diagnostics) {
         loads: Vec::new(),
     });
     (description, r.finish())
+}
+
+/// The offset of the first tag with more than [`limits::MAX_XML_ATTRIBUTES`] attributes, by
+/// one linear scan: the XML parser's duplicate-attribute check is quadratic in an element's
+/// attributes (358k of them never finish). Counts the `=` outside quotes inside `<...>`,
+/// skipping comments and CDATA.
+fn crowded_tag(text: &str) -> Option<usize> {
+    let bytes = text.as_bytes();
+    let (mut i, mut tag, mut count, mut quote) = (0, None, 0, None);
+    while i < bytes.len() {
+        let rest = &bytes[i..];
+        match (tag, quote, bytes[i]) {
+            (None, _, b'<') if rest.starts_with(b"<!--") => {
+                i += text[i..].find("-->").map_or(bytes.len(), |e| e + 3);
+                continue;
+            }
+            (None, _, b'<') if rest.starts_with(b"<![CDATA[") => {
+                i += text[i..].find("]]>").map_or(bytes.len(), |e| e + 3);
+                continue;
+            }
+            (None, _, b'<') => (tag, count) = (Some(i), 0),
+            (Some(_), None, b'"' | b'\'') => quote = Some(bytes[i]),
+            (Some(_), Some(q), c) if c == q => quote = None,
+            (Some(_), None, b'=') => {
+                count += 1;
+                if count > limits::MAX_XML_ATTRIBUTES {
+                    return tag;
+                }
+            }
+            (Some(_), None, b'>') => tag = None,
+            _ => {}
+        }
+        i += 1;
+    }
+    None
 }
 
 fn read_link(node: Node<'_, '_>, r: &mut Reporter) -> Option<LinkDesc> {
