@@ -422,9 +422,32 @@ fn simulate_takes_a_mismatched_controller_for_mechanisms_too() {
     assert!(mismatched.status.success(), "{}", text(&mismatched.stderr));
     assert!(text(&mismatched.stdout).contains("mismatch 0.2"));
     assert_ne!(nominal.stdout, mismatched.stdout);
-    let friction = run(&["--unmodelled-friction"]);
-    assert_eq!(friction.status.code(), Some(2));
-    assert!(text(&friction.stderr).contains("has no joint friction"));
+    // The friction the plant has and the controller leaves out moves the tracking error.
+    let friction = |extra: &[&str]| {
+        let mut args = vec![
+            "simulate",
+            "tests/robots/sps3u_friction.toml",
+            "examples/trajectories/sps3u_ctc.toml",
+            "--controller",
+            "ctc",
+            "--out",
+            out.to_str().unwrap(),
+        ];
+        args.extend(extra);
+        let o = dyngen(&args);
+        assert!(o.status.success(), "{}", text(&o.stderr));
+        text(&o.stdout)
+    };
+    let (modelled, unmodelled) = (friction(&[]), friction(&["--unmodelled-friction"]));
+    assert!(modelled.contains("friction modelled") && unmodelled.contains("friction unmodelled"));
+    let errors = |s: &str| -> Vec<String> {
+        s.lines()
+            .filter(|l| l.starts_with("alpha") || l.starts_with("beta"))
+            .map(str::to_owned)
+            .collect()
+    };
+    assert_eq!(errors(&modelled).len(), 2, "{modelled}");
+    assert_ne!(errors(&modelled), errors(&unmodelled));
     std::fs::remove_dir_all(&out).ok();
 }
 

@@ -291,13 +291,7 @@ fn generated_agrees_with_the_numerical_reference_path() {
             );
             // The least-norm actuator forces, by nalgebra's SVD of the reference Jacobian.
             let f = (c.actuator_forces)(&x, &xd, &xdd).unwrap();
-            let jt = state.jacobian.transpose();
-            let f_ref = jt
-                .clone()
-                .svd(true, true)
-                .solve(&state.generalized, 1e-14)
-                .unwrap();
-            close(&what("actuator_forces"), &f, f_ref.as_slice(), 1e-8);
+            close(&what("actuator_forces"), &f, &least_norm(&state), 1e-8);
         }
     }
 }
@@ -370,6 +364,80 @@ fn actuator_power_equals_platform_power_and_forward_dynamics_inverts() {
             let back = (c.forward_dynamics)(&x, &xd, &f).unwrap();
             close(&format!("{} forward(inverse)", c.file), &back, &xdd, 1e-8);
         }
+    }
+}
+
+/// The least-norm actuator forces for the reference's generalised forces (nalgebra's SVD of
+/// its Jacobian).
+fn least_norm(state: &State) -> Vec<f64> {
+    let jt = state.jacobian.transpose();
+    let f = jt.svd(true, true).solve(&state.generalized, 1e-14).unwrap();
+    f.as_slice().to_vec()
+}
+
+/// tests/robots/sps3u_friction.toml: the reference adds each leg's friction from its own
+/// actuator rates and Jacobian; forward dynamics takes it out again.
+#[test]
+fn actuator_friction_agrees_with_the_reference_and_forward_dynamics_inverts() {
+    let c = compiled!(sps3u_friction, "tests/robots/sps3u_friction.toml");
+    let mech = load(c.file);
+    let reference = Reference::new(&mech).unwrap();
+    for (x, xd, xdd, state) in samples(&c, &mech, &reference, 12) {
+        let what = |f: &str| format!("{} {f} at x = {x:?}", c.file);
+        let tau = (c.inverse_dynamics)(&x, &xd, &xdd).unwrap();
+        close(
+            &what("inverse_dynamics"),
+            &tau,
+            state.generalized.as_slice(),
+            1e-9,
+        );
+        let f = (c.actuator_forces)(&x, &xd, &xdd).unwrap();
+        close(&what("actuator_forces"), &f, &least_norm(&state), 1e-9);
+        let back = (c.forward_dynamics)(&x, &xd, &f).unwrap();
+        close(&what("forward(inverse)"), &back, &xdd, 1e-9);
+    }
+}
+
+/// The friction file less sps3u is `J^T (b J xd + c sign(J xd))` with the file's `b` and `c`,
+/// and the controller's copy without friction is sps3u again.
+#[test]
+fn actuator_friction_is_j_transpose_of_each_legs_law() {
+    let with = compiled!(sps3u_friction, "tests/robots/sps3u_friction.toml");
+    let without = compiled!(sps3u, "examples/mechanisms/sps3u.toml");
+    let (viscous, coulomb) = ([200.0, 120.0, 0.0], [15.0, 0.0, 25.0]);
+    let mech = load(with.file);
+    let model = |unmodelled| {
+        parallel::runtime::Runtime::new(&dyngen::analysis::ctc::controller_mechanism(
+            &mech, 0.0, unmodelled,
+        ))
+    };
+    let (kept, left_out) = (model(false), model(true));
+    let reference = Reference::new(&mech).unwrap();
+    for (x, xd, xdd, _) in samples(&with, &mech, &reference, 12) {
+        let what = |f: &str| format!("{f} at x = {x:?}");
+        let j = (with.jacobian)(&x).unwrap();
+        let rates = mat_vec(&j, &xd);
+        let law: Vec<f64> = (0..3)
+            .map(|a| viscous[a] * rates[a] + coulomb[a] * rates[a].signum())
+            .collect();
+        let n = xd.len();
+        let expected: Vec<f64> = (0..n)
+            .map(|k| (0..3).map(|a| j[a * n + k] * law[a]).sum())
+            .collect();
+        let tau = (with.inverse_dynamics)(&x, &xd, &xdd).unwrap();
+        let plain = (without.inverse_dynamics)(&x, &xd, &xdd).unwrap();
+        let friction: Vec<f64> = tau.iter().zip(&plain).map(|(a, b)| a - b).collect();
+        let scale = tau.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        close_scaled(&what("J^T friction"), &friction, &expected, 1e-12, scale);
+        let call =
+            |rt: &parallel::runtime::Runtime| rt.call("inverse_dynamics", &x, &xd, &xdd).unwrap();
+        close(&what("controller with friction"), &call(&kept), &tau, 1e-12);
+        close(
+            &what("controller without friction"),
+            &call(&left_out),
+            &plain,
+            1e-12,
+        );
     }
 }
 
@@ -548,6 +616,7 @@ fn names_and_sizes_follow_the_description() {
     check!(rotary_hexapod, "tests/robots/rotary_hexapod.toml");
     check!(lift1, "tests/robots/lift1.toml");
     check!(twin_lift, "tests/robots/twin_lift.toml");
+    check!(sps3u_friction, "tests/robots/sps3u_friction.toml");
     assert_eq!(
         compiled::ups3_bionic::ACTUATOR_NAMES[..2],
         ["leg1.length", "leg1.u1"]

@@ -352,3 +352,55 @@ fn undefined_pose_expressions_return_an_error_not_nan() {
         .to_string();
     assert_has(&e, &["a pose expression is undefined at the home pose"]);
 }
+
+#[test]
+fn rotor_friction_is_read_and_refused_located() {
+    // With a rotor's inertia, and in the units of a length actuator.
+    let text = bundled("ups3_bionic.toml").replacen(
+        "ratio = 1256.637\n",
+        "ratio = 1256.637\nviscous = \"30 N s/m\"\ncoulomb = \"4 N\"\n",
+        1,
+    );
+    let mech = parse_str(Path::new("ups3_bionic.toml"), &text).unwrap();
+    let length = mech.legs[0].actuated.iter().find(|a| a.joint == 2).unwrap();
+    assert_eq!((length.viscous, length.coulomb), (30.0, 4.0));
+    assert!((length.reflected_inertia - 1256.637f64.powi(2) * 5e-7).abs() < 1e-15);
+    let line = bundled("ups3_bionic.toml")
+        .lines()
+        .position(|l| l.starts_with("ratio = 1256.637"))
+        .unwrap()
+        + 2;
+    assert_has(
+        &errors_after(
+            "ups3_bionic.toml",
+            "ratio = 1256.637\n",
+            "ratio = 1256.637\nviscous = -3\n",
+        ),
+        &[
+            &format!(
+                "ups3_bionic.toml:{line}:11: error: rotor `viscous` = -3 is not a friction coefficient"
+            ),
+            "hint: friction coefficients are zero or positive",
+        ],
+    );
+    // Friction alone: a table without inertia and ratio, once per joint.
+    let rod = "inertia = { ixx = 1.658e-3, iyy = 1.658e-3, izz = 0 }\n";
+    assert_has(
+        &errors_after(
+            "sps3u.toml",
+            rod,
+            &format!("{rod}[[leg.rotor]]\njoint = \"length\"\ncoulomb = 1e999\n"),
+        ),
+        &["rotor `coulomb` = inf is not a friction coefficient"],
+    );
+    assert_has(
+        &errors_after(
+            "sps3u.toml",
+            rod,
+            &format!(
+                "{rod}[[leg.rotor]]\njoint = \"length\"\nviscous = 1\n[[leg.rotor]]\njoint = \"length\"\n"
+            ),
+        ),
+        &["a second rotor on \"length\""],
+    );
+}

@@ -31,8 +31,13 @@ pub fn controller_model(robot: &Robot, mismatch: f64, unmodelled_friction: bool)
 }
 
 /// A controller's imperfect model of a mechanism: the platform, every leg body and every
-/// reflected rotor inertia scaled by `1 + mismatch` (mechanism files describe no friction).
-pub fn controller_mechanism(mech: &Mechanism, mismatch: f64) -> Mechanism {
+/// reflected rotor inertia scaled by `1 + mismatch`, and with `unmodelled_friction` no
+/// actuator friction.
+pub fn controller_mechanism(
+    mech: &Mechanism,
+    mismatch: f64,
+    unmodelled_friction: bool,
+) -> Mechanism {
     let k = 1.0 + mismatch;
     let scale = |i: &mut Inertia| {
         i.mass *= k;
@@ -48,6 +53,9 @@ pub fn controller_mechanism(mech: &Mechanism, mismatch: f64) -> Mechanism {
         }
         for a in &mut leg.actuated {
             a.reflected_inertia *= k;
+            if unmodelled_friction {
+                (a.viscous, a.coulomb) = (0.0, 0.0);
+            }
         }
     }
     model

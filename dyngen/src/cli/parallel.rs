@@ -149,14 +149,13 @@ pub fn simulate(inputs: &Inputs, o: &SimulateOptions, out: &mut dyn Write) -> Re
         kp: o.kp.clone(),
         kd: o.kd.clone(),
     };
-    if o.unmodelled_friction {
-        return Err(Failure::usage(format!(
-            "mechanism `{}` has no joint friction in its description, so --unmodelled-friction has nothing to leave out",
-            mechanism.name
-        )));
-    }
-    let controller = (o.mismatch != 0.0)
-        .then(|| Runtime::new(&ctc::controller_mechanism(mechanism, o.mismatch)));
+    let controller = (o.mismatch != 0.0 || o.unmodelled_friction).then(|| {
+        Runtime::new(&ctc::controller_mechanism(
+            mechanism,
+            o.mismatch,
+            o.unmodelled_friction,
+        ))
+    });
     let model = controller.as_ref().unwrap_or(&rt);
     let tracking = ctc::simulate(&rt, model, trajectory, &gains, o.dt, &o.offset, |s| {
         let f = match rt.actuator_forces(s.q, s.tau) {
@@ -208,11 +207,16 @@ pub fn simulate(inputs: &Inputs, o: &SimulateOptions, out: &mut dyn Write) -> Re
         &names,
     )?;
     let mut s = format!(
-        "mechanism `{}`: computed-torque control in platform coordinates, {} RK4 steps of {} s, mismatch {}\n\n{:<10} {:>8} {:>8} {:>14} {:>14} {:>14}\n",
+        "mechanism `{}`: computed-torque control in platform coordinates, {} RK4 steps of {} s, mismatch {}, friction {}\n\n{:<10} {:>8} {:>8} {:>14} {:>14} {:>14}\n",
         mechanism.name,
         tracking.steps,
         o.dt,
         o.mismatch,
+        if o.unmodelled_friction {
+            "unmodelled"
+        } else {
+            "modelled"
+        },
         "coordinate",
         "K_P",
         "K_D",

@@ -5,9 +5,10 @@
 //! - `M = sum Jv^T m Jv + Jw^T I Jw` (plus `n^2 I_r` rotors along the actuation Jacobian),
 //! - `C = sum Jv^T m dJv/dt + Jw^T (I dJw/dt + [w]x I Jw)`, so that `dM/dt = C + C^T`,
 //! - the load `F_ext = Jp^T F + Jw_p^T N`,
-//! - `G` and the generalised forces `M xdd + C xd + G - F_ext` by virtual work: every body's
-//!   d'Alembert force and moment (its accelerations from two forward passes along the motion)
-//!   seed one reverse sweep of the graph, so neither J nor M is formed for them.
+//! - `G` and the generalised forces `M xdd + C xd + G - F_ext + J^T f_friction` by virtual
+//!   work: every body's d'Alembert force and moment (its accelerations from two forward
+//!   passes along the motion) and every actuator's friction seed one reverse sweep of the
+//!   graph, so neither J nor M is formed for them.
 
 // Index loops mirror the matrix formulas (M_ij, C_ij, tau_k) they compute.
 #![allow(clippy::needless_range_loop)]
@@ -17,7 +18,7 @@ use super::model::Mechanism;
 use crate::geom::{
     Mat3, Vec3, add, cross, dot, lit3, mat_mul, mat_vec, rotate_tensor, scale, sub, transpose,
 };
-use crate::sym::{Context, Input, Sym, Tracer};
+use crate::sym::{Context, Input, Scalar, Sym, Tracer};
 
 /// How a body's inertia acts on its angular velocity.
 #[derive(Clone, Copy)]
@@ -60,6 +61,8 @@ pub struct Terms<'t> {
     /// `(n^2 I_r, row of the actuation Jacobian, actuator position)` per actuator with a
     /// rotor.
     rotors: Vec<(f64, Vec<Sym<'t>>, Sym<'t>)>,
+    /// `(viscous, coulomb, actuator position)` per actuator with friction.
+    friction: Vec<(f64, f64, Sym<'t>)>,
     /// The actuation Jacobian, one row per actuator.
     pub jacobian: Vec<Vec<Sym<'t>>>,
     pub actuators: Vec<Sym<'t>>,
@@ -192,10 +195,15 @@ impl<'t> Terms<'t> {
         }
         let mut actuators = Vec::new();
         let mut inertias = Vec::new();
+        let mut friction = Vec::new();
         for (leg, pose) in mech.legs.iter().zip(&legs) {
             for a in &leg.actuated {
-                actuators.push(pose.joints[a.joint]);
+                let q = pose.joints[a.joint];
+                actuators.push(q);
                 inertias.push(a.reflected_inertia);
+                if a.viscous != 0.0 || a.coulomb != 0.0 {
+                    friction.push((a.viscous, a.coulomb, q));
+                }
             }
         }
         let by_coordinate = partials(t, &actuators, n);
@@ -227,6 +235,7 @@ impl<'t> Terms<'t> {
         Terms {
             bodies,
             rotors,
+            friction,
             jacobian,
             actuators,
             leg_joints: legs.iter().flat_map(|l| l.joints.clone()).collect(),
@@ -323,11 +332,12 @@ impl<'t> Terms<'t> {
         self.load.clone()
     }
 
-    /// `M xdd + C xd + G - F_ext`; `xdd = None` for zero accelerations. By virtual work:
-    /// each body's d'Alembert force `m (a - g)` and moment `I alpha + w x I w` (accelerations
-    /// from two forward passes along the motion) seed one reverse sweep, so `J^T F` is never
-    /// formed. A moment `N` on a rotation `R` is the seed `1/2 [N]x R` on its entries, since
-    /// `N . w_k = 1/2 sum_ij ([N]x R)_ij dR_ij/dx_k`; on a spinless rod `u` it is `N x u`.
+    /// `M xdd + C xd + G - F_ext + J^T f_friction`; `xdd = None` for zero accelerations. By
+    /// virtual work: each body's d'Alembert force `m (a - g)` and moment `I alpha + w x I w`
+    /// (accelerations from two forward passes along the motion) seed one reverse sweep, so
+    /// `J^T F` is never formed. A moment `N` on a rotation `R` is the seed `1/2 [N]x R` on its
+    /// entries, since `N . w_k = 1/2 sum_ij ([N]x R)_ij dR_ij/dx_k`; on a spinless rod `u` it
+    /// is `N x u`. An actuator's friction seeds its joint value, whose gradient is its row of J.
     pub fn generalized_forces(
         &self,
         t: &'t Tracer,
@@ -363,6 +373,10 @@ impl<'t> Terms<'t> {
             let qd = rate(t, &[*q], xd, None)[0];
             let qdd = rate(t, &[qd], xd, xdd)[0];
             seeds.push((*q, cx.lit(*b) * qdd));
+        }
+        for (viscous, coulomb, q) in &self.friction {
+            let qd = rate(t, &[*q], xd, None)[0];
+            seeds.push((*q, cx.lit(*viscous) * qd + cx.lit(*coulomb) * qd.sign()));
         }
         t.gradient(&seeds, self.dof())
     }

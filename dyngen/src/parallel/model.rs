@@ -128,6 +128,9 @@ pub struct Actuated {
     pub joint: usize,
     /// Rotor inertia reflected to the joint, `n^2 I_r` (kg or kg m^2).
     pub reflected_inertia: f64,
+    /// Friction at the joint, `viscous qd + coulomb sign(qd)` (as a robot joint's).
+    pub viscous: f64,
+    pub coulomb: f64,
 }
 
 impl Mechanism {

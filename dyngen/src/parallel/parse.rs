@@ -553,6 +553,8 @@ fn read_leg(t: &mut TableReader<'_, '_>, r: &mut Reporter) -> Option<(Leg, Span)
                         Some(j) => actuated.push(Actuated {
                             joint: j,
                             reflected_inertia: 0.0,
+                            viscous: 0.0,
+                            coulomb: 0.0,
                         }),
                         None => {
                             r.error(
@@ -567,19 +569,44 @@ fn read_leg(t: &mut TableReader<'_, '_>, r: &mut Reporter) -> Option<(Leg, Span)
             other => wrong_type(v, other, "an array of joint names", "actuated", r),
         }
     }
+    let mut driven = Vec::new();
     for mut rt in t.array_of_tables("rotor", r) {
         let joint = rt.string("joint", r);
-        let inertia = rt.number("inertia", Dimension::Inertia, r);
-        let ratio = rt.number("ratio", Dimension::Ratio, r);
-        rt.finish(r);
-        let (Some(joint), Some(inertia), Some(ratio)) = (joint, inertia, ratio) else {
-            continue;
+        // A rotor's inertia and ratio come together; a table with neither is friction alone.
+        let read = if rt.has("inertia") || rt.has("ratio") {
+            TableReader::number
+        } else {
+            TableReader::optional_number
         };
-        let slot = joints
-            .iter()
-            .position(|j| *j == joint.value)
-            .and_then(|j| actuated.iter_mut().find(|a| a.joint == j));
-        let Some(slot) = slot else {
+        let inertia = read(&mut rt, "inertia", Dimension::Inertia, r);
+        let ratio = read(&mut rt, "ratio", Dimension::Ratio, r);
+        let linear = joint
+            .as_ref()
+            .is_some_and(|j| ["length", "slide"].contains(&j.value.as_str()));
+        let force = if linear {
+            Dimension::Force
+        } else {
+            Dimension::Torque
+        };
+        let viscous = friction(&mut rt, "viscous", Dimension::Damping, r);
+        let coulomb = friction(&mut rt, "coulomb", force, r);
+        rt.finish(r);
+        let ok = |x: &Sp<f64>| (0.0..crate::limits::MAX_MAGNITUDE).contains(&x.value);
+        let reflected = match (inertia, ratio) {
+            (Some(i), Some(n)) if !ok(&i) || !ok(&n) => {
+                r.error(
+                    rt.span.clone(),
+                    "rotor `inertia` and `ratio` are non-negative numbers",
+                )
+                .with_hint("ratio: rotor radians per joint unit (2 pi / lead for a screw)");
+                continue;
+            }
+            (Some(i), Some(n)) => n.value * n.value * i.value,
+            _ => 0.0,
+        };
+        let Some(joint) = joint else { continue };
+        let found = joints.iter().position(|j| *j == joint.value);
+        let Some(slot) = found.and_then(|j| actuated.iter_mut().find(|a| a.joint == j)) else {
             r.error(
                 joint.span,
                 format!(
@@ -590,21 +617,13 @@ fn read_leg(t: &mut TableReader<'_, '_>, r: &mut Reporter) -> Option<(Leg, Span)
             .with_hint("a rotor drives an actuated joint: list it in `actuated`");
             continue;
         };
-        if slot.reflected_inertia > 0.0 {
+        if driven.contains(&slot.joint) {
             r.error(joint.span, format!("a second rotor on {:?}", joint.value))
                 .with_hint("give each actuated joint at most one [[leg.rotor]]");
             continue;
         }
-        let ok = |x: f64| (0.0..crate::limits::MAX_MAGNITUDE).contains(&x);
-        if !ok(inertia.value) || !ok(ratio.value) {
-            r.error(
-                rt.span.clone(),
-                "rotor `inertia` and `ratio` are non-negative numbers",
-            )
-            .with_hint("ratio: rotor radians per joint unit (2 pi / lead for a screw)");
-            continue;
-        }
-        slot.reflected_inertia = ratio.value * ratio.value * inertia.value;
+        driven.push(slot.joint);
+        (slot.reflected_inertia, slot.viscous, slot.coulomb) = (reflected, viscous, coulomb);
     }
     let span = t.span.clone();
     Some((
@@ -624,6 +643,27 @@ fn read_leg(t: &mut TableReader<'_, '_>, r: &mut Reporter) -> Option<(Leg, Span)
         },
         span,
     ))
+}
+
+/// A `[[leg.rotor]]` friction coefficient, 0 when absent (or refused, with an error).
+fn friction(
+    t: &mut TableReader<'_, '_>,
+    key: &'static str,
+    dimension: Dimension,
+    r: &mut Reporter,
+) -> f64 {
+    let Some(v) = t.optional_number(key, dimension, r) else {
+        return 0.0;
+    };
+    if (0.0..crate::limits::MAX_MAGNITUDE).contains(&v.value) {
+        return v.value;
+    }
+    r.error(
+        v.span,
+        format!("rotor `{key}` = {} is not a friction coefficient", v.value),
+    )
+    .with_hint("friction coefficients are zero or positive finite numbers below 1e9");
+    0.0
 }
 
 fn axisymmetric(i: &Inertia) -> bool {

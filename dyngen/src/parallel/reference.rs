@@ -6,7 +6,8 @@
 //! the chain and the pose expressions; joint rates and accelerations from the closure's
 //! Jacobian (least squares, exact for a closed loop). The dynamics are d'Alembert's principle,
 //! body by body: `tau_k = sum (m (a - g)) . dc/dxd_k + (I alpha + w x I w) . dw/dxd_k`, which
-//! equals Lagrange's equations for these bodies.
+//! equals Lagrange's equations for these bodies, plus each actuator's rotor and friction
+//! force times its rate's `dq_a/dxd_k`.
 
 use super::model::{Leg, LegKind, Mechanism};
 use crate::geom::{Mat3, Vec3, add, lit3, mat_mul, mat_vec, scale};
@@ -378,7 +379,7 @@ pub struct State {
     pub actuators: Vec<f64>,
     /// One row per actuator.
     pub jacobian: DMatrix<f64>,
-    /// `M xdd + C xd + G - F_ext`.
+    /// `M xdd + C xd + G - F_ext + J^T f_friction`.
     pub generalized: DVector<f64>,
     pub kinetic: f64,
     pub potential: f64,
@@ -502,12 +503,14 @@ impl Reference {
             potential -= body.mass * g.dot(&body.com);
         }
         let mut jacobian = DMatrix::zeros(motion.actuators.len(), n);
-        for (a, act) in motion.actuators.iter().enumerate() {
+        let specs = self.mech.legs.iter().flat_map(|l| &l.actuated);
+        for ((a, act), spec) in motion.actuators.iter().enumerate().zip(specs) {
+            let friction = spec.viscous * act.d + spec.coulomb * act.d.sign();
             for (k, col) in columns.iter().enumerate() {
                 jacobian[(a, k)] = col.actuators[a].d;
-                tau[k] += act_inertia(&self.mech, a) * act.dd * col.actuators[a].d;
+                tau[k] += (spec.reflected_inertia * act.dd + friction) * col.actuators[a].d;
             }
-            kinetic += 0.5 * act_inertia(&self.mech, a) * act.d * act.d;
+            kinetic += 0.5 * spec.reflected_inertia * act.d * act.d;
         }
         if let Some(w) = &self.mech.load {
             let f = Vector3::from(w.force);
@@ -577,14 +580,6 @@ impl Reference {
             platform_omega: angular(&r).0,
         }
     }
-}
-
-fn act_inertia(mech: &Mechanism, a: usize) -> f64 {
-    mech.legs
-        .iter()
-        .flat_map(|l| &l.actuated)
-        .nth(a)
-        .map_or(0.0, |a| a.reflected_inertia)
 }
 
 /// Home-pose joint values on the leg's branch: the best points of a grid, polished by Newton.
