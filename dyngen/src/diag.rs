@@ -225,13 +225,24 @@ impl Diagnostics {
     }
 }
 
+/// Diagnostics rendered at the most; the rest are counted (200k TOML syntax errors once
+/// printed 114 MB).
+pub const MAX_SHOWN: usize = 50;
+
 impl fmt::Display for Diagnostics {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        for (i, d) in self.items.iter().enumerate() {
+        for (i, d) in self.items.iter().take(MAX_SHOWN).enumerate() {
             if i > 0 {
                 writeln!(f)?;
             }
             writeln!(f, "{d}")?;
+        }
+        if self.items.len() > MAX_SHOWN {
+            writeln!(
+                f,
+                "\n({} more not shown: fix these first)",
+                self.items.len() - MAX_SHOWN
+            )?;
         }
         let errors = self.errors().count();
         if errors > 0 {

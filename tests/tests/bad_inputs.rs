@@ -327,3 +327,17 @@ fn devices_pipes_and_folders_are_refused_without_reading_them() {
     }
     std::fs::remove_dir_all(&dir).ok();
 }
+
+#[test]
+fn a_flood_of_errors_is_reported_in_a_bounded_message() {
+    let text = format!("[robot]\nname = \"flood\"\n{}", "x = = 1\n".repeat(200_000));
+    let e = dyngen::load_str(Path::new("flood.toml"), &text)
+        .unwrap_err()
+        .to_string();
+    assert!(e.len() < 100_000, "a {}-byte report", e.len());
+    assert!(
+        e.contains("more not shown: fix these first"),
+        "{}",
+        &e[e.len() - 300..]
+    );
+}
