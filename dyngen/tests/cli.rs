@@ -404,29 +404,10 @@ fn eval_works_on_every_bundled_mechanism_with_both_backends() {
 #[test]
 fn simulate_takes_a_mismatched_controller_for_mechanisms_too() {
     let out = std::env::temp_dir().join(format!("dyngen-mismatch-{}", std::process::id()));
-    let run = |extra: &[&str]| {
+    let run = |mechanism: &str, extra: &[&str]| {
         let mut args = vec![
             "simulate",
-            "examples/mechanisms/sps3u.toml",
-            "examples/trajectories/sps3u_ctc.toml",
-            "--controller",
-            "ctc",
-            "--out",
-            out.to_str().unwrap(),
-        ];
-        args.extend(extra);
-        dyngen(&args)
-    };
-    let nominal = run(&[]);
-    let mismatched = run(&["--mismatch", "0.2"]);
-    assert!(mismatched.status.success(), "{}", text(&mismatched.stderr));
-    assert!(text(&mismatched.stdout).contains("mismatch 0.2"));
-    assert_ne!(nominal.stdout, mismatched.stdout);
-    // The friction the plant has and the controller leaves out moves the tracking error.
-    let friction = |extra: &[&str]| {
-        let mut args = vec![
-            "simulate",
-            "tests/robots/sps3u_friction.toml",
+            mechanism,
             "examples/trajectories/sps3u_ctc.toml",
             "--controller",
             "ctc",
@@ -438,7 +419,14 @@ fn simulate_takes_a_mismatched_controller_for_mechanisms_too() {
         assert!(o.status.success(), "{}", text(&o.stderr));
         text(&o.stdout)
     };
-    let (modelled, unmodelled) = (friction(&[]), friction(&["--unmodelled-friction"]));
+    let sps3u = "examples/mechanisms/sps3u.toml";
+    let (nominal, mismatched) = (run(sps3u, &[]), run(sps3u, &["--mismatch", "0.2"]));
+    assert!(mismatched.contains("mismatch 0.2"));
+    assert_ne!(nominal, mismatched);
+    // The friction the plant has and the controller leaves out moves the tracking error.
+    let friction = "tests/robots/sps3u_friction.toml";
+    let modelled = run(friction, &[]);
+    let unmodelled = run(friction, &["--unmodelled-friction"]);
     assert!(modelled.contains("friction modelled") && unmodelled.contains("friction unmodelled"));
     let errors = |s: &str| -> Vec<String> {
         s.lines()
