@@ -6,7 +6,7 @@ use crate::diag::Diagnostics;
 use crate::generate::trace::{Len, Shape, Signature};
 use crate::generate::{self, Options};
 use crate::ident;
-use crate::load::{LoadError, load_str, looks_like_mechanism, read_file};
+use crate::load::{LoadError, load_str, looks_like_mechanism, read_file_as};
 use crate::parallel::PoseError;
 use proc_macro2::TokenStream;
 use quote::{format_ident, quote};
@@ -38,7 +38,7 @@ pub fn expand(input: &MacroInput, manifest_dir: &Path) -> Expansion {
     let (label, text, tracked) = match &input.source {
         Source::Path(path) => {
             let full = manifest_dir.join(path);
-            match read_file(&full) {
+            match read_file_as(&full, Path::new(path)) {
                 Ok(text) => (PathBuf::from(path), text, Some(full)),
                 Err(LoadError::Io { message, .. }) => {
                     let message = format!("{path}: {message} (looked for {})", full.display());

@@ -52,6 +52,11 @@ pub fn load_path(path: &Path) -> Result<Loaded, LoadError> {
 /// block, `/dev/zero` never ends), through a reader that stops one byte past the limit
 /// whatever the metadata says.
 pub fn read_file(path: &Path) -> Result<String, LoadError> {
+    read_file_as(path, path)
+}
+
+/// [`read_file`], with located errors naming the file `label` (the macro's relative path).
+pub(crate) fn read_file_as(path: &Path, label: &Path) -> Result<String, LoadError> {
     use std::io::Read;
     let io = |message: String| LoadError::Io {
         path: path.to_path_buf(),
@@ -82,10 +87,18 @@ pub fn read_file(path: &Path) -> Result<String, LoadError> {
         return Err(too_large(format!("more than {}", limits::MAX_FILE_BYTES)));
     }
     String::from_utf8(bytes).map_err(|e| {
-        io(format!(
-            "the file is not UTF-8 text (invalid byte at offset {})",
-            e.utf8_error().valid_up_to()
-        ))
+        // Located like any other error: the text up to the bad byte is valid, so its line and
+        // column are those of the file.
+        let at = e.utf8_error().valid_up_to();
+        let byte = e.as_bytes()[at];
+        let file = SourceFile::new(label, String::from_utf8_lossy(e.as_bytes()).into_owned());
+        let mut r = Reporter::new(file);
+        r.error(
+            at..at + char::REPLACEMENT_CHARACTER.len_utf8(),
+            format!("the file is not UTF-8 text (byte 0x{byte:02x})"),
+        )
+        .with_hint("save the description as UTF-8; names may use any Unicode characters");
+        LoadError::Invalid(r.finish())
     })
 }
 
