@@ -158,58 +158,61 @@ pub fn run(args: &[String], out: &mut dyn Write) -> Result<(), Failure> {
                 Study::Mechanism(inputs) => parallel::analyze(&inputs, out),
             }
         }
-        "simulate" => {
-            match args.value("--controller")?.as_deref() {
-                Some("ctc") => {}
-                Some(other) => {
-                    return Err(Failure::usage(format!(
-                        "--controller takes ctc (computed torque), not {other:?}"
-                    )));
-                }
-                None => return Err(Failure::usage("simulate needs --controller ctc")),
-            }
-            let kp = args.value("--kp")?;
-            let kd = args.value("--kd")?;
-            let offset = args.value("--offset")?;
-            let dt = number(args.value("--dt")?, "--dt", 1e-3)?;
-            let mismatch = number(args.value("--mismatch")?, "--mismatch", 0.0)?;
-            let unmodelled_friction = args.flag("--unmodelled-friction");
-            let max = max_samples(&mut args)?;
-            let out_dir = args.value("--out")?.map(PathBuf::from);
-            let path = args.path()?;
-            let trajectory = args.positional("TRAJECTORY file")?;
-            args.finish()?;
-            if !(dt > 0.0 && dt.is_finite()) {
-                return Err(Failure::usage(format!(
-                    "--dt must be a positive step in seconds, not {dt}"
-                )));
-            }
-            if !(mismatch > -1.0 && mismatch.is_finite()) {
-                return Err(Failure::usage(format!(
-                    "--mismatch is the controller's relative mass error, above -1, not {mismatch}"
-                )));
-            }
-            let study = Study::new(&path, &trajectory, out_dir)?;
-            within(study.trajectory().duration / dt + 1.0, max, "steps of --dt")?;
-            let n = study.dof();
-            let options = analyze::SimulateOptions {
-                kp: per_joint(kp, "--kp", 50.0, n)?,
-                kd: per_joint(kd, "--kd", 100.0, n)?,
-                dt,
-                mismatch,
-                unmodelled_friction,
-                offset: per_joint(offset, "--offset", 0.0, n)?,
-            };
-            match study {
-                Study::Robot(inputs) => analyze::simulate(&inputs, &options, out),
-                Study::Mechanism(inputs) => parallel::simulate(&inputs, &options, out),
-            }
-        }
+        "simulate" => simulate(args, out),
         "help" | "--help" | "-h" => {
             write_out(out, USAGE)?;
             Ok(())
         }
         other => Err(Failure::usage(format!("unknown command {other:?}"))),
+    }
+}
+
+/// `dyngen simulate`: its options checked before anything is loaded or run.
+fn simulate(mut args: Args<'_>, out: &mut dyn Write) -> Result<(), Failure> {
+    match args.value("--controller")?.as_deref() {
+        Some("ctc") => {}
+        Some(other) => {
+            return Err(Failure::usage(format!(
+                "--controller takes ctc (computed torque), not {other:?}"
+            )));
+        }
+        None => return Err(Failure::usage("simulate needs --controller ctc")),
+    }
+    let kp = args.value("--kp")?;
+    let kd = args.value("--kd")?;
+    let offset = args.value("--offset")?;
+    let dt = number(args.value("--dt")?, "--dt", 1e-3)?;
+    let mismatch = number(args.value("--mismatch")?, "--mismatch", 0.0)?;
+    let unmodelled_friction = args.flag("--unmodelled-friction");
+    let max = max_samples(&mut args)?;
+    let out_dir = args.value("--out")?.map(PathBuf::from);
+    let path = args.path()?;
+    let trajectory = args.positional("TRAJECTORY file")?;
+    args.finish()?;
+    if !(dt > 0.0 && dt.is_finite()) {
+        return Err(Failure::usage(format!(
+            "--dt must be a positive step in seconds, not {dt}"
+        )));
+    }
+    if !(mismatch > -1.0 && mismatch.is_finite()) {
+        return Err(Failure::usage(format!(
+            "--mismatch is the controller's relative mass error, above -1, not {mismatch}"
+        )));
+    }
+    let study = Study::new(&path, &trajectory, out_dir)?;
+    within(study.trajectory().duration / dt + 1.0, max, "steps of --dt")?;
+    let n = study.dof();
+    let options = analyze::SimulateOptions {
+        kp: per_joint(kp, "--kp", 50.0, n)?,
+        kd: per_joint(kd, "--kd", 100.0, n)?,
+        dt,
+        mismatch,
+        unmodelled_friction,
+        offset: per_joint(offset, "--offset", 0.0, n)?,
+    };
+    match study {
+        Study::Robot(inputs) => analyze::simulate(&inputs, &options, out),
+        Study::Mechanism(inputs) => parallel::simulate(&inputs, &options, out),
     }
 }
 

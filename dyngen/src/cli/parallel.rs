@@ -206,6 +206,33 @@ pub fn simulate(inputs: &Inputs, o: &SimulateOptions, out: &mut dyn Write) -> Re
         "N | N m",
         &names,
     )?;
+    let mut s = tracking_table(mechanism, o, &tracking, &coords, &names, &peak);
+    writeln!(
+        s,
+        "\nwrote {}, {} and {}",
+        csv_path.display(),
+        error_svg.display(),
+        force_svg.display()
+    )
+    .expect("writing to a String");
+    write_out(out, s.trim_end())?;
+    if tracking.finite {
+        Ok(())
+    } else {
+        Err(Failure::invalid("error: the simulation diverged"))
+    }
+}
+
+/// The summary of a mechanism's simulation: gains and errors per coordinate, peak force per
+/// actuator.
+fn tracking_table(
+    mechanism: &Mechanism,
+    o: &SimulateOptions,
+    tracking: &ctc::Tracking,
+    coords: &[&str],
+    names: &[&str],
+    peak: &[f64],
+) -> String {
     let mut s = format!(
         "mechanism `{}`: computed-torque control in platform coordinates, {} RK4 steps of {} s, mismatch {}, friction {}\n\n{:<10} {:>8} {:>8} {:>14} {:>14} {:>14}\n",
         mechanism.name,
@@ -238,21 +265,8 @@ pub fn simulate(inputs: &Inputs, o: &SimulateOptions, out: &mut dyn Write) -> Re
         .expect("writing to a String");
     }
     writeln!(s, "\n{:<14} {:>14}", "actuator", "peak |f|").expect("writing to a String");
-    for (a, p) in names.iter().zip(&peak) {
+    for (a, p) in names.iter().zip(peak) {
         writeln!(s, "{a:<14} {p:>14.6}").expect("writing to a String");
     }
-    writeln!(
-        s,
-        "\nwrote {}, {} and {}",
-        csv_path.display(),
-        error_svg.display(),
-        force_svg.display()
-    )
-    .expect("writing to a String");
-    write_out(out, s.trim_end())?;
-    if tracking.finite {
-        Ok(())
-    } else {
-        Err(Failure::invalid("error: the simulation diverged"))
-    }
+    s
 }
