@@ -231,7 +231,9 @@ pub const MAX_SHOWN: usize = 50;
 
 impl fmt::Display for Diagnostics {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        for (i, d) in self.items.iter().take(MAX_SHOWN).enumerate() {
+        // A refused file shows why first: its errors, then its warnings.
+        let ordered = self.errors().chain(self.warnings());
+        for (i, d) in ordered.take(MAX_SHOWN).enumerate() {
             if i > 0 {
                 writeln!(f)?;
             }

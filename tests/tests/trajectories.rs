@@ -269,3 +269,17 @@ fn joints_without_a_law_are_held_with_a_warning() {
     assert_eq!(t.laws[0], Law::Constant(0.0));
     assert_eq!(t.duration, 1.0);
 }
+
+/// A misspelt joint is one error: the joint it stands for is not also reported as missing
+/// its law (that warning came first, at 1:1, and read as the problem).
+#[test]
+fn a_misspelt_joint_is_reported_once_and_first() {
+    let e = error("[[joint]]\nname = \"jiont1\"\nlaw = \"constant\"\nvalue = 1\n");
+    assert!(
+        e.starts_with("move.toml:2:8: error: robot `scara_rrp` has no joint \"jiont1\""),
+        "{e}"
+    );
+    assert!(!e.contains("\"joint1\" has no law"), "{e}");
+    // The joints that no name stands for are still held at 0 with a warning.
+    assert!(e.contains("\"joint2\" has no law"), "{e}");
+}

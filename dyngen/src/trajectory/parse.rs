@@ -102,6 +102,8 @@ fn read(doc: &mut TableReader<'_, '_>, robot: &Target, r: &mut Reporter) -> Opti
     let key = robot.key;
     let mut laws: Vec<Option<Law>> = vec![None; dof];
     let mut seen: Vec<Option<Span>> = vec![None; dof];
+    // Names a misspelt one stands for: their missing law is that error's, not a warning.
+    let mut meant: Vec<&str> = Vec::new();
     for mut t in doc.array_of_tables(key, r) {
         let name = t.string("name", r);
         let kind = name
@@ -117,8 +119,13 @@ fn read(doc: &mut TableReader<'_, '_>, robot: &Target, r: &mut Reporter) -> Opti
                 format!("{} has no {key} {:?}", robot.owner, name.value),
             );
             match closest_name(&name.value, &names) {
-                Some(near) => d.with_hint(format!("did you mean {near:?}?")),
-                None => d.with_hint(format!("its {key}s are {}", names.join(", "))),
+                Some(near) => {
+                    d.with_hint(format!("did you mean {near:?}?"));
+                    meant.push(near);
+                }
+                None => {
+                    d.with_hint(format!("its {key}s are {}", names.join(", ")));
+                }
             };
             continue;
         };
@@ -137,7 +144,7 @@ fn read(doc: &mut TableReader<'_, '_>, robot: &Target, r: &mut Reporter) -> Opti
         laws[i] = law;
     }
     for (i, law) in laws.iter_mut().enumerate() {
-        if law.is_none() && seen[i].is_none() {
+        if law.is_none() && seen[i].is_none() && !meant.contains(&names[i]) {
             r.warning(
                 doc.span.start..doc.span.start,
                 format!("{key} {:?} has no law: it is held at 0", names[i]),
