@@ -556,3 +556,34 @@ fn runs_beyond_the_sample_limit_are_refused_before_they_start() {
     assert!(o.status.success(), "{}", text(&o.stderr));
     std::fs::remove_dir_all(&out).ok();
 }
+
+#[test]
+fn a_simulation_whose_path_leaves_the_workspace_says_where() {
+    let dir = std::env::temp_dir().join(format!("dyngen-far-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let motion = std::fs::read_to_string(workspace().join("examples/trajectories/sps3u_ctc.toml"))
+        .unwrap()
+        .replacen("[2, 10, 0, 0]", "[2, 150, 0, 0]", 1);
+    assert!(motion.contains("[2, 150, 0, 0]"));
+    let far = dir.join("far.toml");
+    std::fs::write(&far, motion).unwrap();
+    let o = dyngen(&[
+        "simulate",
+        "examples/mechanisms/sps3u.toml",
+        far.to_str().unwrap(),
+        "--controller",
+        "ctc",
+        "--out",
+        dir.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(1));
+    let stderr = text(&o.stderr);
+    assert!(
+        stderr.contains(
+            "has no solution (Unreachable { leg: 0 }); the trajectory leaves the workspace"
+        ),
+        "{stderr}"
+    );
+    assert!(!stderr.contains("diverged"), "{stderr}");
+    std::fs::remove_dir_all(&dir).ok();
+}

@@ -190,6 +190,10 @@ pub fn simulate(inputs: &Inputs, o: &SimulateOptions, out: &mut dyn Write) -> Re
     if let Some((t, x, error)) = failure {
         return Err(stopped(&pa::Stopped { t, x, error }));
     }
+    // A plant that left the workspace stops with NaN: say where the path itself leaves it.
+    if !tracking.finite {
+        pa::analyze(&rt, trajectory, |_| {}).map_err(|s| stopped(&s))?;
+    }
     let error_svg = out_dir.join("tracking_error.svg");
     let force_svg = out_dir.join("actuator_forces.svg");
     error_plot.draw(
