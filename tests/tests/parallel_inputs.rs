@@ -404,3 +404,14 @@ fn rotor_friction_is_read_and_refused_located() {
         &["a second rotor on \"length\""],
     );
 }
+
+#[test]
+fn a_rotor_value_out_of_range_is_located_and_named() {
+    assert_has(
+        &errors_after("ups3_bionic.toml", "ratio = 1256.637", "ratio = 1e9"),
+        &[":9: error: rotor `ratio` = 1000000000 is not below 1e9"],
+    );
+    let e = errors_after("ups3_bionic.toml", "ratio = 1256.637", "ratio = -3");
+    assert_has(&e, &["rotor `ratio` = -3 is negative"]);
+    assert!(!e.contains("non-negative numbers"), "{e}");
+}

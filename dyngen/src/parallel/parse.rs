@@ -9,7 +9,7 @@ use crate::describe::Sp;
 use crate::describe::reader::{TableReader, Value, read_number, wrong_type};
 use crate::describe::toml::read_inertial;
 use crate::describe::units::Dimension;
-use crate::diag::{Reporter, Span, closest_name};
+use crate::diag::{Reporter, Span, closest_name, number};
 use crate::geom::{self, Vec3};
 use crate::ident;
 use crate::model::Inertia;
@@ -591,16 +591,27 @@ fn read_leg(t: &mut TableReader<'_, '_>, r: &mut Reporter) -> Option<(Leg, Span)
         let viscous = friction(&mut rt, "viscous", Dimension::Damping, r);
         let coulomb = friction(&mut rt, "coulomb", force, r);
         rt.finish(r);
-        let ok = |x: &Sp<f64>| (0.0..crate::limits::MAX_MAGNITUDE).contains(&x.value);
-        let reflected = match (inertia, ratio) {
-            (Some(i), Some(n)) if !ok(&i) || !ok(&n) => {
-                r.error(
-                    rt.span.clone(),
-                    "rotor `inertia` and `ratio` are non-negative numbers",
+        // Each value is located and told what is wrong with it: negative, or beyond the
+        // magnitude limit (a ratio of 1e9 is not a negative number).
+        let bad = |x: &Sp<f64>, what: &str, r: &mut Reporter| {
+            let message = if x.value < 0.0 {
+                format!("rotor `{what}` = {} is negative", number(x.value))
+            } else if x.value < crate::limits::MAX_MAGNITUDE {
+                return false;
+            } else {
+                format!(
+                    "rotor `{what}` = {} is not below {:e}",
+                    number(x.value),
+                    crate::limits::MAX_MAGNITUDE
                 )
-                .with_hint("ratio: rotor radians per joint unit (2 pi / lead for a screw)");
-                continue;
-            }
+            };
+            r.error(x.span.clone(), message).with_hint(
+                "inertia in kg m^2; ratio: rotor radians per joint unit (2 pi / lead for a screw)",
+            );
+            true
+        };
+        let reflected = match (inertia, ratio) {
+            (Some(i), Some(n)) if bad(&i, "inertia", r) | bad(&n, "ratio", r) => continue,
             (Some(i), Some(n)) => n.value * n.value * i.value,
             _ => 0.0,
         };
