@@ -506,7 +506,10 @@ fn check_limits(
         )
         .with_hint("make it `revolute` to keep the limits");
     }
-    if let (Some(lo), Some(hi)) = (lower, upper) {
+    if continuous {
+        // Ignored, so not checked either: no error about limits it has just been told are
+        // ignored.
+    } else if let (Some(lo), Some(hi)) = (lower, upper) {
         let empty = lo == hi && desc.format == Format::Urdf;
         if lo > hi || (lo == hi && desc.format == Format::Toml) {
             r.error(
@@ -519,11 +522,11 @@ fn check_limits(
                 ),
             )
             .with_hint("swap the limits, or remove them for an unbounded joint");
-        } else if !continuous && !empty {
+        } else if !empty {
             out.lower = Some(lo);
             out.upper = Some(hi);
         }
-    } else if !continuous {
+    } else {
         out.lower = lower;
         out.upper = upper;
     }

@@ -379,3 +379,29 @@ fn every_problem_is_reported_at_once() {
     assert!(rendered.starts_with("robots/a.toml:7:8: error: negative mass -1 kg on link \"arm\"\n  |\n7 | mass = -1\n  |        ^^\n  = hint:"), "{rendered}");
     assert!(rendered.ends_with("4 errors found"), "{rendered}");
 }
+
+/// A continuous joint's position limits are ignored with a warning, and therefore not
+/// checked: swapped ones are no error on top of the warning that they are ignored.
+#[test]
+fn a_continuous_joints_ignored_limits_are_not_also_an_error() {
+    let text =
+        robot("limits = { lower = 1, upper = -1 }\n").replace("\"revolute\"", "\"continuous\"");
+    assert!(text.contains("\"continuous\""));
+    let all = diagnostics("c.toml", &text);
+    assert!(
+        all.iter().all(|(_, s, _, _)| *s == Severity::Warning),
+        "{all:#?}"
+    );
+    assert!(
+        all.iter()
+            .any(|(_, _, m, _)| m.contains("its position limits are ignored")),
+        "{all:#?}"
+    );
+    let text = robot("limits = { lower = 1, upper = -1 }\n");
+    expect_error(
+        "r.toml",
+        &text,
+        "14:20",
+        "lower limit 1 is not below upper limit -1",
+    );
+}
