@@ -415,3 +415,30 @@ fn a_rotor_value_out_of_range_is_located_and_named() {
     assert_has(&e, &["rotor `ratio` = -3 is negative"]);
     assert!(!e.contains("non-negative numbers"), "{e}");
 }
+
+/// An error inside a multi-line (`"""`) expression string points at the character itself.
+#[test]
+fn errors_in_multi_line_expression_strings_are_located_exactly() {
+    let single =
+        "angles = [\"atan(sin(beta)*sin(gamma)/(cos(beta) + cos(gamma)))\", \"beta\", \"gamma\"]";
+    for (text, at) in [
+        (
+            "angles = [\"\"\"atan(beta) + $\"\"\", \"beta\", \"gamma\"]",
+            "23:27:",
+        ),
+        (
+            "angles = [\"\"\"\natan(beta) + $\"\"\", \"beta\", \"gamma\"]",
+            "24:14:",
+        ),
+        (
+            "angles = ['''atan(beta) + $''', \"beta\", \"gamma\"]",
+            "23:27:",
+        ),
+    ] {
+        let e = errors_after("rrs3.toml", single, text);
+        assert_has(
+            &e,
+            &[&format!("rrs3.toml:{at} error: `angles`: unexpected `$`")],
+        );
+    }
+}

@@ -367,12 +367,25 @@ fn read_expressions(
         match Expr::parse(&text, vars) {
             Ok(e) => out.push(e),
             Err(e) => {
-                // The offset is in the decoded string; past the opening quote it maps onto the
-                // file exactly unless the string has escapes, so keep it inside the token
-                // and on a character boundary.
+                // The offset is in the decoded string; past the opening quote (three for a
+                // multi-line string, whose first newline TOML drops) it maps onto the file
+                // exactly unless the string has escapes, so keep it inside the token and on a
+                // character boundary.
                 let span = item.span();
                 let file = r.file().text();
-                let mut start = (span.start + 1 + e.offset).min(span.end.saturating_sub(1));
+                let token = &file[span.clone()];
+                let opening = match token.get(..3) {
+                    Some("\"\"\"" | "\'\'\'") => {
+                        let after = &token[3..];
+                        3 + if after.starts_with("\r\n") {
+                            2
+                        } else {
+                            usize::from(after.starts_with('\n'))
+                        }
+                    }
+                    _ => 1,
+                };
+                let mut start = (span.start + opening + e.offset).min(span.end.saturating_sub(1));
                 while start > span.start && !file.is_char_boundary(start) {
                     start -= 1;
                 }
