@@ -442,3 +442,26 @@ fn errors_in_multi_line_expression_strings_are_located_exactly() {
         );
     }
 }
+
+/// A bad leg is reported as itself, first; the actuators it takes with it do not make a
+/// second, misplaced "under-actuated" error.
+#[test]
+fn a_bad_leg_is_its_own_first_error() {
+    for (from, to, want) in [
+        (
+            "axis = [1.0, 0, 0]",
+            "axis = [0, 0, 0]",
+            "`axis` has no direction",
+        ),
+        (
+            "neutral = [0, 0, 1]",
+            "neutral = [1, 0, 0]",
+            "`neutral` is not perpendicular to `axis`",
+        ),
+    ] {
+        let e = errors_after("ups3_bionic.toml", from, to);
+        let first = e.lines().next().unwrap();
+        assert!(first.contains(want), "{first}");
+        assert!(!e.contains("under-actuated"), "{e}");
+    }
+}

@@ -127,8 +127,11 @@ fn read(doc: &mut TableReader<'_, '_>, r: &mut Reporter) -> Option<Mechanism> {
         return None;
     }
     let mut names: Vec<Sp<String>> = Vec::new();
+    // A leg refused with its own error takes its actuators with it: no under-actuation then.
+    let mut refused = false;
     for mut t in tables {
         let leg = read_leg(&mut t, r);
+        refused |= leg.is_none();
         if leg.is_some() {
             t.finish(r);
         }
@@ -168,7 +171,7 @@ fn read(doc: &mut TableReader<'_, '_>, r: &mut Reporter) -> Option<Mechanism> {
             .with_hint("use every coordinate in [platform] position or angles, or remove it");
         }
     }
-    if mech.actuator_count() < mech.dof() && !mech.legs.is_empty() {
+    if mech.actuator_count() < mech.dof() && !mech.legs.is_empty() && !refused {
         r.error(
             platform_span.clone(),
             format!(
