@@ -465,3 +465,31 @@ fn a_bad_leg_is_its_own_first_error() {
         assert!(!e.contains("under-actuated"), "{e}");
     }
 }
+
+/// Lower-case Euler sequences turn about the fixed axes (SciPy's convention): "xyz" with
+/// angles (roll, pitch, yaw) is the same platform as "ZYX" with (yaw, pitch, roll); a mixed
+/// case is refused rather than guessed.
+#[test]
+fn euler_case_says_fixed_or_moving_axes() {
+    let moving = parse_str(Path::new("gs.toml"), &bundled("gough_stewart.toml")).unwrap();
+    let fixed_text = bundled("gough_stewart.toml")
+        .replacen("euler = \"ZYX\"", "euler = \"xyz\"", 1)
+        .replacen(
+            "angles = [\"yaw\", \"pitch\", \"roll\"]",
+            "angles = [\"roll\", \"pitch\", \"yaw\"]",
+            1,
+        );
+    assert!(
+        fixed_text.contains("euler = \"xyz\"")
+            && fixed_text.contains("[\"roll\", \"pitch\", \"yaw\"]")
+    );
+    let fixed = parse_str(Path::new("gs.toml"), &fixed_text).unwrap();
+    assert_eq!(moving, fixed);
+    assert_has(
+        &errors_after("gough_stewart.toml", "euler = \"ZYX\"", "euler = \"zYx\""),
+        &[
+            "euler \"zYx\" is not an Euler sequence",
+            "lower case about the fixed ones",
+        ],
+    );
+}

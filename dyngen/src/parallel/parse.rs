@@ -148,8 +148,15 @@ fn read(doc: &mut TableReader<'_, '_>, r: &mut Reporter) -> Option<Mechanism> {
             legs.push(leg);
         }
     }
-    let (name, euler, home, position, angles, platform) =
+    let (name, (euler, fixed), home, position, angles, platform) =
         (name?, euler?, home?, position?, angles?, platform?);
+    // About fixed axes, x then y then z is about moving ones z then y then x.
+    let (euler, angles) = if fixed {
+        let [a0, a1, a2] = angles;
+        ([euler[2], euler[1], euler[0]], [a2, a1, a0])
+    } else {
+        (euler, angles)
+    };
     let mech = Mechanism {
         name,
         gravity,
@@ -279,27 +286,33 @@ fn read_names(
     Some(names)
 }
 
-fn read_euler(e: &Sp<String>, r: &mut Reporter) -> Option<[usize; 3]> {
+/// The axes of an Euler sequence, and whether they are fixed: upper case ("ZYX") turns about
+/// the moving axes, lower case ("xyz") about the fixed ones (the convention of SciPy and
+/// most robotics libraries).
+fn read_euler(e: &Sp<String>, r: &mut Reporter) -> Option<([usize; 3], bool)> {
     let axes: Vec<Option<usize>> = e
         .value
         .chars()
         .map(|c| "XYZ".find(c.to_ascii_uppercase()))
         .collect();
+    let upper = e.value.chars().all(|c| c.is_ascii_uppercase());
+    let lower = e.value.chars().all(|c| c.is_ascii_lowercase());
     let ok = axes.len() == 3
         && axes.iter().all(Option::is_some)
         && axes[0] != axes[1]
-        && axes[1] != axes[2];
+        && axes[1] != axes[2]
+        && (upper || lower);
     if !ok {
         r.error(
             e.span.clone(),
             format!("euler {:?} is not an Euler sequence", e.value),
         )
         .with_hint(
-            "write three axes about moving frames, no axis twice in a row: \"ZYX\" is R = Rz Ry Rx",
+            "write three axes, no axis twice in a row: upper case about the moving axes (\"ZYX\" is R = Rz Ry Rx), lower case about the fixed ones (\"xyz\" is the same rotation, angles in the other order)",
         );
         return None;
     }
-    Some([axes[0]?, axes[1]?, axes[2]?])
+    Some(([axes[0]?, axes[1]?, axes[2]?], lower))
 }
 
 fn read_home(v: &Value<'_>, n: usize, r: &mut Reporter) -> Option<Vec<f64>> {
