@@ -92,3 +92,26 @@ fn the_build_api_names_the_description_relative_to_the_crate() {
     assert!(!header.contains(env!("CARGO_MANIFEST_DIR")), "{header}");
     std::fs::remove_dir_all(&dir).ok();
 }
+
+#[test]
+fn an_upper_case_module_name_brings_no_case_lint_into_the_users_crate() {
+    let text = std::fs::read_to_string(robot("planar_2r.toml"))
+        .unwrap()
+        .replace("name = \"planar_2r\"", "name = \"ARM\"");
+    let system = dyngen::load_str(Path::new("arm.toml"), &text)
+        .unwrap()
+        .system;
+    let code = dyngen::generate::generate(&system, &Options::default())
+        .unwrap()
+        .code;
+    assert!(
+        code.contains("#[allow(non_snake_case)]\npub mod ARM {"),
+        "{}",
+        &code[..2000]
+    );
+    let snake = dyngen::load_path(&robot("planar_2r.toml")).unwrap().system;
+    let code = dyngen::generate::generate(&snake, &Options::default())
+        .unwrap()
+        .code;
+    assert!(!code.contains("non_snake_case"));
+}

@@ -155,9 +155,15 @@ fn assemble(
         }
     });
     let (doc, lints, items) = (&module.doc, &module.lints, &module.items);
+    // A module named `ARM` is the user's choice: no lint about its case in their crate.
+    let case = name
+        .to_string()
+        .contains(|c: char| c.is_ascii_uppercase())
+        .then(|| quote!(#[allow(non_snake_case)]));
     let tokens = quote! {
         #[doc = #doc]
         #[allow(#lints)]
+        #case
         pub mod #name {
             #items
             #body
