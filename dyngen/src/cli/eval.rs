@@ -158,15 +158,17 @@ enum Evaluator<'a> {
     /// The mechanism's reference, and the same without its load (whose difference is
     /// `F_ext`, kept out of `G`).
     Mechanism(Reference, Reference),
-    Graph(Vec<Traced>, Option<Runtime>),
+    Graph(Vec<Traced>),
+    /// A mechanism's graphs, with the runtime's least-norm actuator forces.
+    MechanismGraph(Runtime),
 }
 
 impl<'a> Evaluator<'a> {
     fn new(system: &'a System, backend: Backend) -> Result<Self, Failure> {
         match (backend, system) {
-            (Backend::Graph, System::Robot(_)) => Ok(Evaluator::Graph(system.trace(), None)),
+            (Backend::Graph, System::Robot(_)) => Ok(Evaluator::Graph(system.trace())),
             (Backend::Graph, System::Mechanism(m)) => {
-                Ok(Evaluator::Graph(system.trace(), Some(Runtime::new(m))))
+                Ok(Evaluator::MechanismGraph(Runtime::new(m)))
             }
             (Backend::Reference, System::Robot(r)) => Ok(Evaluator::Robot(r)),
             (Backend::Reference, System::Mechanism(m)) => {
@@ -209,7 +211,8 @@ impl<'a> Evaluator<'a> {
             Evaluator::Mechanism(loaded, unloaded) => {
                 mechanism_reference(loaded, unloaded, q, &qd, &qdd, tau)
             }
-            Evaluator::Graph(traced, runtime) => graph(traced, runtime.as_ref(), q, &qd, &qdd, tau),
+            Evaluator::Graph(traced) => graph(traced, None, q, &qd, &qdd, tau),
+            Evaluator::MechanismGraph(rt) => graph(rt.traced(), Some(rt), q, &qd, &qdd, tau),
         }
     }
 }

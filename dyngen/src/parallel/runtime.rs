@@ -21,6 +21,11 @@ impl Runtime {
         }
     }
 
+    /// Every function of the generated module, traced.
+    pub fn traced(&self) -> &[Traced] {
+        &self.traced
+    }
+
     /// Function `name` of the generated module at pose `x`, rates `xd` and third argument
     /// `third` (`xdd` or `f`), each passed only when the function takes it.
     pub fn call(
