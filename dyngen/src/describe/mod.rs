@@ -64,6 +64,16 @@ pub struct InertialDesc {
     pub span: Span,
 }
 
+/// The six entries of an inertia tensor as both formats name them, with their row and column.
+pub(crate) const INERTIA_KEYS: [(&str, usize, usize); 6] = [
+    ("ixx", 0, 0),
+    ("iyy", 1, 1),
+    ("izz", 2, 2),
+    ("ixy", 0, 1),
+    ("ixz", 0, 2),
+    ("iyz", 1, 2),
+];
+
 #[derive(Debug, Clone)]
 pub struct InertiaDesc {
     /// Row-major 3x3 tensor about the centre of mass, kg m^2, as written (may be asymmetric).

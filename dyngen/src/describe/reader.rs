@@ -4,7 +4,7 @@
 //! line and column.
 
 use super::units::{Dimension, parse_quantity};
-use super::{InertiaDesc, Sp};
+use super::{INERTIA_KEYS, InertiaDesc, Sp};
 use crate::diag::{Reporter, Span};
 use ::toml::de::{DeTable, DeValue};
 use serde_spanned::Spanned;
@@ -178,16 +178,8 @@ impl<'a, 'i> TableReader<'a, 'i> {
         match v.get_ref() {
             DeValue::Table(table) => {
                 let mut t = TableReader::new(table, span.clone(), "the inertia table");
-                const KEYS: [(&str, usize, usize); 6] = [
-                    ("ixx", 0, 0),
-                    ("iyy", 1, 1),
-                    ("izz", 2, 2),
-                    ("ixy", 0, 1),
-                    ("ixz", 0, 2),
-                    ("iyz", 1, 2),
-                ];
                 let mut ok = true;
-                for (name, i, j) in KEYS {
+                for (name, i, j) in INERTIA_KEYS {
                     let value = if i == j {
                         t.number(name, Dimension::Inertia, r)
                     } else {

@@ -158,14 +158,7 @@ fn read_inertial(node: Node<'_, '_>, r: &mut Reporter) -> Option<InertialDesc> {
             let mut spans: [[Span; 3]; 3] =
                 std::array::from_fn(|_| std::array::from_fn(|_| i.range()));
             let mut ok = true;
-            for (key, a, b) in [
-                ("ixx", 0, 0),
-                ("iyy", 1, 1),
-                ("izz", 2, 2),
-                ("ixy", 0, 1),
-                ("ixz", 0, 2),
-                ("iyz", 1, 2),
-            ] {
+            for (key, a, b) in INERTIA_KEYS {
                 match number_attr(i, key, r, a == b) {
                     Some(x) => {
                         matrix[a][b] = x.value;
