@@ -456,17 +456,25 @@ fn analyze_and_simulate_run_the_papers_parallel_analyses() {
         "leg3.u1",
         "peak model (paper 000)",
         "within the bound",
-        "energy (paper 001)",
+        "mechanical energy E (paper 001)",
     ] {
         assert!(stdout.contains(want), "{want:?} missing from\n{stdout}");
     }
     let csv = std::fs::read_to_string(out.join("analysis.csv")).unwrap();
     assert_eq!(csv.lines().count(), 1 + 2401);
-    assert!(csv.starts_with(
-        "t,x[x],x[y],x[z],x[alpha],x[beta],x[gamma],f[leg1.length],rate[leg1.length],"
-    ));
-    let svg = std::fs::read_to_string(out.join("actuator_forces.svg")).unwrap();
-    assert!(svg.starts_with("<svg") && svg.contains("<polyline"));
+    assert!(csv.starts_with("t,x[x],xd[x],xdd[x],x[y],xd[y],xdd[y],x[z],xd[z],xdd[z],x[alpha],"));
+    assert!(
+        csv.lines().next().unwrap().contains(
+            ",xdd[gamma],f[leg1.length],rate[leg1.length],power[leg1.length],f[leg1.u1],"
+        )
+    );
+    for plot in ["actuator_forces.svg", "velocity.svg", "power.svg"] {
+        let svg = std::fs::read_to_string(out.join(plot)).unwrap();
+        assert!(
+            svg.starts_with("<svg") && svg.contains("<polyline"),
+            "{plot}"
+        );
+    }
     let o = dyngen(&[
         "simulate",
         "examples/mechanisms/sps3u.toml",

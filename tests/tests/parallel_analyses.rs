@@ -31,32 +31,27 @@ fn paper_000_peak_model_bounds_the_actual_peaks() {
     let rt = Runtime::new(&mech);
     let report = pa::analyze(&rt, &traj, |_| {}).unwrap();
     assert_eq!(report.samples, 2401);
+    let model = report.peak_model.unwrap();
     let overall = report
-        .actuators
+        .joints
         .iter()
-        .fold(0.0f64, |m, p| m.max(p.value.abs()));
+        .fold(0.0f64, |m, p| m.max(p.peak_torque.value.abs()));
     assert!(
-        overall > 0.0 && overall <= report.model.bound(),
-        "{overall} vs {:?}",
-        report.model
+        overall > 0.0 && overall <= model.bound(),
+        "{overall} vs {model:?}"
     );
-    for p in &report.actuators {
+    for p in &report.joints {
+        let (peak, bound) = (p.peak_torque.value, p.bound.unwrap());
         assert!(
-            p.value.abs() <= p.bound,
-            "{}: {} above its bound {}",
-            p.name,
-            p.value,
-            p.bound
+            peak.abs() <= bound,
+            "{}: {peak} above its bound {bound}",
+            p.name
         );
-        assert!(p.rms > 0.0 && p.rms <= p.value.abs());
+        assert!(p.rms_torque > 0.0 && p.rms_torque <= peak.abs());
     }
     // The lengths carry the platform's weight: each is pushed (positive force) at its peak.
-    for p in report
-        .actuators
-        .iter()
-        .filter(|p| p.name.ends_with("length"))
-    {
-        assert!(p.value > 0.0, "{}: {}", p.name, p.value);
+    for p in report.joints.iter().filter(|p| p.name.ends_with("length")) {
+        assert!(p.peak_torque.value > 0.0, "{}: {:?}", p.name, p.peak_torque);
     }
 }
 

@@ -53,11 +53,15 @@ impl Dynamics for RuntimeDynamics {
 #[derive(Debug, Clone, Copy)]
 pub struct Instant<'a> {
     pub t: f64,
+    /// Coordinates and their rates: a robot's joints, a mechanism's platform pose.
     pub q: &'a [f64],
     pub qd: &'a [f64],
     pub qdd: &'a [f64],
-    /// Joint torques and forces.
-    pub tau: &'a [f64],
+    /// Actuator efforts: a robot's joint torques and forces, a mechanism's actuator forces
+    /// and torques.
+    pub effort: &'a [f64],
+    /// Actuator rates: a robot's joint velocities, a mechanism's `J x'`.
+    pub rate: &'a [f64],
 }
 
 /// A largest magnitude and where it happened.
@@ -66,7 +70,7 @@ pub struct Peak {
     /// Signed value at the peak.
     pub value: f64,
     pub time: f64,
-    /// Joint positions at that time.
+    /// Coordinates at that time.
     pub q: Vec<f64>,
 }
 
@@ -120,40 +124,209 @@ pub struct Electrical {
     pub copper_loss: f64,
 }
 
-/// What one joint's actuator has to deliver.
+/// What one actuator has to deliver.
 #[derive(Debug, Clone, PartialEq)]
 pub struct JointReport {
     pub name: String,
+    /// Largest effort (torque or force).
     pub peak_torque: Peak,
+    /// RMS effort over the run (trapezoidal rule).
     pub rms_torque: f64,
     pub peak_speed: Peak,
-    /// Largest `|tau qd|`, W.
+    /// Largest `|effort rate|`, W.
     pub peak_power: Peak,
-    /// Integral of `|tau qd|`, J (paper 001's energy, per joint).
+    /// Integral of `|effort rate|`, J (paper 001's energy, per actuator).
     pub energy: f64,
     pub effort: Check,
     pub velocity: Check,
     pub electrical: Option<Electrical>,
+    /// A mechanism actuator's bound from paper 000's peak model (see [`PeakModel`]).
+    pub bound: Option<f64>,
+}
+
+/// Paper 000's factors of a mechanism's peak actuator force, each its maximum over the
+/// trajectory: `|f|max <= |D|max |H|max |x''|max + |D|max |K|max`.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct PeakModel {
+    pub d_max: f64,
+    pub h_max: f64,
+    pub xdd_max: f64,
+    pub k_max: f64,
+}
+
+impl PeakModel {
+    /// `|D|max |H|max |x''|max + |D|max |K|max`.
+    pub fn bound(&self) -> f64 {
+        self.d_max * self.h_max * self.xdd_max + self.d_max * self.k_max
+    }
 }
 
 /// The analysis of a whole trajectory.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Report {
+    /// One per actuator: a robot's joints, a mechanism's actuated leg joints.
     pub joints: Vec<JointReport>,
     pub samples: usize,
     pub duration: f64,
-    /// `E = integral of sum |tau_i qd_i| dt`, J.
+    /// `E = integral of sum |effort_a rate_a| dt`, J.
     pub energy: f64,
-    /// Largest `sum |tau_i qd_i|`, W.
+    /// Largest `sum |effort_a rate_a|`, W.
     pub peak_power: f64,
+    /// A mechanism's peak model (paper 000).
+    pub peak_model: Option<PeakModel>,
 }
 
 impl Report {
-    /// True when every joint passes its torque and speed limits.
+    /// True when every actuator passes its effort and speed limits.
     pub fn passed(&self) -> bool {
         self.joints
             .iter()
             .all(|j| j.effort.passed() && j.velocity.passed())
+    }
+}
+
+/// What an analysis knows of one actuator before the run.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Actuator {
+    pub name: String,
+    pub effort_limit: Option<f64>,
+    pub velocity_limit: Option<f64>,
+    /// How the actuator is driven (a DC motor gets electrical figures) and its gear ratio.
+    pub drive: Drive,
+    pub gear_ratio: f64,
+}
+
+impl Actuator {
+    /// A robot's joints, each its own actuator.
+    pub fn joints(robot: &Robot) -> Vec<Actuator> {
+        robot
+            .joints
+            .iter()
+            .map(|j| Actuator {
+                name: j.name.clone(),
+                effort_limit: j.limits.effort,
+                velocity_limit: j.limits.velocity,
+                drive: j.actuator.drive,
+                gear_ratio: j.actuator.gear_ratio,
+            })
+            .collect()
+    }
+
+    /// Actuators known by name only (a mechanism's: no limits, no motor model).
+    pub fn named(names: Vec<String>) -> Vec<Actuator> {
+        names
+            .into_iter()
+            .map(|name| Actuator {
+                name,
+                effort_limit: None,
+                velocity_limit: None,
+                drive: Drive::Torque,
+                gear_ratio: 1.0,
+            })
+            .collect()
+    }
+}
+
+/// The reductions of a run, sample by sample: peaks, and integrals by the trapezoidal rule.
+pub(crate) struct Reduction {
+    actuators: Vec<Actuator>,
+    joints: Vec<JointReport>,
+    square_sums: Vec<f64>,
+    samples: usize,
+    dt: f64,
+    energy: f64,
+    peak_power: f64,
+}
+
+impl Reduction {
+    pub(crate) fn new(actuators: Vec<Actuator>, trajectory: &Trajectory) -> Reduction {
+        let joints = actuators
+            .iter()
+            .map(|a| JointReport {
+                name: a.name.clone(),
+                peak_torque: Peak::default(),
+                rms_torque: 0.0,
+                peak_speed: Peak::default(),
+                peak_power: Peak::default(),
+                energy: 0.0,
+                effort: Check::NoLimit,
+                velocity: Check::NoLimit,
+                electrical: matches!(a.drive, Drive::DcMotor { .. }).then(Electrical::default),
+                bound: None,
+            })
+            .collect();
+        Reduction {
+            square_sums: vec![0.0; actuators.len()],
+            actuators,
+            joints,
+            samples: trajectory.samples(),
+            dt: 1.0 / trajectory.sample_rate,
+            energy: 0.0,
+            peak_power: 0.0,
+        }
+    }
+
+    /// Adds sample `k` of the run.
+    pub(crate) fn add(&mut self, k: usize, s: &Instant<'_>) {
+        // Trapezoidal weights: half at both ends.
+        let w = if k == 0 || k + 1 == self.samples {
+            0.5 * self.dt
+        } else {
+            self.dt
+        };
+        let (t, q) = (s.t, s.q);
+        let mut power = 0.0;
+        for (i, j) in self.joints.iter_mut().enumerate() {
+            let (tau, rate) = (s.effort[i], s.rate[i]);
+            let p = (tau * rate).abs();
+            power += p;
+            j.energy += w * p;
+            j.peak_torque.update(tau, t, q);
+            j.peak_speed.update(rate, t, q);
+            j.peak_power.update(p, t, q);
+            self.square_sums[i] += w * tau * tau;
+            let gear = self.actuators[i].gear_ratio;
+            if let (
+                Some(e),
+                Drive::DcMotor {
+                    resistance,
+                    torque_constant,
+                    viscous,
+                },
+            ) = (&mut j.electrical, self.actuators[i].drive)
+            {
+                let current = (tau / gear + viscous * gear * rate) / torque_constant;
+                let voltage = resistance * current + torque_constant * gear * rate;
+                e.peak_current.update(current, t, q);
+                e.peak_voltage.update(voltage, t, q);
+                e.energy += w * (voltage * current).max(0.0);
+                e.copper_loss += w * resistance * current * current;
+            }
+        }
+        self.energy += w * power;
+        self.peak_power = self.peak_power.max(power);
+    }
+
+    pub(crate) fn finish(mut self, trajectory: &Trajectory) -> Report {
+        let span = (self.dt * (self.samples.max(2) - 1) as f64).max(f64::MIN_POSITIVE);
+        for ((j, a), sum) in self
+            .joints
+            .iter_mut()
+            .zip(&self.actuators)
+            .zip(&self.square_sums)
+        {
+            j.rms_torque = (sum / span).sqrt();
+            j.effort = Check::of(j.peak_torque.value, a.effort_limit);
+            j.velocity = Check::of(j.peak_speed.value, a.velocity_limit);
+        }
+        Report {
+            joints: self.joints,
+            samples: self.samples,
+            duration: trajectory.duration,
+            energy: self.energy,
+            peak_power: self.peak_power,
+            peak_model: None,
+        }
     }
 }
 
@@ -168,85 +341,21 @@ pub fn analyze(
     let n = robot.dof();
     let (mut q, mut qd, mut qdd, mut tau) =
         (vec![0.0; n], vec![0.0; n], vec![0.0; n], vec![0.0; n]);
-    let mut joints: Vec<JointReport> = robot
-        .joints
-        .iter()
-        .map(|j| JointReport {
-            name: j.name.clone(),
-            peak_torque: Peak::default(),
-            rms_torque: 0.0,
-            peak_speed: Peak::default(),
-            peak_power: Peak::default(),
-            energy: 0.0,
-            effort: Check::NoLimit,
-            velocity: Check::NoLimit,
-            electrical: matches!(j.actuator.drive, Drive::DcMotor { .. }).then(Electrical::default),
-        })
-        .collect();
-    let samples = trajectory.samples();
-    let dt = 1.0 / trajectory.sample_rate;
-    let (mut energy, mut peak_power) = (0.0, 0.0f64);
-    let mut square_sums = vec![0.0; n];
-    for k in 0..samples {
+    let mut reduction = Reduction::new(Actuator::joints(robot), trajectory);
+    for k in 0..trajectory.samples() {
         let t = trajectory.time(k);
         trajectory.sample(t, &mut q, &mut qd, &mut qdd);
         dynamics.inverse_dynamics(&q, &qd, &qdd, &mut tau);
-        observe(&Instant {
+        let instant = Instant {
             t,
             q: &q,
             qd: &qd,
             qdd: &qdd,
-            tau: &tau,
-        });
-        // Trapezoidal weights: half at both ends.
-        let w = if k == 0 || k + 1 == samples {
-            0.5 * dt
-        } else {
-            dt
+            effort: &tau,
+            rate: &qd,
         };
-        let mut power = 0.0;
-        for (i, j) in joints.iter_mut().enumerate() {
-            let p = (tau[i] * qd[i]).abs();
-            power += p;
-            j.energy += w * p;
-            j.peak_torque.update(tau[i], t, &q);
-            j.peak_speed.update(qd[i], t, &q);
-            j.peak_power.update(p, t, &q);
-            square_sums[i] += w * tau[i] * tau[i];
-            let actuator = &robot.joints[i].actuator;
-            if let (
-                Some(e),
-                Drive::DcMotor {
-                    resistance,
-                    torque_constant,
-                    viscous,
-                },
-            ) = (&mut j.electrical, actuator.drive)
-            {
-                let gear = actuator.gear_ratio;
-                let current = (tau[i] / gear + viscous * gear * qd[i]) / torque_constant;
-                let voltage = resistance * current + torque_constant * gear * qd[i];
-                e.peak_current.update(current, t, &q);
-                e.peak_voltage.update(voltage, t, &q);
-                e.energy += w * (voltage * current).max(0.0);
-                e.copper_loss += w * resistance * current * current;
-            }
-        }
-        energy += w * power;
-        peak_power = peak_power.max(power);
+        observe(&instant);
+        reduction.add(k, &instant);
     }
-    let span = (dt * (samples.max(2) - 1) as f64).max(f64::MIN_POSITIVE);
-    for (i, j) in joints.iter_mut().enumerate() {
-        j.rms_torque = (square_sums[i] / span).sqrt();
-        let limits = &robot.joints[i].limits;
-        j.effort = Check::of(j.peak_torque.value, limits.effort);
-        j.velocity = Check::of(j.peak_speed.value, limits.velocity);
-    }
-    Report {
-        joints,
-        samples,
-        duration: trajectory.duration,
-        energy,
-        peak_power,
-    }
+    reduction.finish(trajectory)
 }

@@ -1,15 +1,19 @@
-//! `dyngen analyze` and `dyngen simulate`: a trajectory through the analyses, written as a
-//! summary table on stdout, a CSV of every time series and SVG plots in the output folder.
+//! `dyngen analyze` and `dyngen simulate` on a robot or a parallel mechanism: a trajectory
+//! through the analyses, written as a summary table on stdout, a CSV of every time series and
+//! SVG plots in the output folder. A robot's joints are both its coordinates and its
+//! actuators; a mechanism moves its platform coordinates with the actuators of its legs.
 
 use super::plot::{Series, chart};
-use super::{Failure, write_out};
+use super::{Failure, Inputs, write_out};
 use crate::analysis::ctc::{self, Gains};
-use crate::analysis::{self, Check, Peak, RuntimeDynamics};
-use crate::model::Robot;
-use crate::trajectory::Trajectory;
+use crate::analysis::{self, Check, Dynamics, Instant, Peak, Report, RuntimeDynamics};
+use crate::parallel::PoseError;
+use crate::parallel::analysis::{self as pa, Stopped};
+use crate::parallel::runtime::Runtime;
+use crate::system::System;
 use std::fmt::Write as _;
 use std::io::{BufWriter, Write};
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 /// Runs with more samples than this print a progress line every tenth.
 const PROGRESS_FROM: usize = 200_000;
@@ -17,27 +21,228 @@ const PROGRESS_FROM: usize = 200_000;
 /// Plots keep about this many points per series.
 const PLOT_POINTS: usize = 4000;
 
-pub type Inputs = super::Inputs<Robot>;
-
-pub(super) fn create(path: &Path) -> Result<BufWriter<std::fs::File>, Failure> {
-    std::fs::File::create(path)
-        .map(BufWriter::new)
-        .map_err(|e| Failure::invalid(format!("{}: error: cannot write: {e}", path.display())))
+/// What `dyngen simulate` was asked for.
+pub struct SimulateOptions {
+    pub kp: Vec<f64>,
+    pub kd: Vec<f64>,
+    pub dt: f64,
+    /// Relative error of the controller's masses and inertias.
+    pub mismatch: f64,
+    /// The controller's model leaves the joint friction out.
+    pub unmodelled_friction: bool,
+    /// Initial position error per coordinate.
+    pub offset: Vec<f64>,
 }
 
-pub(super) fn io_error(path: &Path) -> impl Fn(std::io::Error) -> Failure + '_ {
-    move |e| Failure::invalid(format!("{}: error: cannot write: {e}", path.display()))
+/// The names a study's tables, CSV columns and plots use for one kind of system.
+struct Words {
+    kind: &'static str,
+    /// Symbol of a coordinate, of an actuator's effort and rate (a robot's rate is `qd`).
+    coordinate: &'static str,
+    effort: &'static str,
+    rate: Option<&'static str>,
+    /// Header of the per-actuator and per-coordinate tables.
+    actuator: &'static str,
+    coordinate_title: &'static str,
+    /// The efforts' plot file and the units of the plots.
+    effort_plot: &'static str,
+    effort_unit: &'static str,
+    coordinate_unit: &'static str,
+    rate_unit: &'static str,
+    /// The power sum as a formula.
+    power: &'static str,
+}
+
+impl Words {
+    fn of(system: &System) -> Words {
+        match system {
+            System::Robot(_) => Words {
+                kind: "robot",
+                coordinate: "q",
+                effort: "tau",
+                rate: None,
+                actuator: "joint",
+                coordinate_title: "joint",
+                effort_plot: "torque.svg",
+                effort_unit: "N m | N",
+                coordinate_unit: "rad | m",
+                rate_unit: "rad/s | m/s",
+                power: "|tau_i qd_i|",
+            },
+            System::Mechanism(_) => Words {
+                kind: "mechanism",
+                coordinate: "x",
+                effort: "f",
+                rate: Some("rate"),
+                actuator: "actuator",
+                coordinate_title: "coordinate",
+                effort_plot: "actuator_forces.svg",
+                effort_unit: "N | N m",
+                coordinate_unit: "m | rad",
+                rate_unit: "m/s | rad/s",
+                power: "|f_a q_a'|",
+            },
+        }
+    }
+}
+
+/// The system's dynamics and how generalised forces become actuator efforts.
+enum Plant {
+    Robot(RuntimeDynamics),
+    Mechanism(Box<Runtime>),
+}
+
+impl Plant {
+    fn new(system: &System) -> Plant {
+        match system {
+            System::Robot(r) => Plant::Robot(RuntimeDynamics::new(r)),
+            System::Mechanism(m) => Plant::Mechanism(Box::new(Runtime::new(m))),
+        }
+    }
+
+    fn dynamics(&self) -> &dyn Dynamics {
+        match self {
+            Plant::Robot(d) => d,
+            Plant::Mechanism(rt) => rt.as_ref(),
+        }
+    }
+
+    /// The actuator efforts for generalised forces `tau` at `q`: a robot's are `tau` itself,
+    /// a mechanism's the least-norm `f = D tau`.
+    fn efforts(&self, q: &[f64], tau: &[f64]) -> Result<Vec<f64>, PoseError> {
+        match self {
+            Plant::Robot(_) => Ok(tau.to_vec()),
+            Plant::Mechanism(rt) => rt.actuator_forces(q, tau),
+        }
+    }
+}
+
+fn actuator_names(system: &System) -> Vec<String> {
+    match system {
+        System::Robot(r) => r.joint_names().into_iter().map(str::to_owned).collect(),
+        System::Mechanism(m) => m.actuator_names(),
+    }
+}
+
+/// One CSV column: its header and which entry of which of the row's fields it holds.
+struct Column {
+    header: String,
+    field: usize,
+    index: usize,
+}
+
+/// The CSV columns: `per_coordinate` fields for each coordinate and `per_actuator` fields for
+/// each actuator (each a symbol and its field), joint by joint for a robot, whose joints are
+/// both.
+fn columns(
+    system: &System,
+    per_coordinate: &[(&str, usize)],
+    per_actuator: &[(&str, usize)],
+) -> Vec<Column> {
+    let column = |(symbol, field): &(&str, usize), name: &str, index| Column {
+        header: format!("{symbol}[{}]", csv_field(name)),
+        field: *field,
+        index,
+    };
+    let coordinates = system.coordinate_names();
+    match system {
+        System::Robot(_) => (coordinates.iter().enumerate())
+            .flat_map(|(i, n)| {
+                (per_coordinate.iter().chain(per_actuator)).map(move |f| column(f, n, i))
+            })
+            .collect(),
+        System::Mechanism(m) => {
+            let actuators = m.actuator_names();
+            let coordinate_columns = (coordinates.iter().enumerate())
+                .flat_map(|(i, n)| per_coordinate.iter().map(move |f| column(f, n, i)));
+            let actuator_columns = (actuators.iter().enumerate())
+                .flat_map(|(a, n)| per_actuator.iter().map(move |f| column(f, n, a)));
+            coordinate_columns.chain(actuator_columns).collect()
+        }
+    }
+}
+
+/// A CSV file written row by row; the first write error is kept and reported at the end.
+struct Csv {
+    path: PathBuf,
+    file: BufWriter<std::fs::File>,
+    columns: Vec<Column>,
+    line: String,
+    error: Option<std::io::Error>,
+}
+
+impl Csv {
+    fn create(path: PathBuf, columns: Vec<Column>) -> Result<Csv, Failure> {
+        let file = std::fs::File::create(&path)
+            .map(BufWriter::new)
+            .map_err(|e| cannot_write(&path, e))?;
+        let mut csv = Csv {
+            path,
+            file,
+            columns,
+            line: String::from("t"),
+            error: None,
+        };
+        for c in &csv.columns {
+            write!(csv.line, ",{}", c.header).expect("writing to a String");
+        }
+        csv.flush_line();
+        Ok(csv)
+    }
+
+    fn row(&mut self, t: f64, fields: &[&[f64]]) {
+        self.line.clear();
+        write!(self.line, "{t}").expect("writing to a String");
+        for c in &self.columns {
+            write!(self.line, ",{}", fields[c.field][c.index]).expect("writing to a String");
+        }
+        self.flush_line();
+    }
+
+    fn flush_line(&mut self) {
+        if let Err(e) = writeln!(self.file, "{}", self.line) {
+            self.error.get_or_insert(e);
+        }
+    }
+
+    fn finish(mut self) -> Result<PathBuf, Failure> {
+        match self.error.take() {
+            Some(e) => Err(cannot_write(&self.path, e)),
+            None => self
+                .file
+                .flush()
+                .map_err(|e| cannot_write(&self.path, e))
+                .map(|()| self.path),
+        }
+    }
+}
+
+fn cannot_write(path: &Path, e: std::io::Error) -> Failure {
+    Failure::invalid(format!("{}: error: cannot write: {e}", path.display()))
+}
+
+/// A joint name inside a CSV header: no commas, quotes or line breaks.
+fn csv_field(name: &str) -> String {
+    name.chars()
+        .map(|c| {
+            if c == ',' || c == '"' || c.is_control() {
+                '_'
+            } else {
+                c
+            }
+        })
+        .collect()
 }
 
 /// A progress line on stderr at every tenth of a long run.
-pub(super) struct Progress {
+struct Progress {
     total: usize,
     next: usize,
     what: &'static str,
 }
 
 impl Progress {
-    pub(super) fn new(total: usize, what: &'static str) -> Self {
+    fn new(total: usize, what: &'static str) -> Self {
         Progress {
             total,
             next: total / 10,
@@ -45,7 +250,7 @@ impl Progress {
         }
     }
 
-    pub(super) fn tick(&mut self, done: usize) {
+    fn tick(&mut self, done: usize) {
         if self.total > PROGRESS_FROM && done >= self.next {
             eprintln!(
                 "{}: {}% ({done} of {})",
@@ -58,21 +263,25 @@ impl Progress {
     }
 }
 
-/// Per-joint plot series, thinned to about [`PLOT_POINTS`].
-pub(super) struct Plots {
+/// Plot series of several kinds, one per coordinate or actuator, thinned to about
+/// [`PLOT_POINTS`].
+struct Plots {
     stride: usize,
     series: Vec<Vec<Vec<(f64, f64)>>>,
 }
 
 impl Plots {
-    pub(super) fn new(kinds: usize, dof: usize, samples: usize) -> Self {
+    fn new(samples: usize) -> Self {
         Plots {
             stride: samples.div_ceil(PLOT_POINTS).max(1),
-            series: vec![vec![Vec::new(); dof]; kinds],
+            series: Vec::new(),
         }
     }
 
-    pub(super) fn push(&mut self, k: usize, t: f64, values: &[&[f64]]) {
+    fn push(&mut self, k: usize, t: f64, values: &[&[f64]]) {
+        if self.series.is_empty() {
+            self.series = values.iter().map(|v| vec![Vec::new(); v.len()]).collect();
+        }
         if k.is_multiple_of(self.stride) {
             for (kind, v) in values.iter().enumerate() {
                 for (i, &x) in v.iter().enumerate() {
@@ -82,109 +291,97 @@ impl Plots {
         }
     }
 
-    pub(super) fn draw(
+    /// Draws each kind, `(file, title, unit, names)`, into `dir`; returns the files.
+    fn draw(
         &self,
-        kind: usize,
-        path: &Path,
-        title: &str,
-        unit: &str,
-        names: &[&str],
-    ) -> Result<(), Failure> {
-        let series: Vec<Series<'_>> = names
-            .iter()
-            .zip(&self.series[kind])
-            .map(|(label, points)| Series { label, points })
-            .collect();
-        chart(path, title, unit, &series).map_err(Failure::invalid)
+        dir: &Path,
+        system: &str,
+        plots: &[(&str, &str, &str, &[String])],
+    ) -> Result<Vec<PathBuf>, Failure> {
+        let mut files = Vec::new();
+        for (kind, (file, title, unit, names)) in plots.iter().enumerate() {
+            let series: Vec<Series<'_>> = names
+                .iter()
+                .zip(self.series.get(kind).into_iter().flatten())
+                .map(|(label, points)| Series { label, points })
+                .collect();
+            let path = dir.join(file);
+            chart(&path, &format!("{system} — {title}"), unit, &series)
+                .map_err(Failure::invalid)?;
+            files.push(path);
+        }
+        Ok(files)
+    }
+}
+
+fn stopped(s: &Stopped) -> Failure {
+    Failure::invalid(format!(
+        "error: at t = {} s the pose x = {:?} has no solution ({:?}); the trajectory leaves the workspace",
+        s.t, s.x, s.error
+    ))
+}
+
+/// The files written, for the summary's last line.
+fn wrote(files: &[PathBuf]) -> String {
+    let names: Vec<String> = files.iter().map(|f| f.display().to_string()).collect();
+    match names.split_last() {
+        Some((last, [])) => format!("wrote {last}"),
+        Some((last, rest)) => format!("wrote {} and {last}", rest.join(", ")),
+        None => String::new(),
     }
 }
 
 pub fn analyze(inputs: &Inputs, out: &mut dyn Write) -> Result<(), Failure> {
     let Inputs {
-        system: robot,
+        system,
         trajectory,
         out_dir,
     } = inputs;
-    let names = robot.joint_names();
-    let csv_path = out_dir.join("analysis.csv");
-    let mut csv = create(&csv_path)?;
-    let mut header = String::from("t");
-    for n in &names {
-        for col in ["q", "qd", "qdd", "tau", "power"] {
-            write!(header, ",{col}[{}]", csv_field(n)).expect("writing to a String");
-        }
-    }
-    writeln!(csv, "{header}").map_err(io_error(&csv_path))?;
-    let dynamics = RuntimeDynamics::new(robot);
-    let samples = trajectory.samples();
-    let mut plots = Plots::new(3, robot.dof(), samples);
-    let mut progress = Progress::new(samples, "analyze");
+    let w = Words::of(system);
+    let names = actuator_names(system);
+    let (rate, acceleration) = (format!("{}d", w.coordinate), format!("{}dd", w.coordinate));
+    let coordinate_fields = [(w.coordinate, 0), (&*rate, 1), (&*acceleration, 2)];
+    let mut actuator_fields = vec![(w.effort, 3)];
+    actuator_fields.extend(w.rate.map(|r| (r, 4)));
+    actuator_fields.push(("power", 5));
+    let columns = columns(system, &coordinate_fields, &actuator_fields);
+    let mut csv = Csv::create(out_dir.join("analysis.csv"), columns)?;
+    let mut plots = Plots::new(trajectory.samples());
+    let mut progress = Progress::new(trajectory.samples(), "analyze");
     let mut k = 0;
-    let mut write_error = None;
-    let mut line = String::new();
-    let report = analysis::analyze(robot, &dynamics, trajectory, |s| {
-        let power: Vec<f64> = s.tau.iter().zip(s.qd).map(|(t, v)| t * v).collect();
-        line.clear();
-        write!(line, "{}", s.t).expect("writing to a String");
-        for (i, p) in power.iter().enumerate() {
-            write!(
-                line,
-                ",{},{},{},{},{p}",
-                s.q[i], s.qd[i], s.qdd[i], s.tau[i]
-            )
-            .expect("writing to a String");
-        }
-        if let Err(e) = writeln!(csv, "{line}") {
-            write_error.get_or_insert(e);
-        }
-        plots.push(k, s.t, &[s.tau, s.qd, &power]);
+    let mut observe = |s: &Instant<'_>| {
+        let power: Vec<f64> = s.effort.iter().zip(s.rate).map(|(f, r)| f * r).collect();
+        csv.row(s.t, &[s.q, s.qd, s.qdd, s.effort, s.rate, &power]);
+        plots.push(k, s.t, &[s.effort, s.rate, &power]);
         k += 1;
         progress.tick(k);
-    });
-    if let Some(e) = write_error {
-        return Err(io_error(&csv_path)(e));
-    }
-    csv.flush().map_err(io_error(&csv_path))?;
-    let plot_files = [
-        ("torque.svg", "Joint torques and forces", "N m | N"),
-        ("velocity.svg", "Joint velocities", "rad/s | m/s"),
-        ("power.svg", "Joint power tau qd", "W"),
-    ];
-    for (kind, (file, title, unit)) in plot_files.iter().enumerate() {
-        plots.draw(
-            kind,
-            &out_dir.join(file),
-            &format!("{} — {title}", robot.name),
-            unit,
-            &names,
-        )?;
-    }
-    let mut text = summary(robot, trajectory, &report);
-    writeln!(
-        text,
-        "\nwrote {} and {}",
-        csv_path.display(),
-        plot_files
-            .iter()
-            .map(|(f, ..)| out_dir.join(f).display().to_string())
-            .collect::<Vec<_>>()
-            .join(", ")
-    )
-    .expect("writing to a String");
+    };
+    let report = match system {
+        System::Robot(r) => {
+            analysis::analyze(r, &RuntimeDynamics::new(r), trajectory, &mut observe)
+        }
+        System::Mechanism(m) => {
+            pa::analyze(&Runtime::new(m), trajectory, &mut observe).map_err(|s| stopped(&s))?
+        }
+    };
+    let mut files = vec![csv.finish()?];
+    files.extend(plots.draw(
+        out_dir,
+        system.name(),
+        &[
+            (
+                w.effort_plot,
+                "actuator torques and forces",
+                w.effort_unit,
+                &names,
+            ),
+            ("velocity.svg", "actuator velocities", w.rate_unit, &names),
+            ("power.svg", "actuator power", "W", &names),
+        ],
+    )?);
+    let mut text = summary(system, &w, trajectory.sample_rate, &report);
+    writeln!(text, "\n{}", wrote(&files)).expect("writing to a String");
     write_out(out, text.trim_end())
-}
-
-/// A joint name inside a CSV header: no commas, quotes or line breaks.
-pub(super) fn csv_field(name: &str) -> String {
-    name.chars()
-        .map(|c| {
-            if c == ',' || c == '"' || c.is_control() {
-                '_'
-            } else {
-                c
-            }
-        })
-        .collect()
 }
 
 fn check_text(c: Check) -> String {
@@ -199,14 +396,16 @@ fn peak_text(p: &Peak) -> String {
     format!("{:>10.4} @ {:.3} s", p.value, p.time)
 }
 
-fn summary(robot: &Robot, trajectory: &Trajectory, report: &analysis::Report) -> String {
+fn summary(system: &System, w: &Words, sample_rate: f64, report: &Report) -> String {
+    let bound = |b: Option<f64>| b.map_or(String::new(), |b| format!(" {b:>16.6}"));
     let mut s = format!(
-        "robot `{}`: {} samples over {} s at {} Hz\n\n{:<12} {:>24} {:>10} {:>24} {:>24} {:>11}  {:<18} {:<18}\n",
-        robot.name,
+        "{} `{}`: {} samples over {} s at {} Hz\n\n{:<14} {:>24} {:>10} {:>24} {:>24} {:>11}  {:<18} {:<18}{}\n",
+        w.kind,
+        system.name(),
         report.samples,
-        trajectory.duration,
-        trajectory.sample_rate,
-        "joint",
+        report.duration,
+        sample_rate,
+        w.actuator,
         "peak torque/force",
         "rms",
         "peak speed",
@@ -214,11 +413,16 @@ fn summary(robot: &Robot, trajectory: &Trajectory, report: &analysis::Report) ->
         "energy (J)",
         "effort limit",
         "velocity limit",
+        if report.peak_model.is_some() {
+            format!(" {:>16}", "peak model bound")
+        } else {
+            String::new()
+        },
     );
     for j in &report.joints {
         writeln!(
             s,
-            "{:<12} {:>24} {:>10.4} {:>24} {:>24} {:>11.4}  {:<18} {:<18}",
+            "{:<14} {:>24} {:>10.4} {:>24} {:>24} {:>11.4}  {:<18} {:<18}{}",
             j.name,
             peak_text(&j.peak_torque),
             j.rms_torque,
@@ -227,38 +431,34 @@ fn summary(robot: &Robot, trajectory: &Trajectory, report: &analysis::Report) ->
             j.energy,
             check_text(j.effort),
             check_text(j.velocity),
+            bound(j.bound),
         )
         .expect("writing to a String");
     }
-    let motors: Vec<_> = report
-        .joints
-        .iter()
-        .filter_map(|j| j.electrical.as_ref().map(|e| (j, e)))
-        .collect();
-    if !motors.is_empty() {
+    electrical(&mut s, report);
+    if let Some(m) = &report.peak_model {
+        let overall = report
+            .joints
+            .iter()
+            .fold(0.0f64, |a, j| a.max(j.peak_torque.value.abs()));
         writeln!(
             s,
-            "\n{:<12} {:>24} {:>24} {:>12} {:>12}",
-            "DC motor", "peak current (A)", "peak voltage (V)", "drawn (J)", "copper (J)"
+            "\npeak model (paper 000): |f|max <= |D|max |H|max |x''|max + |D|max |K|max\n  = {:.6} x {:.6} x {:.6} + {:.6} x {:.6} = {:.6}, actual |f|max = {:.6} ({})",
+            m.d_max,
+            m.h_max,
+            m.xdd_max,
+            m.d_max,
+            m.k_max,
+            m.bound(),
+            overall,
+            if overall <= m.bound() { "within the bound" } else { "ABOVE the bound: the velocity terms it drops matter here" }
         )
         .expect("writing to a String");
-        for (j, e) in motors {
-            writeln!(
-                s,
-                "{:<12} {:>24} {:>24} {:>12.4} {:>12.4}",
-                j.name,
-                peak_text(&e.peak_current),
-                peak_text(&e.peak_voltage),
-                e.energy,
-                e.copper_loss
-            )
-            .expect("writing to a String");
-        }
     }
     writeln!(
         s,
-        "\nmechanical energy E = integral of sum |tau_i qd_i| dt = {:.6} J; peak total power {:.4} W",
-        report.energy, report.peak_power
+        "\nmechanical energy E (paper 001) = integral of sum {} dt = {:.6} J; peak total power {:.4} W",
+        w.power, report.energy, report.peak_power
     )
     .expect("writing to a String");
     let unlimited = report
@@ -267,96 +467,170 @@ fn summary(robot: &Robot, trajectory: &Trajectory, report: &analysis::Report) ->
         .filter(|j| j.effort == Check::NoLimit || j.velocity == Check::NoLimit)
         .count();
     let verdict = match (report.passed(), unlimited) {
-        (false, _) => "some joint exceeds its effort or velocity limit (FAIL above)".to_owned(),
-        (true, 0) => "every joint within its effort and velocity limits".to_owned(),
+        (false, _) => format!(
+            "some {} exceeds its effort or velocity limit (FAIL above)",
+            w.actuator
+        ),
+        (true, 0) => format!("every {} within its effort and velocity limits", w.actuator),
         (true, k) => format!(
-            "no limit exceeded; {k} of {} joints lack an effort or velocity limit in the description",
-            report.joints.len()
+            "no limit exceeded; {k} of {} {}s lack an effort or velocity limit in the description",
+            report.joints.len(),
+            w.actuator
         ),
     };
     writeln!(s, "{verdict}").expect("writing to a String");
     s
 }
 
-/// What `dyngen simulate` was asked for.
-pub struct SimulateOptions {
-    pub kp: Vec<f64>,
-    pub kd: Vec<f64>,
-    pub dt: f64,
-    /// Relative error of the controller's masses and inertias.
-    pub mismatch: f64,
-    /// The controller's model leaves the joint friction out.
-    pub unmodelled_friction: bool,
-    /// Initial position error per joint.
-    pub offset: Vec<f64>,
+/// The DC motors' table, when there are any.
+fn electrical(s: &mut String, report: &Report) {
+    let motors: Vec<_> = report
+        .joints
+        .iter()
+        .filter_map(|j| j.electrical.as_ref().map(|e| (j, e)))
+        .collect();
+    if motors.is_empty() {
+        return;
+    }
+    writeln!(
+        s,
+        "\n{:<14} {:>24} {:>24} {:>12} {:>12}",
+        "DC motor", "peak current (A)", "peak voltage (V)", "drawn (J)", "copper (J)"
+    )
+    .expect("writing to a String");
+    for (j, e) in motors {
+        writeln!(
+            s,
+            "{:<14} {:>24} {:>24} {:>12.4} {:>12.4}",
+            j.name,
+            peak_text(&e.peak_current),
+            peak_text(&e.peak_voltage),
+            e.energy,
+            e.copper_loss
+        )
+        .expect("writing to a String");
+    }
+}
+
+/// The controller's model of `system`: masses and inertias off by `mismatch`, friction left
+/// out when `unmodelled_friction`; `None` when it is the plant itself.
+fn controller(system: &System, o: &SimulateOptions) -> Option<Plant> {
+    if o.mismatch == 0.0 && !o.unmodelled_friction {
+        return None;
+    }
+    let (k, friction) = (o.mismatch, o.unmodelled_friction);
+    Some(Plant::new(&match system {
+        System::Robot(r) => System::Robot(ctc::controller_model(r, k, friction)),
+        System::Mechanism(m) => System::Mechanism(ctc::controller_mechanism(m, k, friction)),
+    }))
 }
 
 pub fn simulate(inputs: &Inputs, o: &SimulateOptions, out: &mut dyn Write) -> Result<(), Failure> {
     let Inputs {
-        system: robot,
+        system,
         trajectory,
         out_dir,
     } = inputs;
-    let n = robot.dof();
-    let names = robot.joint_names();
-    let plant = RuntimeDynamics::new(robot);
-    let model = RuntimeDynamics::new(&ctc::controller_model(
-        robot,
-        o.mismatch,
-        o.unmodelled_friction,
-    ));
-    let csv_path = out_dir.join("simulation.csv");
-    let mut csv = create(&csv_path)?;
-    let mut header = String::from("t");
-    for name in &names {
-        for col in ["q", "q_desired", "error", "tau"] {
-            write!(header, ",{col}[{}]", csv_field(name)).expect("writing to a String");
-        }
-    }
-    writeln!(csv, "{header}").map_err(io_error(&csv_path))?;
+    let w = Words::of(system);
+    let (coordinates, names) = (system.coordinate_names(), actuator_names(system));
+    let desired = format!("{}_desired", w.coordinate);
+    let columns = columns(
+        system,
+        &[(w.coordinate, 0), (&desired, 1), ("error", 2)],
+        &[(w.effort, 3)],
+    );
+    let mut csv = Csv::create(out_dir.join("simulation.csv"), columns)?;
     let steps = (trajectory.duration / o.dt).round() as usize;
-    let mut plots = Plots::new(2, n, steps + 1);
+    let mut plots = Plots::new(steps + 1);
     let mut progress = Progress::new(steps + 1, "simulate");
-    let (mut k, mut write_error, mut line) = (0, None, String::new());
+    let mut peak = vec![0.0f64; names.len()];
+    let (mut k, mut failure) = (0, None);
     let gains = Gains {
         kp: o.kp.clone(),
         kd: o.kd.clone(),
     };
-    let tracking = ctc::simulate(&plant, &model, trajectory, &gains, o.dt, &o.offset, |s| {
-        line.clear();
-        write!(line, "{}", s.t).expect("writing to a String");
-        for i in 0..s.q.len() {
-            write!(
-                line,
-                ",{},{},{},{}",
-                s.q[i], s.q_desired[i], s.error[i], s.tau[i]
-            )
-            .expect("writing to a String");
-        }
-        if let Err(e) = writeln!(csv, "{line}") {
-            write_error.get_or_insert(e);
-        }
-        plots.push(k, s.t, &[s.error, s.tau]);
-        k += 1;
-        progress.tick(k);
-    });
-    if let Some(e) = write_error {
-        return Err(io_error(&csv_path)(e));
+    let plant = Plant::new(system);
+    let model = controller(system, o);
+    let model = model.as_ref().unwrap_or(&plant).dynamics();
+    let tracking = ctc::simulate(
+        plant.dynamics(),
+        model,
+        trajectory,
+        &gains,
+        o.dt,
+        &o.offset,
+        |s| {
+            let f = plant.efforts(s.q, s.tau).unwrap_or_else(|e| {
+                failure.get_or_insert(Stopped {
+                    t: s.t,
+                    x: s.q.to_vec(),
+                    error: e,
+                });
+                vec![f64::NAN; peak.len()]
+            });
+            for (p, v) in peak.iter_mut().zip(&f) {
+                *p = p.max(v.abs());
+            }
+            csv.row(s.t, &[s.q, s.q_desired, s.error, &f]);
+            plots.push(k, s.t, &[s.error, &f]);
+            k += 1;
+            progress.tick(k);
+        },
+    );
+    let mut files = vec![csv.finish()?];
+    if let Some(s) = failure {
+        return Err(stopped(&s));
     }
-    csv.flush().map_err(io_error(&csv_path))?;
-    let title = format!("{} — computed-torque tracking error", robot.name);
-    plots.draw(
-        0,
-        &out_dir.join("tracking_error.svg"),
-        &title,
-        "rad | m",
-        &names,
-    )?;
-    let title = format!("{} — computed-torque joint torques", robot.name);
-    plots.draw(1, &out_dir.join("torque.svg"), &title, "N m | N", &names)?;
+    // A plant that left the workspace stops with NaN: say where the path itself leaves it.
+    if let (System::Mechanism(m), false) = (system, tracking.finite) {
+        pa::analyze(&Runtime::new(m), trajectory, |_| {}).map_err(|s| stopped(&s))?;
+    }
+    files.extend(plots.draw(
+        out_dir,
+        system.name(),
+        &[
+            (
+                "tracking_error.svg",
+                "computed-torque tracking error",
+                w.coordinate_unit,
+                &coordinates,
+            ),
+            (
+                w.effort_plot,
+                "computed-torque actuator efforts",
+                w.effort_unit,
+                &names,
+            ),
+        ],
+    )?);
+    let mut s = tracking_table(system, &w, o, &tracking, &names, &peak);
+    writeln!(s, "\n{}", wrote(&files)).expect("writing to a String");
+    write_out(out, s.trim_end())?;
+    if tracking.finite {
+        Ok(())
+    } else {
+        Err(Failure::invalid("error: the simulation diverged"))
+    }
+}
+
+/// The summary of a simulation: gains and errors per coordinate, peak effort per actuator.
+fn tracking_table(
+    system: &System,
+    w: &Words,
+    o: &SimulateOptions,
+    tracking: &ctc::Tracking,
+    names: &[String],
+    peak: &[f64],
+) -> String {
     let mut s = format!(
-        "robot `{}`: computed-torque control, {} RK4 steps of {} s, mismatch {}, friction {}\n\n{:<12} {:>8} {:>8} {:>14} {:>14} {:>14} {:>14}\n",
-        robot.name,
+        "{} `{}`: computed-torque control{}, {} RK4 steps of {} s, mismatch {}, friction {}\n\n{:<14} {:>8} {:>8} {:>14} {:>14} {:>14}\n",
+        w.kind,
+        system.name(),
+        if system.mechanism().is_some() {
+            " in platform coordinates"
+        } else {
+            ""
+        },
         tracking.steps,
         o.dt,
         o.mismatch,
@@ -365,27 +639,35 @@ pub fn simulate(inputs: &Inputs, o: &SimulateOptions, out: &mut dyn Write) -> Re
         } else {
             "modelled"
         },
-        "joint",
+        w.coordinate_title,
         "K_P",
         "K_D",
         "max |e|",
         "rms e",
-        "final e",
-        "peak |tau|"
+        "final e"
     );
-    for (i, name) in names.iter().enumerate() {
+    for (i, c) in system.coordinate_names().iter().enumerate() {
         writeln!(
             s,
-            "{:<12} {:>8} {:>8} {:>14.6e} {:>14.6e} {:>14.6e} {:>14.4}",
-            name,
+            "{:<14} {:>8} {:>8} {:>14.6e} {:>14.6e} {:>14.6e}",
+            c,
             o.kp[i],
             o.kd[i],
             tracking.max_error[i],
             tracking.rms_error[i],
-            tracking.final_error[i],
-            tracking.peak_torque[i]
+            tracking.final_error[i]
         )
         .expect("writing to a String");
+    }
+    writeln!(
+        s,
+        "\n{:<14} {:>14}",
+        w.actuator,
+        format!("peak |{}|", w.effort)
+    )
+    .expect("writing to a String");
+    for (a, p) in names.iter().zip(peak) {
+        writeln!(s, "{a:<14} {p:>14.6}").expect("writing to a String");
     }
     if !tracking.finite {
         writeln!(
@@ -394,18 +676,5 @@ pub fn simulate(inputs: &Inputs, o: &SimulateOptions, out: &mut dyn Write) -> Re
         )
         .expect("writing to a String");
     }
-    writeln!(
-        s,
-        "\nwrote {}, {} and {}",
-        csv_path.display(),
-        out_dir.join("tracking_error.svg").display(),
-        out_dir.join("torque.svg").display()
-    )
-    .expect("writing to a String");
-    write_out(out, s.trim_end())?;
-    if tracking.finite {
-        Ok(())
-    } else {
-        Err(Failure::invalid("error: the simulation diverged"))
-    }
+    s
 }

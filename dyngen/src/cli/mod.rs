@@ -5,14 +5,11 @@
 
 mod analyze;
 mod eval;
-mod parallel;
 mod plot;
 
 use crate::generate::{Options, ScalarType};
 use crate::limits;
 use crate::load::{LoadError, Loaded, load_path};
-use crate::model::Robot;
-use crate::parallel::Mechanism;
 use crate::system::System;
 use crate::trajectory::Trajectory;
 use crate::trajectory::parse::{Target, load_for};
@@ -32,7 +29,7 @@ usage:
                                          write the generated Rust module
   dyngen stats PATH                      operation counts of every generated function
   dyngen analyze PATH TRAJECTORY [--out DIR] [--max-samples N]
-                                         peak, RMS, power, energy and limit check per joint;
+                                         peak, RMS, power, energy and limit check per actuator;
                                          writes DIR/analysis.csv and torque, velocity and
                                          power plots (.svg); DIR defaults to target/dyngen/ROBOT;
                                          runs of more than N samples (default 1e7) are refused
@@ -44,8 +41,8 @@ usage:
                                          writes DIR/simulation.csv, tracking_error.svg, torque.svg
 
   On a parallel mechanism, TRAJECTORY moves its platform coordinates ([[coordinate]]
-  tables); analyze reports actuator forces, paper 000's peak model and the energy, and
-  simulate tracks in platform coordinates and reports actuator forces.
+  tables); analyze reports its actuators' forces with paper 000's peak model, and simulate
+  tracks in platform coordinates; their effort plot is actuator_forces.svg.
   dyngen help                            this text
 
 exit status: 0 on success, 1 when the description or input is invalid, 2 on usage errors";
@@ -146,17 +143,14 @@ pub fn run(args: &[String], out: &mut dyn Write) -> Result<(), Failure> {
             let path = args.path()?;
             let trajectory = args.positional("TRAJECTORY file")?;
             args.finish()?;
-            let study = Study::new(&path, &trajectory, out_dir)?;
-            let t = study.trajectory();
+            let inputs = Inputs::new(&path, &trajectory, out_dir)?;
+            let t = &inputs.trajectory;
             within(
                 t.duration * t.sample_rate + 1.0,
                 max,
                 "samples of the trajectory",
             )?;
-            match study {
-                Study::Robot(inputs) => analyze::analyze(&inputs, out),
-                Study::Mechanism(inputs) => parallel::analyze(&inputs, out),
-            }
+            analyze::analyze(&inputs, out)
         }
         "simulate" => simulate(args, out),
         "help" | "--help" | "-h" => {
@@ -199,9 +193,9 @@ fn simulate(mut args: Args<'_>, out: &mut dyn Write) -> Result<(), Failure> {
             "--mismatch is the controller's relative mass error, above -1, not {mismatch}"
         )));
     }
-    let study = Study::new(&path, &trajectory, out_dir)?;
-    within(study.trajectory().duration / dt + 1.0, max, "steps of --dt")?;
-    let n = study.dof();
+    let inputs = Inputs::new(&path, &trajectory, out_dir)?;
+    within(inputs.trajectory.duration / dt + 1.0, max, "steps of --dt")?;
+    let n = inputs.system.dof();
     let options = analyze::SimulateOptions {
         kp: per_joint(kp, "--kp", 50.0, n)?,
         kd: per_joint(kd, "--kd", 100.0, n)?,
@@ -210,10 +204,7 @@ fn simulate(mut args: Args<'_>, out: &mut dyn Write) -> Result<(), Failure> {
         unmodelled_friction,
         offset: per_joint(offset, "--offset", 0.0, n)?,
     };
-    match study {
-        Study::Robot(inputs) => analyze::simulate(&inputs, &options, out),
-        Study::Mechanism(inputs) => parallel::simulate(&inputs, &options, out),
-    }
+    analyze::simulate(&inputs, &options, out)
 }
 
 /// Loads a description, printing its warnings on stderr.
@@ -226,21 +217,14 @@ fn load(path: &Path) -> Result<System, Failure> {
 }
 
 /// What `analyze` and `simulate` work on: the system, its trajectory, the output folder.
-pub struct Inputs<S> {
-    pub system: S,
+pub struct Inputs {
+    pub system: System,
     pub trajectory: Trajectory,
     pub out_dir: PathBuf,
 }
 
-// One value per command.
-#[allow(clippy::large_enum_variant)]
-enum Study {
-    Robot(Inputs<Robot>),
-    Mechanism(Inputs<Mechanism>),
-}
-
-impl Study {
-    fn new(path: &Path, trajectory: &Path, out_dir: Option<PathBuf>) -> Result<Study, Failure> {
+impl Inputs {
+    fn new(path: &Path, trajectory: &Path, out_dir: Option<PathBuf>) -> Result<Inputs, Failure> {
         let system = load(path)?;
         let trajectory = load_for(trajectory, &Target::of(&system))
             .map_err(|e| Failure::invalid(e.to_string()))?;
@@ -251,32 +235,11 @@ impl Study {
                 out_dir.display()
             ))
         })?;
-        Ok(match system {
-            System::Robot(system) => Study::Robot(Inputs {
-                system,
-                trajectory,
-                out_dir,
-            }),
-            System::Mechanism(system) => Study::Mechanism(Inputs {
-                system,
-                trajectory,
-                out_dir,
-            }),
+        Ok(Inputs {
+            system,
+            trajectory,
+            out_dir,
         })
-    }
-
-    fn dof(&self) -> usize {
-        match self {
-            Study::Robot(i) => i.system.dof(),
-            Study::Mechanism(i) => i.system.dof(),
-        }
-    }
-
-    fn trajectory(&self) -> &Trajectory {
-        match self {
-            Study::Robot(i) => &i.trajectory,
-            Study::Mechanism(i) => &i.trajectory,
-        }
     }
 }
 
