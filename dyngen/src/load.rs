@@ -168,13 +168,15 @@ fn robot(
                 ),
             );
             diagnostics.extend(r.finish());
+            return Err(LoadError::Invalid(diagnostics));
         }
     }
-    let description = match description {
-        Some(d) if !diagnostics.has_errors() => d,
-        _ => return Err(LoadError::Invalid(diagnostics)),
+    let Some(description) = description else {
+        return Err(LoadError::Invalid(diagnostics));
     };
-    let (robot, found) = validate(&description);
+    // The front end's errors and validation's are reported together.
+    let read = !diagnostics.has_errors();
+    let (robot, found) = validate(&description, read);
     diagnostics.extend(found);
     match robot {
         Some(robot) => Ok(Loaded {

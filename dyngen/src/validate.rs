@@ -17,8 +17,11 @@ use crate::sym::Numeric;
 use std::collections::BTreeMap;
 
 /// Validates a description and builds the model. The model is `Some` exactly when there is no
-/// error; warnings may accompany it.
-pub fn validate(desc: &Description) -> (Option<Robot>, Diagnostics) {
+/// error; warnings may accompany it. A description the front end could not read `complete`ly
+/// (it refused some value) gets every local check, so that one pass reports all, but none of
+/// the whole-model ones (the tree, the effective inertias), which a table or value left out
+/// would mislead; its model is `None`.
+pub fn validate(desc: &Description, complete: bool) -> (Option<Robot>, Diagnostics) {
     let mut r = Reporter::new(desc.file.clone());
     let name = robot_name(desc, &mut r);
     let gravity = match &desc.gravity {
@@ -27,8 +30,11 @@ pub fn validate(desc: &Description) -> (Option<Robot>, Diagnostics) {
     };
     let links = check_links(desc, &mut r);
     let joints = check_joints(desc, &links, &mut r);
-    let tree = check_tree(desc, &links, &joints, &mut r);
     let loads = check_loads(desc, &links, &mut r);
+    if !complete {
+        return (None, r.finish());
+    }
+    let tree = check_tree(desc, &links, &joints, &mut r);
     if r.has_errors() {
         return (None, r.finish());
     }
@@ -49,10 +55,48 @@ pub fn validate(desc: &Description) -> (Option<Robot>, Diagnostics) {
             ),
         );
     }
+    if let (Some(robot), false) = (&robot, r.has_errors()) {
+        check_effective_inertia(desc, robot, &mut r);
+    }
     if r.has_errors() {
         return (None, r.finish());
     }
     (robot, r.finish())
+}
+
+/// Every joint must move some mass or inertia (its rotor's included): a joint whose effective
+/// inertia `M_ii` vanishes makes `M(q)` singular and forward dynamics undefined. `M_ii` is
+/// looked at in three poses, so that a joint which moves mass everywhere but at home passes;
+/// it counts as zero below 64 eps of the largest diagonal entry, where `M` is singular in f64.
+fn check_effective_inertia(desc: &Description, robot: &Robot, r: &mut Reporter) {
+    let model = crate::algo::prepare::Model::new(robot);
+    let n = robot.dof();
+    let mut moves = vec![false; n];
+    for pose in [0.0, 0.7, -1.3] {
+        let q: Vec<f64> = (0..n).map(|i| pose * (1.0 + 0.37 * i as f64)).collect();
+        let m = crate::algo::mass_matrix(&Numeric, &model, &q);
+        let largest = (0..n).map(|i| m[i][i]).fold(0.0, f64::max);
+        for (i, moved) in moves.iter_mut().enumerate() {
+            *moved |= m[i][i] > 64.0 * f64::EPSILON * largest;
+        }
+    }
+    for (joint, _) in robot.joints.iter().zip(&moves).filter(|(_, m)| !**m) {
+        let span = desc
+            .joints
+            .iter()
+            .find(|j| j.name.value == joint.name)
+            .map_or(desc.name.span.clone(), |j| j.name.span.clone());
+        r.error(
+            span,
+            format!(
+                "joint {:?} moves no mass: its effective inertia M_ii is zero in every pose",
+                joint.name
+            ),
+        )
+        .with_hint(
+            "give the links it moves a mass and inertia, or the joint an actuator rotor_inertia; without them M(q) is singular and forward dynamics undefined",
+        );
+    }
 }
 
 fn robot_name(desc: &Description, r: &mut Reporter) -> String {

@@ -134,18 +134,31 @@ fn joint_limits_are_ordinary_configurations() {
     }
 }
 
-/// A link with no mass and no rotor at the end of a chain makes M singular: the reference
-/// refuses, and the generated forward dynamics returns non-finite values (documented in its
-/// doc comment) instead of panicking. A tiny but positive mass is fine.
+/// A link with no mass and no rotor at the end of a chain makes M singular in every pose:
+/// validation refuses the joint that moves it, at its name, with a hint (the generated forward
+/// dynamics would return non-finite values). A tiny but positive mass is fine, and so is a
+/// massless link whose joint has a rotor.
 #[test]
-fn singular_mass_matrix_gives_non_finite_forward_dynamics() {
-    let robot = load_text("arm.toml", &arm(2.0, 0.01, 0.0));
-    assert_eq!(robot.joints[1].body.mass, 0.0, "the last link is massless");
-    let (q, qd, tau) = ([0.3, 0.2], [0.1, 0.1], [1.0, 1.0]);
-    assert!(r::forward_dynamics(&robot, &q, &qd, &tau).is_err());
-    let qdd = eval(&robot, "forward_dynamics", &q, &qd, &[0.0; 2], &tau);
-    assert!(qdd.iter().any(|x| !x.is_finite()), "{qdd:?}");
-
+fn a_joint_that_moves_no_mass_is_refused() {
+    let path = std::path::Path::new("arm.toml");
+    let text = arm(2.0, 0.01, 0.0);
+    let err = dyngen::load::load_str(path, &text).unwrap_err().to_string();
+    let at = text.find("name = \"j2\"").unwrap() + "name = ".len();
+    let line = text[..at].lines().count();
+    assert!(
+        err.contains(&format!("arm.toml:{line}:"))
+            && err.contains("joint \"j2\" moves no mass")
+            && err.contains("rotor_inertia"),
+        "{err}"
+    );
+    assert!(!err.contains("\"j1\""), "{err}");
+    let rotor = text.replacen(
+        "name = \"j2\"",
+        "name = \"j2\"\nactuator = { gear_ratio = 10, rotor_inertia = 1e-5 }",
+        1,
+    );
+    assert!(dyngen::load::load_str(path, &rotor).is_ok());
+    let (q, qd) = ([0.3, 0.2], [0.1, 0.1]);
     let tiny = load_text("arm.toml", &arm(2.0, 0.01, 1e-9));
     let qdd = eval(&tiny, "forward_dynamics", &q, &qd, &[0.0; 2], &[0.0, 0.0]);
     assert!(qdd.iter().all(|x| x.is_finite()), "{qdd:?}");

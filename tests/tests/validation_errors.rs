@@ -405,3 +405,26 @@ fn a_continuous_joints_ignored_limits_are_not_also_an_error() {
         "lower limit 1 is not below upper limit -1",
     );
 }
+
+/// A value the front end refuses (a misspelt key, a number beyond the bound) and a broken
+/// rule elsewhere are reported in one pass, the front end's first; the tree is not checked
+/// then, as a table left out would make it look disconnected.
+#[test]
+fn front_end_and_validation_errors_are_reported_together() {
+    let text = robot("axis = [0, 0, 0]\n").replace("mass = 1.0", "mass = 1.0\nmas = 2.0");
+    let d = diagnostics("both.toml", &text);
+    let errors: Vec<(&str, &str)> = d
+        .iter()
+        .filter(|(_, s, _, _)| *s == Severity::Error)
+        .map(|(at, _, m, _)| (at.as_str(), m.as_str()))
+        .collect();
+    assert_eq!(errors.len(), 2, "{errors:#?}");
+    assert!(errors[0].1.contains("unknown key `mas`"), "{errors:#?}");
+    assert!(errors[1].1.contains("has a zero axis"), "{errors:#?}");
+    let text = robot("").replace("parent = \"base\"", "parnet = \"base\"");
+    let d = diagnostics("tree.toml", &text);
+    assert!(
+        d.iter().all(|(_, _, m, _)| !m.contains("not connected")),
+        "{d:#?}"
+    );
+}
