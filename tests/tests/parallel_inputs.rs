@@ -493,3 +493,48 @@ fn euler_case_says_fixed_or_moving_axes() {
         ],
     );
 }
+
+fn twin_lift() -> String {
+    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("robots/twin_lift.toml");
+    std::fs::read_to_string(path).expect("twin_lift")
+}
+
+/// At z = 0 the twin lift's two legs lie along x and hold nothing vertically: a home pose
+/// there was accepted, and the reference and the analyses started from a singular pose.
+#[test]
+fn a_home_pose_at_an_actuation_singularity_is_refused() {
+    let text = twin_lift();
+    let singular = text.replacen("home = [0, 0.4]", "home = [0, 0]", 1);
+    assert_ne!(text, singular);
+    let line = 1 + text.lines().position(|l| l.starts_with("home = ")).unwrap();
+    let e = parse_str(Path::new("twin.toml"), &singular)
+        .unwrap_err()
+        .to_string();
+    assert_has(
+        &e,
+        &[
+            &format!("twin.toml:{line}:8: error: the home pose is at an actuation singularity"),
+            "hint: choose a home pose where the actuation Jacobian has full rank",
+        ],
+    );
+    assert!(parse_str(Path::new("twin.toml"), &text).is_ok());
+}
+
+/// Two legs in one place (same kind, base and platform points) are refused at the second.
+#[test]
+fn a_leg_that_repeats_another_is_refused() {
+    let text = twin_lift();
+    let line = text.lines().position(|l| l == "name = \"right\"").unwrap();
+    let twin = text.replacen("base = [0.3, 0, 0]", "base = [-0.3, 0, 0]", 1);
+    assert_ne!(text, twin);
+    let e = parse_str(Path::new("twin.toml"), &twin)
+        .unwrap_err()
+        .to_string();
+    assert_has(
+        &e,
+        &[
+            &format!("twin.toml:{line}:1: error: leg \"right\" repeats leg \"left\""),
+            "give each leg its own base or platform point",
+        ],
+    );
+}

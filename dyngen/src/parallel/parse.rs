@@ -139,10 +139,20 @@ fn read(doc: &mut TableReader<'_, '_>, r: &mut Reporter) -> Option<Mechanism> {
             if let Some(first) = names.iter().find(|n| n.value == leg.name) {
                 let (line, _) = r.file().line_col(first.span.start);
                 r.error(
-                    span,
+                    span.clone(),
                     format!("leg {:?} is named twice (first on line {line})", leg.name),
                 )
                 .with_hint("give every leg its own name");
+            }
+            if let Some(twin) = legs.iter().find(|l: &&Leg| same_place(l, &leg)) {
+                r.error(
+                    span,
+                    format!(
+                        "leg {:?} repeats leg {:?}: the same kind, base and platform points and axis",
+                        leg.name, twin.name
+                    ),
+                )
+                .with_hint("two legs in one place move as one; give each leg its own base or platform point");
             }
             names.push(Sp::new(leg.name.clone(), t.span.clone()));
             legs.push(leg);
@@ -218,6 +228,81 @@ fn check_home(mech: &Mechanism, span: &Span, r: &mut Reporter) {
             return;
         }
     }
+    let pivot = actuation_pivot(mech, &mech.home);
+    if pivot < HOME_PIVOT_MARGIN {
+        r.error(
+            span.clone(),
+            format!(
+                "the home pose is at an actuation singularity: the actuators do not hold every coordinate there (smallest relative pivot of J^T J: {})",
+                number(pivot)
+            ),
+        )
+        .with_hint("choose a home pose where the actuation Jacobian has full rank (the reference and the analyses start from it)");
+    }
+}
+
+/// Two legs that would lie on each other (to 1e-9 m or rad).
+fn same_place(a: &Leg, b: &Leg) -> bool {
+    let near = |u: Vec3, v: Vec3| geom::norm(geom::sub(u, v)) <= 1e-9;
+    a.kind == b.kind
+        && near(a.base, b.base)
+        && near(a.platform, b.platform)
+        && (a.kind.spinless() || near(a.axis, b.axis))
+}
+
+/// The smallest pivot of `J^T J` at the home pose, relative to its diagonal entry, that
+/// `check` accepts: above the generated solve's margin (`dynamics::PIVOT_MARGIN`), as `J`
+/// here comes from central differences of the legs' inverse kinematics (step
+/// [`HOME_STEP`]).
+pub const HOME_PIVOT_MARGIN: f64 = 1e-6;
+const HOME_STEP: f64 = 1e-6;
+
+/// The actuated joints' values at `x`, leg by leg.
+fn actuated_joints(mech: &Mechanism, x: &[f64]) -> Vec<f64> {
+    let config = kinematics::configuration(&Numeric, mech, x);
+    (mech.legs.iter().zip(&config.legs))
+        .flat_map(|(leg, pose)| leg.actuated.iter().map(|a| pose.joints[a.joint]))
+        .collect()
+}
+
+/// The smallest relative pivot of the `L D L^T` of `J^T J` (as the generated solve takes
+/// it, without pivoting), `J` the actuation Jacobian at `x` by central differences; 0 when
+/// `J` loses rank or is not finite there.
+fn actuation_pivot(mech: &Mechanism, x: &[f64]) -> f64 {
+    let n = x.len();
+    let columns: Vec<Vec<f64>> = (0..n)
+        .map(|k| {
+            let (mut plus, mut minus) = (x.to_vec(), x.to_vec());
+            plus[k] += HOME_STEP;
+            minus[k] -= HOME_STEP;
+            let (p, m) = (actuated_joints(mech, &plus), actuated_joints(mech, &minus));
+            p.iter()
+                .zip(&m)
+                .map(|(p, m)| (p - m) / (2.0 * HOME_STEP))
+                .collect()
+        })
+        .collect();
+    let normal: Vec<Vec<f64>> = (0..n)
+        .map(|i| {
+            (0..n)
+                .map(|j| columns[i].iter().zip(&columns[j]).map(|(a, b)| a * b).sum())
+                .collect()
+        })
+        .collect();
+    let (mut l, mut d) = (vec![vec![0.0; n]; n], vec![0.0; n]);
+    let mut smallest = f64::INFINITY;
+    for j in 0..n {
+        d[j] = normal[j][j] - (0..j).map(|k| l[j][k] * l[j][k] * d[k]).sum::<f64>();
+        let relative = d[j] / normal[j][j];
+        if !(relative > 0.0 && relative.is_finite()) {
+            return 0.0;
+        }
+        smallest = smallest.min(relative);
+        for i in j + 1..n {
+            l[i][j] = (normal[i][j] - (0..j).map(|k| l[i][k] * l[j][k] * d[k]).sum::<f64>()) / d[j];
+        }
+    }
+    smallest
 }
 
 /// A vector read with `vec3`, refused when an entry is not finite or beyond the magnitude
