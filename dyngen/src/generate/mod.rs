@@ -91,10 +91,13 @@ pub type FunctionCounts = Vec<(&'static str, Counts)>;
 /// The generated module as formatted source with its header.
 pub fn generate(system: &System, options: &Options) -> Result<Generated, GenerateError> {
     let module = system.module();
-    let (tokens, counts, warnings) = assemble(&module, options)?;
-    let file: syn::File = syn::parse2(tokens).expect("emitted tokens are a valid file");
+    let mut pieces = Pieces::default();
+    let (shell, counts, warnings) = assemble(&module, options, &mut |traced, float, depth| {
+        pieces.format(traced, float, options.math, depth)
+    })?;
+    let shell: syn::File = syn::parse2(shell).expect("emitted tokens are a valid file");
     let mut code = header(&module, options, &counts);
-    code.push_str(&prettyplease::unparse(&file));
+    pieces.splice(&prettyplease::unparse(&shell), &mut code);
     Ok(Generated {
         code,
         warnings,
@@ -108,8 +111,68 @@ pub fn tokens(
     system: &System,
     options: &Options,
 ) -> Result<(TokenStream, Vec<String>), GenerateError> {
-    let (tokens, _, warnings) = assemble(&system.module(), options)?;
+    let (tokens, _, warnings) = assemble(&system.module(), options, &mut |traced, float, _| {
+        functions(traced, float, options.math)
+    })?;
     Ok((tokens, warnings))
+}
+
+/// Functions formatted one at a time, each in its module's nesting (so prettyplease breaks
+/// its lines as in the whole file), and the marker item that stands for each in the module
+/// shell: syn's tree of the whole module (850 MB for a 64-DOF chain) never exists at once.
+#[derive(Default)]
+struct Pieces {
+    formatted: Vec<String>,
+}
+
+impl Pieces {
+    /// Marker name of piece `k`.
+    fn marker(k: usize) -> proc_macro2::Ident {
+        format_ident!("DYNGEN_PIECE_{k}")
+    }
+
+    /// Emits and formats every function at `depth` modules deep; returns the markers.
+    fn format(
+        &mut self,
+        traced: &[Traced],
+        float: Float,
+        math: Math,
+        depth: usize,
+    ) -> (TokenStream, FunctionCounts) {
+        let (mut markers, mut counts, mut uses_sign) = (TokenStream::new(), Vec::new(), false);
+        for t in traced {
+            let f = emit::function(t, float, math);
+            let marker = Self::marker(self.formatted.len());
+            markers.extend(quote!(const #marker: () = ();));
+            self.formatted.push(Self::unparse(f.tokens, depth));
+            counts.push((t.name, f.counts));
+            uses_sign |= f.uses_sign;
+        }
+        if uses_sign {
+            markers.extend(sign_function(float));
+        }
+        (markers, counts)
+    }
+
+    /// `item` formatted inside `depth` modules, without their lines.
+    fn unparse(item: TokenStream, depth: usize) -> String {
+        let wrapped = (0..depth).fold(item, |inner, _| quote!(mod m { #inner }));
+        let file: syn::File = syn::parse2(wrapped).expect("emitted tokens are a valid item");
+        let text = prettyplease::unparse(&file);
+        let lines: Vec<&str> = text.lines().collect();
+        lines[depth..lines.len() - depth].join("\n")
+    }
+
+    /// Appends the formatted `shell` to `code` with each marker line replaced by its piece.
+    fn splice(self, shell: &str, code: &mut String) {
+        for line in shell.lines() {
+            let piece = (line.trim_start().strip_prefix("const DYNGEN_PIECE_"))
+                .and_then(|rest| rest.strip_suffix(": () = ();"))
+                .and_then(|k| k.parse::<usize>().ok());
+            code.push_str(piece.map_or(line, |k| &self.formatted[k]));
+            code.push('\n');
+        }
+    }
 }
 
 /// The module name, and a warning when the system's own name had to change.
@@ -131,9 +194,12 @@ fn module_name(module: &Module, options: &Options) -> Result<(String, Vec<String
     }
 }
 
+/// The module's tokens around its functions, which `body` gives for a scalar type and a
+/// nesting depth (1 in the module, 2 in its `f32` submodule).
 fn assemble(
     module: &Module,
     options: &Options,
+    body: &mut dyn FnMut(&[Traced], Float, usize) -> (TokenStream, FunctionCounts),
 ) -> Result<(TokenStream, FunctionCounts, Vec<String>), GenerateError> {
     let (name, warnings) = module_name(module, options)?;
     let name = format_ident!("{name}");
@@ -142,15 +208,15 @@ fn assemble(
         ScalarType::F32 => (Float::F32, None),
         ScalarType::Both => (Float::F64, Some(Float::F32)),
     };
-    let (body, counts) = functions(&module.traced, primary, options.math);
+    let (functions, counts) = body(&module.traced, primary, 1);
     let shared = &module.shared;
     let nested = nested.map(|float| {
-        let (body, _) = functions(&module.traced, float, options.math);
+        let (functions, _) = body(&module.traced, float, 2);
         quote! {
             /// The same functions in single precision.
             pub mod f32 {
                 use super::#shared;
-                #body
+                #functions
             }
         }
     });
@@ -166,13 +232,14 @@ fn assemble(
         #case
         pub mod #name {
             #items
-            #body
+            #functions
             #nested
         }
     };
     Ok((tokens, counts, warnings))
 }
 
+/// Every function's tokens, in order.
 fn functions(traced: &[Traced], float: Float, math: Math) -> (TokenStream, FunctionCounts) {
     let mut body = TokenStream::new();
     let mut counts = Vec::new();
@@ -184,24 +251,29 @@ fn functions(traced: &[Traced], float: Float, math: Math) -> (TokenStream, Funct
         uses_sign |= f.uses_sign;
     }
     if uses_sign {
-        let ty = match float {
-            Float::F64 => quote!(f64),
-            Float::F32 => quote!(f32),
-        };
-        body.extend(quote! {
-            /// -1, 0 or 1: the direction of Coulomb friction.
-            fn sign(x: #ty) -> #ty {
-                if x > 0.0 {
-                    1.0
-                } else if x < 0.0 {
-                    -1.0
-                } else {
-                    0.0
-                }
-            }
-        });
+        body.extend(sign_function(float));
     }
     (body, counts)
+}
+
+/// The sign function Coulomb friction calls.
+fn sign_function(float: Float) -> TokenStream {
+    let ty = match float {
+        Float::F64 => quote!(f64),
+        Float::F32 => quote!(f32),
+    };
+    quote! {
+        /// -1, 0 or 1: the direction of Coulomb friction.
+        fn sign(x: #ty) -> #ty {
+            if x > 0.0 {
+                1.0
+            } else if x < 0.0 {
+                -1.0
+            } else {
+                0.0
+            }
+        }
+    }
 }
 
 fn header(module: &Module, options: &Options, counts: &[(&str, Counts)]) -> String {
