@@ -194,12 +194,15 @@ fn module_name(module: &Module, options: &Options) -> Result<(String, Vec<String
     }
 }
 
-/// The module's tokens around its functions, which `body` gives for a scalar type and a
-/// nesting depth (1 in the module, 2 in its `f32` submodule).
+/// What stands for a module's functions, given its traced rows, a scalar type and a nesting
+/// depth (1 in the module, 2 in its `f32` submodule): their tokens, or markers.
+type Functions<'a> = dyn FnMut(&[Traced], Float, usize) -> (TokenStream, FunctionCounts) + 'a;
+
+/// The module's tokens around its functions, which `body` gives.
 fn assemble(
     module: &Module,
     options: &Options,
-    body: &mut dyn FnMut(&[Traced], Float, usize) -> (TokenStream, FunctionCounts),
+    body: &mut Functions<'_>,
 ) -> Result<(TokenStream, FunctionCounts, Vec<String>), GenerateError> {
     let (name, warnings) = module_name(module, options)?;
     let name = format_ident!("{name}");

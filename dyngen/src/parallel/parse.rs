@@ -2,6 +2,7 @@
 //! is read, so every problem is reported at its line and column with a hint. The format is
 //! in `docs/FORMAT.md`, "Parallel mechanisms".
 
+use super::dynamics::{PIVOT_MARGIN, Terms};
 use super::expr::Expr;
 use super::kinematics;
 use super::model::{Actuated, Leg, LegKind, Mechanism, Wrench};
@@ -13,7 +14,7 @@ use crate::diag::{Reporter, Span, closest_name, number};
 use crate::geom::{self, Vec3};
 use crate::ident;
 use crate::model::Inertia;
-use crate::sym::Numeric;
+use crate::sym::{Id, Input, Numeric, Tracer};
 use crate::validate::check_inertial;
 use ::toml::de::DeValue;
 
@@ -238,6 +239,18 @@ fn check_home(mech: &Mechanism, span: &Span, r: &mut Reporter) {
             ),
         )
         .with_hint("choose a home pose where the actuation Jacobian has full rank (the reference and the analyses start from it)");
+        return;
+    }
+    let pivot = mass_pivot(mech, &mech.home);
+    if pivot < PIVOT_MARGIN {
+        r.error(
+            span.clone(),
+            format!(
+                "the mass matrix is singular at the home pose: a coordinate moves no mass or inertia (smallest relative pivot of M: {})",
+                number(pivot)
+            ),
+        )
+        .with_hint("give the platform its inertia tensor (an angle coordinate needs it) or the legs their bodies; the generated forward dynamics refuses such poses with MassSingular");
     }
 }
 
@@ -289,17 +302,44 @@ fn actuation_pivot(mech: &Mechanism, x: &[f64]) -> f64 {
                 .collect()
         })
         .collect();
+    smallest_pivot(&normal)
+}
+
+/// The smallest relative pivot of M at `x`, M traced as the generated code computes it and
+/// evaluated there: 0 when a coordinate moves no mass or inertia.
+fn mass_pivot(mech: &Mechanism, x: &[f64]) -> f64 {
+    let tracer = Tracer::new();
+    let ids: Vec<Id> = {
+        let inputs: Vec<_> = (0..x.len() as u16)
+            .map(|i| tracer.input(Input::Q(i)))
+            .collect();
+        let terms = Terms::new(&tracer, mech, &inputs);
+        let m = terms.mass_matrix(&tracer);
+        m.iter().flatten().map(|s| s.id).collect()
+    };
+    let values = tracer.into_graph().eval(&ids, |input| match input {
+        Input::Q(i) => x[usize::from(i)],
+        _ => f64::NAN,
+    });
+    let rows: Vec<Vec<f64>> = values.chunks(x.len()).map(<[f64]>::to_vec).collect();
+    smallest_pivot(&rows)
+}
+
+/// The smallest `d_j / a_jj` of the `L D L^T` of symmetric `a` without pivoting, as the
+/// generated solves take it; 0 when a pivot is not positive or not finite.
+fn smallest_pivot(a: &[Vec<f64>]) -> f64 {
+    let n = a.len();
     let (mut l, mut d) = (vec![vec![0.0; n]; n], vec![0.0; n]);
     let mut smallest = f64::INFINITY;
     for j in 0..n {
-        d[j] = normal[j][j] - (0..j).map(|k| l[j][k] * l[j][k] * d[k]).sum::<f64>();
-        let relative = d[j] / normal[j][j];
+        d[j] = a[j][j] - (0..j).map(|k| l[j][k] * l[j][k] * d[k]).sum::<f64>();
+        let relative = d[j] / a[j][j];
         if !(relative > 0.0 && relative.is_finite()) {
             return 0.0;
         }
         smallest = smallest.min(relative);
         for i in j + 1..n {
-            l[i][j] = (normal[i][j] - (0..j).map(|k| l[i][k] * l[j][k] * d[k]).sum::<f64>()) / d[j];
+            l[i][j] = (a[i][j] - (0..j).map(|k| l[i][k] * l[j][k] * d[k]).sum::<f64>()) / d[j];
         }
     }
     smallest
