@@ -43,6 +43,24 @@ fn adapters(out: &mut String, module: &str, path: &str) {
         )
         .unwrap();
     }
+    writeln!(
+        out,
+        "    pub fn frame(what: usize, k: usize, q: &[f64], qd: &[f64]) -> Vec<f64> {{
+        let f = {path}::Frame::ALL[k];
+        match what {{
+            0 => {{
+                let (rotation, origin) = {path}::frame_pose(&narrow(q), f);
+                let mut pose = rotation.widen();
+                pose.extend(origin.widen());
+                pose
+            }}
+            1 => {path}::frame_jacobian(&narrow(q), f).widen(),
+            2 => {path}::frame_velocity(&narrow(q), &narrow(qd), f).widen(),
+            _ => {path}::frame_bias_acceleration(&narrow(q), &narrow(qd), f).widen(),
+        }}
+    }}"
+    )
+    .unwrap();
     writeln!(out, "}}").unwrap();
 }
 
@@ -53,7 +71,7 @@ fn entry(out: &mut String, module: &str, source: &str, dof: usize) {
         .collect();
     writeln!(
         out,
-        "    Compiled {{ source: {source}, dof: {dof}, {} }},",
+        "    Compiled {{ source: {source}, dof: {dof}, {}, frame: {module}::frame }},",
         fns.join(", ")
     )
     .unwrap();

@@ -136,6 +136,15 @@ fn failure(input: &MacroInput, fallback: &str, mechanism: bool, errors: Vec<Stri
             quote! {
                 pub const DOF: usize = 0;
                 pub const JOINT_NAMES: [&str; 0] = [];
+                pub const NFRAMES: usize = 0;
+                #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+                pub enum Frame {}
+                impl Frame {
+                    pub const ALL: [Frame; 0] = [];
+                    pub fn name(self) -> &'static str {
+                        match self {}
+                    }
+                }
             },
         )
     };
@@ -147,11 +156,15 @@ fn failure(input: &MacroInput, fallback: &str, mechanism: bool, errors: Vec<Stri
         generate::ScalarType::F32 => stubs(quote!(f32)),
         _ => stubs(quote!(f64)),
     };
-    let shared = mechanism.then(|| {
+    let shared = if mechanism {
         quote!(
-            use super::PoseError;
+            pub use super::PoseError;
         )
-    });
+    } else {
+        quote!(
+            pub use super::Frame;
+        )
+    };
     let nested = (input.options.scalar == generate::ScalarType::Both).then(|| {
         let f32s = stubs(quote!(f32));
         quote!(pub mod f32 { #shared #f32s })
@@ -169,36 +182,45 @@ fn failure(input: &MacroInput, fallback: &str, mechanism: bool, errors: Vec<Stri
     }
 }
 
-/// One stub function: `pub fn name<const N: usize, ..>(_: &[T; N], ..) -> R { unreachable!() }`.
+/// One stub function: `pub fn name<const N: usize, ..>(_: &[T; N], .., _: Frame) -> R {
+/// unreachable!() }`.
 fn stub(sig: &Signature, ty: &TokenStream, fallible: bool) -> TokenStream {
-    let generic = |len: Len| format_ident!("{}", len.generic);
     let mut lens: Vec<Len> = sig.args.iter().map(|a| a.len).collect();
     lens.extend(match sig.shape {
-        Shape::Scalar => vec![],
+        Shape::Scalar | Shape::Pose => vec![],
         Shape::Vector(len) => vec![len],
         Shape::Matrix(rows, columns) => vec![rows, columns],
     });
     let mut generics: Vec<Len> = Vec::new();
     for len in lens {
-        if !generics.contains(&len) {
+        if !generics.contains(&len) && !len.is_fixed() {
             generics.push(len);
         }
     }
-    let generics = generics.into_iter().map(generic);
-    let params = sig.args.iter().map(|a| {
-        let n = generic(a.len);
-        quote!(_: &[#ty; #n])
-    });
+    let generics = generics.into_iter().map(Len::stub_tokens);
+    let mut params: Vec<TokenStream> = sig
+        .args
+        .iter()
+        .map(|a| {
+            let n = a.len.stub_tokens();
+            quote!(_: &[#ty; #n])
+        })
+        .collect();
+    if let Some(select) = sig.select {
+        let t = format_ident!("{}", select.ty);
+        params.push(quote!(_: #t));
+    }
     let ret = match sig.shape {
         Shape::Scalar => quote!(#ty),
         Shape::Vector(len) => {
-            let n = generic(len);
+            let n = len.stub_tokens();
             quote!([#ty; #n])
         }
         Shape::Matrix(rows, columns) => {
-            let (r, c) = (generic(rows), generic(columns));
+            let (r, c) = (rows.stub_tokens(), columns.stub_tokens());
             quote!([[#ty; #c]; #r])
         }
+        Shape::Pose => quote!(([[#ty; 3]; 3], [#ty; 3])),
     };
     let ret = if fallible {
         quote!(Result<#ret, PoseError>)

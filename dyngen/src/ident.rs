@@ -54,6 +54,40 @@ pub fn const_name(name: &str) -> String {
     out
 }
 
+/// UpperCamelCase enum variants derived from names, one each and all distinct: ASCII letters
+/// and digits kept, each run of other characters starts a new capitalised word, a leading
+/// digit or nothing at all gets `Frame` in front, `Self` gets `Frame` behind, and a variant
+/// met before gets `V2`, `V3`, ... behind (no underscore: the names stay UpperCamelCase).
+pub fn variant_names(names: &[String]) -> Vec<String> {
+    let mut out: Vec<String> = Vec::new();
+    for name in names {
+        let mut v = String::new();
+        let mut upper = true;
+        for c in name.chars() {
+            if c.is_ascii_alphanumeric() {
+                v.push(if upper { c.to_ascii_uppercase() } else { c });
+                upper = false;
+            } else {
+                upper = true;
+            }
+        }
+        if v.is_empty() || v.starts_with(|c: char| c.is_ascii_digit()) {
+            v.insert_str(0, "Frame");
+        }
+        if is_keyword(&v) {
+            v.push_str("Frame");
+        }
+        let base = v.clone();
+        let mut k = 2;
+        while out.contains(&v) {
+            v = format!("{base}V{k}");
+            k += 1;
+        }
+        out.push(v);
+    }
+    out
+}
+
 fn squash(name: &str, case: impl Fn(char) -> char) -> String {
     let mut out = String::new();
     let mut gap = false;
@@ -98,6 +132,26 @@ fn invisible(c: char) -> bool {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn variant_names_are_camel_case_identifiers_and_distinct() {
+        let names: Vec<String> = ["panda_link0", "tool0", "2nd", "", "self", "a b", "A_B", "é"]
+            .map(String::from)
+            .to_vec();
+        assert_eq!(
+            variant_names(&names),
+            [
+                "PandaLink0",
+                "Tool0",
+                "Frame2nd",
+                "Frame",
+                "SelfFrame",
+                "AB",
+                "ABV2",
+                "FrameV2"
+            ]
+        );
+    }
 
     #[test]
     fn comments_show_every_bidi_control_and_invisible_character_as_an_escape() {

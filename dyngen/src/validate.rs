@@ -31,6 +31,7 @@ pub fn validate(desc: &Description, complete: bool) -> (Option<Robot>, Diagnosti
     let links = check_links(desc, &mut r);
     let joints = check_joints(desc, &links, &mut r);
     let loads = check_loads(desc, &links, &mut r);
+    let extra_frames = check_frames(desc, &links, &mut r);
     if !complete {
         return (None, r.finish());
     }
@@ -41,7 +42,11 @@ pub fn validate(desc: &Description, complete: bool) -> (Option<Robot>, Diagnosti
     let Some(tree) = tree else {
         return (None, r.finish());
     };
-    let robot = build(desc, name, gravity, &links, &joints, &tree, &loads, &mut r);
+    let robot =
+        build(desc, name, gravity, &links, &joints, &tree, &loads, &mut r).map(|mut robot| {
+            add_frames(&mut robot, &extra_frames);
+            robot
+        });
     if robot
         .as_ref()
         .is_some_and(|robot| robot.dof() > limits::MAX_DOF)
@@ -141,6 +146,85 @@ fn robot_name(desc: &Description, r: &mut Reporter) -> String {
         }
     }
     sanitised
+}
+
+/// A `[[frame]]` checked: its name, the link it is fixed on, its placement on that link.
+struct ExtraFrame {
+    name: String,
+    link: String,
+    placement: Transform,
+}
+
+/// `[[frame]]` tables: a usable name that no link or other frame has, a defined link, finite
+/// numbers.
+fn check_frames(
+    desc: &Description,
+    links: &BTreeMap<String, LinkInfo>,
+    r: &mut Reporter,
+) -> Vec<ExtraFrame> {
+    let mut frames: Vec<ExtraFrame> = Vec::new();
+    for (k, frame) in desc.frames.iter().enumerate() {
+        let name = &frame.name;
+        if !check_name_length(name, "frame", r) {
+            continue;
+        }
+        let first = desc.frames[..k].iter().find(|f| f.name.value == name.value);
+        if links.contains_key(&name.value) || first.is_some() {
+            let d = r.error(
+                name.span.clone(),
+                format!("frame name {:?} is taken", name.value),
+            );
+            match first {
+                Some(f) => d.with_hint(format!(
+                    "another [[frame]] has it, at {}; every link is a frame already",
+                    location(desc, f.name.span.clone())
+                )),
+                None => d.with_hint("a link has it, and every link is a frame already: name the [[frame]] otherwise"),
+            };
+            continue;
+        }
+        if !links.contains_key(&frame.link.value) {
+            let d = r.error(
+                frame.link.span.clone(),
+                format!(
+                    "frame {:?} is on link {:?}, which is not defined",
+                    name.value, frame.link.value
+                ),
+            );
+            let names: Vec<&str> = links.keys().map(String::as_str).collect();
+            match crate::diag::closest_name(&frame.link.value, &names) {
+                Some(best) => d.with_hint(format!("did you mean {best:?}?")),
+                None => d.with_hint("give the name of the link the frame is fixed on"),
+            };
+            continue;
+        }
+        let xyz = finite3(&frame.xyz, "xyz", r);
+        let rpy = finite3(&frame.rpy, "rpy", r);
+        frames.push(ExtraFrame {
+            name: name.value.clone(),
+            link: frame.link.value.clone(),
+            placement: Transform::new(geom::snap_rotation(geom::rpy(rpy)), xyz),
+        });
+    }
+    frames
+}
+
+/// The `[[frame]]`s after the links' own frames, each on its link's body.
+fn add_frames(robot: &mut Robot, extra: &[ExtraFrame]) {
+    for f in extra {
+        let link = robot
+            .frames
+            .iter()
+            .find(|l| l.link == f.link)
+            .map(|l| (l.joint, l.offset));
+        if let Some((joint, offset)) = link {
+            robot.frames.push(Frame {
+                link: f.name.clone(),
+                joint,
+                offset: offset.then(&f.placement),
+            });
+        }
+    }
 }
 
 /// What validation keeps of one link.

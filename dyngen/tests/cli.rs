@@ -156,7 +156,13 @@ fn stats_prints_a_row_per_function() {
 #[test]
 fn eval_graph_backend_agrees_with_the_reference_backend() {
     let states = "examples/states/puma560.json";
-    let r = dyngen(&["eval", "examples/robots/puma560.toml", "--states", states]);
+    let r = dyngen(&[
+        "eval",
+        "examples/robots/puma560.toml",
+        "--states",
+        states,
+        "--frames",
+    ]);
     let g = dyngen(&[
         "eval",
         "examples/robots/puma560.toml",
@@ -164,6 +170,7 @@ fn eval_graph_backend_agrees_with_the_reference_backend() {
         states,
         "--backend",
         "graph",
+        "--frames",
     ]);
     assert!(
         r.status.success() && g.status.success(),
@@ -186,7 +193,21 @@ fn eval_graph_backend_agrees_with_the_reference_backend() {
         }
         out
     };
+    let frames = r["states"][1]["frames"].as_object().unwrap();
+    let names: Vec<&str> = frames.keys().map(String::as_str).collect();
+    assert_eq!(names.len(), 7, "{names:?}");
+    for key in [
+        "rotation",
+        "translation",
+        "jacobian",
+        "velocity",
+        "bias_acceleration",
+    ] {
+        assert!(frames["link6"].get(key).is_some(), "{key}");
+    }
+    assert_eq!(frames["link6"]["jacobian"].as_array().unwrap().len(), 6);
     let (a, b) = (flat(&r["states"]), flat(&g["states"]));
+    assert!(a.len() > 7 * 2 * 60, "{}", a.len());
     assert_eq!(a.len(), b.len());
     for (x, y) in a.iter().zip(&b) {
         assert!((x - y).abs() <= 1e-9 * x.abs().max(1.0), "{x} vs {y}");

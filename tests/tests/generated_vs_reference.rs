@@ -28,6 +28,9 @@ pub struct Compiled {
     forward_dynamics: F3,
     kinetic_energy: F2,
     potential_energy: F1,
+    /// Frame function 0 (pose), 1 (Jacobian), 2 (velocity) or 3 (bias acceleration) of
+    /// frame `k`.
+    frame: fn(usize, usize, &[f64], &[f64]) -> Vec<f64>,
 }
 
 /// Slices to the generated functions' fixed-size arrays, in either precision.
@@ -153,6 +156,39 @@ fn check(c: &Compiled, robot: &Robot, seed: u64, samples: usize, tol: f64) {
             &[r::potential_energy(robot, &q)],
             tol,
         );
+        check_frames(c, robot, &q, &qd, tol);
+    }
+}
+
+/// Every frame function of every frame at one state.
+fn check_frames(c: &Compiled, robot: &Robot, q: &[f64], qd: &[f64], tol: f64) {
+    for (k, frame) in robot.frames.iter().enumerate() {
+        let w = |f: &str| format!("{}: {f} of {:?}", robot.name, frame.link);
+        let (rotation, origin) = r::frame_pose(robot, q, k);
+        let mut pose: Vec<f64> = rotation.transpose().iter().copied().collect();
+        pose.extend(origin.iter());
+        assert_close(&w("frame_pose"), &(c.frame)(0, k, q, qd), &pose, tol);
+        let jacobian = row_major(&r::frame_jacobian(robot, q, k));
+        assert_close(
+            &w("frame_jacobian"),
+            &(c.frame)(1, k, q, qd),
+            &jacobian,
+            tol,
+        );
+        let velocity = r::frame_velocity(robot, q, qd, k);
+        assert_close(
+            &w("frame_velocity"),
+            &(c.frame)(2, k, q, qd),
+            velocity.as_slice(),
+            tol,
+        );
+        let bias = r::frame_bias_acceleration(robot, q, qd, k);
+        assert_close(
+            &w("frame_bias_acceleration"),
+            &(c.frame)(3, k, q, qd),
+            bias.as_slice(),
+            tol,
+        );
     }
 }
 
@@ -252,6 +288,7 @@ fn f32_code_is_within_its_documented_bound() {
                 &[r::potential_energy(&robot, &q)],
                 tol,
             );
+            check_frames(c, &robot, &q, &qd, tol);
         }
     }
 }

@@ -428,3 +428,46 @@ fn front_end_and_validation_errors_are_reported_together() {
         "{d:#?}"
     );
 }
+
+/// A `[[frame]]` is fixed on its link: a taken name or an unknown link is a located error
+/// with a hint; a good one is the last frame, on the link's body, placed by its origin.
+#[test]
+fn extra_frames_are_checked_and_placed() {
+    let good = robot(
+        "origin = { xyz = [0, 0, 0.5] }\n[[frame]]\nname = \"tcp\"\nlink = \"arm\"\norigin = { xyz = [0.1, 0, 0], rpy = [0, 0, \"90 deg\"] }\n",
+    );
+    let loaded = dyngen::load_str(Path::new("f.toml"), &good).unwrap();
+    let dyngen::System::Robot(r) = loaded.system else {
+        panic!("a robot")
+    };
+    let tcp = r.frames.last().unwrap();
+    assert_eq!((tcp.link.as_str(), tcp.joint), ("tcp", Some(0)));
+    assert_eq!(tcp.offset.translation, [0.1, 0.0, 0.0]);
+    let (rotation, origin) = dyngen::reference::frame_pose(&r, &[0.0], r.frames.len() - 1);
+    assert!(
+        (origin - nalgebra::Vector3::new(0.1, 0.0, 0.5)).norm() < 1e-15,
+        "{origin}"
+    );
+    assert!((rotation[(1, 0)] - 1.0).abs() < 1e-15, "{rotation}");
+    let taken = good.replace("name = \"tcp\"", "name = \"arm\"");
+    let lines: Vec<&str> = taken.lines().collect();
+    let line = 1 + lines.iter().rposition(|l| *l == "name = \"arm\"").unwrap();
+    let (m, h) = expect_error(
+        "f.toml",
+        &taken,
+        &format!("{line}:8"),
+        "frame name \"arm\" is taken",
+    );
+    assert!(h.contains("every link is a frame already"), "{m}: {h}");
+    let unknown = good.replace("link = \"arm\"", "link = \"amr\"");
+    let (_, h) = expect_error(
+        "f.toml",
+        &unknown,
+        &format!(
+            "{}:8",
+            unknown.lines().position(|l| l == "link = \"amr\"").unwrap() + 1
+        ),
+        "frame \"tcp\" is on link \"amr\", which is not defined",
+    );
+    assert!(h.contains("did you mean \"arm\"?"), "{h}");
+}

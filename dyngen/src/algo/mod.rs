@@ -14,6 +14,7 @@
 //! | [`drive::state_derivative`] | drive laws + forward dynamics | paper 004's actuator models |
 
 pub mod drive;
+pub mod kinematics;
 pub mod prepare;
 pub mod spatial;
 

@@ -39,12 +39,24 @@ pub struct JointModel {
     pub drive: Drive,
 }
 
+/// A named frame of the description (a link, or a `[[frame]]`) fixed on a body.
+#[derive(Debug, Clone)]
+pub struct FrameModel {
+    pub name: String,
+    /// The body (joint index) that carries it, `None` for the base.
+    pub joint: Option<usize>,
+    /// The frame's axes and origin in the body frame (turned like the body's).
+    pub rot: Mat3,
+    pub trans: Vec3,
+}
+
 #[derive(Debug, Clone)]
 pub struct Model {
     pub joints: Vec<JointModel>,
     pub gravity: Vec3,
     /// Constant forces: body (joint index), point in the body frame, force in the world.
     pub forces: Vec<(usize, Vec3, Vec3)>,
+    pub frames: Vec<FrameModel>,
 }
 
 impl Model {
@@ -95,10 +107,26 @@ impl Model {
             .iter()
             .map(|f| (f.joint, geom::mat_t_vec(align[f.joint], f.point), f.force))
             .collect();
+        let frames = robot
+            .frames
+            .iter()
+            .map(|f| {
+                let at = f
+                    .joint
+                    .map_or(geom::IDENTITY, |j| geom::transpose(align[j]));
+                FrameModel {
+                    name: f.link.clone(),
+                    joint: f.joint,
+                    rot: snap(geom::mat_mul(at, f.offset.rotation)),
+                    trans: geom::mat_vec(at, f.offset.translation).map(snap_small),
+                }
+            })
+            .collect();
         Model {
             joints,
             gravity: robot.gravity,
             forces,
+            frames,
         }
     }
 

@@ -53,6 +53,32 @@ pub struct StateOutput {
     /// A mechanism's actuator forces and torques for `tau` (least-norm where redundant).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub actuator_forces: Option<Vec<f64>>,
+    /// With `--frames`: every frame of a robot by name, in `Frame` order.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub frames: Option<serde_json::Map<String, serde_json::Value>>,
+}
+
+/// One frame at one state, in root axes at the frame's origin.
+#[derive(Debug, Serialize)]
+pub struct FrameOutput {
+    /// Rows of the rotation (the frame's axes are its columns), then the origin.
+    pub rotation: Vec<Vec<f64>>,
+    pub translation: Vec<f64>,
+    /// Six rows (linear x, y, z, angular x, y, z) of DOF columns.
+    pub jacobian: Vec<Vec<f64>>,
+    pub velocity: Vec<f64>,
+    /// `J' qd`: the classical acceleration of the origin and the angular acceleration at
+    /// `qdd = 0`.
+    pub bias_acceleration: Vec<f64>,
+}
+
+/// What `dyngen eval` computes, and with what.
+pub struct EvalOptions {
+    /// Joint friction in `tau` and `qdd`.
+    pub friction: bool,
+    pub backend: Backend,
+    /// Every frame of a robot too.
+    pub frames: bool,
 }
 
 /// Which implementation computes the numbers.
@@ -67,23 +93,34 @@ pub enum Backend {
 pub fn eval(
     path: &Path,
     states: &Path,
-    friction: bool,
-    backend: Backend,
+    options: &EvalOptions,
     out: &mut dyn Write,
 ) -> Result<(), Failure> {
     let mut system = super::load(path)?;
-    if let (System::Robot(robot), false) = (&mut system, friction) {
+    if options.frames && system.mechanism().is_some() {
+        return Err(Failure::invalid(format!(
+            "{}: error: --frames is for robots; a mechanism's platform pose is its coordinates, and `actuation_jacobian` its Jacobian",
+            path.display()
+        )));
+    }
+    if let (System::Robot(robot), false) = (&mut system, options.friction) {
         for joint in &mut robot.joints {
             joint.actuator.viscous = 0.0;
             joint.actuator.coulomb = 0.0;
         }
     }
     let parsed = read_states(states)?;
-    let evaluator = Evaluator::new(&system, backend)?;
+    let evaluator = Evaluator::new(&system, options.backend)?;
     let mut results = Vec::with_capacity(parsed.len());
     for (index, state) in parsed.iter().enumerate() {
         let result = checked(state, system.dof())
-            .and_then(|(q, qd, qdd)| evaluator.state(q, qd, qdd, state.tau.as_deref()))
+            .and_then(|(q, qd, qdd)| {
+                let mut result = evaluator.state(q, qd, qdd, state.tau.as_deref())?;
+                if options.frames {
+                    result.frames = Some(evaluator.frames(q, qd));
+                }
+                Ok(result)
+            })
             .map_err(|message| {
                 Failure::invalid(format!(
                     "{}: error: state {index}: {message}",
@@ -158,7 +195,8 @@ enum Evaluator<'a> {
     /// The mechanism's reference, and the same without its load (whose difference is
     /// `F_ext`, kept out of `G`).
     Mechanism(Reference, Reference),
-    Graph(Vec<Traced>),
+    /// The traced robot module and its frame names.
+    Graph(Vec<Traced>, Vec<String>),
     /// A mechanism's graphs, with the runtime's least-norm actuator forces.
     MechanismGraph(Runtime),
 }
@@ -166,7 +204,10 @@ enum Evaluator<'a> {
 impl<'a> Evaluator<'a> {
     fn new(system: &'a System, backend: Backend) -> Result<Self, Failure> {
         match (backend, system) {
-            (Backend::Graph, System::Robot(_)) => Ok(Evaluator::Graph(system.trace())),
+            (Backend::Graph, System::Robot(r)) => Ok(Evaluator::Graph(
+                system.trace(),
+                r.frames.iter().map(|f| f.link.clone()).collect(),
+            )),
             (Backend::Graph, System::Mechanism(m)) => {
                 Ok(Evaluator::MechanismGraph(Runtime::new(m)))
             }
@@ -187,6 +228,59 @@ impl<'a> Evaluator<'a> {
                 Ok(Evaluator::Mechanism(close(m)?, close(&unloaded)?))
             }
         }
+    }
+
+    /// Every frame of a robot at `(q, qd)` (empty `qd` is zeros), by the evaluator's route.
+    fn frames(&self, q: &[f64], qd: &[f64]) -> serde_json::Map<String, serde_json::Value> {
+        let zeros = vec![0.0; q.len()];
+        let qd = if qd.is_empty() { &zeros[..] } else { qd };
+        let rows = |flat: &[f64], n: usize| flat.chunks(n).map(<[f64]>::to_vec).collect();
+        let (names, outputs): (Vec<String>, Vec<FrameOutput>) = match self {
+            Evaluator::Robot(robot) => (0..robot.frames.len())
+                .map(|k| {
+                    let (rotation, origin) = reference::frame_pose(robot, q, k);
+                    let frame = FrameOutput {
+                        rotation: rotation
+                            .row_iter()
+                            .map(|r| r.iter().copied().collect())
+                            .collect(),
+                        translation: origin.iter().copied().collect(),
+                        jacobian: self::rows(&reference::frame_jacobian(robot, q, k)),
+                        velocity: reference::frame_velocity(robot, q, qd, k)
+                            .as_slice()
+                            .to_vec(),
+                        bias_acceleration: reference::frame_bias_acceleration(robot, q, qd, k)
+                            .as_slice()
+                            .to_vec(),
+                    };
+                    (robot.frames[k].link.clone(), frame)
+                })
+                .unzip(),
+            Evaluator::Graph(traced, names) => (0..names.len())
+                .map(|k| {
+                    let call = |name: &str, args: &[&[f64]]| {
+                        find(traced, name)
+                            .call_case(k, args)
+                            .expect("a robot's frame functions have no guards")
+                    };
+                    let pose = call("frame_pose", &[q]);
+                    let frame = FrameOutput {
+                        rotation: rows(&pose[..9], 3),
+                        translation: pose[9..].to_vec(),
+                        jacobian: rows(&call("frame_jacobian", &[q]), q.len()),
+                        velocity: call("frame_velocity", &[q, qd]),
+                        bias_acceleration: call("frame_bias_acceleration", &[q, qd]),
+                    };
+                    (names[k].clone(), frame)
+                })
+                .unzip(),
+            Evaluator::Mechanism(..) | Evaluator::MechanismGraph(_) => Default::default(),
+        };
+        names
+            .into_iter()
+            .zip(outputs)
+            .map(|(name, f)| (name, serde_json::to_value(f).expect("numbers serialise")))
+            .collect()
     }
 
     /// Every quantity at one state; empty `qd`, `qdd` are zeros.
@@ -211,7 +305,7 @@ impl<'a> Evaluator<'a> {
             Evaluator::Mechanism(loaded, unloaded) => {
                 mechanism_reference(loaded, unloaded, q, &qd, &qdd, tau)
             }
-            Evaluator::Graph(traced) => graph(traced, None, q, &qd, &qdd, tau),
+            Evaluator::Graph(traced, _) => graph(traced, None, q, &qd, &qdd, tau),
             Evaluator::MechanismGraph(rt) => graph(rt.traced(), Some(rt), q, &qd, &qdd, tau),
         }
     }
@@ -246,6 +340,7 @@ fn robot_reference(
         kinetic_energy: reference::kinetic_energy(robot, q, qd),
         potential_energy: reference::potential_energy(robot, q),
         actuator_forces: None,
+        frames: None,
     })
 }
 
@@ -323,6 +418,7 @@ fn mechanism_reference(
         kinetic_energy: state.kinetic,
         potential_energy: state.potential,
         actuator_forces: Some(force_map(&state.generalized)?.as_slice().to_vec()),
+        frames: None,
     })
 }
 
@@ -364,6 +460,7 @@ fn graph(
             Some(_) => Some(run("actuator_forces", qdd)?),
             None => None,
         },
+        frames: None,
     })
 }
 

@@ -25,6 +25,8 @@ usage:
   dyngen eval PATH --states STATES.json  evaluate M, C, G, tau (and qdd) as JSON
         [--no-friction]                  leave joint friction out of tau and qdd
         [--backend reference|graph]      the interpreter (default) or the generated graphs
+        [--frames]                       also every frame's pose, Jacobian, velocity and
+                                         J'qd (a robot's links and [[frame]]s)
   dyngen generate PATH [--scalar f64|f32|both] [--module NAME] [-o FILE]
                                          write the generated Rust module
   dyngen stats PATH                      operation counts of every generated function
@@ -93,6 +95,7 @@ pub fn run(args: &[String], out: &mut dyn Write) -> Result<(), Failure> {
                 .value("--states")?
                 .ok_or_else(|| Failure::usage("eval needs --states STATES.json"))?;
             let friction = !args.flag("--no-friction");
+            let frames = args.flag("--frames");
             let backend = match args.value("--backend")?.as_deref() {
                 None | Some("reference") => eval::Backend::Reference,
                 Some("graph") => eval::Backend::Graph,
@@ -104,7 +107,12 @@ pub fn run(args: &[String], out: &mut dyn Write) -> Result<(), Failure> {
             };
             let path = args.path()?;
             args.finish()?;
-            eval::eval(&path, Path::new(&states), friction, backend, out)
+            let options = eval::EvalOptions {
+                friction,
+                backend,
+                frames,
+            };
+            eval::eval(&path, Path::new(&states), &options, out)
         }
         "generate" => {
             let scalar = match args.value("--scalar")?.as_deref() {

@@ -43,6 +43,18 @@ pub struct Description {
     pub links: Vec<LinkDesc>,
     pub joints: Vec<JointDesc>,
     pub loads: Vec<LoadDesc>,
+    /// Extra named frames (TOML `[[frame]]`: tool points, sensors).
+    pub frames: Vec<FrameDesc>,
+}
+
+/// A named frame fixed on a link: its origin and roll-pitch-yaw in the link frame.
+#[derive(Debug, Clone)]
+pub struct FrameDesc {
+    pub name: Sp<String>,
+    pub link: Sp<String>,
+    pub xyz: Sp<[f64; 3]>,
+    pub rpy: Sp<[f64; 3]>,
+    pub span: Span,
 }
 
 #[derive(Debug, Clone)]

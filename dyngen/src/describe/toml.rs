@@ -47,6 +47,13 @@ pub(crate) fn read(
         }
         t.finish(r);
     }
+    let mut frames = Vec::new();
+    for mut t in doc.array_of_tables("frame", r) {
+        if let Some(frame) = read_frame(&mut t, r) {
+            frames.push(frame);
+        }
+        t.finish(r);
+    }
     if links.is_empty() && !r.has_errors() {
         r.error(doc.span.start..doc.span.start, "no [[link]] tables")
             .with_hint("a robot has a base link and at least one moving link");
@@ -60,6 +67,30 @@ pub(crate) fn read(
         links,
         joints,
         loads,
+        frames,
+    })
+}
+
+/// `[[frame]]`: `name`, `link`, and `origin = { xyz, rpy }` in the link frame.
+fn read_frame(t: &mut TableReader<'_, '_>, r: &mut Reporter) -> Option<FrameDesc> {
+    let name = t.string("name", r);
+    let link = t.string("link", r);
+    let span = t.span.clone();
+    let (xyz, rpy) = match t.optional_table("origin", r) {
+        Some(mut o) => {
+            let xyz = o.vec3("xyz", Dimension::Length, r);
+            let rpy = o.vec3("rpy", Dimension::Angle, r);
+            o.finish(r);
+            (xyz, rpy)
+        }
+        None => (None, None),
+    };
+    Some(FrameDesc {
+        name: name?,
+        link: link?,
+        xyz: xyz.unwrap_or_else(|| Sp::new([0.0; 3], span.clone())),
+        rpy: rpy.unwrap_or_else(|| Sp::new([0.0; 3], span.clone())),
+        span,
     })
 }
 

@@ -94,6 +94,7 @@ pub fn parse(file: Arc<SourceFile>) -> (Option<Description>, Diagnostics) {
         links,
         joints,
         loads: Vec::new(),
+        frames: Vec::new(),
     });
     (description, r.finish())
 }

@@ -65,14 +65,114 @@ struct Emitter<'a> {
 /// The body and counts of one function.
 pub struct EmittedFunction {
     pub tokens: TokenStream,
+    /// The counts of the costliest case (of the one case of most functions).
     pub counts: Counts,
     pub uses_sign: bool,
 }
 
+/// The statements and result expression that compute some outputs of a traced function.
+struct Body {
+    statements: Vec<TokenStream>,
+    result: TokenStream,
+    counts: Counts,
+    uses_sign: bool,
+    live: Vec<bool>,
+}
+
 pub fn function(traced: &Traced, float: Float, math: Math) -> EmittedFunction {
+    let cases = traced.cases.len().max(1);
+    let bodies: Vec<Body> = (0..cases)
+        .map(|k| body(traced, traced.outputs_of(k), float, math))
+        .collect();
+    let float_ty = match float {
+        Float::F64 => quote!(f64),
+        Float::F32 => quote!(f32),
+    };
+    let mut unused = Vec::new();
+    let mut params: Vec<TokenStream> = traced
+        .args
+        .iter()
+        .map(|arg| {
+            let name = format_ident!("{}", arg.name);
+            if !bodies
+                .iter()
+                .any(|b| uses_arg(&traced.graph, &b.live, *arg))
+            {
+                unused.push(quote!(let _ = #name;));
+            }
+            let len = arg.len.tokens();
+            quote!(#name: &[#float_ty; #len])
+        })
+        .collect();
+    let ret = match traced.shape {
+        Shape::Scalar => quote!(#float_ty),
+        Shape::Vector(len) => {
+            let len = len.tokens();
+            quote!([#float_ty; #len])
+        }
+        Shape::Matrix(rows, cols) => {
+            let (rows, cols) = (rows.tokens(), cols.tokens());
+            quote!([[#float_ty; #cols]; #rows])
+        }
+        Shape::Pose => quote!(([[#float_ty; 3]; 3], [#float_ty; 3])),
+    };
+    let ret = if traced.guards.is_empty() {
+        ret
+    } else {
+        quote!(Result<#ret, PoseError>)
+    };
+    let costliest = (0..cases)
+        .max_by_key(|&k| bodies[k].counts.flops())
+        .unwrap_or(0);
+    let counts = bodies[costliest].counts;
+    let uses_sign = bodies.iter().any(|b| b.uses_sign);
+    let code = match traced.select {
+        None => {
+            let Body {
+                statements, result, ..
+            } = &bodies[0];
+            quote!(#(#statements)* #result)
+        }
+        Some(select) => {
+            let (arg, ty) = (
+                format_ident!("{}", select.arg),
+                format_ident!("{}", select.ty),
+            );
+            params.push(quote!(#arg: #ty));
+            let arms = traced.cases.iter().zip(&bodies).map(|(variant, b)| {
+                let variant = format_ident!("{}", variant);
+                let (statements, result) = (&b.statements, &b.result);
+                quote!(#ty::#variant => { #(#statements)* #result })
+            });
+            quote!(match #arg { #(#arms)* })
+        }
+    };
+    let mut doc = vec![format!(" {}", traced.doc), String::new()];
+    doc.push(match traced.select {
+        None => format!(" Operations: {counts}."),
+        Some(_) => format!(
+            " Operations, for the costliest case (`{}`): {counts}.",
+            traced.cases.get(costliest).map_or("", String::as_str)
+        ),
+    });
+    let name = format_ident!("{}", traced.name);
+    EmittedFunction {
+        tokens: quote! {
+            #(#[doc = #doc])*
+            pub fn #name(#(#params),*) -> #ret {
+                #(#unused)*
+                #code
+            }
+        },
+        counts,
+        uses_sign,
+    }
+}
+
+/// The statements and result of `outputs`, one case of `traced`.
+fn body(traced: &Traced, outputs: &[Id], float: Float, math: Math) -> Body {
     let graph = &traced.graph;
-    let roots: Vec<Id> = traced
-        .outputs
+    let roots: Vec<Id> = outputs
         .iter()
         .copied()
         .chain(traced.guards.iter().map(|g| g.value))
@@ -88,7 +188,7 @@ pub fn function(traced: &Traced, float: Float, math: Math) -> EmittedFunction {
     }
     let scalar_tail = traced.shape == Shape::Scalar;
     let mut is_output = vec![false; graph.len()];
-    for &o in &traced.outputs {
+    for &o in outputs {
         is_output[o as usize] = !scalar_tail;
     }
     for g in &traced.guards {
@@ -130,7 +230,7 @@ pub fn function(traced: &Traced, float: Float, math: Math) -> EmittedFunction {
             }
             _ => {
                 let deep = op.children().map(|c| e.inline_depth(c)).max().unwrap_or(0) + 1;
-                let tail = scalar_tail && traced.outputs[0] == id;
+                let tail = scalar_tail && outputs[0] == id;
                 if uses[id as usize] > 1
                     || is_output[id as usize]
                     || (deep > MAX_INLINE_DEPTH && !tail)
@@ -145,76 +245,41 @@ pub fn function(traced: &Traced, float: Float, math: Math) -> EmittedFunction {
             e.checks_of(id, &traced.guards);
         }
     }
-    let columns = traced.columns;
+    let row = |e: &Emitter<'_>, row: &[Id]| {
+        let items = row.iter().map(|&o| e.expr(o).0);
+        quote!([#(#items),*])
+    };
     let result = match traced.shape {
-        Shape::Scalar => e.expr(traced.outputs[0]).0,
-        Shape::Vector(_) => {
-            let items = traced.outputs.iter().map(|&o| e.expr(o).0);
-            quote!([#(#items),*])
-        }
+        Shape::Scalar => e.expr(outputs[0]).0,
+        Shape::Vector(_) => row(&e, outputs),
         Shape::Matrix(..) => {
-            let rows = traced.outputs.chunks(columns.max(1)).map(|row| {
-                let items = row.iter().map(|&o| e.expr(o).0);
-                quote!([#(#items),*])
-            });
+            let rows = outputs.chunks(traced.columns.max(1)).map(|r| row(&e, r));
             quote!([#(#rows),*])
         }
-    };
-    let float_ty = e.float_type();
-    let mut unused = Vec::new();
-    let params = traced.args.iter().map(|arg| {
-        let name = format_ident!("{}", arg.name);
-        if !uses_arg(graph, &live, *arg) {
-            unused.push(quote!(let _ = #name;));
-        }
-        let len = format_ident!("{}", arg.len.constant);
-        quote!(#name: &[#float_ty; #len])
-    });
-    let params: Vec<TokenStream> = params.collect();
-    let ret = match traced.shape {
-        Shape::Scalar => quote!(#float_ty),
-        Shape::Vector(len) => {
-            let len = format_ident!("{}", len.constant);
-            quote!([#float_ty; #len])
-        }
-        Shape::Matrix(rows, cols) => {
-            let (rows, cols) = (
-                format_ident!("{}", rows.constant),
-                format_ident!("{}", cols.constant),
-            );
-            quote!([[#float_ty; #cols]; #rows])
+        Shape::Pose => {
+            let rotation = outputs[..9].chunks(3).map(|r| row(&e, r));
+            let translation = row(&e, &outputs[9..12]);
+            quote!(([#(#rotation),*], #translation))
         }
     };
-    let (ret, result) = if fallible {
-        (quote!(Result<#ret, PoseError>), quote!(Ok(#result)))
+    let result = if fallible {
+        quote!(Ok(#result))
     } else {
-        (ret, result)
+        result
     };
-    let counts = Counts::of(graph, &traced.outputs);
-    let doc = [
-        format!(" {}", traced.doc),
-        String::new(),
-        format!(" Operations: {counts}."),
-    ];
-    let name = format_ident!("{}", traced.name);
     if e.slots {
         let len = Literal::usize_unsuffixed(e.next);
         let zero = e.literal(0.0).0;
+        let float_ty = e.float_type();
         e.statements
             .insert(0, quote!(let mut t: [#float_ty; #len] = [#zero; #len];));
     }
-    let statements = &e.statements;
-    EmittedFunction {
-        tokens: quote! {
-            #(#[doc = #doc])*
-            pub fn #name(#(#params),*) -> #ret {
-                #(#unused)*
-                #(#statements)*
-                #result
-            }
-        },
-        counts,
+    Body {
+        statements: e.statements,
+        result,
+        counts: Counts::of(graph, outputs),
         uses_sign,
+        live,
     }
 }
 

@@ -218,7 +218,7 @@ fn assemble(
         quote! {
             /// The same functions in single precision.
             pub mod f32 {
-                use super::#shared;
+                pub use super::#shared;
                 #functions
             }
         }

@@ -1,8 +1,9 @@
 //! A serial robot's rows of the generation contract and the items of its module (`DOF`,
 //! `JOINT_NAMES`, `joint::<NAME>`, and `STATE` where joints name drives).
 
-use super::trace::{Arg, DOF, Len, Module, Row, Run, Shape, Slot, Traced, trace};
-use crate::algo::{self, prepare::Model};
+use super::trace::{Arg, Built, DOF, Len, Module, Row, Run, Select, Shape, Slot, Traced, trace};
+use crate::algo::{self, kinematics, prepare::Model};
+use crate::ident;
 use crate::model::Robot;
 use crate::sym::{Context, Input};
 use proc_macro2::Literal;
@@ -18,6 +19,21 @@ const TAU: Arg = Arg::new("tau", Slot::Tau, DOF);
 const X: Arg = Arg::new("x", Slot::X, STATE);
 const U: Arg = Arg::new("u", Slot::U, DOF);
 
+/// The frame argument of the frame functions.
+const FRAME: Option<Select> = Some(Select {
+    arg: "f",
+    ty: "Frame",
+});
+const SIX: Len = Len::fixed("6");
+
+/// One frame function's outputs for every frame, one frame after the other.
+fn per_frame<'t>(m: &Model, frame: impl FnMut(usize) -> Vec<crate::sym::Sym<'t>>) -> Built<'t> {
+    (0..m.frames.len())
+        .flat_map(frame)
+        .collect::<Vec<_>>()
+        .into()
+}
+
 /// Every robot's functions.
 pub const ROWS: &[Row<Run<Model>>] = &[
     Row {
@@ -25,6 +41,7 @@ pub const ROWS: &[Row<Run<Model>>] = &[
         doc: "The joint-space inertia matrix M(q), full and symmetric: links, payloads and reflected rotor inertia `n^2 I_r` (composite-rigid-body algorithm).",
         args: &[Q],
         shape: Shape::Matrix(DOF, DOF),
+        select: None,
         run: |t, m, a| {
             algo::mass_matrix(&t, m, &a[0])
                 .into_iter()
@@ -38,6 +55,7 @@ pub const ROWS: &[Row<Run<Model>>] = &[
         doc: "The Christoffel-consistent Coriolis matrix C(q, qd), so that dM/dt = C + C^T (Echeandia-Wensing recursion).",
         args: &[Q, QD],
         shape: Shape::Matrix(DOF, DOF),
+        select: None,
         run: |t, m, a| {
             algo::coriolis_matrix(&t, m, &a[0], &a[1])
                 .into_iter()
@@ -51,6 +69,7 @@ pub const ROWS: &[Row<Run<Model>>] = &[
         doc: "C(q, qd) qd, the velocity-product torques (Newton-Euler with qdd = 0 and no gravity).",
         args: &[Q, QD],
         shape: Shape::Vector(DOF),
+        select: None,
         run: |t, m, a| algo::coriolis_vector(&t, m, &a[0], &a[1]).into(),
     },
     Row {
@@ -58,6 +77,7 @@ pub const ROWS: &[Row<Run<Model>>] = &[
         doc: "G(q) = dV/dq: the torques that hold the robot still against gravity and the description's constant forces.",
         args: &[Q],
         shape: Shape::Vector(DOF),
+        select: None,
         run: |t, m, a| algo::gravity(&t, m, &a[0]).into(),
     },
     Row {
@@ -65,6 +85,7 @@ pub const ROWS: &[Row<Run<Model>>] = &[
         doc: "tau = M(q) qdd + C(q, qd) qd + G(q) + friction(qd), rotor inertia included.",
         args: &[Q, QD, QDD],
         shape: Shape::Vector(DOF),
+        select: None,
         run: |t, m, a| algo::inverse_dynamics(&t, m, &a[0], &a[1], &a[2]).into(),
     },
     Row {
@@ -72,6 +93,7 @@ pub const ROWS: &[Row<Run<Model>>] = &[
         doc: "qdd = M(q)^-1 (tau - C(q, qd) qd - G(q) - friction(qd)), by a tree-sparse L^T D L factorisation of M. Where M is singular (a chain that moves no mass or rotor) the result is not finite.",
         args: &[Q, QD, TAU],
         shape: Shape::Vector(DOF),
+        select: None,
         run: |t, m, a| algo::forward_dynamics(&t, m, &a[0], &a[1], &a[2]).into(),
     },
     Row {
@@ -79,6 +101,7 @@ pub const ROWS: &[Row<Run<Model>>] = &[
         doc: "Kinetic energy 1/2 qd^T M(q) qd, rotors included.",
         args: &[Q, QD],
         shape: Shape::Scalar,
+        select: None,
         run: |t, m, a| vec![algo::kinetic_energy(&t, m, &a[0], &a[1])].into(),
     },
     Row {
@@ -86,7 +109,44 @@ pub const ROWS: &[Row<Run<Model>>] = &[
         doc: "Potential energy of gravity and the constant forces, zero with every body at the base origin.",
         args: &[Q],
         shape: Shape::Scalar,
+        select: None,
         run: |t, m, a| vec![algo::potential_energy(&t, m, &a[0])].into(),
+    },
+    Row {
+        name: "frame_pose",
+        doc: "The pose of frame `f` in the root frame: its axes as the rows of a rotation matrix (root coordinates of the frame's x, y, z in columns), then its origin.",
+        args: &[Q],
+        shape: Shape::Pose,
+        select: FRAME,
+        run: |t, m, a| per_frame(m, |f| kinematics::frame_pose(&t, m, &a[0], f)),
+    },
+    Row {
+        name: "frame_jacobian",
+        doc: "The Jacobian of frame `f`: rows are the linear velocity of its origin (x, y, z), then its angular velocity, in root axes (Pinocchio's LOCAL_WORLD_ALIGNED), per unit joint rate.",
+        args: &[Q],
+        shape: Shape::Matrix(SIX, DOF),
+        select: FRAME,
+        run: |t, m, a| per_frame(m, |f| kinematics::frame_jacobian(&t, m, &a[0], f)),
+    },
+    Row {
+        name: "frame_velocity",
+        doc: "The velocity of frame `f`, J(q) qd: its origin's linear velocity, then its angular velocity, in root axes (by the forward recursion, not through J).",
+        args: &[Q, QD],
+        shape: Shape::Vector(SIX),
+        select: FRAME,
+        run: |t, m, a| per_frame(m, |f| kinematics::frame_velocity(&t, m, &a[0], &a[1], f)),
+    },
+    Row {
+        name: "frame_bias_acceleration",
+        doc: "J'(q, qd) qd for frame `f`: the classical acceleration of its origin and its angular acceleration at qdd = 0, in root axes (Pinocchio's getFrameClassicalAcceleration), so that the frame accelerates by J qdd plus this.",
+        args: &[Q, QD],
+        shape: Shape::Vector(SIX),
+        select: FRAME,
+        run: |t, m, a| {
+            per_frame(m, |f| {
+                kinematics::frame_bias_acceleration(&t, m, &a[0], &a[1], f)
+            })
+        },
     },
 ];
 
@@ -97,6 +157,7 @@ const STATE_ROWS: &[Row<Run<Model>>] = &[
         doc: "The torques and forces the drives apply to the joints at state `x` under inputs `u` (paper 004's DC-motor and hydraulic laws; `u` itself where a joint names no drive).",
         args: &[X, U],
         shape: Shape::Vector(DOF),
+        select: None,
         run: |t, m, a| {
             let n = m.dof();
             algo::drive::actuator_forces(&t, m, &a[0][n..2 * n], &a[0][2 * n..], &a[1]).into()
@@ -107,6 +168,7 @@ const STATE_ROWS: &[Row<Run<Model>>] = &[
         doc: "x' = A(x) + B(x) u for the state x = (q, qd, p), p the hydraulic load pressures: the robot and its drives as one system (paper 004, eq. 16).",
         args: &[X, U],
         shape: Shape::Vector(STATE),
+        select: None,
         run: |t, m, a| algo::drive::state_derivative(&t, m, &a[0], &a[1]).into(),
     },
     Row {
@@ -114,6 +176,7 @@ const STATE_ROWS: &[Row<Run<Model>>] = &[
         doc: "A(x): the state derivative with every input zero.",
         args: &[X],
         shape: Shape::Vector(STATE),
+        select: None,
         run: |t, m, a| {
             let zero = vec![(&t).lit(0.0); m.dof()];
             algo::drive::state_derivative(&t, m, &a[0], &zero).into()
@@ -124,6 +187,7 @@ const STATE_ROWS: &[Row<Run<Model>>] = &[
         doc: "B(x): how each input moves the state derivative, d x' / d u (one column per joint).",
         args: &[X],
         shape: Shape::Matrix(STATE, DOF),
+        select: None,
         // The state model is affine in `u`, so its forward-mode derivative is free of `u`.
         run: |t, m, a| {
             let u: Vec<_> = (0..m.dof()).map(|j| t.input(Slot::U.at(j))).collect();
@@ -147,10 +211,24 @@ pub fn trace_all(model: &Model) -> Vec<Traced> {
         _ => model.dof(),
     };
     let drives = if model.has_drives() { STATE_ROWS } else { &[] };
+    let frames = frame_variants(model);
     ROWS.iter()
         .chain(drives)
-        .map(|row| trace(&row.sig(), len, |t, a| (row.run)(t, model, a)))
+        .map(|row| {
+            let cases = if row.select.is_some() {
+                &frames[..]
+            } else {
+                &[]
+            };
+            trace(&row.sig(), cases, len, |t, a| (row.run)(t, model, a))
+        })
         .collect()
+}
+
+/// The `Frame` variant of each frame, in order.
+fn frame_variants(model: &Model) -> Vec<String> {
+    let names: Vec<String> = model.frames.iter().map(|f| f.name.clone()).collect();
+    ident::variant_names(&names)
 }
 
 /// The robot's module, less what every kind shares.
@@ -173,10 +251,11 @@ pub fn module(robot: &Robot) -> Module {
         }
     });
     let shared = if model.has_drives() {
-        quote!({DOF, STATE})
+        quote!({DOF, Frame, STATE})
     } else {
-        quote!(DOF)
+        quote!({DOF, Frame})
     };
+    let frames = frame_items(robot, &model);
     Module {
         name: robot.name.clone(),
         doc: format!(
@@ -200,6 +279,7 @@ pub fn module(robot: &Robot) -> Module {
             pub mod joint {
                 #(#indices)*
             }
+            #frames
         },
         shared,
         summary: format!(
@@ -208,7 +288,49 @@ pub fn module(robot: &Robot) -> Module {
             robot.dof(),
             robot.joint_names().join(", ")
         ),
-        width: 18,
+        width: 23,
         traced: trace_all(&model),
+    }
+}
+
+/// `NFRAMES` and the `Frame` enum: every link (those merged by fixed joints and the root too),
+/// in the order of the model's tree, then the description's extra frames.
+fn frame_items(robot: &Robot, model: &Model) -> proc_macro2::TokenStream {
+    let count = Literal::usize_unsuffixed(model.frames.len());
+    let variants: Vec<_> = frame_variants(model)
+        .iter()
+        .map(|v| format_ident!("{v}"))
+        .collect();
+    let docs = model.frames.iter().map(|f| {
+        let on = match f.joint {
+            Some(j) => format!(
+                "on the body of joint {:?}",
+                ident::comment_safe(&robot.joints[j].name)
+            ),
+            None => "fixed to the base".to_owned(),
+        };
+        format!(" Frame {:?}, {on}.", ident::comment_safe(&f.name))
+    });
+    let names = model.frames.iter().map(|f| Literal::string(&f.name));
+    quote! {
+        /// Number of frames: every link of the description (those merged into a body by fixed
+        /// joints and the root included) and every `[[frame]]`.
+        pub const NFRAMES: usize = #count;
+        /// A frame of the robot: the links in the order of its tree (depth-first from the
+        /// root link, children in file order), then the `[[frame]]`s in file order.
+        #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+        pub enum Frame {
+            #(#[doc = #docs] #variants,)*
+        }
+        impl Frame {
+            /// Every frame, in order.
+            pub const ALL: [Frame; NFRAMES] = [#(Frame::#variants),*];
+            /// The frame's name, as the description writes it.
+            pub fn name(self) -> &'static str {
+                match self {
+                    #(Frame::#variants => #names,)*
+                }
+            }
+        }
     }
 }

@@ -6,6 +6,7 @@
 use crate::parallel::PoseError;
 use crate::sym::{Graph, Id, Input, Sym, Tracer};
 use proc_macro2::TokenStream;
+use quote::ToTokens;
 
 /// An array length of the generated code, by the module constant that holds it.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -19,6 +20,35 @@ pub struct Len {
 impl Len {
     pub const fn new(constant: &'static str, generic: &'static str) -> Len {
         Len { constant, generic }
+    }
+
+    /// A length that is a number in every module (`6` rows of a frame Jacobian).
+    pub const fn fixed(digits: &'static str) -> Len {
+        Len {
+            constant: digits,
+            generic: digits,
+        }
+    }
+
+    /// The length as written in a type: the constant's name, or the number.
+    pub fn tokens(self) -> TokenStream {
+        match self.constant.parse::<usize>() {
+            Ok(n) => proc_macro2::Literal::usize_unsuffixed(n).into_token_stream(),
+            Err(_) => quote::format_ident!("{}", self.constant).into_token_stream(),
+        }
+    }
+
+    /// The length in a macro stub: its const generic, or the number.
+    pub fn stub_tokens(self) -> TokenStream {
+        match self.generic.parse::<usize>() {
+            Ok(n) => proc_macro2::Literal::usize_unsuffixed(n).into_token_stream(),
+            Err(_) => quote::format_ident!("{}", self.generic).into_token_stream(),
+        }
+    }
+
+    /// True for a number, which needs no const generic in a stub.
+    pub fn is_fixed(self) -> bool {
+        self.constant.parse::<usize>().is_ok()
     }
 }
 
@@ -88,6 +118,17 @@ pub enum Shape {
     Vector(Len),
     /// Rows, then columns.
     Matrix(Len, Len),
+    /// A rigid pose `([[T; 3]; 3], [T; 3])`: rotation rows, then translation (12 outputs).
+    Pose,
+}
+
+/// A function that computes one of several cases, picked by a last argument of an enum type
+/// (`f: Frame`): each case has its own outputs and its own arm of a `match`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Select {
+    /// The argument's name and type.
+    pub arg: &'static str,
+    pub ty: &'static str,
 }
 
 /// What a user calls: the name, documentation, arguments and result of a function.
@@ -97,6 +138,7 @@ pub struct Signature {
     pub doc: &'static str,
     pub args: &'static [Arg],
     pub shape: Shape,
+    pub select: Option<Select>,
 }
 
 /// A check a fallible function makes before it returns: `min <= value <= max`, else `error`.
@@ -134,6 +176,9 @@ pub struct Row<R> {
     pub doc: &'static str,
     pub args: &'static [Arg],
     pub shape: Shape,
+    /// For a function of several cases, the enum argument that picks one; its `run` returns
+    /// every case's outputs, one after the other.
+    pub select: Option<Select>,
     pub run: R,
 }
 
@@ -144,6 +189,7 @@ impl<R> Row<R> {
             doc: self.doc,
             args: self.args,
             shape: self.shape,
+            select: self.select,
         }
     }
 }
@@ -155,8 +201,11 @@ pub struct Traced {
     pub doc: &'static str,
     pub args: &'static [Arg],
     pub shape: Shape,
+    pub select: Option<Select>,
+    /// The variant of each case, for a function of several (empty otherwise).
+    pub cases: Vec<String>,
     pub graph: Graph,
-    /// Output nodes, row-major for matrices.
+    /// Output nodes, row-major for matrices; every case's in turn.
     pub outputs: Vec<Id>,
     /// Columns of a matrix output.
     pub columns: usize,
@@ -165,12 +214,15 @@ pub struct Traced {
 }
 
 /// Traces one function: its arguments become graph inputs (`len` gives the value of each
-/// length constant), `run` computes its outputs and guards from them.
+/// length constant), `run` computes its outputs and guards from them; `cases` names the
+/// variant of each case of a function with a selector.
 pub fn trace(
     sig: &Signature,
+    cases: &[String],
     len: impl Fn(Len) -> usize,
     run: impl for<'t> FnOnce(&'t Tracer, &[Vec<Sym<'t>>]) -> Built<'t>,
 ) -> Traced {
+    let len = |l: Len| l.constant.parse::<usize>().unwrap_or_else(|_| len(l));
     let tracer = Tracer::new();
     let t = &tracer;
     let args: Vec<Vec<Sym<'_>>> = sig
@@ -199,6 +251,8 @@ pub fn trace(
         doc: sig.doc,
         args: sig.args,
         shape: sig.shape,
+        select: sig.select,
+        cases: cases.to_vec(),
         graph: tracer.into_graph(),
         outputs,
         columns: match sig.shape {
@@ -210,10 +264,26 @@ pub fn trace(
 }
 
 impl Traced {
+    /// The outputs of case `case` (all outputs of a function without cases).
+    pub fn outputs_of(&self, case: usize) -> &[Id] {
+        match self.cases.len() {
+            0 => &self.outputs,
+            n => {
+                let k = self.outputs.len() / n;
+                &self.outputs[case * k..(case + 1) * k]
+            }
+        }
+    }
+
     /// Evaluates the function on `f64`, guards first, as the emitted code does: the graph
     /// runtime of `dyngen eval --backend graph` and the mechanism analyses. `args` are the
     /// function's arguments in order.
     pub fn call(&self, args: &[&[f64]]) -> Result<Vec<f64>, PoseError> {
+        self.call_case(0, args)
+    }
+
+    /// [`Traced::call`] for case `case` of a function with a selector.
+    pub fn call_case(&self, case: usize, args: &[&[f64]]) -> Result<Vec<f64>, PoseError> {
         let value = |input: Input| {
             let (slot, i) = Slot::of(input);
             self.args
@@ -229,7 +299,7 @@ impl Traced {
                 return Err(g.error);
             }
         }
-        Ok(self.graph.eval(&self.outputs, value))
+        Ok(self.graph.eval(self.outputs_of(case), value))
     }
 }
 

@@ -46,6 +46,7 @@ pub const ROWS: &[Row<MechanismRun>] = &[
         doc: "Every leg's joint values at pose `x` (closed-form inverse kinematics; names in `LEG_JOINT_NAMES`).",
         args: &[POSE],
         shape: Shape::Vector(LEG_JOINTS),
+        select: None,
         run: |_, terms, _| plain(terms.leg_joints.clone()),
     },
     Row {
@@ -53,6 +54,7 @@ pub const ROWS: &[Row<MechanismRun>] = &[
         doc: "The actuated joints' values at pose `x` (names in `ACTUATOR_NAMES`).",
         args: &[POSE],
         shape: Shape::Vector(ACTUATORS),
+        select: None,
         run: |_, terms, _| plain(terms.actuators.clone()),
     },
     Row {
@@ -60,6 +62,7 @@ pub const ROWS: &[Row<MechanismRun>] = &[
         doc: "J(x): actuator rates = J xd, one row per actuator.",
         args: &[POSE],
         shape: Shape::Matrix(ACTUATORS, DOF),
+        select: None,
         run: |_, terms, _| plain(terms.jacobian.iter().flatten().copied().collect()),
     },
     Row {
@@ -67,6 +70,7 @@ pub const ROWS: &[Row<MechanismRun>] = &[
         doc: "M(x): the inertia matrix in platform coordinates, platform, leg bodies and reflected rotor inertia.",
         args: &[POSE],
         shape: Shape::Matrix(DOF, DOF),
+        select: None,
         run: |t, terms, _| plain(terms.mass_matrix(t).into_iter().flatten().collect()),
     },
     Row {
@@ -74,6 +78,7 @@ pub const ROWS: &[Row<MechanismRun>] = &[
         doc: "C(x, xd), with dM/dt = C + C^T.",
         args: &[POSE, RATE],
         shape: Shape::Matrix(DOF, DOF),
+        select: None,
         run: |t, terms, a| {
             plain(
                 terms
@@ -89,6 +94,7 @@ pub const ROWS: &[Row<MechanismRun>] = &[
         doc: "G(x) = dV/dx of gravity, legs included.",
         args: &[POSE],
         shape: Shape::Vector(DOF),
+        select: None,
         run: |t, terms, _| plain(terms.gravity(t)),
     },
     Row {
@@ -96,6 +102,7 @@ pub const ROWS: &[Row<MechanismRun>] = &[
         doc: "F_ext(x): the description's constant platform wrench as generalised forces.",
         args: &[POSE],
         shape: Shape::Vector(DOF),
+        select: None,
         run: |_, terms, _| plain(terms.external_force()),
     },
     Row {
@@ -103,6 +110,7 @@ pub const ROWS: &[Row<MechanismRun>] = &[
         doc: "The generalised forces M xdd + C xd + G - F_ext that the actuators must supply (J^T f).",
         args: &[POSE, RATE, ACCEL],
         shape: Shape::Vector(DOF),
+        select: None,
         run: |t, terms, a| plain(terms.generalized_forces(t, &a[1], Some(&a[2]))),
     },
     Row {
@@ -110,6 +118,7 @@ pub const ROWS: &[Row<MechanismRun>] = &[
         doc: "The actuator forces and torques f with J^T f = M xdd + C xd + G - F_ext (the least-norm solution when actuation is redundant). `Err(ActuationSingular)` where J loses rank.",
         args: &[POSE, RATE, ACCEL],
         shape: Shape::Vector(ACTUATORS),
+        select: None,
         run: |t, terms, a| {
             let tau = terms.generalized_forces(t, &a[1], Some(&a[2]));
             let (f, pivots) = dynamics::actuator_forces(t, &terms.jacobian, &tau);
@@ -121,6 +130,7 @@ pub const ROWS: &[Row<MechanismRun>] = &[
         doc: "xdd = M^-1 (J^T f + F_ext - C xd - G) under actuator forces `f`, by a dense L D L^T factorisation of M.",
         args: &[POSE, RATE, FORCE],
         shape: Shape::Vector(DOF),
+        select: None,
         run: |t, terms, a| {
             let n = a[0].len();
             let bias = terms.generalized_forces(t, &a[1], None);
@@ -135,6 +145,7 @@ pub const ROWS: &[Row<MechanismRun>] = &[
         doc: "Kinetic energy 1/2 xd^T M(x) xd.",
         args: &[POSE, RATE],
         shape: Shape::Scalar,
+        select: None,
         run: |t, terms, a| plain(vec![terms.kinetic_energy(t, &a[1])]),
     },
     Row {
@@ -142,6 +153,7 @@ pub const ROWS: &[Row<MechanismRun>] = &[
         doc: "Potential energy of gravity and of the load's force (-F . p), zero with every body at the base origin.",
         args: &[POSE],
         shape: Shape::Scalar,
+        select: None,
         run: |t, terms, _| plain(vec![terms.potential_energy(t)]),
     },
 ];
@@ -155,7 +167,7 @@ pub fn trace_all(mech: &Mechanism) -> Vec<Traced> {
     };
     ROWS.iter()
         .map(|row| {
-            trace(&row.sig(), len, |t, a| {
+            trace(&row.sig(), &[], len, |t, a| {
                 let terms = Terms::new(t, mech, &a[0]);
                 let built = (row.run)(t, &terms, a);
                 let mut guards: Vec<_> = terms.checks.iter().map(guard).collect();

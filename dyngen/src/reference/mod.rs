@@ -20,6 +20,10 @@
 //! - [`forward_dynamics`]: its inverse by a Cholesky solve.
 //! - [`state_derivative`]: the robot with paper 004's DC-motor and hydraulic drives.
 
+mod frames;
+
+pub use frames::{frame_bias_acceleration, frame_jacobian, frame_pose, frame_velocity};
+
 use crate::model::{Drive, JointKind, Robot};
 use nalgebra::{DMatrix, DVector, Matrix3, Rotation3, Unit, Vector3};
 
