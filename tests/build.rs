@@ -2,7 +2,7 @@
 //! f32) and 200 random robots (f64), plus a registry of adapters from slices to the generated
 //! fixed-size-array functions.
 
-use dyngen::generate::{Options, ScalarType};
+use dyngen::generate::{Functions, Options, ScalarType};
 use std::fmt::Write;
 use std::path::{Path, PathBuf};
 
@@ -26,7 +26,13 @@ const FUNCTIONS: &[(&str, &str)] = &[
     ("potential_energy", "q"),
 ];
 
-fn adapters(out: &mut String, module: &str, path: &str) {
+/// The derivatives, which random robots leave out (their code is the largest).
+const DERIVATIVES: &[&str] = &[
+    "inverse_dynamics_derivatives",
+    "forward_dynamics_derivatives",
+];
+
+fn adapters(out: &mut String, module: &str, path: &str, derivatives: bool) {
     writeln!(
         out,
         "pub mod {module} {{\n    use super::{{Widen, narrow}};"
@@ -61,18 +67,38 @@ fn adapters(out: &mut String, module: &str, path: &str) {
     }}"
     )
     .unwrap();
+    if derivatives {
+        writeln!(
+            out,
+            "    pub fn derivatives(forward: bool, q: &[f64], qd: &[f64], third: &[f64]) -> Vec<Vec<f64>> {{
+        if forward {{
+            let (a, b, c) = {path}::forward_dynamics_derivatives(&narrow(q), &narrow(qd), &narrow(third));
+            vec![a.widen(), b.widen(), c.widen()]
+        }} else {{
+            let (a, b) = {path}::inverse_dynamics_derivatives(&narrow(q), &narrow(qd), &narrow(third));
+            vec![a.widen(), b.widen()]
+        }}
+    }}"
+        )
+        .unwrap();
+    }
     writeln!(out, "}}").unwrap();
 }
 
-fn entry(out: &mut String, module: &str, source: &str, dof: usize) {
+fn entry(out: &mut String, module: &str, source: &str, dof: usize, derivatives: bool) {
     let fns: Vec<String> = FUNCTIONS
         .iter()
         .map(|(n, _)| format!("{n}: {module}::{n}"))
         .collect();
     writeln!(
         out,
-        "    Compiled {{ source: {source}, dof: {dof}, {}, frame: {module}::frame }},",
-        fns.join(", ")
+        "    Compiled {{ source: {source}, dof: {dof}, {}, frame: {module}::frame, derivatives: {} }},",
+        fns.join(", "),
+        if derivatives {
+            format!("Some({module}::derivatives)")
+        } else {
+            "None".to_owned()
+        }
     )
     .unwrap();
 }
@@ -161,18 +187,27 @@ fn main() -> Result<(), dyngen::build::BuildError> {
             &mut adapt,
             &format!("adapt_{name}"),
             &format!("crate::{name}"),
+            true,
         );
         adapters(
             &mut adapt,
             &format!("adapt_{name}_f32"),
             &format!("crate::{name}::f32"),
+            true,
         );
-        entry(&mut f64s, &format!("adapt_{name}"), &source, system.dof());
+        entry(
+            &mut f64s,
+            &format!("adapt_{name}"),
+            &source,
+            system.dof(),
+            true,
+        );
         entry(
             &mut f32s,
             &format!("adapt_{name}_f32"),
             &source,
             system.dof(),
+            true,
         );
     }
     let sanitised_dir = Path::new("bad/sanitised");
@@ -196,20 +231,35 @@ fn main() -> Result<(), dyngen::build::BuildError> {
             &mut adapt,
             &format!("adapt_{module}"),
             &format!("crate::{module}"),
+            true,
         );
         let source = format!(
             "Source::Sanitised({:?})",
             path.file_name().unwrap().to_str().unwrap()
         );
-        entry(&mut f64s, &format!("adapt_{module}"), &source, system.dof());
+        entry(
+            &mut f64s,
+            &format!("adapt_{module}"),
+            &source,
+            system.dof(),
+            true,
+        );
     }
     for k in 0..RANDOM_ROBOTS {
         let seed = random_seed(k);
         let text = dyngen::random::random_robot_toml(seed, RANDOM_MAX_DOF);
         let system = dyngen::load_str(Path::new("random.toml"), &text)?.system;
         let module = format!("random_{k}");
+        let names = dyngen::generate::robot::row_names(system.robot().expect("a robot"));
         let options = Options {
             module: Some(module.clone()),
+            functions: Functions::Only(
+                names
+                    .iter()
+                    .filter(|n| !DERIVATIVES.contains(n))
+                    .map(|n| n.to_string())
+                    .collect(),
+            ),
             ..Options::default()
         };
         let (tokens, _) =
@@ -221,12 +271,14 @@ fn main() -> Result<(), dyngen::build::BuildError> {
             &mut adapt,
             &format!("adapt_{module}"),
             &format!("crate::{module}"),
+            false,
         );
         entry(
             &mut f64s,
             &format!("adapt_{module}"),
             &format!("Source::Random({seed})"),
             system.dof(),
+            false,
         );
     }
     mechanisms(&out)?;

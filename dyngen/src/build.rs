@@ -31,7 +31,7 @@
 //! render as `path:line:col` diagnostics; returning them from `main` fails the build with
 //! that text.
 
-use crate::generate::{self, GenerateError, Generated, Math, Options, ScalarType};
+use crate::generate::{self, Functions, GenerateError, Generated, Math, Options, ScalarType};
 use crate::load::LoadError;
 use crate::system::System;
 use std::path::{Path, PathBuf};
@@ -101,6 +101,7 @@ pub struct Builder {
     out_dir: Option<PathBuf>,
     format: bool,
     cargo_directives: bool,
+    functions: Functions,
     /// The first misuse, reported by [`Builder::generate`].
     misuse: Option<String>,
 }
@@ -114,6 +115,7 @@ impl Default for Builder {
             out_dir: None,
             format: true,
             cargo_directives: true,
+            functions: Functions::Default,
             misuse: None,
         }
     }
@@ -163,6 +165,13 @@ impl Builder {
         self
     }
 
+    /// Which functions every module holds (by default all but the derivatives of robots over
+    /// [`crate::generate::DERIVATIVES_MAX_DOF`] coordinates).
+    pub fn functions(mut self, functions: Functions) -> Self {
+        self.functions = functions;
+        self
+    }
+
     /// `false` writes unformatted tokens (faster, one long line per function).
     pub fn format(mut self, format: bool) -> Self {
         self.format = format;
@@ -202,6 +211,7 @@ impl Builder {
                 module: input.module.clone(),
                 math: self.math,
                 source: Some(shown(&input.path, root.as_deref())),
+                functions: self.functions.clone(),
             };
             let generated = self.source(&loaded.system, &options, &input.path)?;
             if self.cargo_directives {

@@ -3,6 +3,7 @@
 //! `parallel::generate`) supply their rows of the one generation contract.
 
 use crate::generate::trace::{Module, Traced};
+use crate::generate::{Functions, GenerateError};
 use crate::model::{JointKind, Robot};
 use crate::parallel::Mechanism;
 
@@ -57,17 +58,29 @@ impl System {
         }
     }
 
-    /// Every function of the generated module, traced.
+    /// Every function of the generated module (as [`Functions::Default`] picks them), traced.
     pub fn trace(&self) -> Vec<Traced> {
-        self.module().traced
+        self.module(&Functions::Default)
+            .map(|(m, _)| m.traced)
+            .expect("the default functions exist")
     }
 
-    /// The kind's part of the generated module.
-    pub(crate) fn module(&self) -> Module {
-        match self {
-            System::Robot(r) => crate::generate::robot::module(r),
-            System::Mechanism(m) => crate::parallel::generate::module(m),
-        }
+    /// The kind's part of the generated module with the chosen functions (only those are
+    /// traced), and a warning when the default left some out.
+    pub(crate) fn module(
+        &self,
+        functions: &Functions,
+    ) -> Result<(Module, Option<String>), GenerateError> {
+        let names = match self {
+            System::Robot(r) => crate::generate::robot::row_names(r),
+            System::Mechanism(_) => crate::parallel::generate::row_names(),
+        };
+        let (keep, warning) = functions.select(&names, self.dof())?;
+        let module = match self {
+            System::Robot(r) => crate::generate::robot::module(r, &keep),
+            System::Mechanism(m) => crate::parallel::generate::module(m, &keep),
+        };
+        Ok((module, warning))
     }
 
     /// One line of what it is: `robot `arm`, 2 DOF, joints a(R) b(P)`.

@@ -12,6 +12,8 @@
 //   forward_dynamics           43    30     0     1     2     0
 //   kinetic_energy             27    13     0     0     2     0
 //   potential_energy            1     0     0     0     0     0
+//   inverse_dynamics_derivatives    79    62     0     0     2     0
+//   forward_dynamics_derivatives   116    86     2     2     2     0
 //   frame_pose                  8     4     1     0     4     0
 //   frame_jacobian              8     6     1     0     4     0
 //   frame_velocity             12     9     1     0     4     0
@@ -21,7 +23,8 @@
 #[allow(
     clippy::approx_constant,
     clippy::excessive_precision,
-    clippy::unreadable_literal
+    clippy::unreadable_literal,
+    clippy::type_complexity
 )]
 pub mod scara_rrp {
     /// Number of joint coordinates.
@@ -225,6 +228,149 @@ pub mod scara_rrp {
     /// Operations: 1 mul, 0 add, 0 neg, 0 div, 0 trig, 0 sqrt.
     pub fn potential_energy(q: &[f64; DOF]) -> f64 {
         11.2815 * q[2]
+    }
+    /// The partial derivatives of inverse dynamics at (q, qd, qdd): (d tau / d q, d tau / d qd), rows the torques, columns the joints; d tau / d qdd is M(q). Friction is included (viscous, and Coulomb where smoothed; the sign law contributes nothing away from rest).
+    ///
+    /// Operations: 79 mul, 62 add, 0 neg, 0 div, 2 trig, 0 sqrt.
+    pub fn inverse_dynamics_derivatives(
+        q: &[f64; DOF],
+        qd: &[f64; DOF],
+        qdd: &[f64; DOF],
+    ) -> ([[f64; DOF]; DOF], [[f64; DOF]; DOF]) {
+        let (s1, c1) = ::libm::sincos(q[1]);
+        let x1 = 0.4 * qd[0];
+        let x2 = s1 * x1;
+        let x3 = c1 * x1;
+        let x4 = qd[0] + qd[1];
+        let x5 = 0.4 * qdd[0];
+        let x6 = qdd[0] + qdd[1];
+        let x7 = s1 * x5 + qd[1] * x3;
+        let x8 = c1 * x5 - qd[1] * x2;
+        let x9 = 11.0 * x7;
+        let x10 = 11.0 * x8;
+        let x11 = 11.0 * x2;
+        let x12 = 11.0 * x3;
+        let x13 = 2.65 * x4;
+        let x14 = x12 + x13;
+        let x15 = x3 + 0.4 * x4;
+        let x16 = 1.15 * x7;
+        let x17 = 1.15 * x2;
+        let x18 = 1.15 * x15;
+        let x19 = -11.0 * x2;
+        let x20 = 1.15 * x3;
+        let x21 = -1.15 * x2;
+        let x22 = x4 * x20 - x16;
+        let x23 = x3 * x14 + x2 * x19 - (x3 * x12 - x2 * x11) - 2.65 * x7
+            + (x3 * x18 + x2 * x21 - (x15 * x20 - x2 * x17) + 0.4 * x22);
+        let x24 = c1 * (x4 * x12 - x9 + x22)
+            - s1 * (x10 + 2.65 * x6 + x4 * x11 + (1.15 * (x8 + 0.4 * x6) + x4 * x17));
+        let x25 = 0.4
+            * (c1 * (x9 - x4 * x14 + (x16 - x4 * x18))
+                + s1 * (x10 - x4 * x19 + (1.15 * x8 - x4 * x21)) + x24);
+        let x26 = x23 + x25;
+        let x27 = 0.4 * s1;
+        let x28 = 0.4 * c1;
+        let x29 = qd[1] * x28;
+        let x30 = qd[1] * x27;
+        let x31 = 4.4 * s1;
+        let x32 = 2.65 + 4.4 * c1;
+        let x33 = 0.4 + x28;
+        let x34 = 0.45999999999999996 * s1;
+        let x35 = 1.15 * x33;
+        let x36 = x17 + x4 * x34 - 1.15 * x30;
+        let x37 = x14 * x27 + x2 * x32 - (x11 * x28 + x3 * x31) - 2.65 * x30
+            + (x18 * x27 + x2 * x35 - (x17 * x33 + x15 * x34) + 0.4 * x36);
+        let x38 = 0.4
+            * (s1 * (11.0 * x29 - (x14 + x4 * x32) + (1.15 * x29 - (x18 + x4 * x35)))
+                + c1 * (x11 + x4 * x31 - 11.0 * x30 + x36));
+        let x39 = 2.0 + (x37 + x38);
+        let x40 = 0.4
+            * (s1 * (x12 - (x13 + x14) + (x20 - (x18 + 0.45999999999999996 * x4))));
+        (
+            [[0.0, x26, 0.0], [0.0, x23, 0.0], [0.0, 0.0, 0.0]],
+            [[x39, x40, 0.0], [x37, 1.5, 0.0], [0.0, 0.0, 60.0]],
+        )
+    }
+    /// The partial derivatives of forward dynamics at (q, qd, tau): (d qdd / d q, d qdd / d qd, d qdd / d tau = M(q)^-1), rows the accelerations, columns the joints.
+    ///
+    /// Operations: 116 mul, 86 add, 2 neg, 2 div, 2 trig, 0 sqrt, 2 sign.
+    pub fn forward_dynamics_derivatives(
+        q: &[f64; DOF],
+        qd: &[f64; DOF],
+        tau: &[f64; DOF],
+    ) -> ([[f64; DOF]; DOF], [[f64; DOF]; DOF], [[f64; DOF]; DOF]) {
+        let (s1, c1) = ::libm::sincos(q[1]);
+        let x1 = 1.91025 + 1.244 * c1;
+        let x2 = 0.45999999999999996 * s1;
+        let x3 = 0.4 * qd[0];
+        let x4 = s1 * x3;
+        let x5 = c1 * x3;
+        let x6 = qd[0] + qd[1];
+        let x7 = qd[1] * x5;
+        let x8 = qd[1] * x4;
+        let x9 = 11.0 * x7;
+        let x10 = 11.0 * x4;
+        let x11 = 11.0 * x5;
+        let x12 = 2.65 * x6;
+        let x13 = x11 + x12;
+        let x14 = x5 + 0.4 * x6;
+        let x15 = 1.15 * x7;
+        let x16 = 1.15 * x4;
+        let x17 = 1.15 * x14;
+        let x18 = x6 * x16 - 1.15 * x8;
+        let x19 = x4 * x13 - x5 * x10 - 2.65 * x8 + (x4 * x17 - x14 * x16 + 0.4 * x18);
+        let x20 = x9 - x6 * x13 + (x15 - x6 * x17);
+        let x21 = x6 * x10 - 11.0 * x8 + x18;
+        let x22 = sign(qd[0]);
+        let x23 = sign(qd[1]);
+        let x24 = tau[1] - x19 - (1.5 * qd[1] + 2.0 * x23);
+        let x25 = 0.13595730940484688 * x1;
+        let x26 = 2.488 * c1 + 9.61425 - x1 * x25;
+        let x27 = 1.0 / x26;
+        let x28 = tau[0] - (x19 + 0.4 * (s1 * x20 + c1 * x21))
+            - (2.0 * qd[0] + 3.0 * x22) - x24 * x25;
+        let x29 = -11.0 * x4;
+        let x30 = 1.15 * x5;
+        let x31 = -1.15 * x4;
+        let x32 = x6 * x30 - x15;
+        let x33 = x5 * x13 + x4 * x29 - (x5 * x11 - x4 * x10) - 2.65 * x7
+            + (x5 * x17 + x4 * x31 - (x14 * x30 - x4 * x16) + 0.4 * x32);
+        let x34 = 0.4
+            * (c1 * x20 + s1 * (-11.0 * x8 - x6 * x29 + (-1.15 * x8 - x6 * x31))
+                + (c1 * (x6 * x11 - x9 + x32) - s1 * x21));
+        let x35 = -0.16913089289962951 * s1;
+        let x36 = -(x27 * (-2.488 * s1 - (x25 * (-1.244 * s1) + x1 * x35))) / x26;
+        let x37 = x28 * x36 - x27 * (x33 + x34 + (x24 * x35 - x25 * x33));
+        let x38 = -0.13595730940484688 * x33 - (x27 * x28 * x35 + x25 * x37);
+        let x39 = 0.4 * s1;
+        let x40 = 0.4 * c1;
+        let x41 = qd[1] * x40;
+        let x42 = qd[1] * x39;
+        let x43 = 4.4 * s1;
+        let x44 = 2.65 + 4.4 * c1;
+        let x45 = 0.4 + x40;
+        let x46 = 1.15 * x45;
+        let x47 = x16 + x2 * x6 - 1.15 * x42;
+        let x48 = x13 * x39 + x4 * x44 - (x10 * x40 + x5 * x43) - 2.65 * x42
+            + (x17 * x39 + x4 * x46 - (x16 * x45 + x2 * x14) + 0.4 * x47);
+        let x49 = 0.4
+            * (s1 * (11.0 * x41 - (x13 + x6 * x44) + (1.15 * x41 - (x17 + x6 * x46)))
+                + c1 * (x10 + x6 * x43 - 11.0 * x42 + x47));
+        let x50 = x27 * (x25 * x48 - (2.0 + (x48 + x49)));
+        let x51 = -0.13595730940484688 * x48 - x25 * x50;
+        let x52 = 0.20393596410727033 * x1
+            - 0.4
+                * (s1 * (x11 - (x12 + x13) + (x30 - (x17 + 0.45999999999999996 * x6))));
+        let x53 = x27 * x52;
+        let x54 = -0.20393596410727033 - x25 * x53;
+        let x55 = x25 * x27;
+        let x56 = -x55;
+        let x57 = 0.13595730940484688 + x25 * x55;
+        (
+            [[0.0, x37, 0.0], [0.0, x38, 0.0], [0.0, 0.0, 0.0]],
+            [[x50, x53, 0.0], [x51, x54, 0.0], [0.0, 0.0, -52.173913043478265]],
+            [[x27, x56, 0.0], [x56, x57, 0.0], [0.0, 0.0, 0.8695652173913044]],
+        )
     }
     /// The pose of frame `f` in the root frame: its axes as the rows of a rotation matrix (root coordinates of the frame's x, y, z in columns), then its origin.
     ///
@@ -541,6 +687,149 @@ pub mod scara_rrp {
         /// Operations: 1 mul, 0 add, 0 neg, 0 div, 0 trig, 0 sqrt.
         pub fn potential_energy(q: &[f32; DOF]) -> f32 {
             11.2815 * q[2]
+        }
+        /// The partial derivatives of inverse dynamics at (q, qd, qdd): (d tau / d q, d tau / d qd), rows the torques, columns the joints; d tau / d qdd is M(q). Friction is included (viscous, and Coulomb where smoothed; the sign law contributes nothing away from rest).
+        ///
+        /// Operations: 79 mul, 62 add, 0 neg, 0 div, 2 trig, 0 sqrt.
+        pub fn inverse_dynamics_derivatives(
+            q: &[f32; DOF],
+            qd: &[f32; DOF],
+            qdd: &[f32; DOF],
+        ) -> ([[f32; DOF]; DOF], [[f32; DOF]; DOF]) {
+            let (s1, c1) = ::libm::sincosf(q[1]);
+            let x1 = 0.4 * qd[0];
+            let x2 = s1 * x1;
+            let x3 = c1 * x1;
+            let x4 = qd[0] + qd[1];
+            let x5 = 0.4 * qdd[0];
+            let x6 = qdd[0] + qdd[1];
+            let x7 = s1 * x5 + qd[1] * x3;
+            let x8 = c1 * x5 - qd[1] * x2;
+            let x9 = 11.0 * x7;
+            let x10 = 11.0 * x8;
+            let x11 = 11.0 * x2;
+            let x12 = 11.0 * x3;
+            let x13 = 2.65 * x4;
+            let x14 = x12 + x13;
+            let x15 = x3 + 0.4 * x4;
+            let x16 = 1.15 * x7;
+            let x17 = 1.15 * x2;
+            let x18 = 1.15 * x15;
+            let x19 = -11.0 * x2;
+            let x20 = 1.15 * x3;
+            let x21 = -1.15 * x2;
+            let x22 = x4 * x20 - x16;
+            let x23 = x3 * x14 + x2 * x19 - (x3 * x12 - x2 * x11) - 2.65 * x7
+                + (x3 * x18 + x2 * x21 - (x15 * x20 - x2 * x17) + 0.4 * x22);
+            let x24 = c1 * (x4 * x12 - x9 + x22)
+                - s1
+                    * (x10 + 2.65 * x6 + x4 * x11 + (1.15 * (x8 + 0.4 * x6) + x4 * x17));
+            let x25 = 0.4
+                * (c1 * (x9 - x4 * x14 + (x16 - x4 * x18))
+                    + s1 * (x10 - x4 * x19 + (1.15 * x8 - x4 * x21)) + x24);
+            let x26 = x23 + x25;
+            let x27 = 0.4 * s1;
+            let x28 = 0.4 * c1;
+            let x29 = qd[1] * x28;
+            let x30 = qd[1] * x27;
+            let x31 = 4.4 * s1;
+            let x32 = 2.65 + 4.4 * c1;
+            let x33 = 0.4 + x28;
+            let x34 = 0.46 * s1;
+            let x35 = 1.15 * x33;
+            let x36 = x17 + x4 * x34 - 1.15 * x30;
+            let x37 = x14 * x27 + x2 * x32 - (x11 * x28 + x3 * x31) - 2.65 * x30
+                + (x18 * x27 + x2 * x35 - (x17 * x33 + x15 * x34) + 0.4 * x36);
+            let x38 = 0.4
+                * (s1 * (11.0 * x29 - (x14 + x4 * x32) + (1.15 * x29 - (x18 + x4 * x35)))
+                    + c1 * (x11 + x4 * x31 - 11.0 * x30 + x36));
+            let x39 = 2.0 + (x37 + x38);
+            let x40 = 0.4 * (s1 * (x12 - (x13 + x14) + (x20 - (x18 + 0.46 * x4))));
+            (
+                [[0.0, x26, 0.0], [0.0, x23, 0.0], [0.0, 0.0, 0.0]],
+                [[x39, x40, 0.0], [x37, 1.5, 0.0], [0.0, 0.0, 60.0]],
+            )
+        }
+        /// The partial derivatives of forward dynamics at (q, qd, tau): (d qdd / d q, d qdd / d qd, d qdd / d tau = M(q)^-1), rows the accelerations, columns the joints.
+        ///
+        /// Operations: 116 mul, 86 add, 2 neg, 2 div, 2 trig, 0 sqrt, 2 sign.
+        pub fn forward_dynamics_derivatives(
+            q: &[f32; DOF],
+            qd: &[f32; DOF],
+            tau: &[f32; DOF],
+        ) -> ([[f32; DOF]; DOF], [[f32; DOF]; DOF], [[f32; DOF]; DOF]) {
+            let (s1, c1) = ::libm::sincosf(q[1]);
+            let x1 = 1.91025 + 1.244 * c1;
+            let x2 = 0.46 * s1;
+            let x3 = 0.4 * qd[0];
+            let x4 = s1 * x3;
+            let x5 = c1 * x3;
+            let x6 = qd[0] + qd[1];
+            let x7 = qd[1] * x5;
+            let x8 = qd[1] * x4;
+            let x9 = 11.0 * x7;
+            let x10 = 11.0 * x4;
+            let x11 = 11.0 * x5;
+            let x12 = 2.65 * x6;
+            let x13 = x11 + x12;
+            let x14 = x5 + 0.4 * x6;
+            let x15 = 1.15 * x7;
+            let x16 = 1.15 * x4;
+            let x17 = 1.15 * x14;
+            let x18 = x6 * x16 - 1.15 * x8;
+            let x19 = x4 * x13 - x5 * x10 - 2.65 * x8
+                + (x4 * x17 - x14 * x16 + 0.4 * x18);
+            let x20 = x9 - x6 * x13 + (x15 - x6 * x17);
+            let x21 = x6 * x10 - 11.0 * x8 + x18;
+            let x22 = sign(qd[0]);
+            let x23 = sign(qd[1]);
+            let x24 = tau[1] - x19 - (1.5 * qd[1] + 2.0 * x23);
+            let x25 = 0.13595732 * x1;
+            let x26 = 2.488 * c1 + 9.61425 - x1 * x25;
+            let x27 = 1.0 / x26;
+            let x28 = tau[0] - (x19 + 0.4 * (s1 * x20 + c1 * x21))
+                - (2.0 * qd[0] + 3.0 * x22) - x24 * x25;
+            let x29 = -11.0 * x4;
+            let x30 = 1.15 * x5;
+            let x31 = -1.15 * x4;
+            let x32 = x6 * x30 - x15;
+            let x33 = x5 * x13 + x4 * x29 - (x5 * x11 - x4 * x10) - 2.65 * x7
+                + (x5 * x17 + x4 * x31 - (x14 * x30 - x4 * x16) + 0.4 * x32);
+            let x34 = 0.4
+                * (c1 * x20 + s1 * (-11.0 * x8 - x6 * x29 + (-1.15 * x8 - x6 * x31))
+                    + (c1 * (x6 * x11 - x9 + x32) - s1 * x21));
+            let x35 = -0.16913089 * s1;
+            let x36 = -(x27 * (-2.488 * s1 - (x25 * (-1.244 * s1) + x1 * x35))) / x26;
+            let x37 = x28 * x36 - x27 * (x33 + x34 + (x24 * x35 - x25 * x33));
+            let x38 = -0.13595732 * x33 - (x27 * x28 * x35 + x25 * x37);
+            let x39 = 0.4 * s1;
+            let x40 = 0.4 * c1;
+            let x41 = qd[1] * x40;
+            let x42 = qd[1] * x39;
+            let x43 = 4.4 * s1;
+            let x44 = 2.65 + 4.4 * c1;
+            let x45 = 0.4 + x40;
+            let x46 = 1.15 * x45;
+            let x47 = x16 + x2 * x6 - 1.15 * x42;
+            let x48 = x13 * x39 + x4 * x44 - (x10 * x40 + x5 * x43) - 2.65 * x42
+                + (x17 * x39 + x4 * x46 - (x16 * x45 + x2 * x14) + 0.4 * x47);
+            let x49 = 0.4
+                * (s1 * (11.0 * x41 - (x13 + x6 * x44) + (1.15 * x41 - (x17 + x6 * x46)))
+                    + c1 * (x10 + x6 * x43 - 11.0 * x42 + x47));
+            let x50 = x27 * (x25 * x48 - (2.0 + (x48 + x49)));
+            let x51 = -0.13595732 * x48 - x25 * x50;
+            let x52 = 0.20393597 * x1
+                - 0.4 * (s1 * (x11 - (x12 + x13) + (x30 - (x17 + 0.46 * x6))));
+            let x53 = x27 * x52;
+            let x54 = -0.20393597 - x25 * x53;
+            let x55 = x25 * x27;
+            let x56 = -x55;
+            let x57 = 0.13595732 + x25 * x55;
+            (
+                [[0.0, x37, 0.0], [0.0, x38, 0.0], [0.0, 0.0, 0.0]],
+                [[x50, x53, 0.0], [x51, x54, 0.0], [0.0, 0.0, -52.173912]],
+                [[x27, x56, 0.0], [x56, x57, 0.0], [0.0, 0.0, 0.8695652]],
+            )
         }
         /// The pose of frame `f` in the root frame: its axes as the rows of a rotation matrix (root coordinates of the frame's x, y, z in columns), then its origin.
         ///

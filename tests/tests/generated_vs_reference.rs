@@ -16,6 +16,8 @@ pub enum Source {
 type F1 = fn(&[f64]) -> Vec<f64>;
 type F2 = fn(&[f64], &[f64]) -> Vec<f64>;
 type F3 = fn(&[f64], &[f64], &[f64]) -> Vec<f64>;
+/// `(forward, q, qd, third)` to the matrices of a derivative function.
+type Derivatives = fn(bool, &[f64], &[f64], &[f64]) -> Vec<Vec<f64>>;
 
 pub struct Compiled {
     source: Source,
@@ -31,6 +33,9 @@ pub struct Compiled {
     /// Frame function 0 (pose), 1 (Jacobian), 2 (velocity) or 3 (bias acceleration) of
     /// frame `k`.
     frame: fn(usize, usize, &[f64], &[f64]) -> Vec<f64>,
+    /// `(dtau/dq, dtau/dqd)` at `(q, qd, qdd)`, or with `true` `(dqdd/dq, dqdd/dqd, M^-1)`
+    /// at `(q, qd, tau)`; random robots leave them out.
+    derivatives: Option<Derivatives>,
 }
 
 /// Slices to the generated functions' fixed-size arrays, in either precision.
@@ -157,6 +162,32 @@ fn check(c: &Compiled, robot: &Robot, seed: u64, samples: usize, tol: f64) {
             tol,
         );
         check_frames(c, robot, &q, &qd, tol);
+        if let Some(derivatives) = c.derivatives {
+            check_derivatives(derivatives, robot, [&q, &qd, &qdd, &tau], tol);
+        }
+    }
+}
+
+/// The compiled derivatives against the traced graphs they were emitted from (which
+/// `derivatives.rs` holds against Pinocchio and differences of the reference).
+fn check_derivatives(
+    compiled: Derivatives,
+    robot: &Robot,
+    [q, qd, qdd, tau]: [&[f64]; 4],
+    tol: f64,
+) {
+    let traced = dyngen::System::Robot(robot.clone()).trace();
+    let n = robot.dof();
+    for (forward, name, third) in [
+        (false, "inverse_dynamics_derivatives", qdd),
+        (true, "forward_dynamics_derivatives", tau),
+    ] {
+        let t = traced.iter().find(|t| t.name == name).unwrap();
+        let want = t.call(&[q, qd, third]).unwrap();
+        let got: Vec<f64> = compiled(forward, q, qd, third).concat();
+        for (k, (g, w)) in got.chunks(n * n).zip(want.chunks(n * n)).enumerate() {
+            assert_close(&format!("{}: {name} {k}", robot.name), g, w, tol);
+        }
     }
 }
 

@@ -7,7 +7,7 @@ mod analyze;
 mod eval;
 mod plot;
 
-use crate::generate::{Options, ScalarType};
+use crate::generate::{Functions, Options, ScalarType};
 use crate::limits;
 use crate::load::{LoadError, Loaded, load_path};
 use crate::system::System;
@@ -28,7 +28,8 @@ usage:
         [--frames]                       also every frame's pose, Jacobian, velocity and
                                          J'qd (a robot's links and [[frame]]s)
   dyngen generate PATH [--scalar f64|f32|both] [--module NAME] [-o FILE]
-                                         write the generated Rust module
+        [--functions default|all|NAME,..] write the generated Rust module; default: every
+                                         function, the derivatives only up to 12 DOF
   dyngen stats PATH                      operation counts of every generated function
   dyngen analyze PATH TRAJECTORY [--out DIR] [--max-samples N]
                                          peak, RMS, power, energy and limit check per actuator;
@@ -127,6 +128,16 @@ pub fn run(args: &[String], out: &mut dyn Write) -> Result<(), Failure> {
             };
             let module = args.value("--module")?;
             let output = args.value("-o")?;
+            let functions = match args.value("--functions")?.as_deref() {
+                None | Some("default") => Functions::Default,
+                Some("all") => Functions::All,
+                Some(list) => Functions::Only(
+                    list.split(',')
+                        .map(|f| f.trim().to_owned())
+                        .filter(|f| !f.is_empty())
+                        .collect(),
+                ),
+            };
             let path = args.path()?;
             args.finish()?;
             generate(
@@ -134,6 +145,7 @@ pub fn run(args: &[String], out: &mut dyn Write) -> Result<(), Failure> {
                 Options {
                     scalar,
                     module,
+                    functions,
                     ..Options::default()
                 },
                 output.as_deref().map(Path::new),

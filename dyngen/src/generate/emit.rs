@@ -115,6 +115,12 @@ pub fn function(traced: &Traced, float: Float, math: Math) -> EmittedFunction {
             quote!([[#float_ty; #cols]; #rows])
         }
         Shape::Pose => quote!(([[#float_ty; 3]; 3], [#float_ty; 3])),
+        Shape::Matrices(k, rows, cols) => {
+            let (rows, cols) = (rows.tokens(), cols.tokens());
+            let one = quote!([[#float_ty; #cols]; #rows]);
+            let all = std::iter::repeat_n(one, k);
+            quote!((#(#all),*))
+        }
     };
     let ret = if traced.guards.is_empty() {
         ret
@@ -260,6 +266,14 @@ fn body(traced: &Traced, outputs: &[Id], float: Float, math: Math) -> Body {
             let rotation = outputs[..9].chunks(3).map(|r| row(&e, r));
             let translation = row(&e, &outputs[9..12]);
             quote!(([#(#rotation),*], #translation))
+        }
+        Shape::Matrices(k, ..) => {
+            let size = outputs.len() / k.max(1);
+            let matrices = outputs.chunks(size.max(1)).map(|m| {
+                let rows = m.chunks(traced.columns.max(1)).map(|r| row(&e, r));
+                quote!([#(#rows),*])
+            });
+            quote!((#(#matrices),*))
         }
     };
     let result = if fallible {

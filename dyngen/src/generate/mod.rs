@@ -43,6 +43,74 @@ pub struct Options {
     /// The description's name in the header (`arm.toml`, or a path relative to the crate);
     /// never an absolute path, so the output is the same from any directory.
     pub source: Option<String>,
+    /// Which functions the module holds.
+    pub functions: Functions,
+}
+
+/// Which functions a module holds.
+#[derive(Debug, Clone, Default, PartialEq, Eq)]
+pub enum Functions {
+    /// Every function, but the derivatives of the dynamics only up to
+    /// [`DERIVATIVES_MAX_DOF`] coordinates: their code grows about as DOF^3 (a 12-DOF oblique
+    /// chain's take 150k operations, a 24-DOF one's 860k).
+    #[default]
+    Default,
+    /// Every function of the contract.
+    All,
+    /// These functions, by name.
+    Only(Vec<String>),
+}
+
+/// The largest robot whose module holds the derivatives by default.
+pub const DERIVATIVES_MAX_DOF: usize = 12;
+
+/// The functions whose size grows fastest with the DOF.
+const DERIVATIVES: &[&str] = &[
+    "inverse_dynamics_derivatives",
+    "forward_dynamics_derivatives",
+];
+
+impl Functions {
+    /// Which of `names` (the kind's rows) a system of `dof` coordinates gets, and a warning
+    /// when the default left some out; an unknown name is an error.
+    pub fn select(
+        &self,
+        names: &[&'static str],
+        dof: usize,
+    ) -> Result<(Vec<&'static str>, Option<String>), GenerateError> {
+        match self {
+            Functions::All => Ok((names.to_vec(), None)),
+            Functions::Default if dof <= DERIVATIVES_MAX_DOF => Ok((names.to_vec(), None)),
+            Functions::Default => {
+                let kept: Vec<&str> = names
+                    .iter()
+                    .copied()
+                    .filter(|n| !DERIVATIVES.contains(n))
+                    .collect();
+                let warning = (kept.len() < names.len()).then(|| {
+                    format!(
+                        "{dof} coordinates: the derivatives of the dynamics are left out above {DERIVATIVES_MAX_DOF} (their code grows as DOF^3); ask for them with --functions all or by name"
+                    )
+                });
+                Ok((kept, warning))
+            }
+            Functions::Only(wanted) => {
+                for w in wanted {
+                    if !names.contains(&w.as_str()) {
+                        return Err(GenerateError::UnknownFunction(w.clone(), names.join(", ")));
+                    }
+                }
+                Ok((
+                    names
+                        .iter()
+                        .copied()
+                        .filter(|n| wanted.iter().any(|w| w == n))
+                        .collect(),
+                    None,
+                ))
+            }
+        }
+    }
 }
 
 /// Why generation failed (the description itself was already validated).
@@ -50,6 +118,9 @@ pub struct Options {
 pub enum GenerateError {
     /// The requested module name is not a Rust identifier, or shadows a crate.
     ModuleName(String),
+    /// A function asked for by name that the system's module does not have (and the names
+    /// it has).
+    UnknownFunction(String, String),
 }
 
 impl std::fmt::Display for GenerateError {
@@ -64,6 +135,10 @@ impl std::fmt::Display for GenerateError {
                 f,
                 "module name {name:?} is not a Rust identifier (try {:?})",
                 ident::module_name(name)
+            ),
+            GenerateError::UnknownFunction(name, names) => write!(
+                f,
+                "no function {name:?} in this module; its functions are {names}"
             ),
         }
     }
@@ -90,11 +165,12 @@ pub type FunctionCounts = Vec<(&'static str, Counts)>;
 
 /// The generated module as formatted source with its header.
 pub fn generate(system: &System, options: &Options) -> Result<Generated, GenerateError> {
-    let module = system.module();
+    let (module, selected) = system.module(&options.functions)?;
     let mut pieces = Pieces::default();
-    let (shell, counts, warnings) = assemble(&module, options, &mut |traced, float, depth| {
+    let (shell, counts, mut warnings) = assemble(&module, options, &mut |traced, float, depth| {
         pieces.format(traced, float, options.math, depth)
     })?;
+    warnings.extend(selected);
     let shell: syn::File = syn::parse2(shell).expect("emitted tokens are a valid file");
     let mut code = header(&module, options, &counts);
     pieces.splice(&prettyplease::unparse(&shell), &mut code);
@@ -111,9 +187,11 @@ pub fn tokens(
     system: &System,
     options: &Options,
 ) -> Result<(TokenStream, Vec<String>), GenerateError> {
-    let (tokens, _, warnings) = assemble(&system.module(), options, &mut |traced, float, _| {
+    let (module, selected) = system.module(&options.functions)?;
+    let (tokens, _, mut warnings) = assemble(&module, options, &mut |traced, float, _| {
         functions(traced, float, options.math)
     })?;
+    warnings.extend(selected);
     Ok((tokens, warnings))
 }
 
@@ -196,13 +274,13 @@ fn module_name(module: &Module, options: &Options) -> Result<(String, Vec<String
 
 /// What stands for a module's functions, given its traced rows, a scalar type and a nesting
 /// depth (1 in the module, 2 in its `f32` submodule): their tokens, or markers.
-type Functions<'a> = dyn FnMut(&[Traced], Float, usize) -> (TokenStream, FunctionCounts) + 'a;
+type Bodies<'a> = dyn FnMut(&[Traced], Float, usize) -> (TokenStream, FunctionCounts) + 'a;
 
 /// The module's tokens around its functions, which `body` gives.
 fn assemble(
     module: &Module,
     options: &Options,
-    body: &mut Functions<'_>,
+    body: &mut Bodies<'_>,
 ) -> Result<(TokenStream, FunctionCounts, Vec<String>), GenerateError> {
     let (name, warnings) = module_name(module, options)?;
     let name = format_ident!("{name}");

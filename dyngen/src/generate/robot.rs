@@ -26,6 +26,26 @@ const FRAME: Option<Select> = Some(Select {
 });
 const SIX: Len = Len::fixed("6");
 
+/// The Jacobians of `outputs` with respect to each argument slot in `slots` (each `n`
+/// entries), one row-major matrix after the other: forward-mode derivatives of the traced
+/// graph, one input at a time, in which every structural zero folds away.
+fn jacobians<'t>(
+    t: &'t crate::sym::Tracer,
+    outputs: &[crate::sym::Sym<'t>],
+    slots: &[Slot],
+    n: usize,
+) -> Built<'t> {
+    let one = (&t).lit(1.0);
+    let mut all = Vec::with_capacity(slots.len() * outputs.len() * n);
+    for &slot in slots {
+        let columns: Vec<_> = (0..n)
+            .map(|j| t.derivative_along(outputs, |i: Input| (i == slot.at(j)).then_some(one)))
+            .collect();
+        all.extend((0..outputs.len()).flat_map(|row| columns.iter().map(move |c| c[row])));
+    }
+    all.into()
+}
+
 /// One frame function's outputs for every frame, one frame after the other.
 fn per_frame<'t>(m: &Model, frame: impl FnMut(usize) -> Vec<crate::sym::Sym<'t>>) -> Built<'t> {
     (0..m.frames.len())
@@ -111,6 +131,28 @@ pub const ROWS: &[Row<Run<Model>>] = &[
         shape: Shape::Scalar,
         select: None,
         run: |t, m, a| vec![algo::potential_energy(&t, m, &a[0])].into(),
+    },
+    Row {
+        name: "inverse_dynamics_derivatives",
+        doc: "The partial derivatives of inverse dynamics at (q, qd, qdd): (d tau / d q, d tau / d qd), rows the torques, columns the joints; d tau / d qdd is M(q). Friction is included (viscous, and Coulomb where smoothed; the sign law contributes nothing away from rest).",
+        args: &[Q, QD, QDD],
+        shape: Shape::Matrices(2, DOF, DOF),
+        select: None,
+        run: |t, m, a| {
+            let tau = algo::inverse_dynamics(&t, m, &a[0], &a[1], &a[2]);
+            jacobians(t, &tau, &[Slot::Q, Slot::Qd], m.dof())
+        },
+    },
+    Row {
+        name: "forward_dynamics_derivatives",
+        doc: "The partial derivatives of forward dynamics at (q, qd, tau): (d qdd / d q, d qdd / d qd, d qdd / d tau = M(q)^-1), rows the accelerations, columns the joints.",
+        args: &[Q, QD, TAU],
+        shape: Shape::Matrices(3, DOF, DOF),
+        select: None,
+        run: |t, m, a| {
+            let qdd = algo::forward_dynamics(&t, m, &a[0], &a[1], &a[2]);
+            jacobians(t, &qdd, &[Slot::Q, Slot::Qd, Slot::Tau], m.dof())
+        },
     },
     Row {
         name: "frame_pose",
@@ -204,8 +246,18 @@ const STATE_ROWS: &[Row<Run<Model>>] = &[
     },
 ];
 
-/// The traced functions of a robot.
-pub fn trace_all(model: &Model) -> Vec<Traced> {
+/// The names of a robot's functions, in module order.
+pub fn row_names(robot: &Robot) -> Vec<&'static str> {
+    let drives = robot
+        .joints
+        .iter()
+        .any(|j| j.actuator.drive != crate::model::Drive::Torque);
+    let state: &[Row<Run<Model>>] = if drives { STATE_ROWS } else { &[] };
+    ROWS.iter().chain(state).map(|r| r.name).collect()
+}
+
+/// The traced functions of a robot, those named in `keep`.
+pub fn trace_all(model: &Model, keep: &[&str]) -> Vec<Traced> {
     let len = |l: Len| match l.constant {
         "STATE" => model.state_len(),
         _ => model.dof(),
@@ -214,6 +266,7 @@ pub fn trace_all(model: &Model) -> Vec<Traced> {
     let frames = frame_variants(model);
     ROWS.iter()
         .chain(drives)
+        .filter(|row| keep.contains(&row.name))
         .map(|row| {
             let cases = if row.select.is_some() {
                 &frames[..]
@@ -231,8 +284,8 @@ fn frame_variants(model: &Model) -> Vec<String> {
     ident::variant_names(&names)
 }
 
-/// The robot's module, less what every kind shares.
-pub fn module(robot: &Robot) -> Module {
+/// The robot's module with the functions named in `keep`, less what every kind shares.
+pub fn module(robot: &Robot, keep: &[&str]) -> Module {
     let model = Model::new(robot);
     let dof = Literal::usize_unsuffixed(robot.dof());
     let names = robot.joints.iter().map(|j| Literal::string(&j.name));
@@ -267,7 +320,8 @@ pub fn module(robot: &Robot) -> Module {
         lints: quote!(
             clippy::approx_constant,
             clippy::excessive_precision,
-            clippy::unreadable_literal
+            clippy::unreadable_literal,
+            clippy::type_complexity
         ),
         items: quote! {
             /// Number of joint coordinates.
@@ -289,7 +343,7 @@ pub fn module(robot: &Robot) -> Module {
             robot.joint_names().join(", ")
         ),
         width: 23,
-        traced: trace_all(&model),
+        traced: trace_all(&model, keep),
     }
 }
 

@@ -120,6 +120,8 @@ pub enum Shape {
     Matrix(Len, Len),
     /// A rigid pose `([[T; 3]; 3], [T; 3])`: rotation rows, then translation (12 outputs).
     Pose,
+    /// A tuple of `k` matrices of the same size, one after the other, each row-major.
+    Matrices(usize, Len, Len),
 }
 
 /// A function that computes one of several cases, picked by a last argument of an enum type
@@ -256,7 +258,7 @@ pub fn trace(
         graph: tracer.into_graph(),
         outputs,
         columns: match sig.shape {
-            Shape::Matrix(_, columns) => len(columns),
+            Shape::Matrix(_, columns) | Shape::Matrices(_, _, columns) => len(columns),
             _ => 1,
         },
         guards,

@@ -159,13 +159,20 @@ pub const ROWS: &[Row<MechanismRun>] = &[
 ];
 
 /// Traces every function of a mechanism's module.
-pub fn trace_all(mech: &Mechanism) -> Vec<Traced> {
+/// Every mechanism function's name, in module order.
+pub fn row_names() -> Vec<&'static str> {
+    ROWS.iter().map(|r| r.name).collect()
+}
+
+/// The traced functions of a mechanism, those named in `keep`.
+pub fn trace_all(mech: &Mechanism, keep: &[&str]) -> Vec<Traced> {
     let len = |l: Len| match l.constant {
         "ACTUATORS" => mech.actuator_count(),
         "LEG_JOINTS" => mech.leg_joint_count(),
         _ => mech.dof(),
     };
     ROWS.iter()
+        .filter(|row| keep.contains(&row.name))
         .map(|row| {
             trace(&row.sig(), &[], len, |t, a| {
                 let terms = Terms::new(t, mech, &a[0]);
@@ -192,7 +199,7 @@ fn guard<'t>(c: &Check<Sym<'t>>) -> (Sym<'t>, f64, f64, PoseError) {
 }
 
 /// The mechanism's module, less what every kind shares.
-pub fn module(mech: &Mechanism) -> Module {
+pub fn module(mech: &Mechanism, keep: &[&str]) -> Module {
     let dof = Literal::usize_unsuffixed(mech.dof());
     let actuators = Literal::usize_unsuffixed(mech.actuator_count());
     let leg_joints = Literal::usize_unsuffixed(mech.leg_joint_count());
@@ -201,7 +208,7 @@ pub fn module(mech: &Mechanism) -> Module {
     let actuator_names = actuator_names.iter().map(|c| Literal::string(c));
     let joint_names = mech.leg_joint_names();
     let joint_names = joint_names.iter().map(|c| Literal::string(c));
-    let traced = trace_all(mech);
+    let traced = trace_all(mech, keep);
     let variants = pose_errors(&traced);
     Module {
         name: mech.name.clone(),

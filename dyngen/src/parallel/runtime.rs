@@ -17,7 +17,7 @@ impl Runtime {
     pub fn new(mechanism: &Mechanism) -> Runtime {
         Runtime {
             mechanism: mechanism.clone(),
-            traced: super::generate::trace_all(mechanism),
+            traced: super::generate::trace_all(mechanism, &super::generate::row_names()),
         }
     }
 
