@@ -3,7 +3,8 @@
 //! ```ignore
 //! // A description file, relative to your crate's Cargo.toml (TOML or URDF):
 //! dyngen_macros::robot!("robots/arm.toml");
-//! // Options: scalar = f64 | f32 | both, module = NAME, math = libm | std
+//! // Options: scalar = f64 | f32 | both, module = NAME, math = libm | std,
+//! // functions = default | all | [mass_matrix, frame_jacobian, ...]
 //! dyngen_macros::robot!("robots/ur5.urdf", scalar = both, module = ur5_arm);
 //! // Inline TOML:
 //! dyngen_macros::robot!(toml = r#"
@@ -41,7 +42,7 @@
 //! This crate only parses the arguments: the work is done by `dyngen::expand`.
 
 use dyngen::expand::{MacroInput, Source, expand};
-use dyngen::generate::{Math, Options, ScalarType};
+use dyngen::generate::{Functions, Math, Options, ScalarType};
 use proc_macro::TokenStream;
 use syn::parse::{Parse, ParseStream};
 use syn::{Ident, LitStr, Token};
@@ -81,6 +82,13 @@ impl Parse for Args {
             }
             let key: Ident = stream.parse()?;
             stream.parse::<Token![=]>()?;
+            if key == "functions" && stream.peek(syn::token::Bracket) {
+                let list;
+                syn::bracketed!(list in stream);
+                let names = list.parse_terminated(Ident::parse, Token![,])?;
+                options.functions = Functions::Only(names.iter().map(Ident::to_string).collect());
+                continue;
+            }
             let value: Ident = stream.parse()?;
             match (key.to_string().as_str(), value.to_string().as_str()) {
                 ("scalar", "f64") => options.scalar = ScalarType::F64,
@@ -96,10 +104,20 @@ impl Parse for Args {
                 ("math", "std") => options.math = Math::Std,
                 ("math", _) => return Err(syn::Error::new_spanned(&value, "math is libm or std")),
                 ("module", name) => options.module = Some(name.to_owned()),
+                ("functions", "all") => options.functions = Functions::All,
+                ("functions", "default") => options.functions = Functions::Default,
+                ("functions", _) => {
+                    return Err(syn::Error::new_spanned(
+                        &value,
+                        "functions is all, default or a list [mass_matrix, frame_jacobian, ...]",
+                    ));
+                }
                 _ => {
                     return Err(syn::Error::new_spanned(
                         &key,
-                        format!("unknown option `{key}`; the options are scalar, module and math"),
+                        format!(
+                            "unknown option `{key}`; the options are scalar, module, math and functions"
+                        ),
                     ));
                 }
             }

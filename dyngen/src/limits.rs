@@ -19,5 +19,9 @@ pub const MAX_MAGNITUDE: f64 = 1e9;
 /// within [1e-9, 1e9] the derived constants stay finite in f32 as in f64.
 pub const MIN_DIVISOR: f64 = 1e-9;
 /// Most samples an analysis, or steps a simulation, runs by default: 1e7 (an hour at
-/// 2.8 kHz; about 2 GB of CSV for a 6-DOF robot). `--max-samples` raises it.
+/// 2.8 kHz; about 6 GB of CSV for a 6-DOF robot). `--max-samples` raises it.
 pub const MAX_RUN_SAMPLES: f64 = 1e7;
+/// Most numbers an analysis or simulation writes to its CSV by default: 5e8, about 10 GB of
+/// text (1e7 samples of a 6-DOF robot's analysis are 3.1e8, of a 64-DOF one's 3.2e9).
+/// `--max-csv` raises it.
+pub const MAX_CSV_VALUES: f64 = 5e8;

@@ -2,8 +2,8 @@
 //! loading takes a [`System`]; the two physics modules (`generate::robot` and
 //! `parallel::generate`) supply their rows of the one generation contract.
 
+use crate::generate::functions::{Functions, UnknownFunction};
 use crate::generate::trace::{Module, Traced};
-use crate::generate::{Functions, GenerateError};
 use crate::model::{JointKind, Robot};
 use crate::parallel::Mechanism;
 
@@ -70,7 +70,7 @@ impl System {
     pub(crate) fn module(
         &self,
         functions: &Functions,
-    ) -> Result<(Module, Option<String>), GenerateError> {
+    ) -> Result<(Module, Option<String>), UnknownFunction> {
         let names = match self {
             System::Robot(r) => crate::generate::robot::row_names(r),
             System::Mechanism(_) => crate::parallel::generate::row_names(),

@@ -571,6 +571,21 @@ fn runs_beyond_the_sample_limit_are_refused_before_they_start() {
     ]);
     assert_eq!(o.status.code(), Some(2));
     assert!(text(&o.stderr).contains("samples of the trajectory; the limit is 1e2"));
+    // The CSV's size is capped too: 31 numbers a row for the PUMA's analysis.
+    let o = dyngen(&[
+        "analyze",
+        "examples/robots/puma560.toml",
+        "examples/trajectories/puma560_pick.toml",
+        "--max-csv",
+        "1000",
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    let stderr = text(&o.stderr);
+    assert!(
+        stderr.contains("numbers to its CSV")
+            && stderr.contains("the limit is 1e3 (give --max-csv N"),
+        "{stderr}"
+    );
     assert!(start.elapsed() < std::time::Duration::from_secs(20));
     let out = std::env::temp_dir().join(format!("dyngen-max-{}", std::process::id()));
     let o = dyngen(&[

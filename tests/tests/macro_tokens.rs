@@ -111,3 +111,38 @@ fn macro_and_build_script_code_compute_the_same_bits() {
         );
     }
 }
+
+/// `functions = [..]` in the macro (as `--functions` on the command line): only those
+/// functions are traced and emitted; an unknown name is an error listing the module's.
+dyngen_macros::robot!(
+    "../examples/robots/planar_2r.toml",
+    module = planar_frames_only,
+    functions = [frame_pose, frame_jacobian]
+);
+
+#[test]
+fn the_macro_emits_only_the_functions_asked_for() {
+    let (_, p) = planar_frames_only::frame_pose(&[0.3, -0.2], planar_frames_only::Frame::ALL[2]);
+    assert!(p.iter().all(|x| x.is_finite()));
+    let input = |functions| MacroInput {
+        source: Source::Path("examples/robots/planar_2r.toml".into()),
+        options: Options {
+            functions,
+            ..Options::default()
+        },
+    };
+    let only = dyngen::generate::Functions::Only(vec!["mass_matrix".into()]);
+    let e = expand(&input(only), workspace());
+    assert!(e.errors.is_empty(), "{:?}", e.errors);
+    let text = e.tokens.to_string();
+    assert!(text.contains("fn mass_matrix") && !text.contains("fn coriolis_matrix"));
+    let unknown = dyngen::generate::Functions::Only(vec!["mass_matrx".into()]);
+    let e = expand(&input(unknown), workspace());
+    assert!(
+        e.errors
+            .iter()
+            .any(|m| m.contains("no function \"mass_matrx\"") && m.contains("mass_matrix")),
+        "{:?}",
+        e.errors
+    );
+}

@@ -162,6 +162,39 @@ fn columns(
     }
 }
 
+/// The analysis CSV's columns: positions, rates and accelerations, then each actuator's
+/// effort, rate (a mechanism's; a robot's is `qd`) and power.
+fn analysis_columns(system: &System) -> Vec<Column> {
+    let w = Words::of(system);
+    let (rate, acceleration) = (format!("{}d", w.coordinate), format!("{}dd", w.coordinate));
+    let coordinate_fields = [(w.coordinate, 0), (&*rate, 1), (&*acceleration, 2)];
+    let mut actuator_fields = vec![(w.effort, 3)];
+    actuator_fields.extend(w.rate.map(|r| (r, 4)));
+    actuator_fields.push(("power", 5));
+    columns(system, &coordinate_fields, &actuator_fields)
+}
+
+/// The simulation CSV's columns: position, desired position and error, then each effort.
+fn simulation_columns(system: &System) -> Vec<Column> {
+    let w = Words::of(system);
+    let desired = format!("{}_desired", w.coordinate);
+    columns(
+        system,
+        &[(w.coordinate, 0), (&desired, 1), ("error", 2)],
+        &[(w.effort, 3)],
+    )
+}
+
+/// The numbers a run of `rows` CSV rows writes (its columns and the time).
+pub fn csv_values(system: &System, simulation: bool, rows: f64) -> f64 {
+    let columns = if simulation {
+        simulation_columns(system)
+    } else {
+        analysis_columns(system)
+    };
+    rows * (columns.len() + 1) as f64
+}
+
 /// A CSV file written row by row; the first write error is kept and reported at the end.
 struct Csv {
     path: PathBuf,
@@ -339,13 +372,7 @@ pub fn analyze(inputs: &Inputs, out: &mut dyn Write) -> Result<(), Failure> {
     } = inputs;
     let w = Words::of(system);
     let names = actuator_names(system);
-    let (rate, acceleration) = (format!("{}d", w.coordinate), format!("{}dd", w.coordinate));
-    let coordinate_fields = [(w.coordinate, 0), (&*rate, 1), (&*acceleration, 2)];
-    let mut actuator_fields = vec![(w.effort, 3)];
-    actuator_fields.extend(w.rate.map(|r| (r, 4)));
-    actuator_fields.push(("power", 5));
-    let columns = columns(system, &coordinate_fields, &actuator_fields);
-    let mut csv = Csv::create(out_dir.join("analysis.csv"), columns)?;
+    let mut csv = Csv::create(out_dir.join("analysis.csv"), analysis_columns(system))?;
     let mut plots = Plots::new(trajectory.samples());
     let mut progress = Progress::new(trajectory.samples(), "analyze");
     let mut k = 0;
@@ -533,13 +560,7 @@ pub fn simulate(inputs: &Inputs, o: &SimulateOptions, out: &mut dyn Write) -> Re
     } = inputs;
     let w = Words::of(system);
     let (coordinates, names) = (system.coordinate_names(), actuator_names(system));
-    let desired = format!("{}_desired", w.coordinate);
-    let columns = columns(
-        system,
-        &[(w.coordinate, 0), (&desired, 1), ("error", 2)],
-        &[(w.effort, 3)],
-    );
-    let mut csv = Csv::create(out_dir.join("simulation.csv"), columns)?;
+    let mut csv = Csv::create(out_dir.join("simulation.csv"), simulation_columns(system))?;
     let steps = (trajectory.duration / o.dt).round() as usize;
     let mut plots = Plots::new(steps + 1);
     let mut progress = Progress::new(steps + 1, "simulate");

@@ -31,13 +31,16 @@ usage:
         [--functions default|all|NAME,..] write the generated Rust module; default: every
                                          function, the derivatives only up to 12 DOF
   dyngen stats PATH                      operation counts of every generated function
-  dyngen analyze PATH TRAJECTORY [--out DIR] [--max-samples N]
+  dyngen analyze PATH TRAJECTORY [--out DIR] [--max-samples N] [--max-csv N]
                                          peak, RMS, power, energy and limit check per actuator;
                                          writes DIR/analysis.csv and torque, velocity and
                                          power plots (.svg); DIR defaults to target/dyngen/ROBOT;
-                                         runs of more than N samples (default 1e7) are refused
+                                         runs of more than N samples (default 1e7), or whose
+                                         CSV would hold more than --max-csv numbers (5e8),
+                                         are refused
   dyngen simulate PATH TRAJECTORY --controller ctc [--kp K] [--kd K] [--dt S]
         [--mismatch R] [--unmodelled-friction] [--offset Q] [--out DIR] [--max-samples N]
+        [--max-csv N]
                                          computed-torque tracking (RK4); K and Q are one
                                          number or one per joint (comma-separated); defaults
                                          K_P 50, K_D 100 (paper 003), dt 0.001 s, offset 0;
@@ -160,16 +163,15 @@ pub fn run(args: &[String], out: &mut dyn Write) -> Result<(), Failure> {
         "analyze" => {
             let out_dir = args.value("--out")?.map(PathBuf::from);
             let max = max_samples(&mut args)?;
+            let max_csv = max_csv(&mut args)?;
             let path = args.path()?;
             let trajectory = args.positional("TRAJECTORY file")?;
             args.finish()?;
             let inputs = Inputs::new(&path, &trajectory, out_dir)?;
             let t = &inputs.trajectory;
-            within(
-                t.duration * t.sample_rate + 1.0,
-                max,
-                "samples of the trajectory",
-            )?;
+            let samples = t.duration * t.sample_rate + 1.0;
+            within(samples, max, "samples of the trajectory")?;
+            within_csv(analyze::csv_values(&inputs.system, false, samples), max_csv)?;
             analyze::analyze(&inputs, out)
         }
         "simulate" => simulate(args, out),
@@ -199,6 +201,7 @@ fn simulate(mut args: Args<'_>, out: &mut dyn Write) -> Result<(), Failure> {
     let mismatch = number(args.value("--mismatch")?, "--mismatch", 0.0)?;
     let unmodelled_friction = args.flag("--unmodelled-friction");
     let max = max_samples(&mut args)?;
+    let max_csv = max_csv(&mut args)?;
     let out_dir = args.value("--out")?.map(PathBuf::from);
     let path = args.path()?;
     let trajectory = args.positional("TRAJECTORY file")?;
@@ -214,7 +217,9 @@ fn simulate(mut args: Args<'_>, out: &mut dyn Write) -> Result<(), Failure> {
         )));
     }
     let inputs = Inputs::new(&path, &trajectory, out_dir)?;
-    within(inputs.trajectory.duration / dt + 1.0, max, "steps of --dt")?;
+    let steps = inputs.trajectory.duration / dt + 1.0;
+    within(steps, max, "steps of --dt")?;
+    within_csv(analyze::csv_values(&inputs.system, true, steps), max_csv)?;
     let n = inputs.system.dof();
     let options = analyze::SimulateOptions {
         kp: per_joint(kp, "--kp", 50.0, n)?,
@@ -276,6 +281,32 @@ fn max_samples(args: &mut Args<'_>) -> Result<f64, Failure> {
         )));
     }
     Ok(max)
+}
+
+/// `--max-csv N`: the most numbers a run may write to its CSV.
+fn max_csv(args: &mut Args<'_>) -> Result<f64, Failure> {
+    let max = number(
+        args.value("--max-csv")?,
+        "--max-csv",
+        limits::MAX_CSV_VALUES,
+    )?;
+    if max < 1.0 {
+        return Err(Failure::usage(format!(
+            "--max-csv is a positive count, not {max}"
+        )));
+    }
+    Ok(max)
+}
+
+/// Refuses a run whose CSV would hold more than `max` numbers before it starts.
+fn within_csv(values: f64, max: f64) -> Result<(), Failure> {
+    if values <= max {
+        return Ok(());
+    }
+    Err(Failure::usage(format!(
+        "this run writes {values:.3e} numbers to its CSV (about {:.0} GB); the limit is {max:e} (give --max-csv N to allow more, or a larger --dt or a lower sample rate)",
+        values * 19.0 / 1e9
+    )))
 }
 
 /// Refuses a run of `count` samples or steps above `max` before it starts.

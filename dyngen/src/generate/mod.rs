@@ -11,6 +11,7 @@
 
 pub mod counts;
 pub mod emit;
+pub mod functions;
 pub mod robot;
 pub mod trace;
 
@@ -18,6 +19,7 @@ use crate::ident::{self, comment_safe};
 use crate::system::System;
 pub use counts::Counts;
 pub use emit::{Float, Math};
+pub use functions::{DERIVATIVES_MAX_DOF, Functions, UnknownFunction};
 use proc_macro2::TokenStream;
 use quote::{format_ident, quote};
 pub use trace::{Module, Traced};
@@ -47,80 +49,19 @@ pub struct Options {
     pub functions: Functions,
 }
 
-/// Which functions a module holds.
-#[derive(Debug, Clone, Default, PartialEq, Eq)]
-pub enum Functions {
-    /// Every function, but the derivatives of the dynamics only up to
-    /// [`DERIVATIVES_MAX_DOF`] coordinates: their code grows about as DOF^3 (a 12-DOF oblique
-    /// chain's take 150k operations, a 24-DOF one's 860k).
-    #[default]
-    Default,
-    /// Every function of the contract.
-    All,
-    /// These functions, by name.
-    Only(Vec<String>),
-}
-
-/// The largest robot whose module holds the derivatives by default.
-pub const DERIVATIVES_MAX_DOF: usize = 12;
-
-/// The functions whose size grows fastest with the DOF.
-const DERIVATIVES: &[&str] = &[
-    "inverse_dynamics_derivatives",
-    "forward_dynamics_derivatives",
-];
-
-impl Functions {
-    /// Which of `names` (the kind's rows) a system of `dof` coordinates gets, and a warning
-    /// when the default left some out; an unknown name is an error.
-    pub fn select(
-        &self,
-        names: &[&'static str],
-        dof: usize,
-    ) -> Result<(Vec<&'static str>, Option<String>), GenerateError> {
-        match self {
-            Functions::All => Ok((names.to_vec(), None)),
-            Functions::Default if dof <= DERIVATIVES_MAX_DOF => Ok((names.to_vec(), None)),
-            Functions::Default => {
-                let kept: Vec<&str> = names
-                    .iter()
-                    .copied()
-                    .filter(|n| !DERIVATIVES.contains(n))
-                    .collect();
-                let warning = (kept.len() < names.len()).then(|| {
-                    format!(
-                        "{dof} coordinates: the derivatives of the dynamics are left out above {DERIVATIVES_MAX_DOF} (their code grows as DOF^3); ask for them with --functions all or by name"
-                    )
-                });
-                Ok((kept, warning))
-            }
-            Functions::Only(wanted) => {
-                for w in wanted {
-                    if !names.contains(&w.as_str()) {
-                        return Err(GenerateError::UnknownFunction(w.clone(), names.join(", ")));
-                    }
-                }
-                Ok((
-                    names
-                        .iter()
-                        .copied()
-                        .filter(|n| wanted.iter().any(|w| w == n))
-                        .collect(),
-                    None,
-                ))
-            }
-        }
-    }
-}
-
 /// Why generation failed (the description itself was already validated).
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub enum GenerateError {
     /// The requested module name is not a Rust identifier, or shadows a crate.
     ModuleName(String),
-    /// A function asked for by name that the system's module does not have (and the names
-    /// it has).
-    UnknownFunction(String, String),
+    /// A function asked for by name that the system's module does not have.
+    UnknownFunction(UnknownFunction),
+}
+
+impl From<UnknownFunction> for GenerateError {
+    fn from(e: UnknownFunction) -> Self {
+        GenerateError::UnknownFunction(e)
+    }
 }
 
 impl std::fmt::Display for GenerateError {
@@ -136,9 +77,10 @@ impl std::fmt::Display for GenerateError {
                 "module name {name:?} is not a Rust identifier (try {:?})",
                 ident::module_name(name)
             ),
-            GenerateError::UnknownFunction(name, names) => write!(
+            GenerateError::UnknownFunction(UnknownFunction { name, names }) => write!(
                 f,
-                "no function {name:?} in this module; its functions are {names}"
+                "no function {name:?} in this module; its functions are {}",
+                names.join(", ")
             ),
         }
     }
