@@ -112,8 +112,8 @@ fn macro_and_build_script_code_compute_the_same_bits() {
     }
 }
 
-/// `functions = [..]` in the macro (as `--functions` on the command line): only those
-/// functions are traced and emitted; an unknown name is an error listing the module's.
+// `functions = [..]` in the macro (as `--functions` on the command line): only those
+// functions are traced and emitted; an unknown name is an error listing the module's.
 dyngen_macros::robot!(
     "../examples/robots/planar_2r.toml",
     module = planar_frames_only,
