@@ -174,25 +174,22 @@ fn only_computes(file: &str, code: &str) {
     let syn::Item::Mod(module) = &parsed.items[0] else {
         panic!("{file}: not a module")
     };
-    let allowed = [
-        "DOF",
-        "JOINT_NAMES",
-        "joint",
-        "mass_matrix",
-        "coriolis_matrix",
-        "coriolis_vector",
-        "gravity",
-        "inverse_dynamics",
-        "forward_dynamics",
-        "kinetic_energy",
-        "potential_energy",
-        "sign",
-    ];
+    // The contract's functions, and the module's own items.
+    let mut allowed: Vec<&str> = dyngen::generate::robot::ROWS
+        .iter()
+        .map(|r| r.name)
+        .collect();
+    allowed.extend(["DOF", "JOINT_NAMES", "joint", "NFRAMES", "Frame", "sign"]);
     for item in &module.content.as_ref().expect("inline module").1 {
         let name = match item {
             syn::Item::Const(c) => c.ident.to_string(),
             syn::Item::Fn(f) => f.sig.ident.to_string(),
             syn::Item::Mod(m) => m.ident.to_string(),
+            syn::Item::Enum(e) => e.ident.to_string(),
+            syn::Item::Impl(i) => {
+                let ty = &i.self_ty;
+                quote::quote!(#ty).to_string()
+            }
             other => panic!("{file}: unexpected item {}", quote::quote!(#other)),
         };
         assert!(
