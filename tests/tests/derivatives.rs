@@ -6,11 +6,7 @@ use dyngen::Robot;
 use dyngen::generate::Traced;
 use dyngen::reference as r;
 use dyngen_tests::{Rng, assert_close, load, load_text, random_q, random_robot_toml};
-use std::path::PathBuf;
-
-fn workspace() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("..")
-}
+mod pinocchio_frames;
 
 /// The matrices a derivative function returns, each row-major.
 fn call(traced: &[Traced], name: &str, args: &[&[f64]], n: usize) -> Vec<Vec<f64>> {
@@ -105,18 +101,7 @@ fn check_against_differences(robot: &Robot, seed: u64) {
 
 #[test]
 fn derivatives_of_every_bundled_robot_agree_with_differences_of_the_reference() {
-    let dir = workspace().join("examples/robots");
-    let mut paths: Vec<PathBuf> = std::fs::read_dir(&dir)
-        .unwrap()
-        .map(|e| e.unwrap().path())
-        .filter(|p| {
-            matches!(
-                p.extension().and_then(|e| e.to_str()),
-                Some("toml" | "urdf")
-            )
-        })
-        .collect();
-    paths.sort();
+    let paths = dyngen_examples::bundled_robots();
     for (k, path) in paths.iter().enumerate() {
         check_against_differences(&load(path), k as u64);
     }
@@ -134,36 +119,16 @@ fn derivatives_of_random_trees_agree_with_differences_of_the_reference() {
 /// are matched to joints by name.
 #[test]
 fn derivatives_agree_with_pinocchio() {
-    let fixtures = workspace().join("tests/fixtures/pinocchio/frames");
-    let mut files: Vec<PathBuf> = std::fs::read_dir(&fixtures)
-        .unwrap()
-        .map(|e| e.unwrap().path())
-        .collect();
-    files.sort();
-    for file in files {
-        let json: serde_json::Value =
-            serde_json::from_str(&std::fs::read_to_string(&file).unwrap()).unwrap();
-        let mut robot = load(&workspace().join(json["urdf"].as_str().unwrap()));
+    for fixture in pinocchio_frames::fixtures() {
+        let (json, theirs) = (&fixture.json, &fixture.theirs);
+        let mut robot = fixture.robot.clone();
         for j in &mut robot.joints {
             j.actuator.viscous = 0.0;
             j.actuator.coulomb = 0.0;
         }
         let traced = dyngen::System::Robot(robot.clone()).trace();
         let n = robot.dof();
-        let names: Vec<&str> = json["joint_names"]
-            .as_array()
-            .unwrap()
-            .iter()
-            .map(|v| v.as_str().unwrap())
-            .collect();
-        let theirs: Vec<usize> = robot
-            .joints
-            .iter()
-            .map(|j| names.iter().position(|n| *n == j.name).unwrap())
-            .collect();
-        let vector = |v: &serde_json::Value| -> Vec<f64> {
-            theirs.iter().map(|&i| v[i].as_f64().unwrap()).collect()
-        };
+        let vector = |v: &serde_json::Value| fixture.vector(v);
         let matrix = |v: &serde_json::Value| -> Vec<f64> {
             (0..n)
                 .flat_map(|i| (0..n).map(move |j| (i, j)))

@@ -7,11 +7,7 @@ use dyngen::Robot;
 use dyngen::generate::Traced;
 use dyngen::reference as r;
 use dyngen_tests::{Rng, assert_close, load, load_text, random_q, random_robot_toml};
-use std::path::PathBuf;
-
-fn workspace() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("..")
-}
+mod pinocchio_frames;
 
 /// Frame function `name` of the traced module for frame `k`.
 fn call(traced: &[Traced], name: &str, k: usize, q: &[f64], qd: &[f64]) -> Vec<f64> {
@@ -73,18 +69,10 @@ fn check_against_reference(robot: &Robot, seed: u64, samples: usize) {
 }
 
 fn bundled() -> Vec<Robot> {
-    let mut paths: Vec<PathBuf> = std::fs::read_dir(workspace().join("examples/robots"))
-        .unwrap()
-        .map(|e| e.unwrap().path())
-        .filter(|p| {
-            matches!(
-                p.extension().and_then(|e| e.to_str()),
-                Some("toml" | "urdf")
-            )
-        })
-        .collect();
-    paths.sort();
-    paths.iter().map(|p| load(p)).collect()
+    dyngen_examples::bundled_robots()
+        .iter()
+        .map(|p| load(p))
+        .collect()
 }
 
 #[test]
@@ -153,34 +141,13 @@ fn the_frame_functions_agree_with_each_other() {
 /// accelerations, every BODY frame by name, columns matched to joints by name.
 #[test]
 fn frames_agree_with_pinocchio() {
-    let fixtures = workspace().join("tests/fixtures/pinocchio/frames");
-    let mut files: Vec<PathBuf> = std::fs::read_dir(&fixtures)
-        .unwrap()
-        .map(|e| e.unwrap().path())
-        .collect();
-    files.sort();
-    assert_eq!(files.len(), 8);
-    for file in files {
-        let json: serde_json::Value =
-            serde_json::from_str(&std::fs::read_to_string(&file).unwrap()).unwrap();
-        let urdf = json["urdf"].as_str().unwrap();
-        let robot = load(&workspace().join(urdf));
+    let fixtures = pinocchio_frames::fixtures();
+    assert_eq!(fixtures.len(), 8);
+    for fixture in &fixtures {
+        let (json, robot, theirs) = (&fixture.json, &fixture.robot, &fixture.theirs);
         let traced = dyngen::System::Robot(robot.clone()).trace();
-        let names: Vec<&str> = json["joint_names"]
-            .as_array()
-            .unwrap()
-            .iter()
-            .map(|v| v.as_str().unwrap())
-            .collect();
-        // Pinocchio's index of each of our joints.
-        let theirs: Vec<usize> = robot
-            .joints
-            .iter()
-            .map(|j| names.iter().position(|n| *n == j.name).unwrap())
-            .collect();
-        let ours = |v: &serde_json::Value| -> Vec<f64> {
-            theirs.iter().map(|&i| v[i].as_f64().unwrap()).collect()
-        };
+        let nv = theirs.len();
+        let ours = |v: &serde_json::Value| fixture.vector(v);
         let flat = |v: &serde_json::Value| -> Vec<f64> {
             match v.as_array().unwrap()[0].as_array() {
                 Some(_) => v
@@ -217,7 +184,6 @@ fn frames_agree_with_pinocchio() {
                 );
                 // Their columns are Pinocchio's joints; ours ours.
                 let theirs_j = flat(&want["jacobian"]);
-                let nv = names.len();
                 let jacobian: Vec<f64> = (0..6)
                     .flat_map(|row| theirs.iter().map(move |&c| (row, c)))
                     .map(|(row, c)| theirs_j[row * nv + c])
