@@ -1,6 +1,8 @@
 //! The derivatives of inverse and forward dynamics: against Pinocchio's
-//! `computeRNEADerivatives` and `computeABADerivatives` (tests/fixtures/pinocchio/frames), and
-//! against central differences of the reference interpreter's dynamics, friction included.
+//! `computeRNEADerivatives` and `computeABADerivatives` (tests/fixtures/pinocchio/frames),
+//! against the reference interpreter's own derivatives (dual numbers through its plain
+//! dynamics), and, as a sanity check of both, against central differences of the reference's
+//! dynamics, friction included.
 
 use dyngen::Robot;
 use dyngen::generate::Traced;
@@ -40,7 +42,14 @@ fn central(f: impl Fn(&[f64]) -> Vec<f64>, x: &[f64], h: f64) -> Vec<f64> {
         .collect()
 }
 
-fn check_against_differences(robot: &Robot, seed: u64) {
+/// Row-major entries of a reference matrix.
+fn flat(m: &nalgebra::DMatrix<f64>) -> Vec<f64> {
+    m.row_iter()
+        .flat_map(|r| r.iter().copied().collect::<Vec<_>>())
+        .collect()
+}
+
+fn check(robot: &Robot, seed: u64) {
     let traced = dyngen::System::Robot(robot.clone()).trace();
     let n = robot.dof();
     let mut rng = Rng::new(seed);
@@ -55,6 +64,9 @@ fn check_against_differences(robot: &Robot, seed: u64) {
     let tau = rng.vector(n, -10.0, 10.0);
     let w = |f: &str| format!("{}: {f}", robot.name);
     let id = call(&traced, "inverse_dynamics_derivatives", &[&q, &qd, &qdd], n);
+    let (dq, dqd) = r::inverse_dynamics_derivatives(robot, &q, &qd, &qdd);
+    assert_close(&w("dtau/dq vs reference"), &id[0], &flat(&dq), 1e-9);
+    assert_close(&w("dtau/dqd vs reference"), &id[1], &flat(&dqd), 1e-9);
     let tau_of =
         |q: &[f64], qd: &[f64]| r::inverse_dynamics(robot, q, qd, &qdd).as_slice().to_vec();
     assert_close(
@@ -70,6 +82,11 @@ fn check_against_differences(robot: &Robot, seed: u64) {
         1e-6,
     );
     let fd = call(&traced, "forward_dynamics_derivatives", &[&q, &qd, &tau], n);
+    let (dq, dqd, minv) =
+        r::forward_dynamics_derivatives(robot, &q, &qd, &tau).expect("M positive definite");
+    assert_close(&w("dqdd/dq vs reference"), &fd[0], &flat(&dq), 1e-9);
+    assert_close(&w("dqdd/dqd vs reference"), &fd[1], &flat(&dqd), 1e-9);
+    assert_close(&w("M^-1 vs reference"), &fd[2], &flat(&minv), 1e-9);
     let qdd_of = |q: &[f64], qd: &[f64], tau: &[f64]| {
         r::forward_dynamics(robot, q, qd, tau)
             .expect("M positive definite")
@@ -100,18 +117,18 @@ fn check_against_differences(robot: &Robot, seed: u64) {
 }
 
 #[test]
-fn derivatives_of_every_bundled_robot_agree_with_differences_of_the_reference() {
+fn derivatives_of_every_bundled_robot_agree_with_the_reference() {
     let paths = dyngen_examples::bundled_robots();
     for (k, path) in paths.iter().enumerate() {
-        check_against_differences(&load(path), k as u64);
+        check(&load(path), k as u64);
     }
 }
 
 #[test]
-fn derivatives_of_random_trees_agree_with_differences_of_the_reference() {
+fn derivatives_of_random_trees_agree_with_the_reference() {
     for seed in 0..30 {
         let robot = load_text("random.toml", &random_robot_toml(seed, 8));
-        check_against_differences(&robot, seed);
+        check(&robot, seed);
     }
 }
 
@@ -148,6 +165,40 @@ fn derivatives_agree_with_pinocchio() {
             assert_close(&w("dqdd/dq"), &fd[0], &matrix(&aba["ddq_dq"]), 1e-10);
             assert_close(&w("dqdd/dqd"), &fd[1], &matrix(&aba["ddq_dv"]), 1e-10);
             assert_close(&w("M^-1"), &fd[2], &matrix(&aba["Minv"]), 1e-10);
+            let (dq, dqd) = r::inverse_dynamics_derivatives(&robot, &q, &qd, &qdd);
+            let reference = |f: &str| format!("{}: reference {f}", robot.name);
+            assert_close(
+                &reference("dtau/dq"),
+                &flat(&dq),
+                &matrix(&rnea["dtau_dq"]),
+                1e-10,
+            );
+            assert_close(
+                &reference("dtau/dqd"),
+                &flat(&dqd),
+                &matrix(&rnea["dtau_dv"]),
+                1e-10,
+            );
+            let (dq, dqd, minv) = r::forward_dynamics_derivatives(&robot, &q, &qd, &tau)
+                .expect("M positive definite");
+            assert_close(
+                &reference("dqdd/dq"),
+                &flat(&dq),
+                &matrix(&aba["ddq_dq"]),
+                1e-10,
+            );
+            assert_close(
+                &reference("dqdd/dqd"),
+                &flat(&dqd),
+                &matrix(&aba["ddq_dv"]),
+                1e-10,
+            );
+            assert_close(
+                &reference("M^-1"),
+                &flat(&minv),
+                &matrix(&aba["Minv"]),
+                1e-10,
+            );
         }
     }
 }

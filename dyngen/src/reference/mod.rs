@@ -19,39 +19,58 @@
 //! - [`inverse_dynamics`]: `M qdd + C qd + G + friction`.
 //! - [`forward_dynamics`]: its inverse by a Cholesky solve.
 //! - [`state_derivative`]: the robot with paper 004's DC-motor and hydraulic drives.
+//!
+//! Every function is generic over its scalar ([`Real`]): on `f64` it computes the quantity, on
+//! [`Dual`] numbers it also carries one exact directional derivative, which is how
+//! [`derivatives`] differentiates the dynamics without finite differences and without the
+//! generator's graph.
 
+mod derivatives;
+mod dual;
 mod frames;
 
+pub use derivatives::{forward_dynamics_derivatives, inverse_dynamics_derivatives, state_jacobian};
+pub use dual::{Dual, Real};
 pub use frames::{frame_bias_acceleration, frame_jacobian, frame_pose, frame_velocity};
 
 use crate::model::{Drive, JointKind, Robot};
-use nalgebra::{DMatrix, DVector, Matrix3, Rotation3, Unit, Vector3};
+use nalgebra::{DMatrix, DVector, Matrix3, Vector3};
 
-fn v3(a: &[f64; 3]) -> Vector3<f64> {
-    Vector3::new(a[0], a[1], a[2])
+fn c<R: Real>(x: f64) -> R {
+    R::from_f64(x)
 }
 
-fn m3(a: &[[f64; 3]; 3]) -> Matrix3<f64> {
-    Matrix3::from_fn(|i, j| a[i][j])
+fn v3<R: Real>(a: &[f64; 3]) -> Vector3<R> {
+    Vector3::new(c(a[0]), c(a[1]), c(a[2]))
+}
+
+fn m3<R: Real>(a: &[[f64; 3]; 3]) -> Matrix3<R> {
+    Matrix3::from_fn(|i, j| c(a[i][j]))
+}
+
+/// The rotation by `angle` about the unit `axis` (Rodrigues: `I + sin K + (1 - cos) K^2`).
+fn axis_angle<R: Real>(axis: &Vector3<R>, angle: R) -> Matrix3<R> {
+    let k = skew(axis);
+    Matrix3::identity() + k * angle.sin() + k * k * (R::one() - angle.cos())
 }
 
 /// World-frame poses of every body and joint axis at one configuration.
 #[derive(Debug, Clone)]
-pub struct Kinematics {
+pub struct Kinematics<R: Real = f64> {
     /// Orientation of body `i + 1` (the body joint `i` moves).
-    pub rotation: Vec<Matrix3<f64>>,
+    pub rotation: Vec<Matrix3<R>>,
     /// Origin of body `i + 1`.
-    pub origin: Vec<Vector3<f64>>,
+    pub origin: Vec<Vector3<R>>,
     /// Centre of mass of body `i + 1`.
-    pub com: Vec<Vector3<f64>>,
+    pub com: Vec<Vector3<R>>,
     /// Unit axis of joint `i`.
-    pub axis: Vec<Vector3<f64>>,
+    pub axis: Vec<Vector3<R>>,
     /// A point on the axis of joint `i` (its frame origin).
-    pub point: Vec<Vector3<f64>>,
+    pub point: Vec<Vector3<R>>,
 }
 
 /// Forward kinematics, body by body from the base.
-pub fn kinematics(robot: &Robot, q: &[f64]) -> Kinematics {
+pub fn kinematics<R: Real>(robot: &Robot, q: &[R]) -> Kinematics<R> {
     let n = robot.dof();
     let mut k = Kinematics {
         rotation: Vec::with_capacity(n),
@@ -70,10 +89,7 @@ pub fn kinematics(robot: &Robot, q: &[f64]) -> Kinematics {
         let local_axis = v3(&joint.axis);
         let axis = frame_rotation * local_axis;
         let (rotation, origin) = match joint.kind {
-            JointKind::Revolute => {
-                let turn = Rotation3::from_axis_angle(&Unit::new_unchecked(local_axis), q[i]);
-                (frame_rotation * turn.matrix(), frame_origin)
-            }
+            JointKind::Revolute => (frame_rotation * axis_angle(&local_axis, q[i]), frame_origin),
             JointKind::Prismatic => (frame_rotation, frame_origin + axis * q[i]),
         };
         k.com.push(origin + rotation * v3(&joint.body.com));
@@ -85,9 +101,9 @@ pub fn kinematics(robot: &Robot, q: &[f64]) -> Kinematics {
     k
 }
 
-impl Kinematics {
+impl<R: Real> Kinematics<R> {
     /// Angular velocity of the motion of joint `l` per unit rate (zero for prismatic joints).
-    fn omega(&self, robot: &Robot, l: usize) -> Vector3<f64> {
+    fn omega(&self, robot: &Robot, l: usize) -> Vector3<R> {
         match robot.joints[l].kind {
             JointKind::Revolute => self.axis[l],
             JointKind::Prismatic => Vector3::zeros(),
@@ -95,7 +111,7 @@ impl Kinematics {
     }
 
     /// Velocity of the world point `x` per unit rate of joint `l`, if `x` moves with it.
-    fn point_velocity(&self, robot: &Robot, l: usize, x: &Vector3<f64>) -> Vector3<f64> {
+    fn point_velocity(&self, robot: &Robot, l: usize, x: &Vector3<R>) -> Vector3<R> {
         match robot.joints[l].kind {
             JointKind::Revolute => self.axis[l].cross(&(x - self.point[l])),
             JointKind::Prismatic => self.axis[l],
@@ -103,12 +119,7 @@ impl Kinematics {
     }
 
     /// Geometric Jacobian of a point `x` fixed on body `body`: (linear 3 x n, angular 3 x n).
-    pub fn jacobian(
-        &self,
-        robot: &Robot,
-        body: usize,
-        x: &Vector3<f64>,
-    ) -> (DMatrix<f64>, DMatrix<f64>) {
+    pub fn jacobian(&self, robot: &Robot, body: usize, x: &Vector3<R>) -> (DMatrix<R>, DMatrix<R>) {
         let n = robot.dof();
         let mut jv = DMatrix::zeros(3, n);
         let mut jw = DMatrix::zeros(3, n);
@@ -129,9 +140,9 @@ impl Kinematics {
         &self,
         robot: &Robot,
         body: usize,
-        x: &Vector3<f64>,
+        x: &Vector3<R>,
         l: usize,
-    ) -> (DMatrix<f64>, DMatrix<f64>) {
+    ) -> (DMatrix<R>, DMatrix<R>) {
         let n = robot.dof();
         let mut djv = DMatrix::zeros(3, n);
         let mut djw = DMatrix::zeros(3, n);
@@ -168,33 +179,38 @@ impl Kinematics {
     }
 
     /// `R_i I_i R_i^T`: the inertia of body `i` about its COM in world axes.
-    fn world_inertia(&self, robot: &Robot, i: usize) -> Matrix3<f64> {
+    fn world_inertia(&self, robot: &Robot, i: usize) -> Matrix3<R> {
         self.rotation[i] * m3(&robot.joints[i].body.inertia) * self.rotation[i].transpose()
     }
 }
 
-fn skew(w: &Vector3<f64>) -> Matrix3<f64> {
-    Matrix3::new(0.0, -w.z, w.y, w.z, 0.0, -w.x, -w.y, w.x, 0.0)
+fn skew<R: Real>(w: &Vector3<R>) -> Matrix3<R> {
+    let o = R::zero();
+    Matrix3::new(o, -w.z, w.y, w.z, o, -w.x, -w.y, w.x, o)
+}
+
+fn dynamic<R: Real>(m: &Matrix3<R>) -> DMatrix<R> {
+    DMatrix::from_fn(3, 3, |a, b| m[(a, b)])
 }
 
 /// The joint-space inertia matrix M(q), full and symmetric.
-pub fn mass_matrix(robot: &Robot, q: &[f64]) -> DMatrix<f64> {
+pub fn mass_matrix<R: Real>(robot: &Robot, q: &[R]) -> DMatrix<R> {
     let k = kinematics(robot, q);
     let n = robot.dof();
     let mut m = DMatrix::zeros(n, n);
     for (i, joint) in robot.joints.iter().enumerate() {
         let (jv, jw) = k.jacobian(robot, i, &k.com[i]);
-        let inertia = DMatrix::from_fn(3, 3, |a, b| k.world_inertia(robot, i)[(a, b)]);
-        m += jv.transpose() * &jv * joint.body.mass + jw.transpose() * inertia * &jw;
+        let inertia = dynamic(&k.world_inertia(robot, i));
+        m += jv.transpose() * &jv * c::<R>(joint.body.mass) + jw.transpose() * inertia * &jw;
     }
     for (i, joint) in robot.joints.iter().enumerate() {
-        m[(i, i)] += joint.actuator.reflected_inertia();
+        m[(i, i)] += c(joint.actuator.reflected_inertia());
     }
     m
 }
 
 /// `dM/dq_l` for every `l`, exactly.
-pub fn mass_matrix_derivatives(robot: &Robot, q: &[f64]) -> Vec<DMatrix<f64>> {
+pub fn mass_matrix_derivatives<R: Real>(robot: &Robot, q: &[R]) -> Vec<DMatrix<R>> {
     let k = kinematics(robot, q);
     let n = robot.dof();
     (0..n)
@@ -208,12 +224,11 @@ pub fn mass_matrix_derivatives(robot: &Robot, q: &[f64]) -> Vec<DMatrix<f64>> {
                 let (djv, djw) = k.jacobian_derivative(robot, i, &k.com[i], l);
                 let world = k.world_inertia(robot, i);
                 let w = skew(&k.omega(robot, l));
-                let dworld = w * world - world * w;
-                let world = DMatrix::from_fn(3, 3, |a, b| world[(a, b)]);
-                let dworld = DMatrix::from_fn(3, 3, |a, b| dworld[(a, b)]);
+                let dworld = dynamic(&(w * world - world * w));
+                let world = dynamic(&world);
                 let linear = djv.transpose() * &jv;
                 let angular = djw.transpose() * &world * &jw;
-                dm += (&linear + linear.transpose()) * joint.body.mass
+                dm += (&linear + linear.transpose()) * c::<R>(joint.body.mass)
                     + &angular
                     + angular.transpose()
                     + jw.transpose() * dworld * &jw;
@@ -225,47 +240,54 @@ pub fn mass_matrix_derivatives(robot: &Robot, q: &[f64]) -> Vec<DMatrix<f64>> {
 
 /// The Christoffel-consistent Coriolis matrix:
 /// `C_ij = sum_k 1/2 (dM_ij/dq_k + dM_ik/dq_j - dM_jk/dq_i) qd_k`.
-pub fn coriolis_matrix(robot: &Robot, q: &[f64], qd: &[f64]) -> DMatrix<f64> {
+pub fn coriolis_matrix<R: Real>(robot: &Robot, q: &[R], qd: &[R]) -> DMatrix<R> {
     let dm = mass_matrix_derivatives(robot, q);
     let n = robot.dof();
+    let half = c::<R>(0.5);
     DMatrix::from_fn(n, n, |i, j| {
         (0..n)
-            .map(|k| 0.5 * (dm[k][(i, j)] + dm[j][(i, k)] - dm[i][(j, k)]) * qd[k])
+            .map(|k| half * (dm[k][(i, j)] + dm[j][(i, k)] - dm[i][(j, k)]) * qd[k])
             .sum()
     })
 }
 
 /// G(q) = dV/dq: gravity on every body and the description's constant forces.
-pub fn gravity(robot: &Robot, q: &[f64]) -> DVector<f64> {
+pub fn gravity<R: Real>(robot: &Robot, q: &[R]) -> DVector<R> {
     let k = kinematics(robot, q);
-    let g = v3(&robot.gravity);
+    let g = v3::<R>(&robot.gravity);
     let mut out = DVector::zeros(robot.dof());
     for (i, joint) in robot.joints.iter().enumerate() {
         let (jv, _) = k.jacobian(robot, i, &k.com[i]);
-        out -= jv.transpose() * (g * joint.body.mass);
+        out -= jv.transpose() * (g * c::<R>(joint.body.mass));
     }
     for f in &robot.forces {
         let x = k.origin[f.joint] + k.rotation[f.joint] * v3(&f.point);
         let (jv, _) = k.jacobian(robot, f.joint, &x);
-        out -= jv.transpose() * v3(&f.force);
+        out -= jv.transpose() * v3::<R>(&f.force);
     }
     out
 }
 
-/// Joint friction `viscous * qd + coulomb * s(qd)`: `s` is sign (sign(0) = 0) or its smooth
-/// form, see [`crate::model::Actuator`].
-pub fn friction(robot: &Robot, qd: &[f64]) -> DVector<f64> {
+/// Joint friction `viscous * qd + coulomb * s(qd)`: `s` is sign (sign(0) = 0, derivative
+/// zero) or its smooth form `v / sqrt(v^2 + eps^2)`, see [`crate::model::Actuator`].
+pub fn friction<R: Real>(robot: &Robot, qd: &[R]) -> DVector<R> {
     DVector::from_iterator(
         robot.dof(),
         robot.joints.iter().zip(qd).map(|(joint, &v)| {
             let a = &joint.actuator;
-            a.viscous * v + a.coulomb * a.coulomb_direction(v)
+            let direction = if a.coulomb_smoothing > 0.0 {
+                let e = c::<R>(a.coulomb_smoothing);
+                v / (v * v + e * e).sqrt()
+            } else {
+                c(a.coulomb_direction(v.value()))
+            };
+            c::<R>(a.viscous) * v + c::<R>(a.coulomb) * direction
         }),
     )
 }
 
 /// `tau = M qdd + C qd + G + friction`.
-pub fn inverse_dynamics(robot: &Robot, q: &[f64], qd: &[f64], qdd: &[f64]) -> DVector<f64> {
+pub fn inverse_dynamics<R: Real>(robot: &Robot, q: &[R], qd: &[R], qdd: &[R]) -> DVector<R> {
     let qd_v = DVector::from_column_slice(qd);
     let qdd_v = DVector::from_column_slice(qdd);
     mass_matrix(robot, q) * qdd_v
@@ -284,36 +306,78 @@ impl std::fmt::Display for SingularMassMatrix {
     }
 }
 
+/// Solves `m x = b` for a symmetric positive definite `m` by the textbook Cholesky
+/// factorisation `m = L L^T` and two triangular solves.
+fn cholesky_solve<R: Real>(
+    m: &DMatrix<R>,
+    b: &DVector<R>,
+) -> Result<DVector<R>, SingularMassMatrix> {
+    let n = m.nrows();
+    let mut l = DMatrix::<R>::zeros(n, n);
+    for j in 0..n {
+        let mut d = m[(j, j)];
+        for k in 0..j {
+            d -= l[(j, k)] * l[(j, k)];
+        }
+        if d.value().partial_cmp(&0.0) != Some(std::cmp::Ordering::Greater) {
+            return Err(SingularMassMatrix);
+        }
+        l[(j, j)] = d.sqrt();
+        for i in j + 1..n {
+            let mut s = m[(i, j)];
+            for k in 0..j {
+                s -= l[(i, k)] * l[(j, k)];
+            }
+            l[(i, j)] = s / l[(j, j)];
+        }
+    }
+    let mut y = b.clone();
+    for i in 0..n {
+        for k in 0..i {
+            let t = l[(i, k)] * y[k];
+            y[i] -= t;
+        }
+        y[i] /= l[(i, i)];
+    }
+    for i in (0..n).rev() {
+        for k in i + 1..n {
+            let t = l[(k, i)] * y[k];
+            y[i] -= t;
+        }
+        y[i] /= l[(i, i)];
+    }
+    Ok(y)
+}
+
 /// `qdd = M^-1 (tau - C qd - G - friction)`, by Cholesky factorisation of M.
-pub fn forward_dynamics(
+pub fn forward_dynamics<R: Real>(
     robot: &Robot,
-    q: &[f64],
-    qd: &[f64],
-    tau: &[f64],
-) -> Result<DVector<f64>, SingularMassMatrix> {
+    q: &[R],
+    qd: &[R],
+    tau: &[R],
+) -> Result<DVector<R>, SingularMassMatrix> {
     let qd_v = DVector::from_column_slice(qd);
     let rhs = DVector::from_column_slice(tau)
         - coriolis_matrix(robot, q, qd) * qd_v
         - gravity(robot, q)
         - friction(robot, qd);
-    let cholesky = mass_matrix(robot, q).cholesky().ok_or(SingularMassMatrix)?;
-    Ok(cholesky.solve(&rhs))
+    cholesky_solve(&mass_matrix(robot, q), &rhs)
 }
 
 /// Paper 004's robot-and-drive state model `x' = f(x, u)`, `x = (q, qd, p)`, written out
 /// from the drive laws in [`Drive`] over this module's forward dynamics.
-pub fn state_derivative(
+pub fn state_derivative<R: Real>(
     robot: &Robot,
-    x: &[f64],
-    u: &[f64],
-) -> Result<DVector<f64>, SingularMassMatrix> {
+    x: &[R],
+    u: &[R],
+) -> Result<DVector<R>, SingularMassMatrix> {
     let n = robot.dof();
     let (q, qd) = (&x[..n], &x[n..2 * n]);
     let mut pressure = x[2 * n..].iter();
     let mut pressure_rates = Vec::new();
-    let mut tau = vec![0.0; n];
+    let mut tau = vec![R::zero(); n];
     for (i, joint) in robot.joints.iter().enumerate() {
-        let gear = joint.actuator.gear_ratio;
+        let gear = c::<R>(joint.actuator.gear_ratio);
         tau[i] = match joint.actuator.drive {
             Drive::Torque => u[i],
             Drive::DcMotor {
@@ -321,12 +385,13 @@ pub fn state_derivative(
                 torque_constant: k,
                 viscous: kd,
             } => {
+                let (r, k, kd) = (c::<R>(r), c::<R>(k), c::<R>(kd));
                 let current = (u[i] - k * gear * qd[i]) / r;
                 gear * (k * current - kd * gear * qd[i])
             }
             Drive::Hydraulic {
                 piston_area: s,
-                leakage: c,
+                leakage: l,
                 bulk_modulus: b,
                 volume: v,
                 flow_gain: kq,
@@ -336,9 +401,10 @@ pub fn state_derivative(
                 let p = *pressure
                     .next()
                     .expect("x holds one pressure per hydraulic joint");
-                let flow = kq * u[i] - kc * p;
-                pressure_rates.push(4.0 * b / v * (flow - c * p - s * qd[i]));
-                s * p
+                let flow = c::<R>(kq) * u[i] - c::<R>(kc) * p;
+                let stiffness = c::<R>(4.0 * b / v);
+                pressure_rates.push(stiffness * (flow - c::<R>(l) * p - c::<R>(s) * qd[i]));
+                c::<R>(s) * p
             }
         };
     }
@@ -353,25 +419,28 @@ pub fn state_derivative(
 }
 
 /// `1/2 qd^T M qd`, rotor energy included.
-pub fn kinetic_energy(robot: &Robot, q: &[f64], qd: &[f64]) -> f64 {
+pub fn kinetic_energy<R: Real>(robot: &Robot, q: &[R], qd: &[R]) -> R {
     let qd = DVector::from_column_slice(qd);
-    0.5 * qd.dot(&(mass_matrix(robot, q) * &qd))
+    c::<R>(0.5) * qd.dot(&(mass_matrix(robot, q) * &qd))
 }
 
 /// `V = -sum m_i g . c_i - sum f . p`, zero at the base origin.
-pub fn potential_energy(robot: &Robot, q: &[f64]) -> f64 {
+pub fn potential_energy<R: Real>(robot: &Robot, q: &[R]) -> R {
     let k = kinematics(robot, q);
-    let g = v3(&robot.gravity);
-    let bodies: f64 = robot
+    let g = v3::<R>(&robot.gravity);
+    let bodies: R = robot
         .joints
         .iter()
         .enumerate()
-        .map(|(i, joint)| -joint.body.mass * g.dot(&k.com[i]))
+        .map(|(i, joint)| -(c::<R>(joint.body.mass) * g.dot(&k.com[i])))
         .sum();
-    let forces: f64 = robot
+    let forces: R = robot
         .forces
         .iter()
-        .map(|f| -v3(&f.force).dot(&(k.origin[f.joint] + k.rotation[f.joint] * v3(&f.point))))
+        .map(|f| {
+            let x = k.origin[f.joint] + k.rotation[f.joint] * v3(&f.point);
+            -v3::<R>(&f.force).dot(&x)
+        })
         .sum();
     bodies + forces
 }
