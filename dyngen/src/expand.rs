@@ -189,7 +189,8 @@ fn stub(sig: &Signature, ty: &TokenStream, fallible: bool) -> TokenStream {
     lens.extend(match sig.shape {
         Shape::Scalar | Shape::Pose => vec![],
         Shape::Vector(len) => vec![len],
-        Shape::Matrix(rows, columns) | Shape::Matrices(_, rows, columns) => vec![rows, columns],
+        Shape::Matrix(rows, columns) => vec![rows, columns],
+        Shape::Matrices(rows, columns) => rows.iter().copied().chain([columns]).collect(),
     });
     let mut generics: Vec<Len> = Vec::new();
     for len in lens {
@@ -221,9 +222,12 @@ fn stub(sig: &Signature, ty: &TokenStream, fallible: bool) -> TokenStream {
             quote!([[#ty; #c]; #r])
         }
         Shape::Pose => quote!(([[#ty; 3]; 3], [#ty; 3])),
-        Shape::Matrices(k, rows, columns) => {
-            let (r, c) = (rows.stub_tokens(), columns.stub_tokens());
-            let all = std::iter::repeat_n(quote!([[#ty; #c]; #r]), k);
+        Shape::Matrices(rows, columns) => {
+            let c = columns.stub_tokens();
+            let all = rows.iter().map(|r| {
+                let r = r.stub_tokens();
+                quote!([[#ty; #c]; #r])
+            });
             quote!((#(#all),*))
         }
     };

@@ -155,6 +155,8 @@ fn stats_prints_a_row_per_function() {
 
 #[test]
 fn eval_graph_backend_agrees_with_the_reference_backend() {
+    // Frames and derivatives included: the graphs' forward recursions and forward-mode
+    // derivatives against the reference's geometric Jacobians and dual numbers.
     let states = "examples/states/puma560.json";
     let r = dyngen(&[
         "eval",
@@ -162,6 +164,7 @@ fn eval_graph_backend_agrees_with_the_reference_backend() {
         "--states",
         states,
         "--frames",
+        "--derivatives",
     ]);
     let g = dyngen(&[
         "eval",
@@ -171,6 +174,7 @@ fn eval_graph_backend_agrees_with_the_reference_backend() {
         "--backend",
         "graph",
         "--frames",
+        "--derivatives",
     ]);
     assert!(
         r.status.success() && g.status.success(),
@@ -206,6 +210,10 @@ fn eval_graph_backend_agrees_with_the_reference_backend() {
         assert!(frames["link6"].get(key).is_some(), "{key}");
     }
     assert_eq!(frames["link6"]["jacobian"].as_array().unwrap().len(), 6);
+    let derivatives = &r["states"][1]["derivatives"];
+    for key in ["dtau_dq", "dtau_dqd", "dqdd_dq", "dqdd_dqd", "Minv"] {
+        assert_eq!(derivatives[key].as_array().map(Vec::len), Some(6), "{key}");
+    }
     let (a, b) = (flat(&r["states"]), flat(&g["states"]));
     assert!(a.len() > 7 * 2 * 60, "{}", a.len());
     assert_eq!(a.len(), b.len());

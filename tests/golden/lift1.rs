@@ -12,6 +12,7 @@
 //   gravity                 6     3     1     3     0     1
 //   external_force          0     0     0     0     0     0
 //   inverse_dynamics       23    14     3     7     0     1
+//   inverse_dynamics_derivatives    62    44     9    19     0     1
 //   actuator_forces        26    14     3     9     0     1
 //   forward_dynamics       27    14     4    10     0     1
 //   kinetic_energy         14     4     1     3     0     1
@@ -22,7 +23,8 @@
     clippy::approx_constant,
     clippy::excessive_precision,
     clippy::unreadable_literal,
-    clippy::too_many_lines
+    clippy::too_many_lines,
+    clippy::type_complexity
 )]
 pub mod lift1 {
     /// Number of platform coordinates.
@@ -166,6 +168,58 @@ pub mod lift1 {
         let x12 = x[0] * (-(x2 * (x[0] * x11 / x1)) / x3);
         let x13 = x12 + (2.0 * (xdd[0] + 9.81) + 0.5 * x10 + x2 * x11 + x12);
         Ok([x13])
+    }
+    /// The partial derivatives of `inverse_dynamics` at (x, xd, xdd): (d tau / d x, d tau / d xd), rows the generalised forces, columns the platform coordinates, through the legs' closed-form inverse kinematics; d tau / d xdd is M(x).
+    ///
+    /// Operations: 62 mul, 44 add, 9 neg, 19 div, 0 trig, 1 sqrt.
+    pub fn inverse_dynamics_derivatives(
+        x: &[f64; DOF],
+        xd: &[f64; DOF],
+        xdd: &[f64; DOF],
+    ) -> Result<([[f64; DOF]; DOF], [[f64; DOF]; DOF]), PoseError> {
+        let x1 = ::libm::sqrt(x[0] * x[0]);
+        if !(0.3..=0.7).contains(&x1) {
+            return Err(PoseError::Unreachable { leg: 0 });
+        }
+        let x2 = 1.0 / x1;
+        let x3 = 2.0 * x1;
+        let x4 = 2.0 * x[0] / x3;
+        let x5 = -(x2 * x4) / x1;
+        let x6 = 2.0 * (x[0] * xd[0]) / x3;
+        let x7 = -(x2 * x6) / x1;
+        let x8 = 2.0 * x6;
+        let x9 = (2.0 * (xd[0] * xd[0] + x[0] * xdd[0]) - x6 * x8) / x3;
+        let x10 = x6 * x7;
+        let x11 = -(x10 + (x10 + x2 * x9)) / x1;
+        let x12 = xd[0] * x7;
+        let x13 = xdd[0] - 0.1 * (xdd[0] * x2 + x12 + (x12 + x[0] * x11)) + 9.81;
+        let x14 = -0.05 * x13;
+        let x15 = x[0] * x14 / x1;
+        let x16 = -(x2 * x15) / x3;
+        let x17 = 2.0 * x4;
+        let x18 = x6 * x17;
+        let x19 = (2.0 * xd[0] - x18) / x3;
+        let x20 = x5 * x6;
+        let x21 = x4 * x7;
+        let x22 = -(x20 + x2 * x19 + x21) / x1;
+        let x23 = x7 * x19 + x6 * x22;
+        let x24 = x2 * ((2.0 * xdd[0] - (x8 * x19 + x6 * (2.0 * x19)) - x9 * x17) / x3);
+        let x25 = -(x23 + (x23 + (x5 * x9 + x24)) + x4 * x11) / x1;
+        let x26 = xd[0] * x22;
+        let x27 = xdd[0] * x5 + x26 + (x26 + (x11 + x[0] * x25));
+        let x28 = 0.005000000000000001 * x27;
+        let x29 = x5 * x15 + x2 * ((x[0] * x28 - 0.05 * x13 - x4 * x15) / x1)
+            + x16 * x17;
+        let x30 = x16 + x[0] * (-x29 / x3);
+        let x31 = x30 + (x5 * x14 + x2 * x28 - 0.05 * x27 + x30);
+        let x32 = x20 + x21;
+        let x33 = x32 + (x32 + x2 * ((4.0 * xd[0] - (x18 + x4 * x8)) / x3));
+        let x34 = x7 + xd[0] * x5;
+        let x35 = x34 + (x34 + x[0] * (-x33 / x1));
+        let x36 = 0.005000000000000001 * x35;
+        let x37 = x[0] * (-(x2 * (x[0] * x36 / x1)) / x3);
+        let x38 = x37 + (x2 * x36 - 0.05 * x35 + x37);
+        Ok(([[x31]], [[x38]]))
     }
     /// The actuator forces and torques f with J^T f = M xdd + C xd + G - F_ext (the least-norm solution when actuation is redundant). `Err(ActuationSingular)` where J loses rank.
     ///

@@ -59,6 +59,17 @@ fn daiv1_state_model_matches_the_reference() {
             .collect();
         assert_close("A(x) + B(x) u", &split, &got, 1e-9);
 
+        let (a, b) = daiv1::state_jacobian(&x, &u);
+        let (want_a, want_b) = reference::state_jacobian(&robot, &x, &u).expect("M is regular");
+        let flat = |m: &[[f64; daiv1::STATE]]| m.iter().flatten().copied().collect::<Vec<_>>();
+        let by_rows = |m: &nalgebra::DMatrix<f64>| m.transpose().as_slice().to_vec();
+        assert_close("A = dx'/dx", &flat(&a), &by_rows(&want_a), 1e-9);
+        assert_close("B by inputs", &flat(&b), want_b.as_slice(), 1e-9);
+        let gain_by_inputs: Vec<f64> = (0..daiv1::INPUTS)
+            .flat_map(|k| gain.iter().map(move |row| row[k]))
+            .collect();
+        assert_close("B = state_input_matrix", &flat(&b), &gain_by_inputs, 1e-12);
+
         let forces = daiv1::actuator_forces(&x, &u);
         let qdd = daiv1::forward_dynamics(
             &q.clone().try_into().unwrap(),

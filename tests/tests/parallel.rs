@@ -32,6 +32,8 @@ struct Compiled {
     gravity: F1,
     external_force: F1,
     inverse_dynamics: F3,
+    /// `d tau/d x`, then `d tau/d xd`, each row-major.
+    inverse_dynamics_derivatives: F3,
     actuator_forces: F3,
     forward_dynamics: F3,
     kinetic_energy: fn(&[f64], &[f64]) -> Out<f64>,
@@ -88,6 +90,11 @@ macro_rules! compiled {
             inverse_dynamics: |x, xd, xdd| {
                 compiled::$m::inverse_dynamics(&arr(x), &arr(xd), &arr(xdd))
                     .map(|v| v.to_vec())
+                    .map_err(|e| format!("{e:?}"))
+            },
+            inverse_dynamics_derivatives: |x, xd, xdd| {
+                compiled::$m::inverse_dynamics_derivatives(&arr(x), &arr(xd), &arr(xdd))
+                    .map(|(dx, dxd)| [flat(dx), flat(dxd)].concat())
                     .map_err(|e| format!("{e:?}"))
             },
             actuator_forces: |x, xd, xdd| {
@@ -292,6 +299,43 @@ fn generated_agrees_with_the_numerical_reference_path() {
             // The least-norm actuator forces, by nalgebra's SVD of the reference Jacobian.
             let f = (c.actuator_forces)(&x, &xd, &xdd).unwrap();
             close(&what("actuator_forces"), &f, &least_norm(&state), 1e-8);
+        }
+    }
+}
+
+/// The generated `inverse_dynamics_derivatives` against central differences of the reference
+/// path's generalised forces (each a Newton loop closure), by pose and by velocity.
+#[test]
+fn inverse_dynamics_derivatives_agree_with_differences_of_the_reference() {
+    const STEP: f64 = 1e-6;
+    for c in all() {
+        let mech = load(c.file);
+        let reference = Reference::new(&mech).expect("home pose closes");
+        let n = mech.dof();
+        for (x, xd, xdd, state) in samples(&c, &mech, &reference, 4) {
+            let what = |f: &str| format!("{} {f} at x = {x:?}", c.file);
+            let got = (c.inverse_dynamics_derivatives)(&x, &xd, &xdd).unwrap();
+            let tau = |x: &[f64], xd: &[f64]| reference.state(x, xd, &xdd).unwrap().generalized;
+            let mut by_pose = vec![0.0; n * n];
+            let mut by_rate = vec![0.0; n * n];
+            for k in 0..n {
+                let moved = |v: &[f64], s: f64| {
+                    let mut v = v.to_vec();
+                    v[k] += s;
+                    v
+                };
+                let dx = (tau(&moved(&x, STEP), &xd) - tau(&moved(&x, -STEP), &xd)) / (2.0 * STEP);
+                let dxd = (tau(&x, &moved(&xd, STEP)) - tau(&x, &moved(&xd, -STEP))) / (2.0 * STEP);
+                for i in 0..n {
+                    by_pose[i * n + k] = dx[i];
+                    by_rate[i * n + k] = dxd[i];
+                }
+            }
+            // Scaled by the generalised forces: a derivative that vanishes (a lift's
+            // velocity terms) is compared at that scale.
+            let floor = 1e-3 * state.generalized.amax();
+            close_scaled(&what("d tau/d x"), &got[..n * n], &by_pose, 1e-6, floor);
+            close_scaled(&what("d tau/d xd"), &got[n * n..], &by_rate, 1e-6, floor);
         }
     }
 }

@@ -2,6 +2,7 @@
 //! `q`, `qd`, `qdd` are its platform coordinates and their rates, `tau` generalised forces).
 
 use super::{Failure, write_out};
+use crate::generate::Functions;
 use crate::generate::trace::{Traced, find};
 use crate::model::Robot;
 use crate::parallel::Mechanism;
@@ -56,6 +57,27 @@ pub struct StateOutput {
     /// With `--frames`: every frame of a robot by name, in `Frame` order.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub frames: Option<serde_json::Map<String, serde_json::Value>>,
+    /// With `--derivatives`: a robot's first derivatives of the dynamics at this state.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub derivatives: Option<DerivativesOutput>,
+}
+
+/// A matrix as JSON rows.
+type Matrix = Vec<Vec<f64>>;
+
+/// The partial derivatives of inverse and forward dynamics; rows are outputs, columns
+/// inputs. The forward-dynamics ones need the state's `tau`.
+#[derive(Debug, Serialize)]
+pub struct DerivativesOutput {
+    pub dtau_dq: Matrix,
+    pub dtau_dqd: Matrix,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub dqdd_dq: Option<Matrix>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub dqdd_dqd: Option<Matrix>,
+    /// `d qdd / d tau`, M^-1.
+    #[serde(rename = "Minv", skip_serializing_if = "Option::is_none")]
+    pub minv: Option<Matrix>,
 }
 
 /// One frame at one state, in root axes at the frame's origin.
@@ -79,6 +101,8 @@ pub struct EvalOptions {
     pub backend: Backend,
     /// Every frame of a robot too.
     pub frames: bool,
+    /// A robot's derivatives of the dynamics too.
+    pub derivatives: bool,
 }
 
 /// Which implementation computes the numbers.
@@ -103,6 +127,12 @@ pub fn eval(
             path.display()
         )));
     }
+    if options.derivatives && system.mechanism().is_some() {
+        return Err(Failure::invalid(format!(
+            "{}: error: --derivatives is for robots; mechanisms have no generated derivatives yet (docs/ARCHITECTURE.md says why)",
+            path.display()
+        )));
+    }
     if let (System::Robot(robot), false) = (&mut system, options.friction) {
         for joint in &mut robot.joints {
             joint.actuator.viscous = 0.0;
@@ -110,7 +140,7 @@ pub fn eval(
         }
     }
     let parsed = read_states(states)?;
-    let evaluator = Evaluator::new(&system, options.backend)?;
+    let evaluator = Evaluator::new(&system, options)?;
     let mut results = Vec::with_capacity(parsed.len());
     for (index, state) in parsed.iter().enumerate() {
         let result = checked(state, system.dof())
@@ -118,6 +148,10 @@ pub fn eval(
                 let mut result = evaluator.state(q, qd, qdd, state.tau.as_deref())?;
                 if options.frames {
                     result.frames = Some(evaluator.frames(q, qd));
+                }
+                if options.derivatives {
+                    result.derivatives =
+                        Some(evaluator.derivatives(q, qd, qdd, state.tau.as_deref())?);
                 }
                 Ok(result)
             })
@@ -202,10 +236,20 @@ enum Evaluator<'a> {
 }
 
 impl<'a> Evaluator<'a> {
-    fn new(system: &'a System, backend: Backend) -> Result<Self, Failure> {
-        match (backend, system) {
+    fn new(system: &'a System, options: &EvalOptions) -> Result<Self, Failure> {
+        // The derivatives whatever the robot's size, when they are asked for.
+        let functions = if options.derivatives {
+            Functions::All
+        } else {
+            Functions::Default
+        };
+        match (options.backend, system) {
             (Backend::Graph, System::Robot(r)) => Ok(Evaluator::Graph(
-                system.trace(),
+                system
+                    .module(&functions)
+                    .expect("every function of the kind exists")
+                    .0
+                    .traced,
                 r.frames.iter().map(|f| f.link.clone()).collect(),
             )),
             (Backend::Graph, System::Mechanism(m)) => {
@@ -283,6 +327,62 @@ impl<'a> Evaluator<'a> {
             .collect()
     }
 
+    /// A robot's derivatives of the dynamics at one state (empty `qd`, `qdd` are zeros), by
+    /// the evaluator's route: dual numbers through the reference, or the traced functions.
+    fn derivatives(
+        &self,
+        q: &[f64],
+        qd: &[f64],
+        qdd: &[f64],
+        tau: Option<&[f64]>,
+    ) -> Result<DerivativesOutput, String> {
+        let zeros = vec![0.0; q.len()];
+        let qd = if qd.is_empty() { &zeros[..] } else { qd };
+        let qdd = if qdd.is_empty() { &zeros[..] } else { qdd };
+        let n = q.len();
+        let split = |flat: Vec<f64>| -> Vec<Matrix> {
+            flat.chunks(n * n)
+                .map(|m| m.chunks(n).map(<[f64]>::to_vec).collect())
+                .collect()
+        };
+        let (id, fd): (Vec<Matrix>, Option<Vec<Matrix>>) = match self {
+            Evaluator::Robot(robot) => {
+                let (dq, dqd) = reference::inverse_dynamics_derivatives(robot, q, qd, qdd);
+                let fd = tau
+                    .map(|tau| {
+                        reference::forward_dynamics_derivatives(robot, q, qd, tau)
+                            .map(|(a, b, c)| vec![rows(&a), rows(&b), rows(&c)])
+                            .map_err(|e| e.to_string())
+                    })
+                    .transpose()?;
+                (vec![rows(&dq), rows(&dqd)], fd)
+            }
+            Evaluator::Graph(traced, _) => {
+                let call = |name: &str, args: &[&[f64]]| {
+                    find(traced, name)
+                        .call(args)
+                        .expect("a robot's derivatives have no guards")
+                };
+                let id = split(call("inverse_dynamics_derivatives", &[q, qd, qdd]));
+                let fd = tau.map(|tau| split(call("forward_dynamics_derivatives", &[q, qd, tau])));
+                (id, fd)
+            }
+            Evaluator::Mechanism(..) | Evaluator::MechanismGraph(_) => {
+                unreachable!("eval refuses --derivatives for mechanisms")
+            }
+        };
+        let mut id = id.into_iter();
+        let mut fd = fd.map(Vec::into_iter);
+        let mut next_fd = || fd.as_mut().and_then(Iterator::next);
+        Ok(DerivativesOutput {
+            dtau_dq: id.next().expect("two matrices"),
+            dtau_dqd: id.next().expect("two matrices"),
+            dqdd_dq: next_fd(),
+            dqdd_dqd: next_fd(),
+            minv: next_fd(),
+        })
+    }
+
     /// Every quantity at one state; empty `qd`, `qdd` are zeros.
     fn state(
         &self,
@@ -341,6 +441,7 @@ fn robot_reference(
         potential_energy: reference::potential_energy(robot, q),
         actuator_forces: None,
         frames: None,
+        derivatives: None,
     })
 }
 
@@ -419,6 +520,7 @@ fn mechanism_reference(
         potential_energy: state.potential,
         actuator_forces: Some(force_map(&state.generalized)?.as_slice().to_vec()),
         frames: None,
+        derivatives: None,
     })
 }
 
@@ -461,6 +563,7 @@ fn graph(
             None => None,
         },
         frames: None,
+        derivatives: None,
     })
 }
 

@@ -27,6 +27,8 @@ usage:
         [--backend reference|graph]      the interpreter (default) or the generated graphs
         [--frames]                       also every frame's pose, Jacobian, velocity and
                                          J'qd (a robot's links and [[frame]]s)
+        [--derivatives]                  also d tau/d q, d tau/d qd and, for states with
+                                         tau, d qdd/d q, d qdd/d qd and M^-1 (robots)
   dyngen generate PATH [--scalar f64|f32|both] [--module NAME] [-o FILE]
         [--functions default|all|NAME,..] write the generated Rust module; default: every
                                          function, the derivatives only up to 12 DOF
@@ -100,6 +102,7 @@ pub fn run(args: &[String], out: &mut dyn Write) -> Result<(), Failure> {
                 .ok_or_else(|| Failure::usage("eval needs --states STATES.json"))?;
             let friction = !args.flag("--no-friction");
             let frames = args.flag("--frames");
+            let derivatives = args.flag("--derivatives");
             let backend = match args.value("--backend")?.as_deref() {
                 None | Some("reference") => eval::Backend::Reference,
                 Some("graph") => eval::Backend::Graph,
@@ -115,6 +118,7 @@ pub fn run(args: &[String], out: &mut dyn Write) -> Result<(), Failure> {
                 friction,
                 backend,
                 frames,
+                derivatives,
             };
             eval::eval(&path, Path::new(&states), &options, out)
         }

@@ -115,10 +115,12 @@ pub fn function(traced: &Traced, float: Float, math: Math) -> EmittedFunction {
             quote!([[#float_ty; #cols]; #rows])
         }
         Shape::Pose => quote!(([[#float_ty; 3]; 3], [#float_ty; 3])),
-        Shape::Matrices(k, rows, cols) => {
-            let (rows, cols) = (rows.tokens(), cols.tokens());
-            let one = quote!([[#float_ty; #cols]; #rows]);
-            let all = std::iter::repeat_n(one, k);
+        Shape::Matrices(rows, cols) => {
+            let cols = cols.tokens();
+            let all = rows.iter().map(|r| {
+                let r = r.tokens();
+                quote!([[#float_ty; #cols]; #r])
+            });
             quote!((#(#all),*))
         }
     };
@@ -267,12 +269,16 @@ fn body(traced: &Traced, outputs: &[Id], float: Float, math: Math) -> Body {
             let translation = row(&e, &outputs[9..12]);
             quote!(([#(#rotation),*], #translation))
         }
-        Shape::Matrices(k, ..) => {
-            let size = outputs.len() / k.max(1);
-            let matrices = outputs.chunks(size.max(1)).map(|m| {
-                let rows = m.chunks(traced.columns.max(1)).map(|r| row(&e, r));
+        Shape::Matrices(..) => {
+            let columns = traced.columns.max(1);
+            let mut rest = outputs;
+            let matrices = traced.parts.iter().map(|&rows| {
+                let (m, tail) = rest.split_at(rows * columns);
+                rest = tail;
+                let rows = m.chunks(columns).map(|r| row(&e, r));
                 quote!([#(#rows),*])
             });
+            let matrices: Vec<_> = matrices.collect();
             quote!((#(#matrices),*))
         }
     };

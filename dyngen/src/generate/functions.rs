@@ -29,6 +29,7 @@ pub const DERIVATIVES_MAX_DOF: usize = 12;
 const DERIVATIVES: &[&str] = &[
     "inverse_dynamics_derivatives",
     "forward_dynamics_derivatives",
+    "state_jacobian",
 ];
 
 impl Functions {

@@ -1,7 +1,9 @@
 //! A serial robot's rows of the generation contract and the items of its module (`DOF`,
 //! `JOINT_NAMES`, `joint::<NAME>`, and `STATE` where joints name drives).
 
-use super::trace::{Arg, Built, DOF, Len, Module, Row, Run, Select, Shape, Slot, Traced, trace};
+use super::trace::{
+    Arg, Built, DOF, Len, Module, Row, Run, Select, Shape, Slot, Traced, jacobians, trace,
+};
 use crate::algo::{self, kinematics, prepare::Model};
 use crate::ident;
 use crate::model::Robot;
@@ -11,13 +13,15 @@ use quote::{format_ident, quote};
 
 /// The length of the robot-and-drive state `x = (q, qd, p)`.
 pub const STATE: Len = Len::new("STATE", "S");
+/// The number of drive inputs `u`, one per joint.
+pub const INPUTS: Len = Len::new("INPUTS", "I");
 
 const Q: Arg = Arg::new("q", Slot::Q, DOF);
 const QD: Arg = Arg::new("qd", Slot::Qd, DOF);
 const QDD: Arg = Arg::new("qdd", Slot::Qdd, DOF);
 const TAU: Arg = Arg::new("tau", Slot::Tau, DOF);
 const X: Arg = Arg::new("x", Slot::X, STATE);
-const U: Arg = Arg::new("u", Slot::U, DOF);
+const U: Arg = Arg::new("u", Slot::U, INPUTS);
 
 /// The frame argument of the frame functions.
 const FRAME: Option<Select> = Some(Select {
@@ -25,26 +29,6 @@ const FRAME: Option<Select> = Some(Select {
     ty: "Frame",
 });
 const SIX: Len = Len::fixed("6");
-
-/// The Jacobians of `outputs` with respect to each argument slot in `slots` (each `n`
-/// entries), one row-major matrix after the other: forward-mode derivatives of the traced
-/// graph, one input at a time, in which every structural zero folds away.
-fn jacobians<'t>(
-    t: &'t crate::sym::Tracer,
-    outputs: &[crate::sym::Sym<'t>],
-    slots: &[Slot],
-    n: usize,
-) -> Built<'t> {
-    let one = (&t).lit(1.0);
-    let mut all = Vec::with_capacity(slots.len() * outputs.len() * n);
-    for &slot in slots {
-        let columns: Vec<_> = (0..n)
-            .map(|j| t.derivative_along(outputs, |i: Input| (i == slot.at(j)).then_some(one)))
-            .collect();
-        all.extend((0..outputs.len()).flat_map(|row| columns.iter().map(move |c| c[row])));
-    }
-    all.into()
-}
 
 /// One frame function's outputs for every frame, one frame after the other.
 fn per_frame<'t>(m: &Model, frame: impl FnMut(usize) -> Vec<crate::sym::Sym<'t>>) -> Built<'t> {
@@ -136,7 +120,7 @@ pub const ROWS: &[Row<Run<Model>>] = &[
         name: "inverse_dynamics_derivatives",
         doc: "The partial derivatives of inverse dynamics at (q, qd, qdd): (d tau / d q, d tau / d qd), rows the torques, columns the joints; d tau / d qdd is M(q). Friction is included (viscous, and Coulomb where smoothed; the sign law contributes nothing away from rest).",
         args: &[Q, QD, QDD],
-        shape: Shape::Matrices(2, DOF, DOF),
+        shape: Shape::Matrices(&[DOF, DOF], DOF),
         select: None,
         run: |t, m, a| {
             let tau = algo::inverse_dynamics(&t, m, &a[0], &a[1], &a[2]);
@@ -147,7 +131,7 @@ pub const ROWS: &[Row<Run<Model>>] = &[
         name: "forward_dynamics_derivatives",
         doc: "The partial derivatives of forward dynamics at (q, qd, tau): (d qdd / d q, d qdd / d qd, d qdd / d tau = M(q)^-1), rows the accelerations, columns the joints.",
         args: &[Q, QD, TAU],
-        shape: Shape::Matrices(3, DOF, DOF),
+        shape: Shape::Matrices(&[DOF, DOF, DOF], DOF),
         select: None,
         run: |t, m, a| {
             let qdd = algo::forward_dynamics(&t, m, &a[0], &a[1], &a[2]);
@@ -228,7 +212,7 @@ const STATE_ROWS: &[Row<Run<Model>>] = &[
         name: "state_input_matrix",
         doc: "B(x): how each input moves the state derivative, d x' / d u (one column per joint).",
         args: &[X],
-        shape: Shape::Matrix(STATE, DOF),
+        shape: Shape::Matrix(STATE, INPUTS),
         select: None,
         // The state model is affine in `u`, so its forward-mode derivative is free of `u`.
         run: |t, m, a| {
@@ -242,6 +226,24 @@ const STATE_ROWS: &[Row<Run<Model>>] = &[
                 .flat_map(|row| columns.iter().map(move |c| c[row]))
                 .collect::<Vec<_>>()
                 .into()
+        },
+    },
+    Row {
+        name: "state_jacobian",
+        doc: "The state model linearised at (x, u): (A, B), A = d x' / d x (rows the state derivative, columns the state), and B by inputs: `b[k]` is d x' / d u_k, the column of B for input k (B^T of `state_input_matrix`), for LQR and MPC.",
+        args: &[X, U],
+        shape: Shape::Matrices(&[STATE, INPUTS], STATE),
+        select: None,
+        run: |t, m, a| {
+            let xd = algo::drive::state_derivative(&t, m, &a[0], &a[1]);
+            let one = (&t).lit(1.0);
+            let along = |slot: Slot, j: usize| {
+                t.derivative_along(&xd, |i: Input| (i == slot.at(j)).then_some(one))
+            };
+            let by_state: Vec<_> = (0..m.state_len()).map(|j| along(Slot::X, j)).collect();
+            let rows_of_a = (0..m.state_len()).flat_map(|row| by_state.iter().map(move |c| c[row]));
+            let columns_of_b = (0..m.dof()).flat_map(|k| along(Slot::U, k));
+            rows_of_a.chain(columns_of_b).collect::<Vec<_>>().into()
         },
     },
 ];
@@ -301,10 +303,13 @@ pub fn module(robot: &Robot, keep: &[&str]) -> Module {
             /// Length of the state `x = (q, qd, p)` of the robot-and-drive model: joint
             /// positions, joint velocities, then the load pressure of each hydraulic joint.
             pub const STATE: usize = #len;
+            /// Number of inputs `u` of the state model: one per joint (a motor voltage, a
+            /// servo-valve current, or the torque itself where a joint names no drive).
+            pub const INPUTS: usize = DOF;
         }
     });
     let shared = if model.has_drives() {
-        quote!({DOF, Frame, STATE})
+        quote!({DOF, Frame, STATE, INPUTS})
     } else {
         quote!({DOF, Frame})
     };

@@ -4,7 +4,7 @@
 //! error stubs and the graph runtime read only these types.
 
 use crate::parallel::PoseError;
-use crate::sym::{Graph, Id, Input, Sym, Tracer};
+use crate::sym::{Context, Graph, Id, Input, Sym, Tracer};
 use proc_macro2::TokenStream;
 use quote::ToTokens;
 
@@ -120,8 +120,9 @@ pub enum Shape {
     Matrix(Len, Len),
     /// A rigid pose `([[T; 3]; 3], [T; 3])`: rotation rows, then translation (12 outputs).
     Pose,
-    /// A tuple of `k` matrices of the same size, one after the other, each row-major.
-    Matrices(usize, Len, Len),
+    /// A tuple of matrices with the same number of columns (the last length) and the given
+    /// numbers of rows, one after the other, each row-major.
+    Matrices(&'static [Len], Len),
 }
 
 /// A function that computes one of several cases, picked by a last argument of an enum type
@@ -211,6 +212,8 @@ pub struct Traced {
     pub outputs: Vec<Id>,
     /// Columns of a matrix output.
     pub columns: usize,
+    /// Rows of each matrix of a tuple output (empty for other shapes).
+    pub parts: Vec<usize>,
     /// Checks made before returning; a function with guards returns `Result<_, PoseError>`.
     pub guards: Vec<Guard>,
 }
@@ -258,8 +261,12 @@ pub fn trace(
         graph: tracer.into_graph(),
         outputs,
         columns: match sig.shape {
-            Shape::Matrix(_, columns) | Shape::Matrices(_, _, columns) => len(columns),
+            Shape::Matrix(_, columns) | Shape::Matrices(_, columns) => len(columns),
             _ => 1,
+        },
+        parts: match sig.shape {
+            Shape::Matrices(rows, _) => rows.iter().map(|&r| len(r)).collect(),
+            _ => Vec::new(),
         },
         guards,
     }
@@ -329,4 +336,19 @@ pub fn find<'a>(traced: &'a [Traced], name: &str) -> &'a Traced {
         .iter()
         .find(|t| t.name == name)
         .unwrap_or_else(|| panic!("no generated function {name}"))
+}
+
+/// The Jacobians of `outputs` with respect to each argument slot in `slots` (each `n`
+/// entries), one row-major matrix after the other: forward-mode derivatives of the traced
+/// graph, one input at a time, in which every structural zero folds away.
+pub fn jacobians<'t>(t: &'t Tracer, outputs: &[Sym<'t>], slots: &[Slot], n: usize) -> Built<'t> {
+    let one = (&t).lit(1.0);
+    let mut all = Vec::with_capacity(slots.len() * outputs.len() * n);
+    for &slot in slots {
+        let columns: Vec<_> = (0..n)
+            .map(|j| t.derivative_along(outputs, |i: Input| (i == slot.at(j)).then_some(one)))
+            .collect();
+        all.extend((0..outputs.len()).flat_map(|row| columns.iter().map(move |c| c[row])));
+    }
+    all.into()
 }

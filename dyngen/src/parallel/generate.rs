@@ -6,7 +6,9 @@ use super::PoseError;
 use super::dynamics::{self, Terms};
 use super::kinematics::{Check, Fault};
 use super::model::Mechanism;
-use crate::generate::trace::{Arg, Built, DOF, Len, Module, Row, Shape, Slot, Traced, trace};
+use crate::generate::trace::{
+    Arg, Built, DOF, Len, Module, Row, Shape, Slot, Traced, jacobians, trace,
+};
 use crate::sym::{Sym, Tracer};
 use proc_macro2::{Literal, TokenStream};
 use quote::{format_ident, quote};
@@ -112,6 +114,17 @@ pub const ROWS: &[Row<MechanismRun>] = &[
         shape: Shape::Vector(DOF),
         select: None,
         run: |t, terms, a| plain(terms.generalized_forces(t, &a[1], Some(&a[2]))),
+    },
+    Row {
+        name: "inverse_dynamics_derivatives",
+        doc: "The partial derivatives of `inverse_dynamics` at (x, xd, xdd): (d tau / d x, d tau / d xd), rows the generalised forces, columns the platform coordinates, through the legs' closed-form inverse kinematics; d tau / d xdd is M(x).",
+        args: &[POSE, RATE, ACCEL],
+        shape: Shape::Matrices(&[DOF, DOF], DOF),
+        select: None,
+        run: |t, terms, a| {
+            let tau = terms.generalized_forces(t, &a[1], Some(&a[2]));
+            jacobians(t, &tau, &[Slot::Q, Slot::Qd], a[0].len())
+        },
     },
     Row {
         name: "actuator_forces",
@@ -223,7 +236,8 @@ pub fn module(mech: &Mechanism, keep: &[&str]) -> Module {
             clippy::approx_constant,
             clippy::excessive_precision,
             clippy::unreadable_literal,
-            clippy::too_many_lines
+            clippy::too_many_lines,
+            clippy::type_complexity
         ),
         items: quote! {
             /// Number of platform coordinates.
