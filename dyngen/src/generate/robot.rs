@@ -7,7 +7,7 @@ use super::trace::{
 use crate::algo::{self, kinematics, prepare::Model};
 use crate::ident;
 use crate::model::Robot;
-use crate::sym::{Context, Input};
+use crate::sym::{Context, Input, Sym, Tracer};
 use proc_macro2::Literal;
 use quote::{format_ident, quote};
 
@@ -29,6 +29,52 @@ const FRAME: Option<Select> = Some(Select {
     ty: "Frame",
 });
 const SIX: Len = Len::fixed("6");
+
+/// `d tau / d qd`: tau is quadratic in qd through C(q, qd) qd, whose Christoffel symbols are
+/// symmetric in their last two indices, so `d (C qd) / d qd = 2 C`; friction adds its slope
+/// on the diagonal. Far fewer operations than differentiating by each qd_j in turn.
+fn by_rates<'t>(t: &'t Tracer, m: &Model, q: &[Sym<'t>], qd: &[Sym<'t>]) -> Vec<Vec<Sym<'t>>> {
+    let c = algo::coriolis_matrix(&t, m, q, qd);
+    let friction = algo::friction(&t, m, qd);
+    let (one, two) = ((&t).lit(1.0), (&t).lit(2.0));
+    c.iter()
+        .enumerate()
+        .map(|(i, row)| {
+            row.iter()
+                .enumerate()
+                .map(|(j, &cij)| {
+                    let twice = two * cij;
+                    if i == j {
+                        let slope = t.derivative_along(&friction[j..=j], |x: Input| {
+                            (x == Slot::Qd.at(j)).then_some(one)
+                        });
+                        twice + slope[0]
+                    } else {
+                        twice
+                    }
+                })
+                .collect()
+        })
+        .collect()
+}
+
+/// `-M^-1 D`, row-major, from the columns of `M^-1` and the rows of `D`.
+fn minus_inverse_times<'t>(
+    t: &'t Tracer,
+    inverse_columns: &[Vec<Sym<'t>>],
+    d: &[Vec<Sym<'t>>],
+) -> Vec<Sym<'t>> {
+    let n = d.len();
+    (0..n)
+        .flat_map(|i| (0..n).map(move |j| (i, j)))
+        .map(|(i, j)| {
+            let sum = (0..n)
+                .map(|k| inverse_columns[k][i] * d[k][j])
+                .fold((&t).lit(0.0), |s, x| s + x);
+            -sum
+        })
+        .collect()
+}
 
 /// One frame function's outputs for every frame, one frame after the other.
 fn per_frame<'t>(m: &Model, frame: impl FnMut(usize) -> Vec<crate::sym::Sym<'t>>) -> Built<'t> {
@@ -123,8 +169,11 @@ pub const ROWS: &[Row<Run<Model>>] = &[
         shape: Shape::Matrices(&[DOF, DOF], DOF),
         select: None,
         run: |t, m, a| {
+            let n = m.dof();
             let tau = algo::inverse_dynamics(&t, m, &a[0], &a[1], &a[2]);
-            jacobians(t, &tau, &[Slot::Q, Slot::Qd], m.dof())
+            let mut out = jacobians(t, &tau, &[Slot::Q], n).outputs;
+            out.extend(by_rates(t, m, &a[0], &a[1]).into_iter().flatten());
+            out.into()
         },
     },
     Row {
@@ -133,9 +182,34 @@ pub const ROWS: &[Row<Run<Model>>] = &[
         args: &[Q, QD, TAU],
         shape: Shape::Matrices(&[DOF, DOF, DOF], DOF),
         select: None,
+        // Implicitly: tau = ID(q, qd, FD(q, qd, tau)) gives d qdd/d x = -M^-1 d ID/d x at
+        // qdd = FD(q, qd, tau), M^-1 by forward mode through the factorisation's solves.
+        // d ID/d q is taken with qdd a free input and evaluated at FD's qdd afterwards: traced
+        // with FD's qdd in place, the graph's folding could cancel M against M^-1 and lose
+        // the dependence on q that a fixed qdd keeps.
         run: |t, m, a| {
+            let n = m.dof();
+            let one = (&t).lit(1.0);
             let qdd = algo::forward_dynamics(&t, m, &a[0], &a[1], &a[2]);
-            jacobians(t, &qdd, &[Slot::Q, Slot::Qd, Slot::Tau], m.dof())
+            let by = |slot: Slot, j: usize| move |i: Input| (i == slot.at(j)).then_some(one);
+            // Column j of M^-1, and of d ID/d q with qdd held at its value.
+            let inverse: Vec<Vec<_>> = (0..n)
+                .map(|j| t.derivative_along(&qdd, by(Slot::Tau, j)))
+                .collect();
+            let free: Vec<_> = (0..n).map(|j| t.input(Slot::Qdd.at(j))).collect();
+            let tau = algo::inverse_dynamics(&t, m, &a[0], &a[1], &free);
+            let at_qdd = |i: Input| (0..n).find(|&j| i == Slot::Qdd.at(j)).map(|j| qdd[j]);
+            let by_q: Vec<Vec<_>> = (0..n)
+                .map(|j| t.substitute(&t.derivative_along(&tau, by(Slot::Q, j)), at_qdd))
+                .collect();
+            let by_qd = by_rates(t, m, &a[0], &a[1]);
+            let by_q: Vec<Vec<_>> = (0..n)
+                .map(|k| by_q.iter().map(|c| c[k]).collect())
+                .collect();
+            let mut out = minus_inverse_times(t, &inverse, &by_q);
+            out.extend(minus_inverse_times(t, &inverse, &by_qd));
+            out.extend((0..n).flat_map(|i| inverse.iter().map(move |c| c[i])));
+            out.into()
         },
     },
     Row {

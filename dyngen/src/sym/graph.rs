@@ -383,6 +383,36 @@ impl Graph {
         live
     }
 
+    /// `outputs` with some inputs replaced by other nodes (`by(input)`; `None` keeps the
+    /// input), rebuilt through the folding constructors: the value of an expression at a
+    /// point given by other expressions.
+    pub fn substitute(&mut self, outputs: &[Id], by: impl Fn(Input) -> Option<Id>) -> Vec<Id> {
+        let end = outputs.iter().map(|&o| o as usize + 1).max().unwrap_or(0);
+        let needed = self.live(outputs);
+        let mut new: Vec<Id> = (0..end as Id).collect();
+        for id in 0..end {
+            if !needed[id] {
+                continue;
+            }
+            let n = |c: Id| new[c as usize];
+            new[id] = match self.nodes[id] {
+                Op::Const(_) => id as Id,
+                Op::Input(i) => by(i).unwrap_or(id as Id),
+                Op::Add(a, b) => self.add(n(a), n(b)),
+                Op::Sub(a, b) => self.sub(n(a), n(b)),
+                Op::Mul(a, b) => self.mul(n(a), n(b)),
+                Op::Div(a, b) => self.div(n(a), n(b)),
+                Op::Neg(a) => self.neg(n(a)),
+                Op::Sin(a) => self.sin(n(a)),
+                Op::Cos(a) => self.cos(n(a)),
+                Op::Sqrt(a) => self.sqrt(n(a)),
+                Op::Sign(a) => self.sign(n(a)),
+                Op::Atan2(y, x) => self.atan2(n(y), n(x)),
+            };
+        }
+        outputs.iter().map(|&o| new[o as usize]).collect()
+    }
+
     /// Evaluates every node up to the largest output with f64 arithmetic.
     pub fn eval(&self, outputs: &[Id], input: impl Fn(Input) -> f64) -> Vec<f64> {
         let end = outputs.iter().map(|&o| o as usize + 1).max().unwrap_or(0);

@@ -113,6 +113,21 @@ impl Tracer {
             .directional_derivative(&ids, |i| tangent(i).map(|s| s.id));
         d.into_iter().map(|id| Sym { tracer: self, id }).collect()
     }
+
+    /// `outputs` with the inputs that `by` maps replaced by those nodes (see
+    /// [`Graph::substitute`]).
+    pub fn substitute<'t>(
+        &'t self,
+        outputs: &[Sym<'t>],
+        by: impl Fn(Input) -> Option<Sym<'t>>,
+    ) -> Vec<Sym<'t>> {
+        let ids: Vec<Id> = outputs.iter().map(|s| s.id).collect();
+        let d = self
+            .graph
+            .borrow_mut()
+            .substitute(&ids, |i| by(i).map(|s| s.id));
+        d.into_iter().map(|id| Sym { tracer: self, id }).collect()
+    }
 }
 
 impl<'t> Context for &'t Tracer {
