@@ -125,8 +125,8 @@ fn derivatives_of_every_bundled_robot_agree_with_the_reference() {
 }
 
 #[test]
-fn derivatives_of_random_trees_agree_with_the_reference() {
-    for seed in 0..30 {
+fn derivatives_of_two_hundred_random_trees_agree_with_the_reference() {
+    for seed in 0..200 {
         let robot = load_text("random.toml", &random_robot_toml(seed, 8));
         check(&robot, seed);
     }

@@ -84,8 +84,8 @@ fn every_frame_of_every_bundled_robot_agrees_with_the_reference() {
 }
 
 #[test]
-fn every_frame_of_random_trees_agrees_with_the_reference() {
-    for seed in 0..40 {
+fn every_frame_of_two_hundred_random_trees_agrees_with_the_reference() {
+    for seed in 0..200 {
         let robot = load_text("random.toml", &random_robot_toml(seed, 8));
         check_against_reference(&robot, seed, 2);
     }
