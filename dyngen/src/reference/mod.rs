@@ -22,8 +22,8 @@
 //!
 //! Every function is generic over its scalar ([`Real`]): on `f64` it computes the quantity, on
 //! [`Dual`] numbers it also carries one exact directional derivative, which is how
-//! [`derivatives`] differentiates the dynamics without finite differences and without the
-//! generator's graph.
+//! [`inverse_dynamics_derivatives`] and its siblings differentiate the dynamics without finite
+//! differences and without the generator's graph.
 
 mod derivatives;
 mod dual;
