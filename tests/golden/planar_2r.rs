@@ -12,8 +12,8 @@
 //   forward_dynamics           30    20     0     1     4     0
 //   kinetic_energy             17     8     0     0     2     0
 //   potential_energy            6     2     0     0     4     0
-//   inverse_dynamics_derivatives    56    39     0     0     4     0
-//   forward_dynamics_derivatives    89    61     4     2     4     0
+//   inverse_dynamics_derivatives    47    28     0     0     4     0
+//   forward_dynamics_derivatives    78    53     2     1     4     0
 //   frame_pose                  4     2     1     0     4     0
 //   frame_jacobian              0     0     1     0     2     0
 //   frame_velocity              2     1     1     0     2     0
@@ -194,7 +194,7 @@ pub mod planar_2r {
     }
     /// The partial derivatives of inverse dynamics at (q, qd, qdd): (d tau / d q, d tau / d qd), rows the torques, columns the joints; d tau / d qdd is M(q). Friction is included (viscous, and Coulomb where smoothed; the sign law contributes nothing away from rest).
     ///
-    /// Operations: 56 mul, 39 add, 0 neg, 0 div, 4 trig, 0 sqrt.
+    /// Operations: 47 mul, 28 add, 0 neg, 0 div, 4 trig, 0 sqrt.
     pub fn inverse_dynamics_derivatives(
         q: &[f64; DOF],
         qd: &[f64; DOF],
@@ -225,19 +225,14 @@ pub mod planar_2r {
             + (c1 * (x5 * x11 - x8)
                 - s1 * (x9 + 0.6000000000000001 * (qdd[0] + qdd[1]) + x5 * x10));
         let x21 = x19 + x20;
-        let x22 = qd[1] * s1;
-        let x23 = 1.5 * s1;
-        let x24 = 0.6000000000000001 + 1.5 * c1;
-        let x25 = s1 * x13 + x3 * x24 - (c1 * x10 + x4 * x23) - 0.6000000000000001 * x22;
-        let x26 = x25
-            + (s1 * (1.5 * (qd[1] * c1) - (x13 + x5 * x24))
-                + c1 * (x10 + x5 * x23 - 1.5 * x22));
-        let x27 = s1 * (x11 - (x12 + x13));
-        ([[x17, x21], [x16, x19]], [[x26, x27], [x25, 0.0]])
+        let x22 = 1.2000000000000002 * x3;
+        let x23 = -2.0 * (s1 * (0.6000000000000001 * qd[1]));
+        let x24 = 2.0 * (s1 * (0.5 * (x11 - x12 - x13)));
+        ([[x17, x21], [x16, x19]], [[x23, x24], [x22, 0.0]])
     }
     /// The partial derivatives of forward dynamics at (q, qd, tau): (d qdd / d q, d qdd / d qd, d qdd / d tau = M(q)^-1), rows the accelerations, columns the joints.
     ///
-    /// Operations: 89 mul, 61 add, 4 neg, 2 div, 4 trig, 0 sqrt.
+    /// Operations: 78 mul, 53 add, 2 neg, 1 div, 4 trig, 0 sqrt.
     pub fn forward_dynamics_derivatives(
         q: &[f64; DOF],
         qd: &[f64; DOF],
@@ -251,62 +246,57 @@ pub mod planar_2r {
         let x4 = qd[0] * s1;
         let x5 = qd[0] * c1;
         let x6 = qd[0] + qd[1];
-        let x7 = s1 * x3;
-        let x8 = c1 * x3;
-        let x9 = c1 * x2 + x7 + qd[1] * x5;
-        let x10 = x8 - s1 * x2 - qd[1] * x4;
-        let x11 = 1.5 * x9;
-        let x12 = 1.5 * x10;
-        let x13 = 1.5 * x4;
-        let x14 = 1.5 * x5;
-        let x15 = 0.6000000000000001 * x6;
-        let x16 = x14 + x15;
-        let x17 = 0.6000000000000001 * x10 + (x4 * x16 - x5 * x13);
-        let x18 = x11 - x6 * x16;
-        let x19 = x12 + x6 * x13;
-        let x20 = tau[1] - x17;
-        let x21 = 2.2471910112359548 * x1;
-        let x22 = 1.2000000000000002 * c1 + 2.736666666666667 - x1 * x21;
-        let x23 = 1.0 / x22;
-        let x24 = tau[0] - (x3 + (x17 + (s1 * x18 + c1 * x19))) - x20 * x21;
-        let x25 = -9.81 * s0;
-        let x26 = c1 * x25 - x7;
-        let x27 = 0.6000000000000001 * x26;
-        let x28 = x2 - (x27 + (s1 * (1.5 * (x8 + s1 * x25)) + c1 * (1.5 * x26)));
-        let x29 = x23 * (x28 + x21 * x27);
-        let x30 = -1.348314606741573 * x26 - x21 * x29;
-        let x31 = -1.5 * x4;
-        let x32 = x5 * x16 + x4 * x31 - (x5 * x14 - x4 * x13);
-        let x33 = 0.6000000000000001 * x9;
-        let x34 = x33 - x32;
-        let x35 = -1.348314606741573 * s1;
-        let x36 = -(x23
-            * (-1.2000000000000002 * s1 - (x21 * (-0.6000000000000001 * s1) + x1 * x35)))
-            / x22;
-        let x37 = x32 - x33
-            + (c1 * x18 + s1 * (x12 - x6 * x31) + (c1 * (x6 * x14 - x11) - s1 * x19))
-            + (x21 * x34 + x20 * x35);
-        let x38 = x24 * x36 - x23 * x37;
-        let x39 = 2.2471910112359548 * x34 - (x23 * x24 * x35 + x21 * x38);
-        let x40 = qd[1] * s1;
-        let x41 = 1.5 * s1;
-        let x42 = 0.6000000000000001 + 1.5 * c1;
-        let x43 = s1 * x16 + x4 * x42 - (c1 * x13 + x5 * x41);
-        let x44 = 0.6000000000000001 * x40;
-        let x45 = x44 - x43;
-        let x46 = x43 - x44
-            + (s1 * (1.5 * (qd[1] * c1) - (x16 + x6 * x42))
-                + c1 * (x13 + x6 * x41 - 1.5 * x40)) + x21 * x45;
-        let x47 = x23 * x46;
-        let x48 = -x47;
-        let x49 = 2.2471910112359548 * x45 + x21 * x47;
-        let x50 = x23 * (s1 * (x14 - (x15 + x16)));
-        let x51 = -x50;
-        let x52 = x21 * x50;
-        let x53 = x21 * x23;
-        let x54 = -x53;
-        let x55 = 2.2471910112359548 + x21 * x53;
-        ([[x29, x38], [x30, x39]], [[x48, x51], [x49, x52]], [[x23, x54], [x54, x55]])
+        let x7 = c1 * x2;
+        let x8 = s1 * x3;
+        let x9 = c1 * x3;
+        let x10 = s1 * x2;
+        let x11 = qd[1] * x5;
+        let x12 = qd[1] * x4;
+        let x13 = x9 - x10 - x12;
+        let x14 = 1.5 * x4;
+        let x15 = 1.5 * x5;
+        let x16 = 0.6000000000000001 * x6;
+        let x17 = x15 + x16;
+        let x18 = x6 * x17;
+        let x19 = x6 * x14;
+        let x20 = 0.6000000000000001 * x13 + (x4 * x17 - x5 * x14);
+        let x21 = x20 + (s1 * (1.5 * (x7 + x8 + x11) - x18) + c1 * (1.5 * x13 + x19));
+        let x22 = tau[1] - x20;
+        let x23 = 2.2471910112359548 * x1;
+        let x24 = 1.0 / (1.2000000000000002 * c1 + 2.736666666666667 - x1 * x23);
+        let x25 = x24 * (tau[0] - (x3 + x21) - x22 * x23);
+        let x26 = x23 * x24;
+        let x27 = -x26;
+        let x28 = 2.2471910112359548 + x23 * x26;
+        let x29 = -9.81 * s0;
+        let x30 = c1 * x29 - x8;
+        let x31 = 0.6000000000000001 * x30;
+        let x32 = x31 + (s1 * (1.5 * (x9 + s1 * x29)) + c1 * (1.5 * x30)) - x2;
+        let x33 = -1.5 * x4;
+        let x34 = x3 + x25;
+        let x35 = x11 + (x7 + s1 * x34);
+        let x36 = 1.5 * x35;
+        let x37 = 1.5 * (c1 * x34 - x10 - x12);
+        let x38 = s1
+            * (x19
+                + (x37
+                    + 0.6000000000000001
+                        * (x25 + (2.2471910112359548 * x22 - x23 * x25))));
+        let x39 = x5 * x17 + x4 * x33 - (x5 * x15 - x4 * x14) - 0.6000000000000001 * x35;
+        let x40 = x39
+            + (c1 * (x36 - x18) + s1 * (x37 - x6 * x33) + (c1 * (x6 * x15 - x36) - x38));
+        let x41 = 1.2000000000000002 * x4;
+        let x42 = -2.0 * (s1 * (0.6000000000000001 * qd[1]));
+        let x43 = 2.0 * (s1 * (0.5 * (x15 - x16 - x17)));
+        let x44 = x26 * x31 - x24 * x32;
+        let x45 = x26 * x39 - x24 * x40;
+        let x46 = x26 * x32 - x28 * x31;
+        let x47 = x26 * x40 - x28 * x39;
+        let x48 = x26 * x41 - x24 * x42;
+        let x49 = -(x24 * x43);
+        let x50 = x26 * x42 - x28 * x41;
+        let x51 = x26 * x43;
+        ([[x44, x45], [x46, x47]], [[x48, x49], [x50, x51]], [[x24, x27], [x27, x28]])
     }
     /// The pose of frame `f` in the root frame: its axes as the rows of a rotation matrix (root coordinates of the frame's x, y, z in columns), then its origin.
     ///
@@ -517,7 +507,7 @@ pub mod planar_2r {
         }
         /// The partial derivatives of inverse dynamics at (q, qd, qdd): (d tau / d q, d tau / d qd), rows the torques, columns the joints; d tau / d qdd is M(q). Friction is included (viscous, and Coulomb where smoothed; the sign law contributes nothing away from rest).
         ///
-        /// Operations: 56 mul, 39 add, 0 neg, 0 div, 4 trig, 0 sqrt.
+        /// Operations: 47 mul, 28 add, 0 neg, 0 div, 4 trig, 0 sqrt.
         pub fn inverse_dynamics_derivatives(
             q: &[f32; DOF],
             qd: &[f32; DOF],
@@ -548,19 +538,14 @@ pub mod planar_2r {
                 + (c1 * (x5 * x11 - x8)
                     - s1 * (x9 + 0.6 * (qdd[0] + qdd[1]) + x5 * x10));
             let x21 = x19 + x20;
-            let x22 = qd[1] * s1;
-            let x23 = 1.5 * s1;
-            let x24 = 0.6 + 1.5 * c1;
-            let x25 = s1 * x13 + x3 * x24 - (c1 * x10 + x4 * x23) - 0.6 * x22;
-            let x26 = x25
-                + (s1 * (1.5 * (qd[1] * c1) - (x13 + x5 * x24))
-                    + c1 * (x10 + x5 * x23 - 1.5 * x22));
-            let x27 = s1 * (x11 - (x12 + x13));
-            ([[x17, x21], [x16, x19]], [[x26, x27], [x25, 0.0]])
+            let x22 = 1.2 * x3;
+            let x23 = -2.0 * (s1 * (0.6 * qd[1]));
+            let x24 = 2.0 * (s1 * (0.5 * (x11 - x12 - x13)));
+            ([[x17, x21], [x16, x19]], [[x23, x24], [x22, 0.0]])
         }
         /// The partial derivatives of forward dynamics at (q, qd, tau): (d qdd / d q, d qdd / d qd, d qdd / d tau = M(q)^-1), rows the accelerations, columns the joints.
         ///
-        /// Operations: 89 mul, 61 add, 4 neg, 2 div, 4 trig, 0 sqrt.
+        /// Operations: 78 mul, 53 add, 2 neg, 1 div, 4 trig, 0 sqrt.
         pub fn forward_dynamics_derivatives(
             q: &[f32; DOF],
             qd: &[f32; DOF],
@@ -574,63 +559,58 @@ pub mod planar_2r {
             let x4 = qd[0] * s1;
             let x5 = qd[0] * c1;
             let x6 = qd[0] + qd[1];
-            let x7 = s1 * x3;
-            let x8 = c1 * x3;
-            let x9 = c1 * x2 + x7 + qd[1] * x5;
-            let x10 = x8 - s1 * x2 - qd[1] * x4;
-            let x11 = 1.5 * x9;
-            let x12 = 1.5 * x10;
-            let x13 = 1.5 * x4;
-            let x14 = 1.5 * x5;
-            let x15 = 0.6 * x6;
-            let x16 = x14 + x15;
-            let x17 = 0.6 * x10 + (x4 * x16 - x5 * x13);
-            let x18 = x11 - x6 * x16;
-            let x19 = x12 + x6 * x13;
-            let x20 = tau[1] - x17;
-            let x21 = 2.247191 * x1;
-            let x22 = 1.2 * c1 + 2.7366667 - x1 * x21;
-            let x23 = 1.0 / x22;
-            let x24 = tau[0] - (x3 + (x17 + (s1 * x18 + c1 * x19))) - x20 * x21;
-            let x25 = -9.81 * s0;
-            let x26 = c1 * x25 - x7;
-            let x27 = 0.6 * x26;
-            let x28 = x2 - (x27 + (s1 * (1.5 * (x8 + s1 * x25)) + c1 * (1.5 * x26)));
-            let x29 = x23 * (x28 + x21 * x27);
-            let x30 = -1.3483146 * x26 - x21 * x29;
-            let x31 = -1.5 * x4;
-            let x32 = x5 * x16 + x4 * x31 - (x5 * x14 - x4 * x13);
-            let x33 = 0.6 * x9;
-            let x34 = x33 - x32;
-            let x35 = -1.3483146 * s1;
-            let x36 = -(x23 * (-1.2 * s1 - (x21 * (-0.6 * s1) + x1 * x35))) / x22;
-            let x37 = x32 - x33
-                + (c1 * x18 + s1 * (x12 - x6 * x31) + (c1 * (x6 * x14 - x11) - s1 * x19))
-                + (x21 * x34 + x20 * x35);
-            let x38 = x24 * x36 - x23 * x37;
-            let x39 = 2.247191 * x34 - (x23 * x24 * x35 + x21 * x38);
-            let x40 = qd[1] * s1;
-            let x41 = 1.5 * s1;
-            let x42 = 0.6 + 1.5 * c1;
-            let x43 = s1 * x16 + x4 * x42 - (c1 * x13 + x5 * x41);
-            let x44 = 0.6 * x40;
-            let x45 = x44 - x43;
-            let x46 = x43 - x44
-                + (s1 * (1.5 * (qd[1] * c1) - (x16 + x6 * x42))
-                    + c1 * (x13 + x6 * x41 - 1.5 * x40)) + x21 * x45;
-            let x47 = x23 * x46;
-            let x48 = -x47;
-            let x49 = 2.247191 * x45 + x21 * x47;
-            let x50 = x23 * (s1 * (x14 - (x15 + x16)));
-            let x51 = -x50;
-            let x52 = x21 * x50;
-            let x53 = x21 * x23;
-            let x54 = -x53;
-            let x55 = 2.247191 + x21 * x53;
+            let x7 = c1 * x2;
+            let x8 = s1 * x3;
+            let x9 = c1 * x3;
+            let x10 = s1 * x2;
+            let x11 = qd[1] * x5;
+            let x12 = qd[1] * x4;
+            let x13 = x9 - x10 - x12;
+            let x14 = 1.5 * x4;
+            let x15 = 1.5 * x5;
+            let x16 = 0.6 * x6;
+            let x17 = x15 + x16;
+            let x18 = x6 * x17;
+            let x19 = x6 * x14;
+            let x20 = 0.6 * x13 + (x4 * x17 - x5 * x14);
+            let x21 = x20
+                + (s1 * (1.5 * (x7 + x8 + x11) - x18) + c1 * (1.5 * x13 + x19));
+            let x22 = tau[1] - x20;
+            let x23 = 2.247191 * x1;
+            let x24 = 1.0 / (1.2 * c1 + 2.7366667 - x1 * x23);
+            let x25 = x24 * (tau[0] - (x3 + x21) - x22 * x23);
+            let x26 = x23 * x24;
+            let x27 = -x26;
+            let x28 = 2.247191 + x23 * x26;
+            let x29 = -9.81 * s0;
+            let x30 = c1 * x29 - x8;
+            let x31 = 0.6 * x30;
+            let x32 = x31 + (s1 * (1.5 * (x9 + s1 * x29)) + c1 * (1.5 * x30)) - x2;
+            let x33 = -1.5 * x4;
+            let x34 = x3 + x25;
+            let x35 = x11 + (x7 + s1 * x34);
+            let x36 = 1.5 * x35;
+            let x37 = 1.5 * (c1 * x34 - x10 - x12);
+            let x38 = s1 * (x19 + (x37 + 0.6 * (x25 + (2.247191 * x22 - x23 * x25))));
+            let x39 = x5 * x17 + x4 * x33 - (x5 * x15 - x4 * x14) - 0.6 * x35;
+            let x40 = x39
+                + (c1 * (x36 - x18) + s1 * (x37 - x6 * x33)
+                    + (c1 * (x6 * x15 - x36) - x38));
+            let x41 = 1.2 * x4;
+            let x42 = -2.0 * (s1 * (0.6 * qd[1]));
+            let x43 = 2.0 * (s1 * (0.5 * (x15 - x16 - x17)));
+            let x44 = x26 * x31 - x24 * x32;
+            let x45 = x26 * x39 - x24 * x40;
+            let x46 = x26 * x32 - x28 * x31;
+            let x47 = x26 * x40 - x28 * x39;
+            let x48 = x26 * x41 - x24 * x42;
+            let x49 = -(x24 * x43);
+            let x50 = x26 * x42 - x28 * x41;
+            let x51 = x26 * x43;
             (
-                [[x29, x38], [x30, x39]],
-                [[x48, x51], [x49, x52]],
-                [[x23, x54], [x54, x55]],
+                [[x44, x45], [x46, x47]],
+                [[x48, x49], [x50, x51]],
+                [[x24, x27], [x27, x28]],
             )
         }
         /// The pose of frame `f` in the root frame: its axes as the rows of a rotation matrix (root coordinates of the frame's x, y, z in columns), then its origin.

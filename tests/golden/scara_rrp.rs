@@ -12,8 +12,8 @@
 //   forward_dynamics           43    30     0     1     2     0
 //   kinetic_energy             27    13     0     0     2     0
 //   potential_energy            1     0     0     0     0     0
-//   inverse_dynamics_derivatives    79    62     0     0     2     0
-//   forward_dynamics_derivatives   116    86     2     2     2     0
+//   inverse_dynamics_derivatives    60    40     0     0     2     0
+//   forward_dynamics_derivatives    99    71     1     1     2     0
 //   frame_pose                  8     4     1     0     4     0
 //   frame_jacobian              8     6     1     0     4     0
 //   frame_velocity             12     9     1     0     4     0
@@ -231,7 +231,7 @@ pub mod scara_rrp {
     }
     /// The partial derivatives of inverse dynamics at (q, qd, qdd): (d tau / d q, d tau / d qd), rows the torques, columns the joints; d tau / d qdd is M(q). Friction is included (viscous, and Coulomb where smoothed; the sign law contributes nothing away from rest).
     ///
-    /// Operations: 79 mul, 62 add, 0 neg, 0 div, 2 trig, 0 sqrt.
+    /// Operations: 60 mul, 40 add, 0 neg, 0 div, 2 trig, 0 sqrt.
     pub fn inverse_dynamics_derivatives(
         q: &[f64; DOF],
         qd: &[f64; DOF],
@@ -250,50 +250,37 @@ pub mod scara_rrp {
         let x10 = 11.0 * x8;
         let x11 = 11.0 * x2;
         let x12 = 11.0 * x3;
-        let x13 = 2.65 * x4;
-        let x14 = x12 + x13;
-        let x15 = x3 + 0.4 * x4;
-        let x16 = 1.15 * x7;
-        let x17 = 1.15 * x2;
-        let x18 = 1.15 * x15;
-        let x19 = -11.0 * x2;
-        let x20 = 1.15 * x3;
-        let x21 = -1.15 * x2;
-        let x22 = x4 * x20 - x16;
-        let x23 = x3 * x14 + x2 * x19 - (x3 * x12 - x2 * x11) - 2.65 * x7
-            + (x3 * x18 + x2 * x21 - (x15 * x20 - x2 * x17) + 0.4 * x22);
-        let x24 = c1 * (x4 * x12 - x9 + x22)
-            - s1 * (x10 + 2.65 * x6 + x4 * x11 + (1.15 * (x8 + 0.4 * x6) + x4 * x17));
-        let x25 = 0.4
-            * (c1 * (x9 - x4 * x14 + (x16 - x4 * x18))
-                + s1 * (x10 - x4 * x19 + (1.15 * x8 - x4 * x21)) + x24);
-        let x26 = x23 + x25;
-        let x27 = 0.4 * s1;
-        let x28 = 0.4 * c1;
-        let x29 = qd[1] * x28;
-        let x30 = qd[1] * x27;
-        let x31 = 4.4 * s1;
-        let x32 = 2.65 + 4.4 * c1;
-        let x33 = 0.4 + x28;
-        let x34 = 0.45999999999999996 * s1;
-        let x35 = 1.15 * x33;
-        let x36 = x17 + x4 * x34 - 1.15 * x30;
-        let x37 = x14 * x27 + x2 * x32 - (x11 * x28 + x3 * x31) - 2.65 * x30
-            + (x18 * x27 + x2 * x35 - (x17 * x33 + x15 * x34) + 0.4 * x36);
-        let x38 = 0.4
-            * (s1 * (11.0 * x29 - (x14 + x4 * x32) + (1.15 * x29 - (x18 + x4 * x35)))
-                + c1 * (x11 + x4 * x31 - 11.0 * x30 + x36));
-        let x39 = 2.0 + (x37 + x38);
-        let x40 = 0.4
-            * (s1 * (x12 - (x13 + x14) + (x20 - (x18 + 0.45999999999999996 * x4))));
+        let x13 = x12 + 2.65 * x4;
+        let x14 = x3 + 0.4 * x4;
+        let x15 = 1.15 * x7;
+        let x16 = 1.15 * x2;
+        let x17 = 1.15 * x14;
+        let x18 = -11.0 * x2;
+        let x19 = 1.15 * x3;
+        let x20 = -1.15 * x2;
+        let x21 = x4 * x19 - x15;
+        let x22 = x3 * x13 + x2 * x18 - (x3 * x12 - x2 * x11) - 2.65 * x7
+            + (x3 * x17 + x2 * x20 - (x14 * x19 - x2 * x16) + 0.4 * x21);
+        let x23 = c1 * (x4 * x12 - x9 + x21)
+            - s1 * (x10 + 2.65 * x6 + x4 * x11 + (1.15 * (x8 + 0.4 * x6) + x4 * x16));
+        let x24 = 0.4
+            * (c1 * (x9 - x4 * x13 + (x15 - x4 * x17))
+                + s1 * (x10 - x4 * x18 + (1.15 * x8 - x4 * x20)) + x23);
+        let x25 = x22 + x24;
+        let x26 = x13 + x17;
+        let x27 = 12.15 * x3;
+        let x28 = 3.11 * x4;
+        let x29 = 2.0 - 0.8 * (s1 * (3.11 * qd[1]));
+        let x30 = 0.8 * (s1 * (0.5 * (x27 - x28 - x26)));
+        let x31 = 2.0 * (3.11 * x2 + 0.4 * (s1 * (0.5 * (x26 - (x27 + x28)))));
         (
-            [[0.0, x26, 0.0], [0.0, x23, 0.0], [0.0, 0.0, 0.0]],
-            [[x39, x40, 0.0], [x37, 1.5, 0.0], [0.0, 0.0, 60.0]],
+            [[0.0, x25, 0.0], [0.0, x22, 0.0], [0.0, 0.0, 0.0]],
+            [[x29, x30, 0.0], [x31, 1.5, 0.0], [0.0, 0.0, 60.0]],
         )
     }
     /// The partial derivatives of forward dynamics at (q, qd, tau): (d qdd / d q, d qdd / d qd, d qdd / d tau = M(q)^-1), rows the accelerations, columns the joints.
     ///
-    /// Operations: 116 mul, 86 add, 2 neg, 2 div, 2 trig, 0 sqrt, 2 sign.
+    /// Operations: 99 mul, 71 add, 1 neg, 1 div, 2 trig, 0 sqrt, 2 sign.
     pub fn forward_dynamics_derivatives(
         q: &[f64; DOF],
         qd: &[f64; DOF],
@@ -301,75 +288,72 @@ pub mod scara_rrp {
     ) -> ([[f64; DOF]; DOF], [[f64; DOF]; DOF], [[f64; DOF]; DOF]) {
         let (s1, c1) = ::libm::sincos(q[1]);
         let x1 = 1.91025 + 1.244 * c1;
-        let x2 = 0.45999999999999996 * s1;
-        let x3 = 0.4 * qd[0];
-        let x4 = s1 * x3;
-        let x5 = c1 * x3;
-        let x6 = qd[0] + qd[1];
-        let x7 = qd[1] * x5;
-        let x8 = qd[1] * x4;
-        let x9 = 11.0 * x7;
-        let x10 = 11.0 * x4;
-        let x11 = 11.0 * x5;
-        let x12 = 2.65 * x6;
-        let x13 = x11 + x12;
-        let x14 = x5 + 0.4 * x6;
-        let x15 = 1.15 * x7;
-        let x16 = 1.15 * x4;
-        let x17 = 1.15 * x14;
-        let x18 = x6 * x16 - 1.15 * x8;
-        let x19 = x4 * x13 - x5 * x10 - 2.65 * x8 + (x4 * x17 - x14 * x16 + 0.4 * x18);
-        let x20 = x9 - x6 * x13 + (x15 - x6 * x17);
-        let x21 = x6 * x10 - 11.0 * x8 + x18;
-        let x22 = sign(qd[0]);
-        let x23 = sign(qd[1]);
-        let x24 = tau[1] - x19 - (1.5 * qd[1] + 2.0 * x23);
-        let x25 = 0.13595730940484688 * x1;
-        let x26 = 2.488 * c1 + 9.61425 - x1 * x25;
-        let x27 = 1.0 / x26;
-        let x28 = tau[0] - (x19 + 0.4 * (s1 * x20 + c1 * x21))
-            - (2.0 * qd[0] + 3.0 * x22) - x24 * x25;
-        let x29 = -11.0 * x4;
-        let x30 = 1.15 * x5;
-        let x31 = -1.15 * x4;
-        let x32 = x6 * x30 - x15;
-        let x33 = x5 * x13 + x4 * x29 - (x5 * x11 - x4 * x10) - 2.65 * x7
-            + (x5 * x17 + x4 * x31 - (x14 * x30 - x4 * x16) + 0.4 * x32);
-        let x34 = 0.4
-            * (c1 * x20 + s1 * (-11.0 * x8 - x6 * x29 + (-1.15 * x8 - x6 * x31))
-                + (c1 * (x6 * x11 - x9 + x32) - s1 * x21));
-        let x35 = -0.16913089289962951 * s1;
-        let x36 = -(x27 * (-2.488 * s1 - (x25 * (-1.244 * s1) + x1 * x35))) / x26;
-        let x37 = x28 * x36 - x27 * (x33 + x34 + (x24 * x35 - x25 * x33));
-        let x38 = -0.13595730940484688 * x33 - (x27 * x28 * x35 + x25 * x37);
-        let x39 = 0.4 * s1;
-        let x40 = 0.4 * c1;
-        let x41 = qd[1] * x40;
-        let x42 = qd[1] * x39;
-        let x43 = 4.4 * s1;
-        let x44 = 2.65 + 4.4 * c1;
-        let x45 = 0.4 + x40;
-        let x46 = 1.15 * x45;
-        let x47 = x16 + x2 * x6 - 1.15 * x42;
-        let x48 = x13 * x39 + x4 * x44 - (x10 * x40 + x5 * x43) - 2.65 * x42
-            + (x17 * x39 + x4 * x46 - (x16 * x45 + x2 * x14) + 0.4 * x47);
-        let x49 = 0.4
-            * (s1 * (11.0 * x41 - (x13 + x6 * x44) + (1.15 * x41 - (x17 + x6 * x46)))
-                + c1 * (x10 + x6 * x43 - 11.0 * x42 + x47));
-        let x50 = x27 * (x25 * x48 - (2.0 + (x48 + x49)));
-        let x51 = -0.13595730940484688 * x48 - x25 * x50;
-        let x52 = 0.20393596410727033 * x1
-            - 0.4
-                * (s1 * (x11 - (x12 + x13) + (x30 - (x17 + 0.45999999999999996 * x6))));
-        let x53 = x27 * x52;
-        let x54 = -0.20393596410727033 - x25 * x53;
-        let x55 = x25 * x27;
-        let x56 = -x55;
-        let x57 = 0.13595730940484688 + x25 * x55;
+        let x2 = 0.4 * qd[0];
+        let x3 = s1 * x2;
+        let x4 = c1 * x2;
+        let x5 = qd[0] + qd[1];
+        let x6 = qd[1] * x4;
+        let x7 = qd[1] * x3;
+        let x8 = 11.0 * x3;
+        let x9 = 11.0 * x4;
+        let x10 = x9 + 2.65 * x5;
+        let x11 = x5 * x10;
+        let x12 = x5 * x8;
+        let x13 = x4 + 0.4 * x5;
+        let x14 = 1.15 * x3;
+        let x15 = 1.15 * x13;
+        let x16 = x5 * x15;
+        let x17 = x5 * x14;
+        let x18 = x17 - 1.15 * x7;
+        let x19 = x3 * x10 - x4 * x8 - 2.65 * x7 + (x3 * x15 - x13 * x14 + 0.4 * x18);
+        let x20 = x19
+            + 0.4
+                * (s1 * (11.0 * x6 - x11 + (1.15 * x6 - x16))
+                    + c1 * (x12 - 11.0 * x7 + x18));
+        let x21 = sign(qd[0]);
+        let x22 = sign(qd[1]);
+        let x23 = tau[1] - x19 - (1.5 * qd[1] + 2.0 * x22);
+        let x24 = 0.13595730940484688 * x1;
+        let x25 = 1.0 / (2.488 * c1 + 9.61425 - x1 * x24);
+        let x26 = x25 * (tau[0] - x20 - (2.0 * qd[0] + 3.0 * x21) - x23 * x24);
+        let x27 = x24 * x25;
+        let x28 = -x27;
+        let x29 = 0.13595730940484688 + x24 * x27;
+        let x30 = -11.0 * x3;
+        let x31 = 1.15 * x4;
+        let x32 = -1.15 * x3;
+        let x33 = 0.4 * x26;
+        let x34 = x26 + (0.13595730940484688 * x23 - x24 * x26);
+        let x35 = x6 + s1 * x33;
+        let x36 = c1 * x33 - x7;
+        let x37 = 11.0 * x35;
+        let x38 = 11.0 * x36;
+        let x39 = 1.15 * x35;
+        let x40 = x5 * x31 - x39;
+        let x41 = x4 * x10 + x3 * x30 - (x4 * x9 - x3 * x8) - 2.65 * x35
+            + (x4 * x15 + x3 * x32 - (x13 * x31 - x3 * x14) + 0.4 * x40);
+        let x42 = c1 * (x5 * x9 - x37 + x40)
+            - s1 * (x12 + (x38 + 2.65 * x34) + (x17 + 1.15 * (x36 + 0.4 * x34)));
+        let x43 = 0.4
+            * (c1 * (x37 - x11 + (x39 - x16))
+                + s1 * (x38 - x5 * x30 + (1.15 * x36 - x5 * x32)) + x42);
+        let x44 = x41 + x43;
+        let x45 = x10 + x15;
+        let x46 = 12.15 * x4;
+        let x47 = 3.11 * x5;
+        let x48 = 2.0 - 0.8 * (s1 * (3.11 * qd[1]));
+        let x49 = 0.8 * (s1 * (0.5 * (x46 - x47 - x45)));
+        let x50 = 2.0 * (3.11 * x3 + 0.4 * (s1 * (0.5 * (x45 - (x46 + x47)))));
+        let x51 = x27 * x41 - x25 * x44;
+        let x52 = x27 * x44 - x29 * x41;
+        let x53 = x27 * x50 - x25 * x48;
+        let x54 = 1.5 * x27 - x25 * x49;
+        let x55 = x27 * x48 - x29 * x50;
+        let x56 = x27 * x49 - 1.5 * x29;
         (
-            [[0.0, x37, 0.0], [0.0, x38, 0.0], [0.0, 0.0, 0.0]],
-            [[x50, x53, 0.0], [x51, x54, 0.0], [0.0, 0.0, -52.173913043478265]],
-            [[x27, x56, 0.0], [x56, x57, 0.0], [0.0, 0.0, 0.8695652173913044]],
+            [[0.0, x51, 0.0], [0.0, x52, 0.0], [0.0, 0.0, 0.0]],
+            [[x53, x54, 0.0], [x55, x56, 0.0], [0.0, 0.0, -52.173913043478265]],
+            [[x25, x28, 0.0], [x28, x29, 0.0], [0.0, 0.0, 0.8695652173913044]],
         )
     }
     /// The pose of frame `f` in the root frame: its axes as the rows of a rotation matrix (root coordinates of the frame's x, y, z in columns), then its origin.
@@ -690,7 +674,7 @@ pub mod scara_rrp {
         }
         /// The partial derivatives of inverse dynamics at (q, qd, qdd): (d tau / d q, d tau / d qd), rows the torques, columns the joints; d tau / d qdd is M(q). Friction is included (viscous, and Coulomb where smoothed; the sign law contributes nothing away from rest).
         ///
-        /// Operations: 79 mul, 62 add, 0 neg, 0 div, 2 trig, 0 sqrt.
+        /// Operations: 60 mul, 40 add, 0 neg, 0 div, 2 trig, 0 sqrt.
         pub fn inverse_dynamics_derivatives(
             q: &[f32; DOF],
             qd: &[f32; DOF],
@@ -709,50 +693,38 @@ pub mod scara_rrp {
             let x10 = 11.0 * x8;
             let x11 = 11.0 * x2;
             let x12 = 11.0 * x3;
-            let x13 = 2.65 * x4;
-            let x14 = x12 + x13;
-            let x15 = x3 + 0.4 * x4;
-            let x16 = 1.15 * x7;
-            let x17 = 1.15 * x2;
-            let x18 = 1.15 * x15;
-            let x19 = -11.0 * x2;
-            let x20 = 1.15 * x3;
-            let x21 = -1.15 * x2;
-            let x22 = x4 * x20 - x16;
-            let x23 = x3 * x14 + x2 * x19 - (x3 * x12 - x2 * x11) - 2.65 * x7
-                + (x3 * x18 + x2 * x21 - (x15 * x20 - x2 * x17) + 0.4 * x22);
-            let x24 = c1 * (x4 * x12 - x9 + x22)
+            let x13 = x12 + 2.65 * x4;
+            let x14 = x3 + 0.4 * x4;
+            let x15 = 1.15 * x7;
+            let x16 = 1.15 * x2;
+            let x17 = 1.15 * x14;
+            let x18 = -11.0 * x2;
+            let x19 = 1.15 * x3;
+            let x20 = -1.15 * x2;
+            let x21 = x4 * x19 - x15;
+            let x22 = x3 * x13 + x2 * x18 - (x3 * x12 - x2 * x11) - 2.65 * x7
+                + (x3 * x17 + x2 * x20 - (x14 * x19 - x2 * x16) + 0.4 * x21);
+            let x23 = c1 * (x4 * x12 - x9 + x21)
                 - s1
-                    * (x10 + 2.65 * x6 + x4 * x11 + (1.15 * (x8 + 0.4 * x6) + x4 * x17));
-            let x25 = 0.4
-                * (c1 * (x9 - x4 * x14 + (x16 - x4 * x18))
-                    + s1 * (x10 - x4 * x19 + (1.15 * x8 - x4 * x21)) + x24);
-            let x26 = x23 + x25;
-            let x27 = 0.4 * s1;
-            let x28 = 0.4 * c1;
-            let x29 = qd[1] * x28;
-            let x30 = qd[1] * x27;
-            let x31 = 4.4 * s1;
-            let x32 = 2.65 + 4.4 * c1;
-            let x33 = 0.4 + x28;
-            let x34 = 0.46 * s1;
-            let x35 = 1.15 * x33;
-            let x36 = x17 + x4 * x34 - 1.15 * x30;
-            let x37 = x14 * x27 + x2 * x32 - (x11 * x28 + x3 * x31) - 2.65 * x30
-                + (x18 * x27 + x2 * x35 - (x17 * x33 + x15 * x34) + 0.4 * x36);
-            let x38 = 0.4
-                * (s1 * (11.0 * x29 - (x14 + x4 * x32) + (1.15 * x29 - (x18 + x4 * x35)))
-                    + c1 * (x11 + x4 * x31 - 11.0 * x30 + x36));
-            let x39 = 2.0 + (x37 + x38);
-            let x40 = 0.4 * (s1 * (x12 - (x13 + x14) + (x20 - (x18 + 0.46 * x4))));
+                    * (x10 + 2.65 * x6 + x4 * x11 + (1.15 * (x8 + 0.4 * x6) + x4 * x16));
+            let x24 = 0.4
+                * (c1 * (x9 - x4 * x13 + (x15 - x4 * x17))
+                    + s1 * (x10 - x4 * x18 + (1.15 * x8 - x4 * x20)) + x23);
+            let x25 = x22 + x24;
+            let x26 = x13 + x17;
+            let x27 = 12.15 * x3;
+            let x28 = 3.11 * x4;
+            let x29 = 2.0 - 0.8 * (s1 * (3.11 * qd[1]));
+            let x30 = 0.8 * (s1 * (0.5 * (x27 - x28 - x26)));
+            let x31 = 2.0 * (3.11 * x2 + 0.4 * (s1 * (0.5 * (x26 - (x27 + x28)))));
             (
-                [[0.0, x26, 0.0], [0.0, x23, 0.0], [0.0, 0.0, 0.0]],
-                [[x39, x40, 0.0], [x37, 1.5, 0.0], [0.0, 0.0, 60.0]],
+                [[0.0, x25, 0.0], [0.0, x22, 0.0], [0.0, 0.0, 0.0]],
+                [[x29, x30, 0.0], [x31, 1.5, 0.0], [0.0, 0.0, 60.0]],
             )
         }
         /// The partial derivatives of forward dynamics at (q, qd, tau): (d qdd / d q, d qdd / d qd, d qdd / d tau = M(q)^-1), rows the accelerations, columns the joints.
         ///
-        /// Operations: 116 mul, 86 add, 2 neg, 2 div, 2 trig, 0 sqrt, 2 sign.
+        /// Operations: 99 mul, 71 add, 1 neg, 1 div, 2 trig, 0 sqrt, 2 sign.
         pub fn forward_dynamics_derivatives(
             q: &[f32; DOF],
             qd: &[f32; DOF],
@@ -760,75 +732,73 @@ pub mod scara_rrp {
         ) -> ([[f32; DOF]; DOF], [[f32; DOF]; DOF], [[f32; DOF]; DOF]) {
             let (s1, c1) = ::libm::sincosf(q[1]);
             let x1 = 1.91025 + 1.244 * c1;
-            let x2 = 0.46 * s1;
-            let x3 = 0.4 * qd[0];
-            let x4 = s1 * x3;
-            let x5 = c1 * x3;
-            let x6 = qd[0] + qd[1];
-            let x7 = qd[1] * x5;
-            let x8 = qd[1] * x4;
-            let x9 = 11.0 * x7;
-            let x10 = 11.0 * x4;
-            let x11 = 11.0 * x5;
-            let x12 = 2.65 * x6;
-            let x13 = x11 + x12;
-            let x14 = x5 + 0.4 * x6;
-            let x15 = 1.15 * x7;
-            let x16 = 1.15 * x4;
-            let x17 = 1.15 * x14;
-            let x18 = x6 * x16 - 1.15 * x8;
-            let x19 = x4 * x13 - x5 * x10 - 2.65 * x8
-                + (x4 * x17 - x14 * x16 + 0.4 * x18);
-            let x20 = x9 - x6 * x13 + (x15 - x6 * x17);
-            let x21 = x6 * x10 - 11.0 * x8 + x18;
-            let x22 = sign(qd[0]);
-            let x23 = sign(qd[1]);
-            let x24 = tau[1] - x19 - (1.5 * qd[1] + 2.0 * x23);
-            let x25 = 0.13595732 * x1;
-            let x26 = 2.488 * c1 + 9.61425 - x1 * x25;
-            let x27 = 1.0 / x26;
-            let x28 = tau[0] - (x19 + 0.4 * (s1 * x20 + c1 * x21))
-                - (2.0 * qd[0] + 3.0 * x22) - x24 * x25;
-            let x29 = -11.0 * x4;
-            let x30 = 1.15 * x5;
-            let x31 = -1.15 * x4;
-            let x32 = x6 * x30 - x15;
-            let x33 = x5 * x13 + x4 * x29 - (x5 * x11 - x4 * x10) - 2.65 * x7
-                + (x5 * x17 + x4 * x31 - (x14 * x30 - x4 * x16) + 0.4 * x32);
-            let x34 = 0.4
-                * (c1 * x20 + s1 * (-11.0 * x8 - x6 * x29 + (-1.15 * x8 - x6 * x31))
-                    + (c1 * (x6 * x11 - x9 + x32) - s1 * x21));
-            let x35 = -0.16913089 * s1;
-            let x36 = -(x27 * (-2.488 * s1 - (x25 * (-1.244 * s1) + x1 * x35))) / x26;
-            let x37 = x28 * x36 - x27 * (x33 + x34 + (x24 * x35 - x25 * x33));
-            let x38 = -0.13595732 * x33 - (x27 * x28 * x35 + x25 * x37);
-            let x39 = 0.4 * s1;
-            let x40 = 0.4 * c1;
-            let x41 = qd[1] * x40;
-            let x42 = qd[1] * x39;
-            let x43 = 4.4 * s1;
-            let x44 = 2.65 + 4.4 * c1;
-            let x45 = 0.4 + x40;
-            let x46 = 1.15 * x45;
-            let x47 = x16 + x2 * x6 - 1.15 * x42;
-            let x48 = x13 * x39 + x4 * x44 - (x10 * x40 + x5 * x43) - 2.65 * x42
-                + (x17 * x39 + x4 * x46 - (x16 * x45 + x2 * x14) + 0.4 * x47);
-            let x49 = 0.4
-                * (s1 * (11.0 * x41 - (x13 + x6 * x44) + (1.15 * x41 - (x17 + x6 * x46)))
-                    + c1 * (x10 + x6 * x43 - 11.0 * x42 + x47));
-            let x50 = x27 * (x25 * x48 - (2.0 + (x48 + x49)));
-            let x51 = -0.13595732 * x48 - x25 * x50;
-            let x52 = 0.20393597 * x1
-                - 0.4 * (s1 * (x11 - (x12 + x13) + (x30 - (x17 + 0.46 * x6))));
-            let x53 = x27 * x52;
-            let x54 = -0.20393597 - x25 * x53;
-            let x55 = x25 * x27;
-            let x56 = -x55;
-            let x57 = 0.13595732 + x25 * x55;
+            let x2 = 0.4 * qd[0];
+            let x3 = s1 * x2;
+            let x4 = c1 * x2;
+            let x5 = qd[0] + qd[1];
+            let x6 = qd[1] * x4;
+            let x7 = qd[1] * x3;
+            let x8 = 11.0 * x3;
+            let x9 = 11.0 * x4;
+            let x10 = x9 + 2.65 * x5;
+            let x11 = x5 * x10;
+            let x12 = x5 * x8;
+            let x13 = x4 + 0.4 * x5;
+            let x14 = 1.15 * x3;
+            let x15 = 1.15 * x13;
+            let x16 = x5 * x15;
+            let x17 = x5 * x14;
+            let x18 = x17 - 1.15 * x7;
+            let x19 = x3 * x10 - x4 * x8 - 2.65 * x7
+                + (x3 * x15 - x13 * x14 + 0.4 * x18);
+            let x20 = x19
+                + 0.4
+                    * (s1 * (11.0 * x6 - x11 + (1.15 * x6 - x16))
+                        + c1 * (x12 - 11.0 * x7 + x18));
+            let x21 = sign(qd[0]);
+            let x22 = sign(qd[1]);
+            let x23 = tau[1] - x19 - (1.5 * qd[1] + 2.0 * x22);
+            let x24 = 0.13595732 * x1;
+            let x25 = 1.0 / (2.488 * c1 + 9.61425 - x1 * x24);
+            let x26 = x25 * (tau[0] - x20 - (2.0 * qd[0] + 3.0 * x21) - x23 * x24);
+            let x27 = x24 * x25;
+            let x28 = -x27;
+            let x29 = 0.13595732 + x24 * x27;
+            let x30 = -11.0 * x3;
+            let x31 = 1.15 * x4;
+            let x32 = -1.15 * x3;
+            let x33 = 0.4 * x26;
+            let x34 = x26 + (0.13595732 * x23 - x24 * x26);
+            let x35 = x6 + s1 * x33;
+            let x36 = c1 * x33 - x7;
+            let x37 = 11.0 * x35;
+            let x38 = 11.0 * x36;
+            let x39 = 1.15 * x35;
+            let x40 = x5 * x31 - x39;
+            let x41 = x4 * x10 + x3 * x30 - (x4 * x9 - x3 * x8) - 2.65 * x35
+                + (x4 * x15 + x3 * x32 - (x13 * x31 - x3 * x14) + 0.4 * x40);
+            let x42 = c1 * (x5 * x9 - x37 + x40)
+                - s1 * (x12 + (x38 + 2.65 * x34) + (x17 + 1.15 * (x36 + 0.4 * x34)));
+            let x43 = 0.4
+                * (c1 * (x37 - x11 + (x39 - x16))
+                    + s1 * (x38 - x5 * x30 + (1.15 * x36 - x5 * x32)) + x42);
+            let x44 = x41 + x43;
+            let x45 = x10 + x15;
+            let x46 = 12.15 * x4;
+            let x47 = 3.11 * x5;
+            let x48 = 2.0 - 0.8 * (s1 * (3.11 * qd[1]));
+            let x49 = 0.8 * (s1 * (0.5 * (x46 - x47 - x45)));
+            let x50 = 2.0 * (3.11 * x3 + 0.4 * (s1 * (0.5 * (x45 - (x46 + x47)))));
+            let x51 = x27 * x41 - x25 * x44;
+            let x52 = x27 * x44 - x29 * x41;
+            let x53 = x27 * x50 - x25 * x48;
+            let x54 = 1.5 * x27 - x25 * x49;
+            let x55 = x27 * x48 - x29 * x50;
+            let x56 = x27 * x49 - 1.5 * x29;
             (
-                [[0.0, x37, 0.0], [0.0, x38, 0.0], [0.0, 0.0, 0.0]],
-                [[x50, x53, 0.0], [x51, x54, 0.0], [0.0, 0.0, -52.173912]],
-                [[x27, x56, 0.0], [x56, x57, 0.0], [0.0, 0.0, 0.8695652]],
+                [[0.0, x51, 0.0], [0.0, x52, 0.0], [0.0, 0.0, 0.0]],
+                [[x53, x54, 0.0], [x55, x56, 0.0], [0.0, 0.0, -52.173912]],
+                [[x25, x28, 0.0], [x28, x29, 0.0], [0.0, 0.0, 0.8695652]],
             )
         }
         /// The pose of frame `f` in the root frame: its axes as the rows of a rotation matrix (root coordinates of the frame's x, y, z in columns), then its origin.

@@ -12,8 +12,8 @@
 //   forward_dynamics           26    15     0     1     2     0
 //   kinetic_energy             18     8     0     0     2     0
 //   potential_energy            0     0     0     0     0     0
-//   inverse_dynamics_derivatives    49    31     0     0     2     0
-//   forward_dynamics_derivatives    79    49     4     2     2     0
+//   inverse_dynamics_derivatives    36    20     0     0     2     0
+//   forward_dynamics_derivatives    64    38     2     1     2     0
 //   frame_pose                  6     2     1     0     4     0
 //   frame_jacobian              2     0     1     0     2     0
 //   frame_velocity              4     1     1     0     2     0
@@ -189,7 +189,7 @@ pub mod scara_simple {
     }
     /// The partial derivatives of inverse dynamics at (q, qd, qdd): (d tau / d q, d tau / d qd), rows the torques, columns the joints; d tau / d qdd is M(q). Friction is included (viscous, and Coulomb where smoothed; the sign law contributes nothing away from rest).
     ///
-    /// Operations: 49 mul, 31 add, 0 neg, 0 div, 2 trig, 0 sqrt.
+    /// Operations: 36 mul, 20 add, 0 neg, 0 div, 2 trig, 0 sqrt.
     pub fn inverse_dynamics_derivatives(
         q: &[f64; DOF],
         qd: &[f64; DOF],
@@ -213,22 +213,14 @@ pub mod scara_simple {
         let x15 = c1 * (x7 - x4 * x12) + s1 * (x8 - x4 * x13)
             + (c1 * (x4 * x10 - x7) - s1 * (x8 + 2.73375 * (qdd[0] + qdd[1]) + x4 * x9));
         let x16 = x14 + 0.4 * x15;
-        let x17 = 0.4 * s1;
-        let x18 = 0.4 * c1;
-        let x19 = qd[1] * x17;
-        let x20 = 4.86 * s1;
-        let x21 = 2.73375 + 4.86 * c1;
-        let x22 = x12 * x17 + x2 * x21 - (x9 * x18 + x3 * x20) - 2.73375 * x19;
-        let x23 = x22
-            + 0.4
-                * (s1 * (12.15 * (qd[1] * x18) - (x12 + x4 * x21))
-                    + c1 * (x9 + x4 * x20 - 12.15 * x19));
-        let x24 = 0.4 * (s1 * (x10 - (x11 + x12)));
-        ([[0.0, x16], [0.0, x14]], [[x23, x24], [x22, 0.0]])
+        let x17 = 5.4675 * x2;
+        let x18 = -0.8 * (s1 * (2.73375 * qd[1]));
+        let x19 = 0.8 * (s1 * (0.5 * (x10 - x11 - x12)));
+        ([[0.0, x16], [0.0, x14]], [[x18, x19], [x17, 0.0]])
     }
     /// The partial derivatives of forward dynamics at (q, qd, tau): (d qdd / d q, d qdd / d qd, d qdd / d tau = M(q)^-1), rows the accelerations, columns the joints.
     ///
-    /// Operations: 79 mul, 49 add, 4 neg, 2 div, 2 trig, 0 sqrt.
+    /// Operations: 64 mul, 38 add, 2 neg, 1 div, 2 trig, 0 sqrt.
     pub fn forward_dynamics_derivatives(
         q: &[f64; DOF],
         qd: &[f64; DOF],
@@ -242,55 +234,44 @@ pub mod scara_simple {
         let x5 = qd[0] + qd[1];
         let x6 = qd[1] * x4;
         let x7 = qd[1] * x3;
-        let x8 = 12.15 * x6;
-        let x9 = 12.15 * x3;
-        let x10 = 12.15 * x4;
-        let x11 = 2.73375 * x5;
-        let x12 = x10 + x11;
-        let x13 = x3 * x12 - x4 * x9 - 2.73375 * x7;
-        let x14 = x8 - x5 * x12;
-        let x15 = x5 * x9 - 12.15 * x7;
-        let x16 = tau[1] - x13;
+        let x8 = 12.15 * x3;
+        let x9 = 12.15 * x4;
+        let x10 = 2.73375 * x5;
+        let x11 = x9 + x10;
+        let x12 = x5 * x11;
+        let x13 = x5 * x8;
+        let x14 = x3 * x11 - x4 * x8 - 2.73375 * x7;
+        let x15 = tau[0]
+            - (x14 + 0.4 * (s1 * (12.15 * x6 - x12) + c1 * (x13 - 12.15 * x7)));
+        let x16 = tau[1] - x14;
         let x17 = 0.15479651514345283 * x1;
-        let x18 = 2.1870000000000003 * c1 + 8.719093749999999 - x1 * x17;
-        let x19 = 1.0 / x18;
-        let x20 = tau[0] - (x13 + 0.4 * (s1 * x14 + c1 * x15)) - x16 * x17;
-        let x21 = -12.15 * x3;
-        let x22 = x4 * x12 + x3 * x21 - (x4 * x10 - x3 * x9);
-        let x23 = 2.73375 * x6;
-        let x24 = x22 - x23
+        let x18 = 1.0 / (2.1870000000000003 * c1 + 8.719093749999999 - x1 * x17);
+        let x19 = x18 * (x15 - x16 * x17);
+        let x20 = x17 * x18;
+        let x21 = -x20;
+        let x22 = 0.15479651514345283 + x17 * x20;
+        let x23 = -12.15 * x3;
+        let x24 = 0.4 * x19;
+        let x25 = x6 + s1 * x24;
+        let x26 = 12.15 * x25;
+        let x27 = 12.15 * (c1 * x24 - x7);
+        let x28 = s1
+            * (x13 + (x27 + 2.73375 * (x19 + (0.15479651514345283 * x16 - x17 * x19))));
+        let x29 = x4 * x11 + x3 * x23 - (x4 * x9 - x3 * x8) - 2.73375 * x25;
+        let x30 = x29
             + 0.4
-                * (c1 * x14 + s1 * (-12.15 * x7 - x5 * x21)
-                    + (c1 * (x5 * x10 - x8) - s1 * x15));
-        let x25 = x23 - x22;
-        let x26 = -0.16926998930936568 * s1;
-        let x27 = -(x19
-            * (-2.1870000000000003 * s1 - (x17 * (-1.0935000000000001 * s1) + x1 * x26)))
-            / x18;
-        let x28 = x20 * x27 - x19 * (x24 + (x17 * x25 + x16 * x26));
-        let x29 = 0.15479651514345283 * x25 - (x19 * x20 * x26 + x17 * x28);
-        let x30 = 0.4 * s1;
-        let x31 = 0.4 * c1;
-        let x32 = qd[1] * x30;
-        let x33 = 4.86 * s1;
-        let x34 = 2.73375 + 4.86 * c1;
-        let x35 = x12 * x30 + x3 * x34 - (x9 * x31 + x4 * x33);
-        let x36 = 2.73375 * x32;
-        let x37 = x35 - x36
-            + 0.4
-                * (s1 * (12.15 * (qd[1] * x31) - (x12 + x5 * x34))
-                    + c1 * (x9 + x5 * x33 - 12.15 * x32));
-        let x38 = x36 - x35;
-        let x39 = x19 * (x37 + x17 * x38);
-        let x40 = -x39;
-        let x41 = 0.15479651514345283 * x38 + x17 * x39;
-        let x42 = x19 * (0.4 * (s1 * (x10 - (x11 + x12))));
-        let x43 = -x42;
-        let x44 = x17 * x42;
-        let x45 = x17 * x19;
-        let x46 = -x45;
-        let x47 = 0.15479651514345283 + x17 * x45;
-        ([[0.0, x28], [0.0, x29]], [[x40, x43], [x41, x44]], [[x19, x46], [x46, x47]])
+                * (c1 * (x26 - x12) + s1 * (x27 - x5 * x23)
+                    + (c1 * (x5 * x9 - x26) - x28));
+        let x31 = 5.4675 * x3;
+        let x32 = -0.8 * (s1 * (2.73375 * qd[1]));
+        let x33 = 0.8 * (s1 * (0.5 * (x9 - x10 - x11)));
+        let x34 = x20 * x29 - x18 * x30;
+        let x35 = x20 * x30 - x22 * x29;
+        let x36 = x20 * x31 - x18 * x32;
+        let x37 = -(x18 * x33);
+        let x38 = x20 * x32 - x22 * x31;
+        let x39 = x20 * x33;
+        ([[0.0, x34], [0.0, x35]], [[x36, x37], [x38, x39]], [[x18, x21], [x21, x22]])
     }
     /// The pose of frame `f` in the root frame: its axes as the rows of a rotation matrix (root coordinates of the frame's x, y, z in columns), then its origin.
     ///
@@ -501,7 +482,7 @@ pub mod scara_simple {
         }
         /// The partial derivatives of inverse dynamics at (q, qd, qdd): (d tau / d q, d tau / d qd), rows the torques, columns the joints; d tau / d qdd is M(q). Friction is included (viscous, and Coulomb where smoothed; the sign law contributes nothing away from rest).
         ///
-        /// Operations: 49 mul, 31 add, 0 neg, 0 div, 2 trig, 0 sqrt.
+        /// Operations: 36 mul, 20 add, 0 neg, 0 div, 2 trig, 0 sqrt.
         pub fn inverse_dynamics_derivatives(
             q: &[f32; DOF],
             qd: &[f32; DOF],
@@ -526,22 +507,14 @@ pub mod scara_simple {
                 + (c1 * (x4 * x10 - x7)
                     - s1 * (x8 + 2.73375 * (qdd[0] + qdd[1]) + x4 * x9));
             let x16 = x14 + 0.4 * x15;
-            let x17 = 0.4 * s1;
-            let x18 = 0.4 * c1;
-            let x19 = qd[1] * x17;
-            let x20 = 4.86 * s1;
-            let x21 = 2.73375 + 4.86 * c1;
-            let x22 = x12 * x17 + x2 * x21 - (x9 * x18 + x3 * x20) - 2.73375 * x19;
-            let x23 = x22
-                + 0.4
-                    * (s1 * (12.15 * (qd[1] * x18) - (x12 + x4 * x21))
-                        + c1 * (x9 + x4 * x20 - 12.15 * x19));
-            let x24 = 0.4 * (s1 * (x10 - (x11 + x12)));
-            ([[0.0, x16], [0.0, x14]], [[x23, x24], [x22, 0.0]])
+            let x17 = 5.4675 * x2;
+            let x18 = -0.8 * (s1 * (2.73375 * qd[1]));
+            let x19 = 0.8 * (s1 * (0.5 * (x10 - x11 - x12)));
+            ([[0.0, x16], [0.0, x14]], [[x18, x19], [x17, 0.0]])
         }
         /// The partial derivatives of forward dynamics at (q, qd, tau): (d qdd / d q, d qdd / d qd, d qdd / d tau = M(q)^-1), rows the accelerations, columns the joints.
         ///
-        /// Operations: 79 mul, 49 add, 4 neg, 2 div, 2 trig, 0 sqrt.
+        /// Operations: 64 mul, 38 add, 2 neg, 1 div, 2 trig, 0 sqrt.
         pub fn forward_dynamics_derivatives(
             q: &[f32; DOF],
             qd: &[f32; DOF],
@@ -555,56 +528,47 @@ pub mod scara_simple {
             let x5 = qd[0] + qd[1];
             let x6 = qd[1] * x4;
             let x7 = qd[1] * x3;
-            let x8 = 12.15 * x6;
-            let x9 = 12.15 * x3;
-            let x10 = 12.15 * x4;
-            let x11 = 2.73375 * x5;
-            let x12 = x10 + x11;
-            let x13 = x3 * x12 - x4 * x9 - 2.73375 * x7;
-            let x14 = x8 - x5 * x12;
-            let x15 = x5 * x9 - 12.15 * x7;
-            let x16 = tau[1] - x13;
+            let x8 = 12.15 * x3;
+            let x9 = 12.15 * x4;
+            let x10 = 2.73375 * x5;
+            let x11 = x9 + x10;
+            let x12 = x5 * x11;
+            let x13 = x5 * x8;
+            let x14 = x3 * x11 - x4 * x8 - 2.73375 * x7;
+            let x15 = tau[0]
+                - (x14 + 0.4 * (s1 * (12.15 * x6 - x12) + c1 * (x13 - 12.15 * x7)));
+            let x16 = tau[1] - x14;
             let x17 = 0.15479651 * x1;
-            let x18 = 2.187 * c1 + 8.719093 - x1 * x17;
-            let x19 = 1.0 / x18;
-            let x20 = tau[0] - (x13 + 0.4 * (s1 * x14 + c1 * x15)) - x16 * x17;
-            let x21 = -12.15 * x3;
-            let x22 = x4 * x12 + x3 * x21 - (x4 * x10 - x3 * x9);
-            let x23 = 2.73375 * x6;
-            let x24 = x22 - x23
+            let x18 = 1.0 / (2.187 * c1 + 8.719093 - x1 * x17);
+            let x19 = x18 * (x15 - x16 * x17);
+            let x20 = x17 * x18;
+            let x21 = -x20;
+            let x22 = 0.15479651 + x17 * x20;
+            let x23 = -12.15 * x3;
+            let x24 = 0.4 * x19;
+            let x25 = x6 + s1 * x24;
+            let x26 = 12.15 * x25;
+            let x27 = 12.15 * (c1 * x24 - x7);
+            let x28 = s1
+                * (x13 + (x27 + 2.73375 * (x19 + (0.15479651 * x16 - x17 * x19))));
+            let x29 = x4 * x11 + x3 * x23 - (x4 * x9 - x3 * x8) - 2.73375 * x25;
+            let x30 = x29
                 + 0.4
-                    * (c1 * x14 + s1 * (-12.15 * x7 - x5 * x21)
-                        + (c1 * (x5 * x10 - x8) - s1 * x15));
-            let x25 = x23 - x22;
-            let x26 = -0.16927 * s1;
-            let x27 = -(x19 * (-2.187 * s1 - (x17 * (-1.0935 * s1) + x1 * x26))) / x18;
-            let x28 = x20 * x27 - x19 * (x24 + (x17 * x25 + x16 * x26));
-            let x29 = 0.15479651 * x25 - (x19 * x20 * x26 + x17 * x28);
-            let x30 = 0.4 * s1;
-            let x31 = 0.4 * c1;
-            let x32 = qd[1] * x30;
-            let x33 = 4.86 * s1;
-            let x34 = 2.73375 + 4.86 * c1;
-            let x35 = x12 * x30 + x3 * x34 - (x9 * x31 + x4 * x33);
-            let x36 = 2.73375 * x32;
-            let x37 = x35 - x36
-                + 0.4
-                    * (s1 * (12.15 * (qd[1] * x31) - (x12 + x5 * x34))
-                        + c1 * (x9 + x5 * x33 - 12.15 * x32));
-            let x38 = x36 - x35;
-            let x39 = x19 * (x37 + x17 * x38);
-            let x40 = -x39;
-            let x41 = 0.15479651 * x38 + x17 * x39;
-            let x42 = x19 * (0.4 * (s1 * (x10 - (x11 + x12))));
-            let x43 = -x42;
-            let x44 = x17 * x42;
-            let x45 = x17 * x19;
-            let x46 = -x45;
-            let x47 = 0.15479651 + x17 * x45;
+                    * (c1 * (x26 - x12) + s1 * (x27 - x5 * x23)
+                        + (c1 * (x5 * x9 - x26) - x28));
+            let x31 = 5.4675 * x3;
+            let x32 = -0.8 * (s1 * (2.73375 * qd[1]));
+            let x33 = 0.8 * (s1 * (0.5 * (x9 - x10 - x11)));
+            let x34 = x20 * x29 - x18 * x30;
+            let x35 = x20 * x30 - x22 * x29;
+            let x36 = x20 * x31 - x18 * x32;
+            let x37 = -(x18 * x33);
+            let x38 = x20 * x32 - x22 * x31;
+            let x39 = x20 * x33;
             (
-                [[0.0, x28], [0.0, x29]],
-                [[x40, x43], [x41, x44]],
-                [[x19, x46], [x46, x47]],
+                [[0.0, x34], [0.0, x35]],
+                [[x36, x37], [x38, x39]],
+                [[x18, x21], [x21, x22]],
             )
         }
         /// The pose of frame `f` in the root frame: its axes as the rows of a rotation matrix (root coordinates of the frame's x, y, z in columns), then its origin.
