@@ -129,7 +129,7 @@ pub fn eval(
     }
     if options.derivatives && system.mechanism().is_some() {
         return Err(Failure::invalid(format!(
-            "{}: error: --derivatives is for robots; mechanisms have no generated derivatives yet (docs/ARCHITECTURE.md says why)",
+            "{}: error: --derivatives is for robots; a mechanism's generated module has `inverse_dynamics_derivatives`, but eval has no independent reference for it to print",
             path.display()
         )));
     }

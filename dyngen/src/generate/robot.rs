@@ -192,7 +192,7 @@ pub const ROWS: &[Row<Run<Model>>] = &[
             let one = (&t).lit(1.0);
             let qdd = algo::forward_dynamics(&t, m, &a[0], &a[1], &a[2]);
             let by = |slot: Slot, j: usize| move |i: Input| (i == slot.at(j)).then_some(one);
-            // Column j of M^-1, and of d ID/d q with qdd held at its value.
+            // Column j of M^-1, and of d ID/d q at a free qdd, then at FD's.
             let inverse: Vec<Vec<_>> = (0..n)
                 .map(|j| t.derivative_along(&qdd, by(Slot::Tau, j)))
                 .collect();
@@ -311,13 +311,11 @@ const STATE_ROWS: &[Row<Run<Model>>] = &[
         run: |t, m, a| {
             let xd = algo::drive::state_derivative(&t, m, &a[0], &a[1]);
             let one = (&t).lit(1.0);
-            let along = |slot: Slot, j: usize| {
-                t.derivative_along(&xd, |i: Input| (i == slot.at(j)).then_some(one))
-            };
-            let by_state: Vec<_> = (0..m.state_len()).map(|j| along(Slot::X, j)).collect();
-            let rows_of_a = (0..m.state_len()).flat_map(|row| by_state.iter().map(move |c| c[row]));
-            let columns_of_b = (0..m.dof()).flat_map(|k| along(Slot::U, k));
-            rows_of_a.chain(columns_of_b).collect::<Vec<_>>().into()
+            let mut out = jacobians(t, &xd, &[Slot::X], m.state_len()).outputs;
+            out.extend((0..m.dof()).flat_map(|k| {
+                t.derivative_along(&xd, |i: Input| (i == Slot::U.at(k)).then_some(one))
+            }));
+            out.into()
         },
     },
 ];
