@@ -1,9 +1,18 @@
 //! Generates every bundled robot (examples/robots) and parallel mechanism
 //! (examples/mechanisms) in f64, with f32 in each module's `f32`
-//! submodule, and a `robots.rs` that includes them all.
+//! submodule, and a `robots.rs` that includes them all. Robots hold their whole contract;
+//! mechanisms all of theirs but `inverse_dynamics_derivatives` (60k to 110k operations for
+//! a 6-DOF platform, twice over in f64 and f32, which would double this crate's release
+//! build: the tests compile and check that row on the host). With the `bench` feature,
+//! every robot module also has its `batch` submodule, and `trig.rs` exports the batch
+//! code's `sincos_kernel` (for the batch benchmark).
 
-use dyngen::generate::ScalarType;
+use dyngen::generate::{Float, Functions, ScalarType};
 use std::path::PathBuf;
+
+/// States per batch call with the `bench` feature: 8 f64 lanes are two AVX2 or one
+/// AVX-512 register per value.
+const LANES: usize = 8;
 
 fn main() -> Result<(), dyngen::build::BuildError> {
     let mut paths: Vec<PathBuf> = Vec::new();
@@ -26,15 +35,34 @@ fn main() -> Result<(), dyngen::build::BuildError> {
         })
         .collect();
     paths.sort();
-    let mut builder = dyngen::build::Builder::new().scalar(ScalarType::Both);
+    let mut files = Vec::new();
     for path in &paths {
-        builder = builder.robot(path);
+        let builder = dyngen::build::Builder::new()
+            .scalar(ScalarType::Both)
+            .robot(path);
+        let system = dyngen::load_path(path)?.system;
+        let builder = match system.mechanism() {
+            Some(_) => builder.functions(Functions::Only(
+                system
+                    .function_names()
+                    .into_iter()
+                    .filter(|f| *f != "inverse_dynamics_derivatives")
+                    .map(str::to_owned)
+                    .collect(),
+            )),
+            None if std::env::var_os("CARGO_FEATURE_BENCH").is_some() => builder.lanes(LANES),
+            None => builder,
+        };
+        files.extend(builder.generate()?);
     }
-    let files = builder.generate()?;
     let includes: String = files
         .iter()
         .map(|f| format!("include!({:?});\n", f.display().to_string()))
         .collect();
     let out = PathBuf::from(std::env::var("OUT_DIR").expect("cargo sets OUT_DIR"));
+    if std::env::var_os("CARGO_FEATURE_BENCH").is_some() {
+        let trig = dyngen::generate::trig::kernel(Float::F64, true).to_string();
+        dyngen::build::write_if_changed(&out.join("trig.rs"), &trig)?;
+    }
     dyngen::build::write_if_changed(&out.join("robots.rs"), &includes)
 }

@@ -103,8 +103,18 @@ fn entry(out: &mut String, module: &str, source: &str, dof: usize, derivatives: 
     .unwrap();
 }
 
+/// The f32 functions the mechanism tests call.
+const MECHANISM_F32: &[&str] = &["mass_matrix", "inverse_dynamics", "actuator_forces"];
+
+/// The mechanisms whose `inverse_dynamics_derivatives` is compiled (under 20k operations):
+/// the test holds it equal to the traced row, which it checks on every mechanism.
+const MECHANISM_DERIVATIVES: &[&str] = &["rrs3", "sps3u", "lift1", "twin_lift"];
+
 /// Every bundled parallel mechanism and the tests' own (tests/robots files with a
-/// `[mechanism]` table), in f64 with f32 in each module's `f32`, included by `mechanisms.rs`.
+/// `[mechanism]` table), included by `mechanisms.rs`: each in f64 (the derivatives only for
+/// [`MECHANISM_DERIVATIVES`]), and in f32 (module `<name>_f32`) with only the rows the
+/// precision test calls. The derivatives are most of a 6-DOF platform's code (60k to 114k
+/// operations), and compiling them cost more CI time than everything else the tests build.
 fn mechanisms(out: &Path) -> Result<(), dyngen::build::BuildError> {
     let mut paths: Vec<PathBuf> = Vec::new();
     for dir in ["../examples/mechanisms", "robots"] {
@@ -119,19 +129,89 @@ fn mechanisms(out: &Path) -> Result<(), dyngen::build::BuildError> {
     paths.sort();
     let mut code = String::new();
     for path in &paths {
-        let options = Options {
-            scalar: ScalarType::Both,
-            ..Options::default()
-        };
-        let (system, text) = generated(path, &options)?;
+        let system = dyngen::load_path(path)?.system;
         if system.mechanism().is_none() {
             continue;
         }
-        let file = out.join(format!("mechanism_{}.rs", system.name()));
-        dyngen::build::write_if_changed(&file, &text)?;
-        writeln!(code, "include!({:?});", file.display().to_string()).unwrap();
+        let functions = system
+            .function_names()
+            .into_iter()
+            .filter(|f| {
+                *f != "inverse_dynamics_derivatives"
+                    || MECHANISM_DERIVATIVES.contains(&system.name())
+            })
+            .map(str::to_owned)
+            .collect();
+        let options = Options {
+            functions: Functions::Only(functions),
+            ..Options::default()
+        };
+        let (_, text) = generated(path, &options)?;
+        let single = Options {
+            scalar: ScalarType::F32,
+            module: Some(format!("{}_f32", system.name())),
+            functions: Functions::Only(MECHANISM_F32.iter().map(|f| f.to_string()).collect()),
+            ..Options::default()
+        };
+        let (_, single) = generated(path, &single)?;
+        for (file, text) in [
+            (format!("mechanism_{}.rs", system.name()), text),
+            (format!("mechanism_{}_f32.rs", system.name()), single),
+        ] {
+            let file = out.join(file);
+            dyngen::build::write_if_changed(&file, &text)?;
+            writeln!(code, "include!({:?});", file.display().to_string()).unwrap();
+        }
     }
     dyngen::build::write_if_changed(&out.join("mechanisms.rs"), &code)
+}
+
+/// The functions the batch test compares lane by lane with the single-state ones.
+const BATCH_FUNCTIONS: &[&str] = &[
+    "mass_matrix",
+    "coriolis_matrix",
+    "coriolis_vector",
+    "gravity",
+    "inverse_dynamics",
+    "forward_dynamics",
+    "kinetic_energy",
+    "potential_energy",
+];
+
+/// Every bundled robot with a 4-lane `batch` module, f64 and f32, as `batch_<name>`
+/// (`batch.rs`), and `batch_checks.rs`: a block of one `check!(module)` per robot.
+fn batches(out: &Path, bundled: &[PathBuf]) -> Result<(), dyngen::build::BuildError> {
+    let (mut code, mut checks) = (String::new(), String::new());
+    for path in bundled {
+        let name = dyngen::load_path(path)?.system.name().to_owned();
+        let options = Options {
+            scalar: ScalarType::Both,
+            module: Some(format!("batch_{name}")),
+            functions: Functions::Only(BATCH_FUNCTIONS.iter().map(|f| f.to_string()).collect()),
+            lanes: Some(4),
+            ..Options::default()
+        };
+        let (_, text) = generated(path, &options)?;
+        let file = out.join(format!("batch_{name}.rs"));
+        dyngen::build::write_if_changed(&file, &text)?;
+        writeln!(code, "include!({:?});", file.display().to_string()).unwrap();
+        writeln!(checks, "check!(batch_{name});").unwrap();
+    }
+    dyngen::build::write_if_changed(&out.join("batch.rs"), &code)?;
+    let checks = format!("{{\n{checks}}}\n");
+    dyngen::build::write_if_changed(&out.join("batch_checks.rs"), &checks)
+}
+
+/// The batch code's `sincos_kernel` in f64 and f32, exported, for the accuracy test.
+fn trig(out: &Path) -> Result<(), dyngen::build::BuildError> {
+    use dyngen::generate::emit::Float;
+    use dyngen::generate::trig::kernel;
+    let code = format!(
+        "#[allow(clippy::approx_constant)] pub mod trig_f64 {{ {} }}\n#[allow(clippy::approx_constant)] pub mod trig_f32 {{ {} }}\n",
+        kernel(Float::F64, true),
+        kernel(Float::F32, true)
+    );
+    dyngen::build::write_if_changed(&out.join("trig.rs"), &code)
 }
 
 /// A description loaded and generated, with the options' header source set to its path.
@@ -282,6 +362,8 @@ fn main() -> Result<(), dyngen::build::BuildError> {
         );
     }
     mechanisms(&out)?;
+    trig(&out)?;
+    batches(&out, &bundled)?;
     f64s.push_str("];\n");
     f32s.push_str("];\n");
     code.push_str(&adapt);

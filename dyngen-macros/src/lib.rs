@@ -4,7 +4,7 @@
 //! // A description file, relative to your crate's Cargo.toml (TOML or URDF):
 //! dyngen_macros::robot!("robots/arm.toml");
 //! // Options: scalar = f64 | f32 | both, module = NAME, math = libm | std,
-//! // functions = default | all | [mass_matrix, frame_jacobian, ...]
+//! // functions = default | all | [mass_matrix, frame_jacobian, ...], lanes = 8 (a `batch` module)
 //! dyngen_macros::robot!("robots/ur5.urdf", scalar = both, module = ur5_arm);
 //! // Inline TOML:
 //! dyngen_macros::robot!(toml = r#"
@@ -89,6 +89,26 @@ impl Parse for Args {
                 options.functions = Functions::Only(names.iter().map(Ident::to_string).collect());
                 continue;
             }
+            if key == "lanes" {
+                let lanes: syn::LitInt = stream.parse().map_err(|e| {
+                    syn::Error::new(
+                        e.span(),
+                        "lanes is a count of states per batch call, `lanes = 8`",
+                    )
+                })?;
+                let n: usize = lanes.base10_parse()?;
+                if !(1..=dyngen::generate::MAX_LANES).contains(&n) {
+                    return Err(syn::Error::new_spanned(
+                        &lanes,
+                        format!(
+                            "lanes is 1 to {} states per batch call (4 or 8 suit AVX2 and AVX-512)",
+                            dyngen::generate::MAX_LANES
+                        ),
+                    ));
+                }
+                options.lanes = Some(n);
+                continue;
+            }
             let value: Ident = stream.parse()?;
             match (key.to_string().as_str(), value.to_string().as_str()) {
                 ("scalar", "f64") => options.scalar = ScalarType::F64,
@@ -116,7 +136,7 @@ impl Parse for Args {
                     return Err(syn::Error::new_spanned(
                         &key,
                         format!(
-                            "unknown option `{key}`; the options are scalar, module, math and functions"
+                            "unknown option `{key}`; the options are scalar, module, math, functions and lanes"
                         ),
                     ));
                 }

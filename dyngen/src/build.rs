@@ -102,6 +102,7 @@ pub struct Builder {
     format: bool,
     cargo_directives: bool,
     functions: Functions,
+    lanes: Option<usize>,
     /// The first misuse, reported by [`Builder::generate`].
     misuse: Option<String>,
 }
@@ -116,6 +117,7 @@ impl Default for Builder {
             format: true,
             cargo_directives: true,
             functions: Functions::Default,
+            lanes: None,
             misuse: None,
         }
     }
@@ -162,6 +164,13 @@ impl Builder {
     /// Writes into this directory instead of `OUT_DIR`.
     pub fn out_dir(mut self, dir: impl Into<PathBuf>) -> Self {
         self.out_dir = Some(dir.into());
+        self
+    }
+
+    /// Adds a `batch` submodule to every module: each function over `lanes` states per call
+    /// (structure of arrays, lane innermost), which LLVM vectorises.
+    pub fn lanes(mut self, lanes: usize) -> Self {
+        self.lanes = Some(lanes);
         self
     }
 
@@ -212,6 +221,7 @@ impl Builder {
                 math: self.math,
                 source: Some(shown(&input.path, root.as_deref())),
                 functions: self.functions.clone(),
+                lanes: self.lanes,
             };
             let generated = self.source(&loaded.system, &options, &input.path)?;
             if self.cargo_directives {

@@ -30,7 +30,8 @@ pub fn run(name: &str, data: &[u8]) {
         System::Robot(_) => Options {
             scalar: ScalarType::Both,
             ..Options::default()
-        },
+        }
+        .lanes(3),
     };
     let code = generate::generate(&loaded.system, &options);
     assert!(

@@ -65,17 +65,21 @@ impl System {
             .expect("the default functions exist")
     }
 
+    /// The names of every function of the kind's contract (its rows), in module order.
+    pub fn function_names(&self) -> Vec<&'static str> {
+        match self {
+            System::Robot(r) => crate::generate::robot::row_names(r),
+            System::Mechanism(_) => crate::parallel::generate::row_names(),
+        }
+    }
+
     /// The kind's part of the generated module with the chosen functions (only those are
     /// traced), and a warning when the default left some out.
     pub(crate) fn module(
         &self,
         functions: &Functions,
     ) -> Result<(Module, Option<String>), UnknownFunction> {
-        let names = match self {
-            System::Robot(r) => crate::generate::robot::row_names(r),
-            System::Mechanism(_) => crate::parallel::generate::row_names(),
-        };
-        let (keep, warning) = functions.select(&names, self.dof())?;
+        let (keep, warning) = functions.select(&self.function_names(), self.dof())?;
         let module = match self {
             System::Robot(r) => crate::generate::robot::module(r, &keep),
             System::Mechanism(m) => crate::parallel::generate::module(m, &keep),

@@ -639,3 +639,28 @@ fn a_simulation_whose_path_leaves_the_workspace_says_where() {
     assert!(!stderr.contains("diverged"), "{stderr}");
     std::fs::remove_dir_all(&dir).ok();
 }
+
+#[test]
+fn lanes_add_a_batch_module_and_bad_counts_are_usage_errors() {
+    let o = dyngen(&["generate", "examples/robots/ur5.urdf", "--lanes", "8"]);
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    let code = text(&o.stdout);
+    assert!(code.contains("pub mod batch {") && code.contains("pub const LANES: usize = 8;"));
+    // forward_dynamics is the batch function with a `tau` argument.
+    assert!(code.contains("tau: &[[f64; LANES]; DOF]"));
+    for bad in ["0", "65", "eight"] {
+        let o = dyngen(&["generate", "examples/robots/ur5.urdf", "--lanes", bad]);
+        assert_eq!(o.status.code(), Some(2), "--lanes {bad}");
+        assert!(
+            text(&o.stderr).contains("--lanes takes a count of states per batch call from 1 to 64")
+        );
+    }
+    let o = dyngen(&["generate", "examples/mechanisms/sps3u.toml", "--lanes", "4"]);
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    assert!(!text(&o.stdout).contains("pub mod batch"));
+    assert!(
+        text(&o.stderr).contains("no batch module"),
+        "{}",
+        text(&o.stderr)
+    );
+}

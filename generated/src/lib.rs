@@ -8,3 +8,10 @@
 #![no_std]
 
 include!(concat!(env!("OUT_DIR"), "/robots.rs"));
+
+/// The batch code's `sincos_kernel` (f64), exported for the batch benchmark's trig timing.
+#[cfg(feature = "bench")]
+#[allow(clippy::approx_constant, clippy::unreadable_literal)]
+pub mod trig {
+    include!(concat!(env!("OUT_DIR"), "/trig.rs"));
+}

@@ -4,7 +4,7 @@
 //! --scalar both -o tests/golden/NAME.rs` from the workspace root). The files are also
 //! compiled here and checked against the reference interpreter.
 
-use dyngen::generate::{Options, ScalarType};
+use dyngen::generate::{Functions, Options, ScalarType};
 use std::path::Path;
 
 /// Compiled to prove the golden files build; only some of their functions are called.
@@ -14,6 +14,7 @@ mod golden {
     include!("../golden/scara_rrp.rs");
     include!("../golden/scara_simple.rs");
     include!("../golden/lift1.rs");
+    include!("../golden/planar_2r_batch.rs");
 }
 
 fn check_golden(robot: &str) {
@@ -81,6 +82,42 @@ fn lift1_matches_its_golden_file_and_computes_its_closed_form() {
         golden::lift1::leg_joints(&[0.8]),
         Err(golden::lift1::PoseError::Unreachable { leg: 0 })
     );
+}
+
+/// The batch module (`Options::lanes`) for three functions of planar_2r, and its lanes
+/// against the single-state functions.
+#[test]
+fn planar_2r_batch_matches_its_golden_file() {
+    let path = dyngen_examples::robots_dir().join("planar_2r.toml");
+    let loaded = dyngen::load_path(&path).expect("bundled robot");
+    let options = Options {
+        module: Some("planar_2r_batch".into()),
+        source: Some("planar_2r.toml".into()),
+        functions: Functions::Only(
+            ["mass_matrix", "gravity", "forward_dynamics"]
+                .map(String::from)
+                .to_vec(),
+        ),
+        ..Options::default()
+    }
+    .lanes(4);
+    let code = dyngen::generate::generate(&loaded.system, &options).expect("generates");
+    compare("planar_2r_batch", &code.code);
+    use golden::planar_2r_batch as g;
+    // Lane 3's 1e7 rad is past the sine polynomial's range: the batch goes through the
+    // single-state functions, so every lane has their bits (tests/tests/batch.rs checks the
+    // vectorised path).
+    let q = [[0.1, -2.0, 3.0, 1e7], [0.5, 0.0, -1.0, 2.0]];
+    let m = g::batch::mass_matrix(&q);
+    let grav = g::batch::gravity(&q);
+    for l in 0..g::batch::LANES {
+        let ql = [q[0][l], q[1][l]];
+        assert_eq!(
+            g::mass_matrix(&ql),
+            [0, 1].map(|i| [m[i][0][l], m[i][1][l]])
+        );
+        assert_eq!(g::gravity(&ql), [grav[0][l], grav[1][l]]);
+    }
 }
 
 #[test]

@@ -2,7 +2,8 @@
 //! tests/build.rs, against the numerical reference path (Newton loop closure, jets,
 //! d'Alembert body by body), and the physics every closed chain must satisfy.
 
-/// Every mechanism in f64 and f32; the f32 functions are only partly called.
+/// Every mechanism in f64 (`<name>`), and in f32 (`<name>_f32`) the functions the precision
+/// test calls.
 #[allow(dead_code)]
 mod compiled {
     include!(concat!(env!("OUT_DIR"), "/mechanisms.rs"));
@@ -32,8 +33,9 @@ struct Compiled {
     gravity: F1,
     external_force: F1,
     inverse_dynamics: F3,
-    /// `d tau/d x`, then `d tau/d xd`, each row-major.
-    inverse_dynamics_derivatives: F3,
+    /// `d tau/d x`, then `d tau/d xd`, each row-major; compiled for the mechanisms whose
+    /// row is small (tests/build.rs), the graph runtime checks it on every one.
+    inverse_dynamics_derivatives: Option<F3>,
     actuator_forces: F3,
     forward_dynamics: F3,
     kinetic_energy: fn(&[f64], &[f64]) -> Out<f64>,
@@ -50,6 +52,20 @@ fn flat<const R: usize, const C: usize>(m: [[f64; C]; R]) -> Vec<f64> {
 
 macro_rules! compiled {
     ($m:ident, $file:literal) => {
+        compiled!($m, $file, None)
+    };
+    ($m:ident, $file:literal, derivatives) => {
+        compiled!(
+            $m,
+            $file,
+            Some(|x, xd, xdd| {
+                compiled::$m::inverse_dynamics_derivatives(&arr(x), &arr(xd), &arr(xdd))
+                    .map(|(dx, dxd)| [flat(dx), flat(dxd)].concat())
+                    .map_err(|e| format!("{e:?}"))
+            })
+        )
+    };
+    ($m:ident, $file:literal, $derivatives:expr) => {
         Compiled {
             file: $file,
             leg_joints: |x| {
@@ -92,11 +108,7 @@ macro_rules! compiled {
                     .map(|v| v.to_vec())
                     .map_err(|e| format!("{e:?}"))
             },
-            inverse_dynamics_derivatives: |x, xd, xdd| {
-                compiled::$m::inverse_dynamics_derivatives(&arr(x), &arr(xd), &arr(xdd))
-                    .map(|(dx, dxd)| [flat(dx), flat(dxd)].concat())
-                    .map_err(|e| format!("{e:?}"))
-            },
+            inverse_dynamics_derivatives: $derivatives,
             actuator_forces: |x, xd, xdd| {
                 compiled::$m::actuator_forces(&arr(x), &arr(xd), &arr(xdd))
                     .map(|v| v.to_vec())
@@ -122,13 +134,13 @@ macro_rules! compiled {
 fn all() -> Vec<Compiled> {
     vec![
         compiled!(gough_stewart, "examples/mechanisms/gough_stewart.toml"),
-        compiled!(rrs3, "examples/mechanisms/rrs3.toml"),
-        compiled!(sps3u, "examples/mechanisms/sps3u.toml"),
+        compiled!(rrs3, "examples/mechanisms/rrs3.toml", derivatives),
+        compiled!(sps3u, "examples/mechanisms/sps3u.toml", derivatives),
         compiled!(ups3_bionic, "examples/mechanisms/ups3_bionic.toml"),
         compiled!(hexaslide, "tests/robots/hexaslide.toml"),
         compiled!(rotary_hexapod, "tests/robots/rotary_hexapod.toml"),
-        compiled!(lift1, "tests/robots/lift1.toml"),
-        compiled!(twin_lift, "tests/robots/twin_lift.toml"),
+        compiled!(lift1, "tests/robots/lift1.toml", derivatives),
+        compiled!(twin_lift, "tests/robots/twin_lift.toml", derivatives),
     ]
 }
 
@@ -303,18 +315,31 @@ fn generated_agrees_with_the_numerical_reference_path() {
     }
 }
 
-/// The generated `inverse_dynamics_derivatives` against central differences of the reference
-/// path's generalised forces (each a Newton loop closure), by pose and by velocity.
+/// `inverse_dynamics_derivatives` against central differences of the reference path's
+/// generalised forces (each a Newton loop closure), by pose and by velocity: the traced row
+/// (what is emitted) on every mechanism through the graph runtime, and the compiled function,
+/// equal to it, where tests/build.rs compiles it.
 #[test]
 fn inverse_dynamics_derivatives_agree_with_differences_of_the_reference() {
     const STEP: f64 = 1e-6;
     for c in all() {
         let mech = load(c.file);
         let reference = Reference::new(&mech).expect("home pose closes");
+        let runtime = parallel::runtime::Runtime::new(&mech);
         let n = mech.dof();
         for (x, xd, xdd, state) in samples(&c, &mech, &reference, 4) {
             let what = |f: &str| format!("{} {f} at x = {x:?}", c.file);
-            let got = (c.inverse_dynamics_derivatives)(&x, &xd, &xdd).unwrap();
+            let got = runtime
+                .call("inverse_dynamics_derivatives", &x, &xd, &xdd)
+                .unwrap();
+            if let Some(compiled) = c.inverse_dynamics_derivatives {
+                close(
+                    &what("compiled derivatives"),
+                    &compiled(&x, &xd, &xdd).unwrap(),
+                    &got,
+                    1e-12,
+                );
+            }
             let tau = |x: &[f64], xd: &[f64]| reference.state(x, xd, &xdd).unwrap().generalized;
             let mut by_pose = vec![0.0; n * n];
             let mut by_rate = vec![0.0; n * n];
@@ -447,7 +472,7 @@ fn actuator_friction_agrees_with_the_reference_and_forward_dynamics_inverts() {
 #[test]
 fn actuator_friction_is_j_transpose_of_each_legs_law() {
     let with = compiled!(sps3u_friction, "tests/robots/sps3u_friction.toml");
-    let without = compiled!(sps3u, "examples/mechanisms/sps3u.toml");
+    let without = compiled!(sps3u, "examples/mechanisms/sps3u.toml", derivatives);
     let (viscous, coulomb) = ([200.0, 120.0, 0.0], [15.0, 0.0, 25.0]);
     let mech = load(with.file);
     let model = |unmodelled| {
@@ -703,17 +728,17 @@ macro_rules! single {
         Single {
             file: $file,
             mass_matrix: |x| {
-                compiled::$m::f32::mass_matrix(&narrow(x))
+                compiled::$m::mass_matrix(&narrow(x))
                     .map(|m| m.iter().flatten().map(|&v| f64::from(v)).collect())
                     .map_err(|e| format!("{e:?}"))
             },
             inverse_dynamics: |x, xd, xdd| {
-                compiled::$m::f32::inverse_dynamics(&narrow(x), &narrow(xd), &narrow(xdd))
+                compiled::$m::inverse_dynamics(&narrow(x), &narrow(xd), &narrow(xdd))
                     .map(|v| v.iter().map(|&v| f64::from(v)).collect())
                     .map_err(|e| format!("{e:?}"))
             },
             actuator_forces: |x, xd, xdd| {
-                compiled::$m::f32::actuator_forces(&narrow(x), &narrow(xd), &narrow(xdd))
+                compiled::$m::actuator_forces(&narrow(x), &narrow(xd), &narrow(xdd))
                     .map(|v| v.iter().map(|&v| f64::from(v)).collect())
                     .map_err(|e| format!("{e:?}"))
             },
@@ -726,13 +751,13 @@ macro_rules! single {
 #[test]
 fn f32_code_answers_where_f64_does_and_agrees() {
     let singles = [
-        single!(gough_stewart, "examples/mechanisms/gough_stewart.toml"),
-        single!(rrs3, "examples/mechanisms/rrs3.toml"),
-        single!(sps3u, "examples/mechanisms/sps3u.toml"),
-        single!(ups3_bionic, "examples/mechanisms/ups3_bionic.toml"),
-        single!(hexaslide, "tests/robots/hexaslide.toml"),
-        single!(rotary_hexapod, "tests/robots/rotary_hexapod.toml"),
-        single!(twin_lift, "tests/robots/twin_lift.toml"),
+        single!(gough_stewart_f32, "examples/mechanisms/gough_stewart.toml"),
+        single!(rrs3_f32, "examples/mechanisms/rrs3.toml"),
+        single!(sps3u_f32, "examples/mechanisms/sps3u.toml"),
+        single!(ups3_bionic_f32, "examples/mechanisms/ups3_bionic.toml"),
+        single!(hexaslide_f32, "tests/robots/hexaslide.toml"),
+        single!(rotary_hexapod_f32, "tests/robots/rotary_hexapod.toml"),
+        single!(twin_lift_f32, "tests/robots/twin_lift.toml"),
     ];
     for s in &singles {
         let c = all()

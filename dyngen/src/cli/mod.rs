@@ -7,7 +7,7 @@ mod analyze;
 mod eval;
 mod plot;
 
-use crate::generate::{Functions, Options, ScalarType};
+use crate::generate::{Functions, MAX_LANES, Options, ScalarType};
 use crate::limits;
 use crate::load::{LoadError, Loaded, load_path};
 use crate::system::System;
@@ -32,6 +32,8 @@ usage:
   dyngen generate PATH [--scalar f64|f32|both] [--module NAME] [-o FILE]
         [--functions default|all|NAME,..] write the generated Rust module; default: every
                                          function, the derivatives only up to 12 DOF
+        [--lanes N]                      also a `batch` module: the functions over N states
+                                         per call (1 to 64; 4 or 8 suit AVX2 and AVX-512)
   dyngen stats PATH                      operation counts of every generated function
   dyngen analyze PATH TRAJECTORY [--out DIR] [--max-samples N] [--max-csv N]
                                          peak, RMS, power, energy and limit check per actuator;
@@ -145,6 +147,17 @@ pub fn run(args: &[String], out: &mut dyn Write) -> Result<(), Failure> {
                         .collect(),
                 ),
             };
+            let lanes = match args.value("--lanes")? {
+                None => None,
+                Some(n) => match n.parse::<usize>() {
+                    Ok(n) if (1..=MAX_LANES).contains(&n) => Some(n),
+                    _ => {
+                        return Err(Failure::usage(format!(
+                            "--lanes takes a count of states per batch call from 1 to {MAX_LANES}, not {n:?}"
+                        )));
+                    }
+                },
+            };
             let path = args.path()?;
             args.finish()?;
             generate(
@@ -153,6 +166,7 @@ pub fn run(args: &[String], out: &mut dyn Write) -> Result<(), Failure> {
                     scalar,
                     module,
                     functions,
+                    lanes,
                     ..Options::default()
                 },
                 output.as_deref().map(Path::new),

@@ -3,11 +3,11 @@
 //! Nodes are visited in graph order (children first). A node gets a binding when it is used
 //! more than once, is a math call, is an output, or would otherwise nest too deeply;
 //! everything else is written inline into its one user. Sine and cosine of one angle come
-//! from one `sincos` call. Parentheses follow precedence, and never reassociate: the emitted
+//! from one `sincos` call (in a batch's lane loop, the module's branch-free `sincos_kernel`). Parentheses follow precedence, and never reassociate: the emitted
 //! code computes exactly what the graph computes.
 
 use super::counts::Counts;
-use super::trace::{Arg, Guard, Shape, Traced};
+use super::trace::{Arg, Guard, Shape, Slot, Traced};
 use crate::sym::{Graph, Id, Input, Op};
 use proc_macro2::{Ident, Literal, Span, TokenStream};
 use quote::{format_ident, quote};
@@ -60,6 +60,18 @@ struct Emitter<'a> {
     next: usize,
     /// Nodes whose guards are written.
     checked: Vec<Id>,
+    /// Batch code: inputs are lane `l` of lane arrays, and trig is the branch-free kernel
+    /// when the caller checked the angles' range before the lane loop.
+    lanes: Option<Lanes>,
+}
+
+/// How a batch function's lane loop computes sine and cosine.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Lanes {
+    /// Every angle is an argument, range-checked before the loop: `sincos_kernel`.
+    Kernel,
+    /// Some angle is computed: the math library's `sincos`, which keeps the loop scalar.
+    Checked,
 }
 
 /// The body and counts of one function.
@@ -67,7 +79,23 @@ pub struct EmittedFunction {
     pub tokens: TokenStream,
     /// The counts of the costliest case (of the one case of most functions).
     pub counts: Counts,
-    pub uses_sign: bool,
+    pub helpers: Helpers,
+}
+
+/// The module-private functions the emitted code calls.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct Helpers {
+    /// `sign` (Coulomb friction).
+    pub sign: bool,
+    /// `sincos_kernel` (the angles of a batch's vectorised lane loop).
+    pub trig: bool,
+}
+
+impl std::ops::BitOrAssign for Helpers {
+    fn bitor_assign(&mut self, other: Helpers) {
+        self.sign |= other.sign;
+        self.trig |= other.trig;
+    }
 }
 
 /// The statements and result expression that compute some outputs of a traced function.
@@ -75,14 +103,14 @@ struct Body {
     statements: Vec<TokenStream>,
     result: TokenStream,
     counts: Counts,
-    uses_sign: bool,
+    helpers: Helpers,
     live: Vec<bool>,
 }
 
 pub fn function(traced: &Traced, float: Float, math: Math) -> EmittedFunction {
     let cases = traced.cases.len().max(1);
     let bodies: Vec<Body> = (0..cases)
-        .map(|k| body(traced, traced.outputs_of(k), float, math))
+        .map(|k| body(traced, traced.outputs_of(k), float, math, None))
         .collect();
     let float_ty = match float {
         Float::F64 => quote!(f64),
@@ -133,7 +161,10 @@ pub fn function(traced: &Traced, float: Float, math: Math) -> EmittedFunction {
         .max_by_key(|&k| bodies[k].counts.flops())
         .unwrap_or(0);
     let counts = bodies[costliest].counts;
-    let uses_sign = bodies.iter().any(|b| b.uses_sign);
+    let mut helpers = Helpers::default();
+    for b in &bodies {
+        helpers |= b.helpers;
+    }
     let code = match traced.select {
         None => {
             let Body {
@@ -173,12 +204,186 @@ pub fn function(traced: &Traced, float: Float, math: Math) -> EmittedFunction {
             }
         },
         counts,
-        uses_sign,
+        helpers,
     }
 }
 
+/// What a batch function needs from its module's `batch` helpers.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct BatchHelpers {
+    /// `inside`: every lane of an angle argument within the polynomial's bound.
+    pub inside: bool,
+    /// `lane`: one state gathered from lane arrays (the out-of-range fallback).
+    pub lane: bool,
+    /// `put_vector`/`put_matrix`: one state's result scattered into lane arrays.
+    pub put_vector: bool,
+    pub put_matrix: bool,
+}
+
+impl std::ops::BitOrAssign for BatchHelpers {
+    fn bitor_assign(&mut self, o: BatchHelpers) {
+        self.inside |= o.inside;
+        self.lane |= o.lane;
+        self.put_vector |= o.put_vector;
+        self.put_matrix |= o.put_matrix;
+    }
+}
+
+/// One batch function and what it calls.
+pub struct EmittedBatch {
+    pub tokens: TokenStream,
+    pub helpers: Helpers,
+    pub batch: BatchHelpers,
+}
+
+/// The batch form of `traced` over `LANES` states, structure of arrays with the lane
+/// innermost: one loop over the lanes around the single-state body, which LLVM vectorises
+/// when every angle is an argument (each is range-checked once, before the loop; a lane out
+/// of the polynomial's range sends the whole batch through the single-state function).
+/// `None` for what has no batch form: functions of several cases, with guards, or returning
+/// poses or tuples.
+pub fn batch_function(traced: &Traced, float: Float, math: Math) -> Option<EmittedBatch> {
+    if !has_batch_form(traced) {
+        return None;
+    }
+    let ty = match float {
+        Float::F64 => quote!(f64),
+        Float::F32 => quote!(f32),
+    };
+    let zero = match float {
+        Float::F64 => quote!(0.0f64),
+        Float::F32 => quote!(0.0f32),
+    };
+    let (ret, init) = match traced.shape {
+        Shape::Scalar => (quote!([#ty; LANES]), quote!([#zero; LANES])),
+        Shape::Vector(len) => {
+            let len = len.tokens();
+            (quote!([[#ty; LANES]; #len]), quote!([[#zero; LANES]; #len]))
+        }
+        Shape::Matrix(rows, cols) => {
+            let (rows, cols) = (rows.tokens(), cols.tokens());
+            (
+                quote!([[[#ty; LANES]; #cols]; #rows]),
+                quote!([[[#zero; LANES]; #cols]; #rows]),
+            )
+        }
+        Shape::Pose | Shape::Matrices(..) => return None,
+    };
+    let graph = &traced.graph;
+    let live = graph.live(&traced.outputs);
+    let mut angles: Vec<Id> = Vec::new();
+    for (id, op) in graph.ops().iter().enumerate() {
+        if let (true, Op::Sin(a) | Op::Cos(a)) = (live[id], op)
+            && !angles.contains(a)
+        {
+            angles.push(*a);
+        }
+    }
+    let all_args = angles.iter().all(|&a| matches!(graph.op(a), Op::Input(_)));
+    let mode = if all_args {
+        Lanes::Kernel
+    } else {
+        Lanes::Checked
+    };
+    let b = body(traced, &traced.outputs, float, math, Some(mode));
+    let mut batch = BatchHelpers::default();
+    let mut params = Vec::new();
+    let mut unused = Vec::new();
+    for arg in traced.args {
+        let name = format_ident!("{}", arg.name);
+        let len = arg.len.tokens();
+        params.push(quote!(#name: &[[#ty; LANES]; #len]));
+        let fallback = all_args && !angles.is_empty();
+        if !fallback && !uses_arg(graph, &b.live, *arg) {
+            unused.push(quote!(let _ = #name;));
+        }
+    }
+    let fallback = (all_args && !angles.is_empty()).then(|| {
+        batch.inside = true;
+        batch.lane = true;
+        let checks = angles.iter().map(|&a| {
+            let Op::Input(input) = graph.op(a) else {
+                unreachable!("checked above")
+            };
+            let arg = traced.args.iter().find(|x| x.holds(input));
+            let name = format_ident!("{}", arg.map_or("_", |x| x.name));
+            let i = Literal::usize_unsuffixed(Slot::of(input).1);
+            quote!(inside(&#name[#i]))
+        });
+        let name = format_ident!("{}", traced.name);
+        let gathered = traced.args.iter().map(|arg| {
+            let arg = format_ident!("{}", arg.name);
+            quote!(&lane(#arg, l))
+        });
+        let put = match traced.shape {
+            Shape::Scalar => quote!(out[l] = value;),
+            Shape::Vector(_) => {
+                batch.put_vector = true;
+                quote!(put_vector(&mut out, &value, l);)
+            }
+            _ => {
+                batch.put_matrix = true;
+                quote!(put_matrix(&mut out, &value, l);)
+            }
+        };
+        let checks: Vec<TokenStream> = checks.collect();
+        let within = match checks.as_slice() {
+            [one] => quote!(#one),
+            all => quote!((#(#all)&*)),
+        };
+        quote! {
+            if !#within {
+                for l in 0..LANES {
+                    let value = super::#name(#(#gathered),*);
+                    #put
+                }
+                return out;
+            }
+        }
+    });
+    let (statements, stores) = (&b.statements, &b.result);
+    let doc = [
+        format!(" {}", traced.doc),
+        String::new(),
+        format!(
+            " For `LANES` states at once, lane innermost; the same numbers as the single-state `{}` to round-off.",
+            traced.name
+        ),
+        String::new(),
+        format!(" Operations per state: {}.", b.counts),
+    ];
+    let name = format_ident!("{}", traced.name);
+    Some(EmittedBatch {
+        tokens: quote! {
+            #(#[doc = #doc])*
+            pub fn #name(#(#params),*) -> #ret {
+                #(#unused)*
+                let mut out = #init;
+                #fallback
+                for l in 0..LANES {
+                    #(#statements)*
+                    #stores
+                }
+                out
+            }
+        },
+        helpers: b.helpers,
+        batch,
+    })
+}
+
+/// True when `traced` has a batch form: one case, no guards, a scalar, vector or matrix.
+pub fn has_batch_form(traced: &Traced) -> bool {
+    traced.select.is_none()
+        && traced.guards.is_empty()
+        && matches!(
+            traced.shape,
+            Shape::Scalar | Shape::Vector(_) | Shape::Matrix(..)
+        )
+}
+
 /// The statements and result of `outputs`, one case of `traced`.
-fn body(traced: &Traced, outputs: &[Id], float: Float, math: Math) -> Body {
+fn body(traced: &Traced, outputs: &[Id], float: Float, math: Math, lanes: Option<Lanes>) -> Body {
     let graph = &traced.graph;
     let roots: Vec<Id> = outputs
         .iter()
@@ -213,14 +418,16 @@ fn body(traced: &Traced, outputs: &[Id], float: Float, math: Math) -> Body {
         statements: Vec::new(),
         next: 0,
         checked: Vec::new(),
+        lanes,
     };
-    let mut uses_sign = false;
+    let mut helpers = Helpers::default();
     let fallible = !traced.guards.is_empty();
     for g in &traced.guards {
         if matches!(graph.op(g.value), Op::Const(_) | Op::Input(_)) {
             e.check(g);
         }
     }
+
     for (id, op) in graph.ops().iter().enumerate() {
         if !live[id] || e.names[id].is_some() {
             if e.names[id].is_some() {
@@ -231,9 +438,12 @@ fn body(traced: &Traced, outputs: &[Id], float: Float, math: Math) -> Body {
         let id = id as Id;
         match *op {
             Op::Const(_) | Op::Input(_) => {}
-            Op::Sin(a) | Op::Cos(a) => e.trig(a, &live),
+            Op::Sin(a) | Op::Cos(a) => {
+                helpers.trig |= lanes == Some(Lanes::Kernel);
+                e.trig(a, &live);
+            }
             Op::Sqrt(_) | Op::Sign(_) | Op::Atan2(..) => {
-                uses_sign |= matches!(op, Op::Sign(_));
+                helpers.sign |= matches!(op, Op::Sign(_));
                 e.bind(id);
             }
             _ => {
@@ -252,6 +462,16 @@ fn body(traced: &Traced, outputs: &[Id], float: Float, math: Math) -> Body {
         if e.names[id as usize].is_some() {
             e.checks_of(id, &traced.guards);
         }
+    }
+    if lanes.is_some() {
+        let result = e.lane_stores(traced.shape, outputs, traced.columns.max(1));
+        return Body {
+            statements: e.statements,
+            result,
+            counts: Counts::of(graph, outputs),
+            helpers,
+            live,
+        };
     }
     let row = |e: &Emitter<'_>, row: &[Id]| {
         let items = row.iter().map(|&o| e.expr(o).0);
@@ -298,7 +518,7 @@ fn body(traced: &Traced, outputs: &[Id], float: Float, math: Math) -> Body {
         statements: e.statements,
         result,
         counts: Counts::of(graph, outputs),
-        uses_sign,
+        helpers,
         live,
     }
 }
@@ -312,6 +532,24 @@ fn uses_arg(graph: &Graph, live: &[bool], arg: Arg) -> bool {
 }
 
 impl Emitter<'_> {
+    /// The batch loop's stores of lane `l`: `out[i][j][l] = ...` for each output.
+    fn lane_stores(&self, shape: Shape, outputs: &[Id], columns: usize) -> TokenStream {
+        let stores = outputs.iter().enumerate().map(|(k, &o)| {
+            let value = self.expr(o).0;
+            let (i, j) = (
+                Literal::usize_unsuffixed(k / columns),
+                Literal::usize_unsuffixed(k % columns),
+            );
+            let k = Literal::usize_unsuffixed(k);
+            match shape {
+                Shape::Scalar => quote!(out[l] = #value;),
+                Shape::Vector(_) => quote!(out[#k][l] = #value;),
+                _ => quote!(out[#i][#j][l] = #value;),
+            }
+        });
+        quote!(#(#stores)*)
+    }
+
     fn float_type(&self) -> TokenStream {
         match self.float {
             Float::F64 => quote!(f64),
@@ -382,7 +620,19 @@ impl Emitter<'_> {
         self.names[id as usize] = Some(quote!(#name));
     }
 
-    /// Binds the sine and cosine of `angle`, with one `sincos` call when both are live.
+    /// The names of the sine and cosine of `angle`: `s3`, `c3` for `q[3]`.
+    fn trig_names(&mut self, angle: Id) -> (Ident, Ident) {
+        match self.graph.op(angle) {
+            Op::Input(Input::Q(i)) => (format_ident!("s{}", i), format_ident!("c{}", i)),
+            _ => {
+                let k = self.fresh();
+                (format_ident!("s_{}", k), format_ident!("c_{}", k))
+            }
+        }
+    }
+
+    /// Binds the sine and cosine of `angle` (those live): one `sincos` call of the math
+    /// library (a batch's vectorised lane loop: of the module's `sincos_kernel`).
     fn trig(&mut self, angle: Id, live: &[bool]) {
         let find = |want_sin: bool| {
             self.graph.ops().iter().enumerate().position(|(id, op)| {
@@ -396,35 +646,34 @@ impl Emitter<'_> {
         };
         let (sin, cos) = (find(true), find(false));
         let (arg, _) = self.expr(angle);
-        let (s, c) = match self.graph.op(angle) {
-            Op::Input(Input::Q(i)) => (format_ident!("s{}", i), format_ident!("c{}", i)),
-            _ => {
-                let k = self.fresh();
-                (format_ident!("s_{}", k), format_ident!("c_{}", k))
-            }
-        };
+        let (s, c) = self.trig_names(angle);
         let (f, suffix) = match self.float {
             Float::F64 => ("f64", ""),
             Float::F32 => ("f32", "f"),
         };
         let float = format_ident!("{}", f);
         let libm = |name: &str| format_ident!("{}{}", name, suffix);
-        let statement = match (sin.is_some(), cos.is_some(), self.math) {
-            (true, true, Math::Libm) => {
+        let statement = match (sin.is_some(), cos.is_some(), self.math, self.lanes) {
+            (_, _, _, Some(Lanes::Kernel)) => {
+                let bind = |name: &Ident, used: bool| if used { quote!(#name) } else { quote!(_) };
+                let (bs, bc) = (bind(&s, sin.is_some()), bind(&c, cos.is_some()));
+                quote!(let (#bs, #bc) = sincos_kernel(#arg);)
+            }
+            (true, true, Math::Libm, _) => {
                 let call = libm("sincos");
                 quote!(let (#s, #c) = ::libm::#call(#arg);)
             }
-            (true, true, Math::Std) => quote!(let (#s, #c) = #float::sin_cos(#arg);),
-            (true, false, Math::Libm) => {
+            (true, true, Math::Std, _) => quote!(let (#s, #c) = #float::sin_cos(#arg);),
+            (true, false, Math::Libm, _) => {
                 let call = libm("sin");
                 quote!(let #s = ::libm::#call(#arg);)
             }
-            (true, false, Math::Std) => quote!(let #s = #float::sin(#arg);),
-            (false, _, Math::Libm) => {
+            (true, false, Math::Std, _) => quote!(let #s = #float::sin(#arg);),
+            (false, _, Math::Libm, _) => {
                 let call = libm("cos");
                 quote!(let #c = ::libm::#call(#arg);)
             }
-            (false, _, Math::Std) => quote!(let #c = #float::cos(#arg);),
+            (false, _, Math::Std, _) => quote!(let #c = #float::cos(#arg);),
         };
         self.statements.push(statement);
         if let Some(id) = sin {
@@ -487,7 +736,10 @@ impl Emitter<'_> {
                     | Input::X(i)
                     | Input::U(i) => Literal::usize_unsuffixed(i as usize),
                 };
-                (quote!(#name[#i]), Prec::Atom)
+                match self.lanes {
+                    Some(_) => (quote!(#name[#i][l]), Prec::Atom),
+                    None => (quote!(#name[#i]), Prec::Atom),
+                }
             }
             Op::Add(a, b) | Op::Sub(a, b) => {
                 let sub = matches!(self.graph.op(id), Op::Sub(..));

@@ -9,11 +9,13 @@
 //! `parallel::generate`. With [`ScalarType::Both`] the f64 functions sit in the module and
 //! the f32 ones in its `f32` submodule.
 
+pub mod batch;
 pub mod counts;
 pub mod emit;
 pub mod functions;
 pub mod robot;
 pub mod trace;
+pub mod trig;
 
 use crate::ident::{self, comment_safe};
 use crate::system::System;
@@ -47,6 +49,17 @@ pub struct Options {
     pub source: Option<String>,
     /// Which functions the module holds.
     pub functions: Functions,
+    /// `Some(n)`: a `batch` submodule with the functions over `n` states at once.
+    pub lanes: Option<usize>,
+}
+
+impl Options {
+    /// Adds the `batch` submodule: each function over `lanes` states at once, structure of
+    /// arrays with the lane innermost (`[[T; LANES]; DOF]`).
+    pub fn lanes(mut self, lanes: usize) -> Options {
+        self.lanes = Some(lanes);
+        self
+    }
 }
 
 /// Why generation failed (the description itself was already validated).
@@ -56,7 +69,12 @@ pub enum GenerateError {
     ModuleName(String),
     /// A function asked for by name that the system's module does not have.
     UnknownFunction(UnknownFunction),
+    /// A batch width outside `1..=MAX_LANES`.
+    Lanes(usize),
 }
+
+/// The widest batch: 64 lanes of f64 are eight AVX-512 registers per value, past any gain.
+pub const MAX_LANES: usize = 64;
 
 impl From<UnknownFunction> for GenerateError {
     fn from(e: UnknownFunction) -> Self {
@@ -76,6 +94,10 @@ impl std::fmt::Display for GenerateError {
                 f,
                 "module name {name:?} is not a Rust identifier (try {:?})",
                 ident::module_name(name)
+            ),
+            GenerateError::Lanes(n) => write!(
+                f,
+                "a batch of {n} lanes: choose 1 to {MAX_LANES} states per call (4 or 8 suit AVX2 and AVX-512)"
             ),
             GenerateError::UnknownFunction(UnknownFunction { name, names }) => write!(
                 f,
@@ -109,9 +131,10 @@ pub type FunctionCounts = Vec<(&'static str, Counts)>;
 pub fn generate(system: &System, options: &Options) -> Result<Generated, GenerateError> {
     let (module, selected) = system.module(&options.functions)?;
     let mut pieces = Pieces::default();
-    let (shell, counts, mut warnings) = assemble(&module, options, &mut |traced, float, depth| {
-        pieces.format(traced, float, options.math, depth)
-    })?;
+    let (shell, counts, mut warnings) =
+        assemble(&module, options, &mut |traced, float, depth, batch| {
+            pieces.format(traced, float, options.math, depth, batch)
+        })?;
     warnings.extend(selected);
     let shell: syn::File = syn::parse2(shell).expect("emitted tokens are a valid file");
     let mut code = header(&module, options, &counts);
@@ -130,8 +153,8 @@ pub fn tokens(
     options: &Options,
 ) -> Result<(TokenStream, Vec<String>), GenerateError> {
     let (module, selected) = system.module(&options.functions)?;
-    let (tokens, _, mut warnings) = assemble(&module, options, &mut |traced, float, _| {
-        functions(traced, float, options.math)
+    let (tokens, _, mut warnings) = assemble(&module, options, &mut |traced, float, _, batch| {
+        functions(traced, float, options.math, batch)
     })?;
     warnings.extend(selected);
     Ok((tokens, warnings))
@@ -158,19 +181,16 @@ impl Pieces {
         float: Float,
         math: Math,
         depth: usize,
+        batch: bool,
     ) -> (TokenStream, FunctionCounts) {
-        let (mut markers, mut counts, mut uses_sign) = (TokenStream::new(), Vec::new(), false);
-        for t in traced {
-            let f = emit::function(t, float, math);
+        let (items, helpers, counts) = items(traced, float, math, batch);
+        let mut markers = TokenStream::new();
+        for item in items {
             let marker = Self::marker(self.formatted.len());
             markers.extend(quote!(const #marker: () = ();));
-            self.formatted.push(Self::unparse(f.tokens, depth));
-            counts.push((t.name, f.counts));
-            uses_sign |= f.uses_sign;
+            self.formatted.push(Self::unparse(item, depth));
         }
-        if uses_sign {
-            markers.extend(sign_function(float));
-        }
+        markers.extend(helpers);
         (markers, counts)
     }
 
@@ -214,9 +234,10 @@ fn module_name(module: &Module, options: &Options) -> Result<(String, Vec<String
     }
 }
 
-/// What stands for a module's functions, given its traced rows, a scalar type and a nesting
-/// depth (1 in the module, 2 in its `f32` submodule): their tokens, or markers.
-type Bodies<'a> = dyn FnMut(&[Traced], Float, usize) -> (TokenStream, FunctionCounts) + 'a;
+/// What stands for a module's functions, given its traced rows, a scalar type, a nesting
+/// depth (1 in the module, 2 in its `f32` or `batch` submodule) and whether they are the
+/// batch forms: their tokens, or markers.
+type Bodies<'a> = dyn FnMut(&[Traced], Float, usize, bool) -> (TokenStream, FunctionCounts) + 'a;
 
 /// The module's tokens around its functions, which `body` gives.
 fn assemble(
@@ -224,22 +245,50 @@ fn assemble(
     options: &Options,
     body: &mut Bodies<'_>,
 ) -> Result<(TokenStream, FunctionCounts, Vec<String>), GenerateError> {
-    let (name, warnings) = module_name(module, options)?;
+    let (name, mut warnings) = module_name(module, options)?;
+    if let Some(n) = options.lanes.filter(|n| !(1..=MAX_LANES).contains(n)) {
+        return Err(GenerateError::Lanes(n));
+    }
+    let lanes = options.lanes.filter(|_| {
+        let any = module.traced.iter().any(emit::has_batch_form);
+        if !any {
+            warnings.push(format!(
+                "no batch module: none of `{}`'s functions has a batch form (a mechanism's can each refuse a pose, and a batch has no one answer to refuse with)",
+                module.name
+            ));
+        }
+        any
+    });
     let name = format_ident!("{name}");
     let (primary, nested) = match options.scalar {
         ScalarType::F64 => (Float::F64, None),
         ScalarType::F32 => (Float::F32, None),
         ScalarType::Both => (Float::F64, Some(Float::F32)),
     };
-    let (functions, counts) = body(&module.traced, primary, 1);
-    let shared = &module.shared;
+    let batch = |body: &mut Bodies<'_>, float: Float, depth: usize| {
+        lanes.map(|lanes| {
+            let (functions, _) = body(&module.traced, float, depth + 1, true);
+            batch::module(lanes, functions)
+        })
+    };
+    let (functions, counts) = body(&module.traced, primary, 1, false);
+    let primary_batch = batch(body, primary, 1);
+    let named: Vec<&str> = module.traced.iter().flat_map(Traced::names).collect();
+    let shared = module
+        .shared
+        .iter()
+        .filter(|s| named.contains(s))
+        .map(|s| format_ident!("{s}"));
+    let shared = quote!(pub use super::{#(#shared),*};);
     let nested = nested.map(|float| {
-        let (functions, _) = body(&module.traced, float, 2);
+        let (functions, _) = body(&module.traced, float, 2, false);
+        let batch = batch(body, float, 2);
         quote! {
             /// The same functions in single precision.
             pub mod f32 {
-                pub use super::#shared;
+                #shared
                 #functions
+                #batch
             }
         }
     });
@@ -256,6 +305,7 @@ fn assemble(
         pub mod #name {
             #items
             #functions
+            #primary_batch
             #nested
         }
     };
@@ -263,20 +313,58 @@ fn assemble(
 }
 
 /// Every function's tokens, in order.
-fn functions(traced: &[Traced], float: Float, math: Math) -> (TokenStream, FunctionCounts) {
-    let mut body = TokenStream::new();
-    let mut counts = Vec::new();
-    let mut uses_sign = false;
+fn functions(
+    traced: &[Traced],
+    float: Float,
+    math: Math,
+    batch: bool,
+) -> (TokenStream, FunctionCounts) {
+    let (items, helpers, counts) = items(traced, float, math, batch);
+    (quote!(#(#items)* #helpers), counts)
+}
+
+/// Each function of `traced` (or its batch form) as its own item, the helpers they call,
+/// and the functions' operation counts.
+fn items(
+    traced: &[Traced],
+    float: Float,
+    math: Math,
+    batch: bool,
+) -> (Vec<TokenStream>, TokenStream, FunctionCounts) {
+    let (mut items, mut counts) = (Vec::new(), Vec::new());
+    if batch {
+        let (mut needs, mut trig) = (emit::BatchHelpers::default(), false);
+        for f in traced
+            .iter()
+            .filter_map(|t| emit::batch_function(t, float, math))
+        {
+            items.push(f.tokens);
+            needs |= f.batch;
+            trig |= f.helpers.trig;
+        }
+        let mut helpers = batch::helpers(needs, float);
+        if trig {
+            helpers.extend(trig::kernel(float, false));
+        }
+        return (items, helpers, counts);
+    }
+    let mut helpers = emit::Helpers::default();
     for t in traced {
         let f = emit::function(t, float, math);
-        body.extend(f.tokens);
+        items.push(f.tokens);
         counts.push((t.name, f.counts));
-        uses_sign |= f.uses_sign;
+        helpers |= f.helpers;
     }
-    if uses_sign {
-        body.extend(sign_function(float));
+    (items, helper_functions(helpers, float), counts)
+}
+
+/// The module-private functions the emitted ones call.
+fn helper_functions(helpers: emit::Helpers, float: Float) -> TokenStream {
+    let mut items = TokenStream::new();
+    if helpers.sign {
+        items.extend(sign_function(float));
     }
-    (body, counts)
+    items
 }
 
 /// The sign function Coulomb friction calls.

@@ -380,11 +380,6 @@ pub fn module(robot: &Robot, keep: &[&str]) -> Module {
             pub const INPUTS: usize = DOF;
         }
     });
-    let shared = if model.has_drives() {
-        quote!({DOF, Frame, STATE, INPUTS})
-    } else {
-        quote!({DOF, Frame})
-    };
     let frames = frame_items(robot, &model);
     Module {
         name: robot.name.clone(),
@@ -412,7 +407,7 @@ pub fn module(robot: &Robot, keep: &[&str]) -> Module {
             }
             #frames
         },
-        shared,
+        shared: &["DOF", "Frame", "STATE", "INPUTS"],
         summary: format!(
             "Robot `{}`, {} DOF: {}.",
             robot.name,

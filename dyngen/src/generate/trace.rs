@@ -218,6 +218,30 @@ pub struct Traced {
     pub guards: Vec<Guard>,
 }
 
+impl Traced {
+    /// The module items the function's signature names: its length constants, its
+    /// selector's type, `PoseError` when it has guards.
+    pub fn names(&self) -> Vec<&'static str> {
+        let mut lens: Vec<Len> = self.args.iter().map(|a| a.len).collect();
+        match self.shape {
+            Shape::Scalar | Shape::Pose => {}
+            Shape::Vector(len) => lens.push(len),
+            Shape::Matrix(rows, columns) => lens.extend([rows, columns]),
+            Shape::Matrices(rows, columns) => lens.extend(rows.iter().copied().chain([columns])),
+        }
+        let mut names: Vec<&'static str> = lens
+            .iter()
+            .filter(|l| !l.is_fixed())
+            .map(|l| l.constant)
+            .collect();
+        names.extend(self.select.map(|s| s.ty));
+        if !self.guards.is_empty() {
+            names.push("PoseError");
+        }
+        names
+    }
+}
+
 /// Traces one function: its arguments become graph inputs (`len` gives the value of each
 /// length constant), `run` computes its outputs and guards from them; `cases` names the
 /// variant of each case of a function with a selector.
@@ -321,8 +345,9 @@ pub struct Module {
     pub lints: TokenStream,
     /// Constants, names and types at the top of the module.
     pub items: TokenStream,
-    /// What the `f32` submodule uses from its parent (a `use` tree after `super::`).
-    pub shared: TokenStream,
+    /// What the `f32` submodule may use from its parent (constants and types); it imports
+    /// those its functions name.
+    pub shared: &'static [&'static str],
     /// The header's description of the system.
     pub summary: String,
     /// Width of the function-name column in the header's counts.

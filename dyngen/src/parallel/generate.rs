@@ -258,7 +258,7 @@ pub fn module(mech: &Mechanism, keep: &[&str]) -> Module {
                 #(#variants)*
             }
         },
-        shared: quote!({ACTUATORS, DOF, LEG_JOINTS, PoseError}),
+        shared: &["ACTUATORS", "DOF", "LEG_JOINTS", "PoseError"],
         summary: format!(
             "Parallel mechanism `{}`: coordinates {}; actuators {}.",
             mech.name,

@@ -1,0 +1,88 @@
+//! The `batch` submodule (`Options::lanes`): every function over `LANES` states per call,
+//! structure of arrays with the lane innermost, for users who evaluate millions of states.
+//!
+//! Each function is one loop over the lanes around the single-state body (`emit::
+//! batch_function`); with the lane innermost, each operation of the body is the same
+//! operation on `LANES` adjacent numbers, which LLVM turns into vector instructions without
+//! intrinsics. What the loops share lives here: the angle range check and the gather and
+//! scatter of the fallback through the single-state functions.
+
+use super::emit::{BatchHelpers, Float};
+use super::trig::{BOUND_F32, BOUND_F64};
+use proc_macro2::{Literal, TokenStream};
+use quote::quote;
+
+/// The `batch` module around its `functions`.
+pub fn module(lanes: usize, functions: TokenStream) -> TokenStream {
+    let n = Literal::usize_unsuffixed(lanes);
+    let doc = format!(
+        " The functions over {lanes} states per call, structure of arrays with the lane \
+         innermost (`q[joint][lane]`), `no_std` and without intrinsics: each loops over the \
+         lanes around the single-state body, which LLVM vectorises. A batch with an angle \
+         beyond the sine polynomial's range is computed state by state instead."
+    );
+    quote! {
+        #[doc = #doc]
+        #[allow(clippy::needless_range_loop)]
+        pub mod batch {
+            use super::*;
+            /// States per call.
+            pub const LANES: usize = #n;
+            #functions
+        }
+    }
+}
+
+/// The private helpers the batch functions call, those `needs` names.
+pub fn helpers(needs: BatchHelpers, float: Float) -> TokenStream {
+    let (ty, bound) = match float {
+        Float::F64 => (quote!(f64), Literal::f64_unsuffixed(BOUND_F64)),
+        Float::F32 => (quote!(f32), Literal::f32_unsuffixed(BOUND_F32)),
+    };
+    let mut items = TokenStream::new();
+    if needs.inside {
+        items.extend(quote! {
+            /// True when every lane of `angle` is within the sine polynomial's range.
+            fn inside(angle: &[#ty; LANES]) -> bool {
+                angle
+                    .iter()
+                    .fold(true, |all, a| all & (-#bound..=#bound).contains(a))
+            }
+        });
+    }
+    if needs.lane {
+        items.extend(quote! {
+            /// State `l` of a lane array.
+            fn lane<const N: usize>(x: &[[#ty; LANES]; N], l: usize) -> [#ty; N] {
+                core::array::from_fn(|i| x[i][l])
+            }
+        });
+    }
+    if needs.put_vector {
+        items.extend(quote! {
+            /// Stores one state's vector as lane `l`.
+            fn put_vector<const N: usize>(out: &mut [[#ty; LANES]; N], v: &[#ty; N], l: usize) {
+                for (o, v) in out.iter_mut().zip(v) {
+                    o[l] = *v;
+                }
+            }
+        });
+    }
+    if needs.put_matrix {
+        items.extend(quote! {
+            /// Stores one state's matrix as lane `l`.
+            fn put_matrix<const R: usize, const C: usize>(
+                out: &mut [[[#ty; LANES]; C]; R],
+                m: &[[#ty; C]; R],
+                l: usize,
+            ) {
+                for (o, m) in out.iter_mut().zip(m) {
+                    for (o, m) in o.iter_mut().zip(m) {
+                        o[l] = *m;
+                    }
+                }
+            }
+        });
+    }
+    items
+}

@@ -1,0 +1,171 @@
+//! The sine and cosine of a batch's vectorised lane loop: a branch-free polynomial.
+//!
+//! A `libm::sincos` call is opaque to LLVM, and a call in a loop stops it being vectorised.
+//! `sincos_kernel` is plain arithmetic with no branch (the quadrant chosen by selects on the
+//! bits of the rounded quotient, no float-to-int conversion), so the batch functions' lane
+//! loops vectorise through it. The batch functions check every angle against the bound
+//! before the loop and go state by state through the single-state functions beyond it.
+//!
+//! f64: `x = k pi/2 + r` by Cody-Waite reduction in three 33-bit parts of pi/2 (`k p` exact
+//! for `|k| < 2^20`, the rounding of each subtraction carried), then fdlibm's minimax
+//! kernels on `|r| <= pi/4` with the reduction's tail; the steps of fdlibm's `__rem_pio2`
+//! medium case and `__kernel_sin`/`__kernel_cos` (the coefficients are theirs), always all
+//! three rounds. f32: the same steps in single precision (pi/2 in four parts, the first
+//! three of at most 11 bits) with Cephes' single-precision minimax polynomials: f32 hardware
+//! (a Cortex-M4F) has no double-precision unit to borrow. Within [`BOUND_F64`] and
+//! [`BOUND_F32`] both are within 1 ulp of libm on 10^8 random angles (`tests/tests/trig.rs`).
+//!
+//! Single-state functions keep the math library's `sincos`: there the polynomial, called
+//! per angle or vectorised across a call's angles, measured no faster than libm's on this
+//! project's machine (docs/PERFORMANCE.md).
+
+use super::emit::Float;
+use proc_macro2::{Literal, TokenStream};
+use quote::quote;
+
+/// Largest `|x|` (rad) the f64 polynomial serves; a batch with an angle beyond it (or NaN)
+/// goes state by state through the single-state functions.
+pub const BOUND_F64: f64 = 1.0e6;
+
+/// Largest `|x|` (rad) the f32 polynomial serves.
+pub const BOUND_F32: f32 = 8192.0;
+
+/// `fn sincos_kernel`, private to the batch module (`public` exports it for the accuracy
+/// test and the benchmark).
+pub fn kernel(float: Float, public: bool) -> TokenStream {
+    let vis = if public { quote!(pub) } else { quote!() };
+    match float {
+        Float::F64 => kernel_f64(vis),
+        Float::F32 => kernel_f32(vis),
+    }
+}
+
+/// A literal of the emitted float type, written in its shortest round-trip form.
+fn lit(float: Float, value: f64) -> TokenStream {
+    let l = match float {
+        Float::F64 => Literal::f64_unsuffixed(value.abs()),
+        Float::F32 => Literal::f32_unsuffixed(value.abs() as f32),
+    };
+    if value < 0.0 { quote!(-#l) } else { quote!(#l) }
+}
+
+/// fdlibm's `__rem_pio2`: 2/pi, pi/2 in 33-bit parts and the last part's tail (fdlibm's
+/// values, written in their shortest round-trip form).
+const INV_PIO2: f64 = std::f64::consts::FRAC_2_PI;
+const PIO2_1: f64 = 1.5707963267341256;
+const PIO2_2: f64 = 6.077100506303966e-11;
+const PIO2_3: f64 = 2.0222662487111665e-21;
+const PIO2_3T: f64 = 8.4784276603689e-32;
+/// fdlibm's `__kernel_sin` and `__kernel_cos` minimax coefficients.
+const S: [f64; 6] = [
+    -0.16666666666666632,
+    0.00833333333332249,
+    -0.0001984126982985795,
+    2.7557313707070068e-06,
+    -2.5050760253406863e-08,
+    1.58969099521155e-10,
+];
+const C: [f64; 6] = [
+    0.0416666666666666,
+    -0.001388888888887411,
+    2.480158728947673e-05,
+    -2.7557314351390663e-07,
+    2.087572321298175e-09,
+    -1.1359647557788195e-11,
+];
+
+fn kernel_f64(vis: TokenStream) -> TokenStream {
+    let l = |v: f64| lit(Float::F64, v);
+    let (inv, p1, p2, p3, p3t) = (l(INV_PIO2), l(PIO2_1), l(PIO2_2), l(PIO2_3), l(PIO2_3T));
+    let [s1, s2, s3, s4, s5, s6] = S.map(l);
+    let [c1, c2, c3, c4, c5, c6] = C.map(l);
+    quote! {
+        /// Sine and cosine for `|x| <= 1e6` without a branch: `x = k pi/2 + r` (Cody-Waite,
+        /// pi/2 in three 33-bit parts, so each `k p` is exact, with the rounding of each
+        /// subtraction carried), fdlibm's minimax polynomials on `|r| <= pi/4` with the
+        /// reduction's tail, and the quadrant `k mod 4` by selects.
+        #[inline(always)]
+        #vis fn sincos_kernel(x: f64) -> (f64, f64) {
+            // Round to nearest by the 1.5 * 2^52 shift (exact below 2^51); the shifted
+            // number's low bits are k's, so the quadrant needs no float-to-int conversion
+            // (which would not vectorise).
+            let shifted = x * #inv + 6755399441055744.0;
+            let k = shifted - 6755399441055744.0;
+            let n = shifted.to_bits();
+            let t = x - k * #p1;
+            let w2 = k * #p2;
+            let r2 = t - w2;
+            let d2 = (t - r2) - w2;
+            let w3 = k * #p3;
+            let r3 = r2 - w3;
+            let d3 = (r2 - r3) - w3;
+            let w = k * #p3t - (d3 + d2);
+            let y0 = r3 - w;
+            let y1 = (r3 - y0) - w;
+            let z = y0 * y0;
+            let zz = z * z;
+            let v = z * y0;
+            let ps = #s2 + z * (#s3 + z * #s4) + z * zz * (#s5 + z * #s6);
+            let s = y0 - ((z * (0.5 * y1 - v * ps) - y1) - v * #s1);
+            let pc = z * (#c1 + z * (#c2 + z * #c3)) + zz * zz * (#c4 + z * (#c5 + z * #c6));
+            let hz = 0.5 * z;
+            let h = 1.0 - hz;
+            let c = h + (((1.0 - h) - hz) + (z * pc - y0 * y1));
+            let (s, c) = if n & 1 == 0 { (s, c) } else { (c, -s) };
+            if n & 2 == 0 { (s, c) } else { (-s, -c) }
+        }
+    }
+}
+
+/// pi/2 in parts for f32: three of at most 11 bits (each `k p` exact for `|k| < 2^13`) and
+/// the rest, so the reduced angle is good to ~2^-60 (its last part's rounding, times `k`).
+const PIO2_F32: [f64; 4] = [
+    1.5703125,
+    4.837512969970703e-4,
+    7.549533620476723e-8,
+    2.5633440682570896e-12,
+];
+/// Cephes' `sinf` and `cosf` minimax coefficients on `|r| <= pi/4`.
+const S_F32: [f64; 3] = [-1.6666654611e-1, 8.3321608736e-3, -1.9515295891e-4];
+const C_F32: [f64; 3] = [
+    4.166664568298827e-2,
+    -1.388731625493765e-3,
+    2.443315711809948e-5,
+];
+
+fn kernel_f32(vis: TokenStream) -> TokenStream {
+    let l = |v: f64| lit(Float::F32, v);
+    let [p1, p2, p3, p4] = PIO2_F32.map(l);
+    let inv = l(INV_PIO2);
+    let [s1, s2, s3] = S_F32.map(l);
+    let [c1, c2, c3] = C_F32.map(l);
+    quote! {
+        /// Sine and cosine for `|x| <= 8192` without a branch: `x = k pi/2 + r` (Cody-Waite,
+        /// pi/2 in four parts, the first three short enough that `k p` is exact, with the
+        /// rounding of each subtraction carried), Cephes' single-precision minimax
+        /// polynomials on `|r| <= pi/4` with the reduction's tail, the quadrant by selects.
+        #[inline(always)]
+        #vis fn sincos_kernel(x: f32) -> (f32, f32) {
+            // Round to nearest by the 1.5 * 2^23 shift (exact below 2^22); the quadrant is
+            // in the shifted number's low bits.
+            let shifted = x * #inv + 12582912.0;
+            let k = shifted - 12582912.0;
+            let n = shifted.to_bits();
+            let t = x - k * #p1;
+            let w2 = k * #p2;
+            let r2 = t - w2;
+            let d2 = (t - r2) - w2;
+            let w3 = k * #p3;
+            let r3 = r2 - w3;
+            let d3 = (r2 - r3) - w3;
+            let w = k * #p4 - (d3 + d2);
+            let y0 = r3 - w;
+            let y1 = (r3 - y0) - w;
+            let z = y0 * y0;
+            let s = y0 + (y1 + ((#s3 * z + #s2) * z + #s1) * z * y0);
+            let c = ((((#c3 * z + #c2) * z + #c1) * z * z - y0 * y1) - 0.5 * z) + 1.0;
+            let (s, c) = if n & 1 == 0 { (s, c) } else { (c, -s) };
+            if n & 2 == 0 { (s, c) } else { (-s, -c) }
+        }
+    }
+}
