@@ -149,8 +149,25 @@ fn failure(input: &MacroInput, fallback: &str, mechanism: bool, errors: Vec<Stri
         )
     };
     let stubs = |ty: TokenStream| {
-        let fns = signatures.iter().map(|sig| stub(sig, &ty, mechanism));
-        quote!(#(#fns)*)
+        let fns = signatures
+            .iter()
+            .map(|sig| stub(sig, &ty, mechanism, false));
+        // `robot!(.., lanes = N)`: the batch module too, so its call sites raise nothing.
+        let batch = input.options.lanes.filter(|_| !mechanism).map(|n| {
+            let n = proc_macro2::Literal::usize_unsuffixed(n);
+            let fns = signatures
+                .iter()
+                .filter(|sig| {
+                    sig.select.is_none()
+                        && matches!(
+                            sig.shape,
+                            Shape::Scalar | Shape::Vector(_) | Shape::Matrix(..)
+                        )
+                })
+                .map(|sig| stub(sig, &ty, false, true));
+            quote!(pub mod batch { pub const LANES: usize = #n; #(#fns)* })
+        });
+        quote!(#(#fns)* #batch)
     };
     let primary = match input.options.scalar {
         generate::ScalarType::F32 => stubs(quote!(f32)),
@@ -183,8 +200,13 @@ fn failure(input: &MacroInput, fallback: &str, mechanism: bool, errors: Vec<Stri
 }
 
 /// One stub function: `pub fn name<const N: usize, ..>(_: &[T; N], .., _: Frame) -> R {
-/// unreachable!() }`.
-fn stub(sig: &Signature, ty: &TokenStream, fallible: bool) -> TokenStream {
+/// unreachable!() }`; with `lanes`, its batch form (every `T` a `[T; LANES]`).
+fn stub(sig: &Signature, ty: &TokenStream, fallible: bool, lanes: bool) -> TokenStream {
+    let ty = &if lanes {
+        quote!([#ty; LANES])
+    } else {
+        ty.clone()
+    };
     let mut lens: Vec<Len> = sig.args.iter().map(|a| a.len).collect();
     lens.extend(match sig.shape {
         Shape::Scalar | Shape::Pose => vec![],

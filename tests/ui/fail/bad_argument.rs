@@ -8,4 +8,8 @@ mod third {
     dyngen_macros::robot!(robots::two_link);
 }
 
+mod fourth {
+    dyngen_macros::robot!("robots/two_link.toml", lanes = 0);
+}
+
 fn main() {}
