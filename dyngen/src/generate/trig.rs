@@ -74,9 +74,38 @@ const C: [f64; 6] = [
     -1.1359647557788195e-11,
 ];
 
+/// The statements both kernels share: `k` = `x 2/pi` rounded to nearest by adding and
+/// subtracting `shift` (1.5 * 2^52 or 2^23: exact below half of it), whose sum's low bits
+/// are `k`'s, so `n` gives the quadrant without a float-to-int conversion (which would not
+/// vectorise); then `y0 + y1 = x - k pi/2` with `pio2`'s first three parts short enough
+/// that `k p` is exact and each subtraction's rounding carried into the tail.
+fn reduction(float: Float, pio2: [f64; 4], shift: f64) -> TokenStream {
+    let [p1, p2, p3, p4] = pio2.map(|p| lit(float, p));
+    let (inv, shift) = (lit(float, INV_PIO2), lit(float, shift));
+    quote! {
+        let shifted = x * #inv + #shift;
+        let k = shifted - #shift;
+        let n = shifted.to_bits();
+        let t = x - k * #p1;
+        let w2 = k * #p2;
+        let r2 = t - w2;
+        let d2 = (t - r2) - w2;
+        let w3 = k * #p3;
+        let r3 = r2 - w3;
+        let d3 = (r2 - r3) - w3;
+        let w = k * #p4 - (d3 + d2);
+        let y0 = r3 - w;
+        let y1 = (r3 - y0) - w;
+    }
+}
+
 fn kernel_f64(vis: TokenStream) -> TokenStream {
     let l = |v: f64| lit(Float::F64, v);
-    let (inv, p1, p2, p3, p3t) = (l(INV_PIO2), l(PIO2_1), l(PIO2_2), l(PIO2_3), l(PIO2_3T));
+    let reduction = reduction(
+        Float::F64,
+        [PIO2_1, PIO2_2, PIO2_3, PIO2_3T],
+        6755399441055744.0,
+    );
     let [s1, s2, s3, s4, s5, s6] = S.map(l);
     let [c1, c2, c3, c4, c5, c6] = C.map(l);
     quote! {
@@ -86,22 +115,7 @@ fn kernel_f64(vis: TokenStream) -> TokenStream {
         /// reduction's tail, and the quadrant `k mod 4` by selects.
         #[inline(always)]
         #vis fn sincos_kernel(x: f64) -> (f64, f64) {
-            // Round to nearest by the 1.5 * 2^52 shift (exact below 2^51); the shifted
-            // number's low bits are k's, so the quadrant needs no float-to-int conversion
-            // (which would not vectorise).
-            let shifted = x * #inv + 6755399441055744.0;
-            let k = shifted - 6755399441055744.0;
-            let n = shifted.to_bits();
-            let t = x - k * #p1;
-            let w2 = k * #p2;
-            let r2 = t - w2;
-            let d2 = (t - r2) - w2;
-            let w3 = k * #p3;
-            let r3 = r2 - w3;
-            let d3 = (r2 - r3) - w3;
-            let w = k * #p3t - (d3 + d2);
-            let y0 = r3 - w;
-            let y1 = (r3 - y0) - w;
+            #reduction
             let z = y0 * y0;
             let zz = z * z;
             let v = z * y0;
@@ -135,8 +149,7 @@ const C_F32: [f64; 3] = [
 
 fn kernel_f32(vis: TokenStream) -> TokenStream {
     let l = |v: f64| lit(Float::F32, v);
-    let [p1, p2, p3, p4] = PIO2_F32.map(l);
-    let inv = l(INV_PIO2);
+    let reduction = reduction(Float::F32, PIO2_F32, 12582912.0);
     let [s1, s2, s3] = S_F32.map(l);
     let [c1, c2, c3] = C_F32.map(l);
     quote! {
@@ -146,21 +159,7 @@ fn kernel_f32(vis: TokenStream) -> TokenStream {
         /// polynomials on `|r| <= pi/4` with the reduction's tail, the quadrant by selects.
         #[inline(always)]
         #vis fn sincos_kernel(x: f32) -> (f32, f32) {
-            // Round to nearest by the 1.5 * 2^23 shift (exact below 2^22); the quadrant is
-            // in the shifted number's low bits.
-            let shifted = x * #inv + 12582912.0;
-            let k = shifted - 12582912.0;
-            let n = shifted.to_bits();
-            let t = x - k * #p1;
-            let w2 = k * #p2;
-            let r2 = t - w2;
-            let d2 = (t - r2) - w2;
-            let w3 = k * #p3;
-            let r3 = r2 - w3;
-            let d3 = (r2 - r3) - w3;
-            let w = k * #p4 - (d3 + d2);
-            let y0 = r3 - w;
-            let y1 = (r3 - y0) - w;
+            #reduction
             let z = y0 * y0;
             let s = y0 + (y1 + ((#s3 * z + #s2) * z + #s1) * z * y0);
             let c = ((((#c3 * z + #c2) * z + #c1) * z * z - y0 * y1) - 0.5 * z) + 1.0;
