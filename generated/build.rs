@@ -35,6 +35,7 @@ fn main() -> Result<(), dyngen::build::BuildError> {
         })
         .collect();
     paths.sort();
+    let bench = std::env::var_os("CARGO_FEATURE_BENCH").is_some();
     let mut files = Vec::new();
     for path in &paths {
         let builder = dyngen::build::Builder::new()
@@ -50,7 +51,7 @@ fn main() -> Result<(), dyngen::build::BuildError> {
                     .map(str::to_owned)
                     .collect(),
             )),
-            None if std::env::var_os("CARGO_FEATURE_BENCH").is_some() => builder.lanes(LANES),
+            None if bench => builder.lanes(LANES),
             None => builder,
         };
         files.extend(builder.generate()?);
@@ -60,7 +61,7 @@ fn main() -> Result<(), dyngen::build::BuildError> {
         .map(|f| format!("include!({:?});\n", f.display().to_string()))
         .collect();
     let out = PathBuf::from(std::env::var("OUT_DIR").expect("cargo sets OUT_DIR"));
-    if std::env::var_os("CARGO_FEATURE_BENCH").is_some() {
+    if bench {
         let trig = dyngen::generate::trig::kernel(Float::F64, true).to_string();
         dyngen::build::write_if_changed(&out.join("trig.rs"), &trig)?;
     }

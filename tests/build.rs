@@ -129,7 +129,7 @@ fn mechanisms(out: &Path) -> Result<(), dyngen::build::BuildError> {
     paths.sort();
     let mut code = String::new();
     for path in &paths {
-        let system = dyngen::load_path(path)?.system;
+        let system = load(path)?;
         if system.mechanism().is_none() {
             continue;
         }
@@ -146,14 +146,14 @@ fn mechanisms(out: &Path) -> Result<(), dyngen::build::BuildError> {
             functions: Functions::Only(functions),
             ..Options::default()
         };
-        let (_, text) = generated(path, &options)?;
+        let text = generated(&system, path, &options);
         let single = Options {
             scalar: ScalarType::F32,
             module: Some(format!("{}_f32", system.name())),
             functions: Functions::Only(MECHANISM_F32.iter().map(|f| f.to_string()).collect()),
             ..Options::default()
         };
-        let (_, single) = generated(path, &single)?;
+        let single = generated(&system, path, &single);
         for (file, text) in [
             (format!("mechanism_{}.rs", system.name()), text),
             (format!("mechanism_{}_f32.rs", system.name()), single),
@@ -183,7 +183,8 @@ const BATCH_FUNCTIONS: &[&str] = &[
 fn batches(out: &Path, bundled: &[PathBuf]) -> Result<(), dyngen::build::BuildError> {
     let (mut code, mut checks) = (String::new(), String::new());
     for path in bundled {
-        let name = dyngen::load_path(path)?.system.name().to_owned();
+        let system = load(path)?;
+        let name = system.name();
         let options = Options {
             scalar: ScalarType::Both,
             module: Some(format!("batch_{name}")),
@@ -191,7 +192,7 @@ fn batches(out: &Path, bundled: &[PathBuf]) -> Result<(), dyngen::build::BuildEr
             lanes: Some(4),
             ..Options::default()
         };
-        let (_, text) = generated(path, &options)?;
+        let text = generated(&system, path, &options);
         let file = out.join(format!("batch_{name}.rs"));
         dyngen::build::write_if_changed(&file, &text)?;
         writeln!(code, "include!({:?});", file.display().to_string()).unwrap();
@@ -214,20 +215,20 @@ fn trig(out: &Path) -> Result<(), dyngen::build::BuildError> {
     dyngen::build::write_if_changed(&out.join("trig.rs"), &code)
 }
 
-/// A description loaded and generated, with the options' header source set to its path.
-fn generated(
-    path: &Path,
-    options: &Options,
-) -> Result<(dyngen::System, String), dyngen::build::BuildError> {
-    let system = dyngen::load_path(path)?.system;
+/// The description at `path`, loaded.
+fn load(path: &Path) -> Result<dyngen::System, dyngen::build::BuildError> {
+    Ok(dyngen::load_path(path)?.system)
+}
+
+/// `system` (loaded from `path`) generated, with the options' header source set to `path`.
+fn generated(system: &dyngen::System, path: &Path, options: &Options) -> String {
     let options = Options {
         source: Some(path.display().to_string()),
         ..options.clone()
     };
-    let code = dyngen::generate::generate(&system, &options)
+    dyngen::generate::generate(system, &options)
         .expect("valid descriptions generate")
-        .code;
-    Ok((system, code))
+        .code
 }
 
 fn main() -> Result<(), dyngen::build::BuildError> {
@@ -254,7 +255,8 @@ fn main() -> Result<(), dyngen::build::BuildError> {
             scalar: ScalarType::Both,
             ..Options::default()
         };
-        let (system, text) = generated(path, &options)?;
+        let system = load(path)?;
+        let text = generated(&system, path, &options);
         let name = system.name().to_owned();
         let file = out.join(format!("{name}.rs"));
         dyngen::build::write_if_changed(&file, &text)?;
@@ -303,7 +305,8 @@ fn main() -> Result<(), dyngen::build::BuildError> {
             module: Some(module.clone()),
             ..Options::default()
         };
-        let (system, text) = generated(path, &options)?;
+        let system = load(path)?;
+        let text = generated(&system, path, &options);
         let file = out.join(format!("{module}.rs"));
         dyngen::build::write_if_changed(&file, &text)?;
         writeln!(code, "include!({:?});", file.display().to_string()).unwrap();

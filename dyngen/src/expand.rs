@@ -157,13 +157,7 @@ fn failure(input: &MacroInput, fallback: &str, mechanism: bool, errors: Vec<Stri
             let n = proc_macro2::Literal::usize_unsuffixed(n);
             let fns = signatures
                 .iter()
-                .filter(|sig| {
-                    sig.select.is_none()
-                        && matches!(
-                            sig.shape,
-                            Shape::Scalar | Shape::Vector(_) | Shape::Matrix(..)
-                        )
-                })
+                .filter(|sig| generate::emit::has_batch_form(sig.select, false, sig.shape))
                 .map(|sig| stub(sig, &ty, false, true));
             quote!(pub mod batch { pub const LANES: usize = #n; #(#fns)* })
         });

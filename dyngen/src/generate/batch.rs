@@ -7,7 +7,7 @@
 //! intrinsics. What the loops share lives here: the angle range check and the gather and
 //! scatter of the fallback through the single-state functions.
 
-use super::emit::{BatchHelpers, Float};
+use super::emit::{BatchHelpers, Float, float_type, literal};
 use super::trig::{BOUND_F32, BOUND_F64};
 use proc_macro2::{Literal, TokenStream};
 use quote::quote;
@@ -35,9 +35,10 @@ pub fn module(lanes: usize, functions: TokenStream) -> TokenStream {
 
 /// The private helpers the batch functions call, those `needs` names.
 pub fn helpers(needs: BatchHelpers, float: Float) -> TokenStream {
-    let (ty, bound) = match float {
-        Float::F64 => (quote!(f64), Literal::f64_unsuffixed(BOUND_F64)),
-        Float::F32 => (quote!(f32), Literal::f32_unsuffixed(BOUND_F32)),
+    let ty = float_type(float);
+    let bound = match float {
+        Float::F64 => literal(float, BOUND_F64),
+        Float::F32 => literal(float, f64::from(BOUND_F32)),
     };
     let mut items = TokenStream::new();
     if needs.inside {

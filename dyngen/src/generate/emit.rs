@@ -3,11 +3,12 @@
 //! Nodes are visited in graph order (children first). A node gets a binding when it is used
 //! more than once, is a math call, is an output, or would otherwise nest too deeply;
 //! everything else is written inline into its one user. Sine and cosine of one angle come
-//! from one `sincos` call (in a batch's lane loop, the module's branch-free `sincos_kernel`). Parentheses follow precedence, and never reassociate: the emitted
-//! code computes exactly what the graph computes.
+//! from one `sincos` call (in a batch's lane loop, the module's branch-free `sincos_kernel`).
+//! Parentheses follow precedence, and never reassociate: the emitted code computes exactly
+//! what the graph computes.
 
 use super::counts::Counts;
-use super::trace::{Arg, Guard, Shape, Slot, Traced};
+use super::trace::{Arg, Guard, Select, Shape, Slot, Traced};
 use crate::sym::{Graph, Id, Input, Op};
 use proc_macro2::{Ident, Literal, Span, TokenStream};
 use quote::{format_ident, quote};
@@ -112,10 +113,7 @@ pub fn function(traced: &Traced, float: Float, math: Math) -> EmittedFunction {
     let bodies: Vec<Body> = (0..cases)
         .map(|k| body(traced, traced.outputs_of(k), float, math, None))
         .collect();
-    let float_ty = match float {
-        Float::F64 => quote!(f64),
-        Float::F32 => quote!(f32),
-    };
+    let float_ty = float_type(float);
     let mut unused = Vec::new();
     let mut params: Vec<TokenStream> = traced
         .args
@@ -243,13 +241,10 @@ pub struct EmittedBatch {
 /// `None` for what has no batch form: functions of several cases, with guards, or returning
 /// poses or tuples.
 pub fn batch_function(traced: &Traced, float: Float, math: Math) -> Option<EmittedBatch> {
-    if !has_batch_form(traced) {
+    if !has_batch_form(traced.select, !traced.guards.is_empty(), traced.shape) {
         return None;
     }
-    let ty = match float {
-        Float::F64 => quote!(f64),
-        Float::F32 => quote!(f32),
-    };
+    let ty = float_type(float);
     let zero = match float {
         Float::F64 => quote!(0.0f64),
         Float::F32 => quote!(0.0f32),
@@ -286,6 +281,8 @@ pub fn batch_function(traced: &Traced, float: Float, math: Math) -> Option<Emitt
         Lanes::Checked
     };
     let b = body(traced, &traced.outputs, float, math, Some(mode));
+    // The fallback passes every argument on, so none is unused then.
+    let checked = all_args && !angles.is_empty();
     let mut batch = BatchHelpers::default();
     let mut params = Vec::new();
     let mut unused = Vec::new();
@@ -293,12 +290,11 @@ pub fn batch_function(traced: &Traced, float: Float, math: Math) -> Option<Emitt
         let name = format_ident!("{}", arg.name);
         let len = arg.len.tokens();
         params.push(quote!(#name: &[[#ty; LANES]; #len]));
-        let fallback = all_args && !angles.is_empty();
-        if !fallback && !uses_arg(graph, &b.live, *arg) {
+        if !checked && !uses_arg(graph, &b.live, *arg) {
             unused.push(quote!(let _ = #name;));
         }
     }
-    let fallback = (all_args && !angles.is_empty()).then(|| {
+    let fallback = checked.then(|| {
         batch.inside = true;
         batch.lane = true;
         let checks = angles.iter().map(|&a| {
@@ -372,14 +368,12 @@ pub fn batch_function(traced: &Traced, float: Float, math: Math) -> Option<Emitt
     })
 }
 
-/// True when `traced` has a batch form: one case, no guards, a scalar, vector or matrix.
-pub fn has_batch_form(traced: &Traced) -> bool {
-    traced.select.is_none()
-        && traced.guards.is_empty()
-        && matches!(
-            traced.shape,
-            Shape::Scalar | Shape::Vector(_) | Shape::Matrix(..)
-        )
+/// True when a function has a batch form: one case (no `select`), no guards, and a scalar,
+/// vector or matrix result.
+pub fn has_batch_form(select: Option<Select>, guarded: bool, shape: Shape) -> bool {
+    select.is_none()
+        && !guarded
+        && matches!(shape, Shape::Scalar | Shape::Vector(_) | Shape::Matrix(..))
 }
 
 /// The statements and result of `outputs`, one case of `traced`.
@@ -427,7 +421,6 @@ fn body(traced: &Traced, outputs: &[Id], float: Float, math: Math, lanes: Option
             e.check(g);
         }
     }
-
     for (id, op) in graph.ops().iter().enumerate() {
         if !live[id] || e.names[id].is_some() {
             if e.names[id].is_some() {
@@ -523,6 +516,44 @@ fn body(traced: &Traced, outputs: &[Id], float: Float, math: Math, lanes: Option
     }
 }
 
+/// The emitted float type, `f64` or `f32`.
+pub fn float_type(float: Float) -> TokenStream {
+    match float {
+        Float::F64 => quote!(f64),
+        Float::F32 => quote!(f32),
+    }
+}
+
+/// `value` as a literal of the emitted float type, in its shortest round-trip form.
+pub fn literal(float: Float, value: f64) -> TokenStream {
+    literal_with_prec(float, value).0
+}
+
+fn literal_with_prec(float: Float, value: f64) -> (TokenStream, Prec) {
+    if !value.is_finite() {
+        // Validation bounds every input, so this is unreachable in practice; if it ever
+        // happens the code still compiles and computes what the graph computes.
+        let ty = float_type(float);
+        let name = if value.is_nan() {
+            quote!(NAN)
+        } else if value > 0.0 {
+            quote!(INFINITY)
+        } else {
+            quote!(NEG_INFINITY)
+        };
+        return (quote!(#ty::#name), Prec::Atom);
+    }
+    let lit = match float {
+        Float::F64 => Literal::f64_unsuffixed(value.abs()),
+        Float::F32 => Literal::f32_unsuffixed(value.abs() as f32),
+    };
+    if value < 0.0 {
+        (quote!(-#lit), Prec::Unary)
+    } else {
+        (quote!(#lit), Prec::Atom)
+    }
+}
+
 fn uses_arg(graph: &Graph, live: &[bool], arg: Arg) -> bool {
     graph
         .ops()
@@ -551,10 +582,7 @@ impl Emitter<'_> {
     }
 
     fn float_type(&self) -> TokenStream {
-        match self.float {
-            Float::F64 => quote!(f64),
-            Float::F32 => quote!(f32),
-        }
+        float_type(self.float)
     }
 
     /// The early return of one guard: written so that NaN fails it.
@@ -685,28 +713,7 @@ impl Emitter<'_> {
     }
 
     fn literal(&self, value: f64) -> (TokenStream, Prec) {
-        if !value.is_finite() {
-            // Validation bounds every input, so this is unreachable in practice; if it ever
-            // happens the code still compiles and computes what the graph computes.
-            let ty = self.float_type();
-            let name = if value.is_nan() {
-                quote!(NAN)
-            } else if value > 0.0 {
-                quote!(INFINITY)
-            } else {
-                quote!(NEG_INFINITY)
-            };
-            return (quote!(#ty::#name), Prec::Atom);
-        }
-        let lit = match self.float {
-            Float::F64 => Literal::f64_unsuffixed(value.abs()),
-            Float::F32 => Literal::f32_unsuffixed(value.abs() as f32),
-        };
-        if value < 0.0 {
-            (quote!(-#lit), Prec::Unary)
-        } else {
-            (quote!(#lit), Prec::Atom)
-        }
+        literal_with_prec(self.float, value)
     }
 
     /// A node as an expression: its binding if it has one, else written out.

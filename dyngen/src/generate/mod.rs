@@ -249,16 +249,17 @@ fn assemble(
     if let Some(n) = options.lanes.filter(|n| !(1..=MAX_LANES).contains(n)) {
         return Err(GenerateError::Lanes(n));
     }
-    let lanes = options.lanes.filter(|_| {
-        let any = module.traced.iter().any(emit::has_batch_form);
-        if !any {
+    let batchable = |t: &Traced| emit::has_batch_form(t.select, !t.guards.is_empty(), t.shape);
+    let lanes = match options.lanes {
+        Some(_) if !module.traced.iter().any(batchable) => {
             warnings.push(format!(
                 "no batch module: none of `{}`'s functions has a batch form (a mechanism's can each refuse a pose, and a batch has no one answer to refuse with)",
                 module.name
             ));
+            None
         }
-        any
-    });
+        lanes => lanes,
+    };
     let name = format_ident!("{name}");
     let (primary, nested) = match options.scalar {
         ScalarType::F64 => (Float::F64, None),

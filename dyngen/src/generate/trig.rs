@@ -19,8 +19,8 @@
 //! per angle or vectorised across a call's angles, measured no faster than libm's on this
 //! project's machine (docs/PERFORMANCE.md).
 
-use super::emit::Float;
-use proc_macro2::{Literal, TokenStream};
+use super::emit::{Float, literal};
+use proc_macro2::TokenStream;
 use quote::quote;
 
 /// Largest `|x|` (rad) the f64 polynomial serves; a batch with an angle beyond it (or NaN)
@@ -38,15 +38,6 @@ pub fn kernel(float: Float, public: bool) -> TokenStream {
         Float::F64 => kernel_f64(vis),
         Float::F32 => kernel_f32(vis),
     }
-}
-
-/// A literal of the emitted float type, written in its shortest round-trip form.
-fn lit(float: Float, value: f64) -> TokenStream {
-    let l = match float {
-        Float::F64 => Literal::f64_unsuffixed(value.abs()),
-        Float::F32 => Literal::f32_unsuffixed(value.abs() as f32),
-    };
-    if value < 0.0 { quote!(-#l) } else { quote!(#l) }
 }
 
 /// fdlibm's `__rem_pio2`: 2/pi, pi/2 in 33-bit parts and the last part's tail (fdlibm's
@@ -80,8 +71,8 @@ const C: [f64; 6] = [
 /// vectorise); then `y0 + y1 = x - k pi/2` with `pio2`'s first three parts short enough
 /// that `k p` is exact and each subtraction's rounding carried into the tail.
 fn reduction(float: Float, pio2: [f64; 4], shift: f64) -> TokenStream {
-    let [p1, p2, p3, p4] = pio2.map(|p| lit(float, p));
-    let (inv, shift) = (lit(float, INV_PIO2), lit(float, shift));
+    let [p1, p2, p3, p4] = pio2.map(|p| literal(float, p));
+    let (inv, shift) = (literal(float, INV_PIO2), literal(float, shift));
     quote! {
         let shifted = x * #inv + #shift;
         let k = shifted - #shift;
@@ -100,7 +91,7 @@ fn reduction(float: Float, pio2: [f64; 4], shift: f64) -> TokenStream {
 }
 
 fn kernel_f64(vis: TokenStream) -> TokenStream {
-    let l = |v: f64| lit(Float::F64, v);
+    let l = |v: f64| literal(Float::F64, v);
     let reduction = reduction(
         Float::F64,
         [PIO2_1, PIO2_2, PIO2_3, PIO2_3T],
@@ -148,7 +139,7 @@ const C_F32: [f64; 3] = [
 ];
 
 fn kernel_f32(vis: TokenStream) -> TokenStream {
-    let l = |v: f64| lit(Float::F32, v);
+    let l = |v: f64| literal(Float::F32, v);
     let reduction = reduction(Float::F32, PIO2_F32, 12582912.0);
     let [s1, s2, s3] = S_F32.map(l);
     let [c1, c2, c3] = C_F32.map(l);
