@@ -4,8 +4,9 @@
 //! mechanisms all of theirs but `inverse_dynamics_derivatives` (60k to 110k operations for
 //! a 6-DOF platform, twice over in f64 and f32, which would double this crate's release
 //! build: the tests compile and check that row on the host). With the `bench` feature,
-//! every robot module also has its `batch` submodule, and `trig.rs` exports the batch
-//! code's `sincos_kernel` (for the batch benchmark).
+//! every robot module also has its `batch` submodule, `trig.rs` exports the batch code's
+//! `sincos_kernel` (for the batch benchmark), and panda_arm and ur5 come again with run-time
+//! parameters (for the regressor benchmark).
 
 use dyngen::generate::{Float, Functions, ScalarType};
 use std::path::PathBuf;
@@ -13,6 +14,10 @@ use std::path::PathBuf;
 /// States per batch call with the `bench` feature: 8 f64 lanes are two AVX2 or one
 /// AVX-512 register per value.
 const LANES: usize = 8;
+
+/// Robots that the `bench` feature also generates with run-time parameters, as
+/// `runtime_<name>` (for the regressor benchmark).
+const RUNTIME: [&str; 2] = ["panda_arm", "ur5"];
 
 fn main() -> Result<(), dyngen::build::BuildError> {
     let mut paths: Vec<PathBuf> = Vec::new();
@@ -55,6 +60,23 @@ fn main() -> Result<(), dyngen::build::BuildError> {
             None => builder,
         };
         files.extend(builder.generate()?);
+    }
+    if bench {
+        for name in RUNTIME {
+            let path = PathBuf::from(format!("../examples/robots/{name}.urdf"));
+            files.extend(
+                dyngen::build::Builder::new()
+                    .robot(&path)
+                    .module(format!("runtime_{name}"))
+                    .runtime_parameters()
+                    .functions(Functions::Only(
+                        ["inverse_dynamics", "base_inverse_dynamics", "mass_matrix"]
+                            .map(str::to_owned)
+                            .to_vec(),
+                    ))
+                    .generate()?,
+            );
+        }
     }
     let includes: String = files
         .iter()

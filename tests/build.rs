@@ -26,10 +26,13 @@ const FUNCTIONS: &[(&str, &str)] = &[
     ("potential_energy", "q"),
 ];
 
-/// The derivatives, which random robots leave out (their code is the largest).
-const DERIVATIVES: &[&str] = &[
+/// The derivatives and regressors, which random robots leave out (the largest code; the
+/// regressors of random trees are checked on their traced graphs, `regressor.rs`).
+const LEFT_OUT_OF_RANDOM: &[&str] = &[
     "inverse_dynamics_derivatives",
     "forward_dynamics_derivatives",
+    "regressor",
+    "base_regressor",
 ];
 
 fn adapters(out: &mut String, module: &str, path: &str, derivatives: bool) {
@@ -68,6 +71,18 @@ fn adapters(out: &mut String, module: &str, path: &str, derivatives: bool) {
     )
     .unwrap();
     if derivatives {
+        // Y * PARAMS and Y_b * BASE_PARAMS, summed in f64.
+        writeln!(
+            out,
+            "    pub fn regressed(q: &[f64], qd: &[f64], qdd: &[f64]) -> Vec<f64> {{
+        let y = {path}::regressor(&narrow(q), &narrow(qd), &narrow(qdd));
+        let yb = {path}::base_regressor(&narrow(q), &narrow(qd), &narrow(qdd));
+        let by = |row: Vec<f64>, params: &[f64]| row.iter().zip(params).map(|(a, b)| a * b).sum::<f64>();
+        let (p, pb) = ({path}::PARAMS.widen(), {path}::BASE_PARAMS.widen());
+        y.iter().map(|row| by(row.widen(), &p)).chain(yb.iter().map(|row| by(row.widen(), &pb))).collect()
+    }}"
+        )
+        .unwrap();
         writeln!(
             out,
             "    pub fn derivatives(forward: bool, q: &[f64], qd: &[f64], third: &[f64]) -> Vec<Vec<f64>> {{
@@ -92,10 +107,15 @@ fn entry(out: &mut String, module: &str, source: &str, dof: usize, derivatives: 
         .collect();
     writeln!(
         out,
-        "    Compiled {{ source: {source}, dof: {dof}, {}, frame: {module}::frame, derivatives: {} }},",
+        "    Compiled {{ source: {source}, dof: {dof}, {}, frame: {module}::frame, derivatives: {}, regressed: {} }},",
         fns.join(", "),
         if derivatives {
             format!("Some({module}::derivatives)")
+        } else {
+            "None".to_owned()
+        },
+        if derivatives {
+            format!("Some({module}::regressed)")
         } else {
             "None".to_owned()
         }
@@ -201,6 +221,43 @@ fn batches(out: &Path, bundled: &[PathBuf]) -> Result<(), dyngen::build::BuildEr
     dyngen::build::write_if_changed(&out.join("batch.rs"), &code)?;
     let checks = format!("{{\n{checks}}}\n");
     dyngen::build::write_if_changed(&out.join("batch_checks.rs"), &checks)
+}
+
+/// The functions compiled with run-time parameters (`runtime_parameters.rs`).
+const RUNTIME_FUNCTIONS: &[&str] = &[
+    "mass_matrix",
+    "gravity",
+    "inverse_dynamics",
+    "forward_dynamics",
+    "kinetic_energy",
+    "potential_energy",
+    "base_inverse_dynamics",
+];
+
+/// Every bundled robot with run-time parameters, f64 and f32, as `runtime_<name>`
+/// (`runtime.rs`), and `runtime_checks.rs`: a block of one `check!(module, file)` per robot.
+fn runtime(out: &Path, bundled: &[PathBuf]) -> Result<(), dyngen::build::BuildError> {
+    let (mut code, mut checks) = (String::new(), String::new());
+    for path in bundled {
+        let system = load(path)?;
+        let name = system.name();
+        let options = Options {
+            scalar: ScalarType::Both,
+            module: Some(format!("runtime_{name}")),
+            functions: Functions::Only(RUNTIME_FUNCTIONS.iter().map(|f| f.to_string()).collect()),
+            ..Options::default()
+        }
+        .runtime_parameters();
+        let text = generated(&system, path, &options);
+        let file = out.join(format!("runtime_{name}.rs"));
+        dyngen::build::write_if_changed(&file, &text)?;
+        writeln!(code, "include!({:?});", file.display().to_string()).unwrap();
+        let file = path.file_name().unwrap().to_str().unwrap();
+        writeln!(checks, "check!(runtime_{name}, {file:?});").unwrap();
+    }
+    dyngen::build::write_if_changed(&out.join("runtime.rs"), &code)?;
+    let checks = format!("{{\n{checks}}}\n");
+    dyngen::build::write_if_changed(&out.join("runtime_checks.rs"), &checks)
 }
 
 /// The batch code's `sincos_kernel` in f64 and f32, exported, for the accuracy test.
@@ -333,13 +390,13 @@ fn main() -> Result<(), dyngen::build::BuildError> {
         let text = dyngen::random::random_robot_toml(seed, RANDOM_MAX_DOF);
         let system = dyngen::load_str(Path::new("random.toml"), &text)?.system;
         let module = format!("random_{k}");
-        let names = dyngen::generate::robot::row_names(system.robot().expect("a robot"));
+        let names = system.function_names();
         let options = Options {
             module: Some(module.clone()),
             functions: Functions::Only(
                 names
                     .iter()
-                    .filter(|n| !DERIVATIVES.contains(n))
+                    .filter(|n| !LEFT_OUT_OF_RANDOM.contains(n))
                     .map(|n| n.to_string())
                     .collect(),
             ),
@@ -367,6 +424,7 @@ fn main() -> Result<(), dyngen::build::BuildError> {
     mechanisms(&out)?;
     trig(&out)?;
     batches(&out, &bundled)?;
+    runtime(&out, &bundled)?;
     f64s.push_str("];\n");
     f32s.push_str("];\n");
     code.push_str(&adapt);

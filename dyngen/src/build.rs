@@ -31,7 +31,9 @@
 //! render as `path:line:col` diagnostics; returning them from `main` fails the build with
 //! that text.
 
-use crate::generate::{self, Functions, GenerateError, Generated, Math, Options, ScalarType};
+use crate::generate::{
+    self, Functions, GenerateError, Generated, Math, Options, Parameters, ScalarType,
+};
 use crate::load::LoadError;
 use crate::system::System;
 use std::path::{Path, PathBuf};
@@ -103,6 +105,7 @@ pub struct Builder {
     cargo_directives: bool,
     functions: Functions,
     lanes: Option<usize>,
+    parameters: Parameters,
     /// The first misuse, reported by [`Builder::generate`].
     misuse: Option<String>,
 }
@@ -118,6 +121,7 @@ impl Default for Builder {
             cargo_directives: true,
             functions: Functions::Default,
             lanes: None,
+            parameters: Parameters::Constant,
             misuse: None,
         }
     }
@@ -174,6 +178,14 @@ impl Builder {
         self
     }
 
+    /// Every robot's inertial and drive parameters as a first argument
+    /// `params: &[T; NPARAMS]` of the functions that depend on them, instead of constants
+    /// (see [`Parameters::Runtime`]).
+    pub fn runtime_parameters(mut self) -> Self {
+        self.parameters = Parameters::Runtime;
+        self
+    }
+
     /// Which functions every module holds (by default all but the derivatives of robots over
     /// [`crate::generate::DERIVATIVES_MAX_DOF`] coordinates).
     pub fn functions(mut self, functions: Functions) -> Self {
@@ -222,6 +234,7 @@ impl Builder {
                 source: Some(shown(&input.path, root.as_deref())),
                 functions: self.functions.clone(),
                 lanes: self.lanes,
+                parameters: self.parameters,
             };
             let generated = self.source(&loaded.system, &options, &input.path)?;
             if self.cargo_directives {

@@ -39,6 +39,8 @@ pub mod build;
 pub mod describe;
 pub mod diag;
 pub mod generate;
+#[cfg(feature = "analysis")]
+pub mod identify;
 pub mod load;
 pub mod model;
 pub mod parallel;

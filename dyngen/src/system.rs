@@ -2,7 +2,7 @@
 //! loading takes a [`System`]; the two physics modules (`generate::robot` and
 //! `parallel::generate`) supply their rows of the one generation contract.
 
-use crate::generate::functions::{Functions, UnknownFunction};
+use crate::generate::functions::{Functions, Parameters, UnknownFunction};
 use crate::generate::trace::{Module, Traced};
 use crate::model::{JointKind, Robot};
 use crate::parallel::Mechanism;
@@ -60,15 +60,19 @@ impl System {
 
     /// Every function of the generated module (as [`Functions::Default`] picks them), traced.
     pub fn trace(&self) -> Vec<Traced> {
-        self.module(&Functions::Default)
+        self.module(&Functions::Default, Parameters::Constant)
             .map(|(m, _)| m.traced)
             .expect("the default functions exist")
     }
 
     /// The names of every function of the kind's contract (its rows), in module order.
     pub fn function_names(&self) -> Vec<&'static str> {
+        self.names_with(Parameters::Constant)
+    }
+
+    fn names_with(&self, parameters: Parameters) -> Vec<&'static str> {
         match self {
-            System::Robot(r) => crate::generate::robot::row_names(r),
+            System::Robot(r) => crate::generate::robot::row_names(r, parameters),
             System::Mechanism(_) => crate::parallel::generate::row_names(),
         }
     }
@@ -78,10 +82,12 @@ impl System {
     pub(crate) fn module(
         &self,
         functions: &Functions,
+        parameters: Parameters,
     ) -> Result<(Module, Option<String>), UnknownFunction> {
-        let (keep, warning) = functions.select(&self.function_names(), self.dof())?;
+        let (keep, warning) = functions.select(&self.names_with(parameters), self.dof())?;
         let module = match self {
-            System::Robot(r) => crate::generate::robot::module(r, &keep),
+            System::Robot(r) => crate::generate::robot::module(r, &keep, parameters),
+            // A mechanism has no run-time parameters (`generate` refuses to ask).
             System::Mechanism(m) => crate::parallel::generate::module(m, &keep),
         };
         Ok((module, warning))

@@ -14,6 +14,8 @@
 //   potential_energy            6     2     0     0     4     0
 //   inverse_dynamics_derivatives    47    28     0     0     4     0
 //   forward_dynamics_derivatives    78    53     2     1     4     0
+//   regressor                  19    15     1     0     4     0
+//   base_regressor             17    13     1     0     4     0
 //   frame_pose                  4     2     1     0     4     0
 //   frame_jacobian              0     0     1     0     2     0
 //   frame_velocity              2     1     1     0     2     0
@@ -64,6 +66,86 @@ pub mod planar_2r {
             }
         }
     }
+    /// Number of standard parameters: ten per body (`m, mx, my, mz, Ixx, Ixy, Iyy, Ixz,
+    /// Iyz, Izz`: mass, first moment, and rotational inertia about the body origin, in the
+    /// body frame), then each joint's viscous (`fv`) and Coulomb (`fc`) friction and
+    /// reflected rotor inertia (`Ia`) where the description has them, then the scale of
+    /// each constant force.
+    pub const NPARAMS: usize = 22;
+    /// The standard parameters' names, `link.Ixx`, `joint.fv`.
+    pub const PARAM_NAMES: [&str; NPARAMS] = [
+        "link1.m",
+        "link1.mx",
+        "link1.my",
+        "link1.mz",
+        "link1.Ixx",
+        "link1.Ixy",
+        "link1.Iyy",
+        "link1.Ixz",
+        "link1.Iyz",
+        "link1.Izz",
+        "link2.m",
+        "link2.mx",
+        "link2.my",
+        "link2.mz",
+        "link2.Ixx",
+        "link2.Ixy",
+        "link2.Iyy",
+        "link2.Ixz",
+        "link2.Iyz",
+        "link2.Izz",
+        "shoulder.Ia",
+        "elbow.Ia",
+    ];
+    /// Number of base parameters: the combinations of standard parameters that joint
+    /// torques identify.
+    pub const NBASE: usize = 7;
+    /// What each base parameter combines: `a.Ixx - a.Iyy + 0.09 b.m` is
+    /// `1 * a.Ixx - 1 * a.Iyy + 0.09 * b.m` of the standard parameters.
+    pub const BASE_PARAM_NAMES: [&str; NBASE] = [
+        "link1.Izz + link2.m + shoulder.Ia",
+        "link1.mx + link2.m",
+        "link1.my",
+        "link2.Izz",
+        "link2.mx",
+        "link2.my",
+        "elbow.Ia",
+    ];
+    /// The description's standard parameters, in the order of `PARAM_NAMES`.
+    pub const PARAMS: [f64; NPARAMS] = [
+        2.0,
+        1.0,
+        0.0,
+        0.0,
+        0.0004,
+        0.0,
+        0.6666666666666666,
+        0.0,
+        0.0,
+        0.6666666666666666,
+        1.5,
+        0.6000000000000001,
+        0.0,
+        0.0,
+        0.0003,
+        0.0,
+        0.32000000000000006,
+        0.0,
+        0.0,
+        0.32000000000000006,
+        0.25,
+        0.125,
+    ];
+    /// The description's base parameters, in the order of `BASE_PARAM_NAMES`.
+    pub const BASE_PARAMS: [f64; NBASE] = [
+        2.4166666666666674,
+        2.4999999999999996,
+        0.0,
+        0.32000000000000006,
+        0.6000000000000001,
+        0.0,
+        0.125,
+    ];
     /// The joint-space inertia matrix M(q), full and symmetric: links, payloads and reflected rotor inertia `n^2 I_r` (composite-rigid-body algorithm).
     ///
     /// Operations: 2 mul, 2 add, 0 neg, 0 div, 1 trig, 0 sqrt.
@@ -298,6 +380,108 @@ pub mod planar_2r {
         let x51 = x26 * x43;
         ([[x44, x45], [x46, x47]], [[x48, x49], [x50, x51]], [[x24, x27], [x27, x28]])
     }
+    /// The joint-torque regressor Y(q, qd, qdd): `inverse_dynamics(q, qd, qdd) = Y * PARAMS`, one column per standard parameter of `PARAM_NAMES`.
+    ///
+    /// Operations: 19 mul, 15 add, 1 neg, 0 div, 4 trig, 0 sqrt.
+    pub fn regressor(
+        q: &[f64; DOF],
+        qd: &[f64; DOF],
+        qdd: &[f64; DOF],
+    ) -> [[f64; NPARAMS]; DOF] {
+        let (s0, c0) = ::libm::sincos(q[0]);
+        let (s1, c1) = ::libm::sincos(q[1]);
+        let x1 = 9.81 * s0;
+        let x2 = 9.81 * c0;
+        let x3 = qd[0] * s1;
+        let x4 = qd[0] * c1;
+        let x5 = qd[0] + qd[1];
+        let x6 = qdd[0] + x2;
+        let x7 = qdd[0] + qdd[1];
+        let x8 = c1 * x1 + s1 * x6 + qd[1] * x4;
+        let x9 = -x1;
+        let x10 = x4 * x5;
+        let x11 = c1 * x6 - s1 * x1 - qd[1] * x3 + x3 * x5;
+        let x12 = s1 * (x8 - x10) + c1 * x11;
+        let x13 = x5 * x5;
+        let x14 = x11 + (c1 * x7 - s1 * x13);
+        let x15 = x10 - x8;
+        let x16 = x15 - (s1 * x7 + c1 * x13);
+        [
+            [
+                0.0,
+                x2,
+                x9,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                qdd[0],
+                x12,
+                x14,
+                x16,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                x7,
+                qdd[0],
+                0.0,
+            ],
+            [
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                x11,
+                x15,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                x7,
+                0.0,
+                qdd[1],
+            ],
+        ]
+    }
+    /// The base regressor Y_b(q, qd, qdd): the columns of `regressor` that are independent over all states, so that `inverse_dynamics(q, qd, qdd) = Y_b * BASE_PARAMS`; `BASE_PARAM_NAMES` says which standard parameters each base parameter combines.
+    ///
+    /// Operations: 17 mul, 13 add, 1 neg, 0 div, 4 trig, 0 sqrt.
+    pub fn base_regressor(
+        q: &[f64; DOF],
+        qd: &[f64; DOF],
+        qdd: &[f64; DOF],
+    ) -> [[f64; NBASE]; DOF] {
+        let (s0, c0) = ::libm::sincos(q[0]);
+        let (s1, c1) = ::libm::sincos(q[1]);
+        let x1 = 9.81 * s0;
+        let x2 = 9.81 * c0;
+        let x3 = qd[0] * s1;
+        let x4 = qd[0] * c1;
+        let x5 = qd[0] + qd[1];
+        let x6 = qdd[0] + x2;
+        let x7 = qdd[0] + qdd[1];
+        let x8 = -x1;
+        let x9 = x5 * x5;
+        let x10 = c1 * x6 - s1 * x1 - qd[1] * x3 + x3 * x5;
+        let x11 = x10 + (c1 * x7 - s1 * x9);
+        let x12 = x4 * x5 - (c1 * x1 + s1 * x6 + qd[1] * x4);
+        let x13 = x12 - (s1 * x7 + c1 * x9);
+        [[qdd[0], x2, x8, x7, x11, x13, 0.0], [0.0, 0.0, 0.0, x7, x10, x12, qdd[1]]]
+    }
     /// The pose of frame `f` in the root frame: its axes as the rows of a rotation matrix (root coordinates of the frame's x, y, z in columns), then its origin.
     ///
     /// Operations, for the costliest case (`Link2`): 4 mul, 2 add, 1 neg, 0 div, 4 trig, 0 sqrt.
@@ -376,7 +560,42 @@ pub mod planar_2r {
     }
     /// The same functions in single precision.
     pub mod f32 {
-        pub use super::{DOF, Frame};
+        pub use super::{DOF, Frame, NPARAMS, NBASE};
+        /// The description's standard parameters, in the order of `PARAM_NAMES`.
+        pub const PARAMS: [f32; NPARAMS] = [
+            2.0,
+            1.0,
+            0.0,
+            0.0,
+            0.0004,
+            0.0,
+            0.6666667,
+            0.0,
+            0.0,
+            0.6666667,
+            1.5,
+            0.6,
+            0.0,
+            0.0,
+            0.0003,
+            0.0,
+            0.32,
+            0.0,
+            0.0,
+            0.32,
+            0.25,
+            0.125,
+        ];
+        /// The description's base parameters, in the order of `BASE_PARAM_NAMES`.
+        pub const BASE_PARAMS: [f32; NBASE] = [
+            2.4166667,
+            2.5,
+            0.0,
+            0.32,
+            0.6,
+            0.0,
+            0.125,
+        ];
         /// The joint-space inertia matrix M(q), full and symmetric: links, payloads and reflected rotor inertia `n^2 I_r` (composite-rigid-body algorithm).
         ///
         /// Operations: 2 mul, 2 add, 0 neg, 0 div, 1 trig, 0 sqrt.
@@ -612,6 +831,108 @@ pub mod planar_2r {
                 [[x48, x49], [x50, x51]],
                 [[x24, x27], [x27, x28]],
             )
+        }
+        /// The joint-torque regressor Y(q, qd, qdd): `inverse_dynamics(q, qd, qdd) = Y * PARAMS`, one column per standard parameter of `PARAM_NAMES`.
+        ///
+        /// Operations: 19 mul, 15 add, 1 neg, 0 div, 4 trig, 0 sqrt.
+        pub fn regressor(
+            q: &[f32; DOF],
+            qd: &[f32; DOF],
+            qdd: &[f32; DOF],
+        ) -> [[f32; NPARAMS]; DOF] {
+            let (s0, c0) = ::libm::sincosf(q[0]);
+            let (s1, c1) = ::libm::sincosf(q[1]);
+            let x1 = 9.81 * s0;
+            let x2 = 9.81 * c0;
+            let x3 = qd[0] * s1;
+            let x4 = qd[0] * c1;
+            let x5 = qd[0] + qd[1];
+            let x6 = qdd[0] + x2;
+            let x7 = qdd[0] + qdd[1];
+            let x8 = c1 * x1 + s1 * x6 + qd[1] * x4;
+            let x9 = -x1;
+            let x10 = x4 * x5;
+            let x11 = c1 * x6 - s1 * x1 - qd[1] * x3 + x3 * x5;
+            let x12 = s1 * (x8 - x10) + c1 * x11;
+            let x13 = x5 * x5;
+            let x14 = x11 + (c1 * x7 - s1 * x13);
+            let x15 = x10 - x8;
+            let x16 = x15 - (s1 * x7 + c1 * x13);
+            [
+                [
+                    0.0,
+                    x2,
+                    x9,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    qdd[0],
+                    x12,
+                    x14,
+                    x16,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    x7,
+                    qdd[0],
+                    0.0,
+                ],
+                [
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    x11,
+                    x15,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    x7,
+                    0.0,
+                    qdd[1],
+                ],
+            ]
+        }
+        /// The base regressor Y_b(q, qd, qdd): the columns of `regressor` that are independent over all states, so that `inverse_dynamics(q, qd, qdd) = Y_b * BASE_PARAMS`; `BASE_PARAM_NAMES` says which standard parameters each base parameter combines.
+        ///
+        /// Operations: 17 mul, 13 add, 1 neg, 0 div, 4 trig, 0 sqrt.
+        pub fn base_regressor(
+            q: &[f32; DOF],
+            qd: &[f32; DOF],
+            qdd: &[f32; DOF],
+        ) -> [[f32; NBASE]; DOF] {
+            let (s0, c0) = ::libm::sincosf(q[0]);
+            let (s1, c1) = ::libm::sincosf(q[1]);
+            let x1 = 9.81 * s0;
+            let x2 = 9.81 * c0;
+            let x3 = qd[0] * s1;
+            let x4 = qd[0] * c1;
+            let x5 = qd[0] + qd[1];
+            let x6 = qdd[0] + x2;
+            let x7 = qdd[0] + qdd[1];
+            let x8 = -x1;
+            let x9 = x5 * x5;
+            let x10 = c1 * x6 - s1 * x1 - qd[1] * x3 + x3 * x5;
+            let x11 = x10 + (c1 * x7 - s1 * x9);
+            let x12 = x4 * x5 - (c1 * x1 + s1 * x6 + qd[1] * x4);
+            let x13 = x12 - (s1 * x7 + c1 * x9);
+            [[qdd[0], x2, x8, x7, x11, x13, 0.0], [0.0, 0.0, 0.0, x7, x10, x12, qdd[1]]]
         }
         /// The pose of frame `f` in the root frame: its axes as the rows of a rotation matrix (root coordinates of the frame's x, y, z in columns), then its origin.
         ///

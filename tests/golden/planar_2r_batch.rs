@@ -53,6 +53,62 @@ pub mod planar_2r_batch {
             }
         }
     }
+    /// Number of standard parameters: ten per body (`m, mx, my, mz, Ixx, Ixy, Iyy, Ixz,
+    /// Iyz, Izz`: mass, first moment, and rotational inertia about the body origin, in the
+    /// body frame), then each joint's viscous (`fv`) and Coulomb (`fc`) friction and
+    /// reflected rotor inertia (`Ia`) where the description has them, then the scale of
+    /// each constant force.
+    pub const NPARAMS: usize = 22;
+    /// The standard parameters' names, `link.Ixx`, `joint.fv`.
+    pub const PARAM_NAMES: [&str; NPARAMS] = [
+        "link1.m",
+        "link1.mx",
+        "link1.my",
+        "link1.mz",
+        "link1.Ixx",
+        "link1.Ixy",
+        "link1.Iyy",
+        "link1.Ixz",
+        "link1.Iyz",
+        "link1.Izz",
+        "link2.m",
+        "link2.mx",
+        "link2.my",
+        "link2.mz",
+        "link2.Ixx",
+        "link2.Ixy",
+        "link2.Iyy",
+        "link2.Ixz",
+        "link2.Iyz",
+        "link2.Izz",
+        "shoulder.Ia",
+        "elbow.Ia",
+    ];
+    /// The description's standard parameters, in the order of `PARAM_NAMES`.
+    pub const PARAMS: [f64; NPARAMS] = [
+        2.0,
+        1.0,
+        0.0,
+        0.0,
+        0.0004,
+        0.0,
+        0.6666666666666666,
+        0.0,
+        0.0,
+        0.6666666666666666,
+        1.5,
+        0.6000000000000001,
+        0.0,
+        0.0,
+        0.0003,
+        0.0,
+        0.32000000000000006,
+        0.0,
+        0.0,
+        0.32000000000000006,
+        0.25,
+        0.125,
+    ];
     /// The joint-space inertia matrix M(q), full and symmetric: links, payloads and reflected rotor inertia `n^2 I_r` (composite-rigid-body algorithm).
     ///
     /// Operations: 2 mul, 2 add, 0 neg, 0 div, 1 trig, 0 sqrt.

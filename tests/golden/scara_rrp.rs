@@ -14,6 +14,8 @@
 //   potential_energy            1     0     0     0     0     0
 //   inverse_dynamics_derivatives    60    40     0     0     2     0
 //   forward_dynamics_derivatives    99    71     1     1     2     0
+//   regressor                  28    24     0     0     2     0
+//   base_regressor             24    17     0     0     2     0
 //   frame_pose                  8     4     1     0     4     0
 //   frame_jacobian              8     6     1     0     4     0
 //   frame_velocity             12     9     1     0     4     0
@@ -74,6 +76,128 @@ pub mod scara_rrp {
             }
         }
     }
+    /// Number of standard parameters: ten per body (`m, mx, my, mz, Ixx, Ixy, Iyy, Ixz,
+    /// Iyz, Izz`: mass, first moment, and rotational inertia about the body origin, in the
+    /// body frame), then each joint's viscous (`fv`) and Coulomb (`fc`) friction and
+    /// reflected rotor inertia (`Ia`) where the description has them, then the scale of
+    /// each constant force.
+    pub const NPARAMS: usize = 38;
+    /// The standard parameters' names, `link.Ixx`, `joint.fv`.
+    pub const PARAM_NAMES: [&str; NPARAMS] = [
+        "bar1.m",
+        "bar1.mx",
+        "bar1.my",
+        "bar1.mz",
+        "bar1.Ixx",
+        "bar1.Ixy",
+        "bar1.Iyy",
+        "bar1.Ixz",
+        "bar1.Iyz",
+        "bar1.Izz",
+        "bar2.m",
+        "bar2.mx",
+        "bar2.my",
+        "bar2.mz",
+        "bar2.Ixx",
+        "bar2.Ixy",
+        "bar2.Iyy",
+        "bar2.Ixz",
+        "bar2.Iyz",
+        "bar2.Izz",
+        "quill.m",
+        "quill.mx",
+        "quill.my",
+        "quill.mz",
+        "quill.Ixx",
+        "quill.Ixy",
+        "quill.Iyy",
+        "quill.Ixz",
+        "quill.Iyz",
+        "quill.Izz",
+        "joint1.fv",
+        "joint1.fc",
+        "joint1.Ia",
+        "joint2.fv",
+        "joint2.fc",
+        "joint2.Ia",
+        "joint3.fv",
+        "joint3.fc",
+    ];
+    /// Number of base parameters: the combinations of standard parameters that joint
+    /// torques identify.
+    pub const NBASE: usize = 12;
+    /// What each base parameter combines: `a.Ixx - a.Iyy + 0.09 b.m` is
+    /// `1 * a.Ixx - 1 * a.Iyy + 0.09 * b.m` of the standard parameters.
+    pub const BASE_PARAM_NAMES: [&str; NBASE] = [
+        "bar1.Izz + 0.16 bar2.m + joint1.Ia",
+        "bar2.Izz + 0.8 quill.mx + quill.Izz",
+        "bar2.mx + quill.mx",
+        "bar2.my + quill.my",
+        "quill.m",
+        "joint1.fv",
+        "joint1.fc",
+        "joint2.fv",
+        "joint2.fc",
+        "joint2.Ia",
+        "joint3.fv",
+        "joint3.fc",
+    ];
+    /// The description's standard parameters, in the order of `PARAM_NAMES`.
+    pub const PARAMS: [f64; NPARAMS] = [
+        6.0,
+        1.4,
+        0.0,
+        0.0,
+        0.02,
+        0.0,
+        1.26,
+        0.0,
+        0.0,
+        1.26,
+        11.0,
+        2.65,
+        0.0,
+        0.0,
+        0.04,
+        0.0,
+        0.96625,
+        0.0,
+        0.0,
+        0.96625,
+        1.15,
+        0.0,
+        0.0,
+        0.0,
+        0.4,
+        0.0,
+        0.4,
+        0.0,
+        0.0,
+        0.76,
+        2.0,
+        3.0,
+        4.5,
+        1.5,
+        2.0,
+        5.445,
+        60.0,
+        10.0,
+    ];
+    /// The description's base parameters, in the order of `BASE_PARAM_NAMES`.
+    pub const BASE_PARAMS: [f64; NBASE] = [
+        7.52,
+        1.7262499999999998,
+        2.65,
+        0.0,
+        1.15,
+        2.0,
+        3.0,
+        1.5,
+        2.0,
+        5.445,
+        60.0,
+        10.0,
+    ];
     /// The joint-space inertia matrix M(q), full and symmetric: links, payloads and reflected rotor inertia `n^2 I_r` (composite-rigid-body algorithm).
     ///
     /// Operations: 2 mul, 2 add, 0 neg, 0 div, 1 trig, 0 sqrt.
@@ -356,6 +480,206 @@ pub mod scara_rrp {
             [[x25, x28, 0.0], [x28, x29, 0.0], [0.0, 0.0, 0.8695652173913044]],
         )
     }
+    /// The joint-torque regressor Y(q, qd, qdd): `inverse_dynamics(q, qd, qdd) = Y * PARAMS`, one column per standard parameter of `PARAM_NAMES`.
+    ///
+    /// Operations: 28 mul, 24 add, 0 neg, 0 div, 2 trig, 0 sqrt, 3 sign.
+    pub fn regressor(
+        q: &[f64; DOF],
+        qd: &[f64; DOF],
+        qdd: &[f64; DOF],
+    ) -> [[f64; NPARAMS]; DOF] {
+        let (s1, c1) = ::libm::sincos(q[1]);
+        let x1 = 0.4 * qd[0];
+        let x2 = s1 * x1;
+        let x3 = c1 * x1;
+        let x4 = qd[0] + qd[1];
+        let x5 = 0.4 * qdd[0];
+        let x6 = qdd[0] + qdd[1];
+        let x7 = s1 * x5 + qd[1] * x3;
+        let x8 = c1 * x5 - qd[1] * x2;
+        let x9 = 0.4 * x6;
+        let x10 = qdd[2] + 9.81;
+        let x11 = sign(qd[0]);
+        let x12 = sign(qd[1]);
+        let x13 = sign(qd[2]);
+        let x14 = x3 * x4;
+        let x15 = x2 * x4;
+        let x16 = x8 + x15;
+        let x17 = 0.4 * (s1 * (x7 - x14) + c1 * x16);
+        let x18 = x4 * x4;
+        let x19 = 0.4 * (c1 * x6 - s1 * x18);
+        let x20 = x16 + x19;
+        let x21 = x14 - x7;
+        let x22 = 0.4 * (s1 * x6 + c1 * x18);
+        let x23 = x21 - x22;
+        let x24 = x4 * (x3 + 0.4 * x4);
+        let x25 = x8 + x9 + x15;
+        let x26 = 0.4 * x25;
+        let x27 = x26 + 0.4 * (s1 * (x7 - x24) + c1 * x25);
+        let x28 = x9 + x25;
+        let x29 = x19 + x28;
+        let x30 = x24 - x7 - 0.4 * x18;
+        let x31 = x30 - x22;
+        [
+            [
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                qdd[0],
+                x17,
+                x20,
+                x23,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                x6,
+                x27,
+                x29,
+                x31,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                x6,
+                qd[0],
+                x11,
+                qdd[0],
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+            ],
+            [
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                x16,
+                x21,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                x6,
+                x26,
+                x28,
+                x30,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                x6,
+                0.0,
+                0.0,
+                0.0,
+                qd[1],
+                x12,
+                qdd[1],
+                0.0,
+                0.0,
+            ],
+            [
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                x10,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                qd[2],
+                x13,
+            ],
+        ]
+    }
+    /// The base regressor Y_b(q, qd, qdd): the columns of `regressor` that are independent over all states, so that `inverse_dynamics(q, qd, qdd) = Y_b * BASE_PARAMS`; `BASE_PARAM_NAMES` says which standard parameters each base parameter combines.
+    ///
+    /// Operations: 24 mul, 17 add, 0 neg, 0 div, 2 trig, 0 sqrt, 3 sign.
+    pub fn base_regressor(
+        q: &[f64; DOF],
+        qd: &[f64; DOF],
+        qdd: &[f64; DOF],
+    ) -> [[f64; NBASE]; DOF] {
+        let (s1, c1) = ::libm::sincos(q[1]);
+        let x1 = 0.4 * qd[0];
+        let x2 = s1 * x1;
+        let x3 = c1 * x1;
+        let x4 = qd[0] + qd[1];
+        let x5 = 0.4 * qdd[0];
+        let x6 = qdd[0] + qdd[1];
+        let x7 = s1 * x5 + qd[1] * x3;
+        let x8 = c1 * x5 - qd[1] * x2;
+        let x9 = qdd[2] + 9.81;
+        let x10 = sign(qd[0]);
+        let x11 = sign(qd[1]);
+        let x12 = sign(qd[2]);
+        let x13 = x2 * x4;
+        let x14 = x4 * x4;
+        let x15 = x8 + x13;
+        let x16 = x15 + 0.4 * (c1 * x6 - s1 * x14);
+        let x17 = x3 * x4 - x7;
+        let x18 = x17 - 0.4 * (s1 * x6 + c1 * x14);
+        let x19 = x8 + 0.4 * x6 + x13;
+        let x20 = 0.4 * x19;
+        let x21 = 0.4 * (s1 * (x7 - x4 * (x3 + 0.4 * x4)) + c1 * x19);
+        let x22 = x20 + x21;
+        [
+            [qdd[0], x6, x16, x18, x22, qd[0], x10, 0.0, 0.0, 0.0, 0.0, 0.0],
+            [0.0, x6, x15, x17, x20, 0.0, 0.0, qd[1], x11, qdd[1], 0.0, 0.0],
+            [0.0, 0.0, 0.0, 0.0, x9, 0.0, 0.0, 0.0, 0.0, 0.0, qd[2], x12],
+        ]
+    }
     /// The pose of frame `f` in the root frame: its axes as the rows of a rotation matrix (root coordinates of the frame's x, y, z in columns), then its origin.
     ///
     /// Operations, for the costliest case (`Quill`): 8 mul, 4 add, 1 neg, 0 div, 4 trig, 0 sqrt.
@@ -514,7 +838,63 @@ pub mod scara_rrp {
     }
     /// The same functions in single precision.
     pub mod f32 {
-        pub use super::{DOF, Frame};
+        pub use super::{DOF, Frame, NPARAMS, NBASE};
+        /// The description's standard parameters, in the order of `PARAM_NAMES`.
+        pub const PARAMS: [f32; NPARAMS] = [
+            6.0,
+            1.4,
+            0.0,
+            0.0,
+            0.02,
+            0.0,
+            1.26,
+            0.0,
+            0.0,
+            1.26,
+            11.0,
+            2.65,
+            0.0,
+            0.0,
+            0.04,
+            0.0,
+            0.96625,
+            0.0,
+            0.0,
+            0.96625,
+            1.15,
+            0.0,
+            0.0,
+            0.0,
+            0.4,
+            0.0,
+            0.4,
+            0.0,
+            0.0,
+            0.76,
+            2.0,
+            3.0,
+            4.5,
+            1.5,
+            2.0,
+            5.445,
+            60.0,
+            10.0,
+        ];
+        /// The description's base parameters, in the order of `BASE_PARAM_NAMES`.
+        pub const BASE_PARAMS: [f32; NBASE] = [
+            7.52,
+            1.72625,
+            2.65,
+            0.0,
+            1.15,
+            2.0,
+            3.0,
+            1.5,
+            2.0,
+            5.445,
+            60.0,
+            10.0,
+        ];
         /// The joint-space inertia matrix M(q), full and symmetric: links, payloads and reflected rotor inertia `n^2 I_r` (composite-rigid-body algorithm).
         ///
         /// Operations: 2 mul, 2 add, 0 neg, 0 div, 1 trig, 0 sqrt.
@@ -800,6 +1180,206 @@ pub mod scara_rrp {
                 [[x53, x54, 0.0], [x55, x56, 0.0], [0.0, 0.0, -52.173912]],
                 [[x25, x28, 0.0], [x28, x29, 0.0], [0.0, 0.0, 0.8695652]],
             )
+        }
+        /// The joint-torque regressor Y(q, qd, qdd): `inverse_dynamics(q, qd, qdd) = Y * PARAMS`, one column per standard parameter of `PARAM_NAMES`.
+        ///
+        /// Operations: 28 mul, 24 add, 0 neg, 0 div, 2 trig, 0 sqrt, 3 sign.
+        pub fn regressor(
+            q: &[f32; DOF],
+            qd: &[f32; DOF],
+            qdd: &[f32; DOF],
+        ) -> [[f32; NPARAMS]; DOF] {
+            let (s1, c1) = ::libm::sincosf(q[1]);
+            let x1 = 0.4 * qd[0];
+            let x2 = s1 * x1;
+            let x3 = c1 * x1;
+            let x4 = qd[0] + qd[1];
+            let x5 = 0.4 * qdd[0];
+            let x6 = qdd[0] + qdd[1];
+            let x7 = s1 * x5 + qd[1] * x3;
+            let x8 = c1 * x5 - qd[1] * x2;
+            let x9 = 0.4 * x6;
+            let x10 = qdd[2] + 9.81;
+            let x11 = sign(qd[0]);
+            let x12 = sign(qd[1]);
+            let x13 = sign(qd[2]);
+            let x14 = x3 * x4;
+            let x15 = x2 * x4;
+            let x16 = x8 + x15;
+            let x17 = 0.4 * (s1 * (x7 - x14) + c1 * x16);
+            let x18 = x4 * x4;
+            let x19 = 0.4 * (c1 * x6 - s1 * x18);
+            let x20 = x16 + x19;
+            let x21 = x14 - x7;
+            let x22 = 0.4 * (s1 * x6 + c1 * x18);
+            let x23 = x21 - x22;
+            let x24 = x4 * (x3 + 0.4 * x4);
+            let x25 = x8 + x9 + x15;
+            let x26 = 0.4 * x25;
+            let x27 = x26 + 0.4 * (s1 * (x7 - x24) + c1 * x25);
+            let x28 = x9 + x25;
+            let x29 = x19 + x28;
+            let x30 = x24 - x7 - 0.4 * x18;
+            let x31 = x30 - x22;
+            [
+                [
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    qdd[0],
+                    x17,
+                    x20,
+                    x23,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    x6,
+                    x27,
+                    x29,
+                    x31,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    x6,
+                    qd[0],
+                    x11,
+                    qdd[0],
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                ],
+                [
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    x16,
+                    x21,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    x6,
+                    x26,
+                    x28,
+                    x30,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    x6,
+                    0.0,
+                    0.0,
+                    0.0,
+                    qd[1],
+                    x12,
+                    qdd[1],
+                    0.0,
+                    0.0,
+                ],
+                [
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    x10,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    qd[2],
+                    x13,
+                ],
+            ]
+        }
+        /// The base regressor Y_b(q, qd, qdd): the columns of `regressor` that are independent over all states, so that `inverse_dynamics(q, qd, qdd) = Y_b * BASE_PARAMS`; `BASE_PARAM_NAMES` says which standard parameters each base parameter combines.
+        ///
+        /// Operations: 24 mul, 17 add, 0 neg, 0 div, 2 trig, 0 sqrt, 3 sign.
+        pub fn base_regressor(
+            q: &[f32; DOF],
+            qd: &[f32; DOF],
+            qdd: &[f32; DOF],
+        ) -> [[f32; NBASE]; DOF] {
+            let (s1, c1) = ::libm::sincosf(q[1]);
+            let x1 = 0.4 * qd[0];
+            let x2 = s1 * x1;
+            let x3 = c1 * x1;
+            let x4 = qd[0] + qd[1];
+            let x5 = 0.4 * qdd[0];
+            let x6 = qdd[0] + qdd[1];
+            let x7 = s1 * x5 + qd[1] * x3;
+            let x8 = c1 * x5 - qd[1] * x2;
+            let x9 = qdd[2] + 9.81;
+            let x10 = sign(qd[0]);
+            let x11 = sign(qd[1]);
+            let x12 = sign(qd[2]);
+            let x13 = x2 * x4;
+            let x14 = x4 * x4;
+            let x15 = x8 + x13;
+            let x16 = x15 + 0.4 * (c1 * x6 - s1 * x14);
+            let x17 = x3 * x4 - x7;
+            let x18 = x17 - 0.4 * (s1 * x6 + c1 * x14);
+            let x19 = x8 + 0.4 * x6 + x13;
+            let x20 = 0.4 * x19;
+            let x21 = 0.4 * (s1 * (x7 - x4 * (x3 + 0.4 * x4)) + c1 * x19);
+            let x22 = x20 + x21;
+            [
+                [qdd[0], x6, x16, x18, x22, qd[0], x10, 0.0, 0.0, 0.0, 0.0, 0.0],
+                [0.0, x6, x15, x17, x20, 0.0, 0.0, qd[1], x11, qdd[1], 0.0, 0.0],
+                [0.0, 0.0, 0.0, 0.0, x9, 0.0, 0.0, 0.0, 0.0, 0.0, qd[2], x12],
+            ]
         }
         /// The pose of frame `f` in the root frame: its axes as the rows of a rotation matrix (root coordinates of the frame's x, y, z in columns), then its origin.
         ///

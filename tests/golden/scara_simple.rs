@@ -14,6 +14,8 @@
 //   potential_energy            0     0     0     0     0     0
 //   inverse_dynamics_derivatives    36    20     0     0     2     0
 //   forward_dynamics_derivatives    64    38     2     1     2     0
+//   regressor                  20    12     0     0     2     0
+//   base_regressor             17    10     0     0     2     0
 //   frame_pose                  6     2     1     0     4     0
 //   frame_jacobian              2     0     1     0     2     0
 //   frame_velocity              4     1     1     0     2     0
@@ -64,6 +66,82 @@ pub mod scara_simple {
             }
         }
     }
+    /// Number of standard parameters: ten per body (`m, mx, my, mz, Ixx, Ixy, Iyy, Ixz,
+    /// Iyz, Izz`: mass, first moment, and rotational inertia about the body origin, in the
+    /// body frame), then each joint's viscous (`fv`) and Coulomb (`fc`) friction and
+    /// reflected rotor inertia (`Ia`) where the description has them, then the scale of
+    /// each constant force.
+    pub const NPARAMS: usize = 22;
+    /// The standard parameters' names, `link.Ixx`, `joint.fv`.
+    pub const PARAM_NAMES: [&str; NPARAMS] = [
+        "bar1.m",
+        "bar1.mx",
+        "bar1.my",
+        "bar1.mz",
+        "bar1.Ixx",
+        "bar1.Ixy",
+        "bar1.Iyy",
+        "bar1.Ixz",
+        "bar1.Iyz",
+        "bar1.Izz",
+        "bar2.m",
+        "bar2.mx",
+        "bar2.my",
+        "bar2.mz",
+        "bar2.Ixx",
+        "bar2.Ixy",
+        "bar2.Iyy",
+        "bar2.Ixz",
+        "bar2.Iyz",
+        "bar2.Izz",
+        "joint1.Ia",
+        "joint2.Ia",
+    ];
+    /// Number of base parameters: the combinations of standard parameters that joint
+    /// torques identify.
+    pub const NBASE: usize = 5;
+    /// What each base parameter combines: `a.Ixx - a.Iyy + 0.09 b.m` is
+    /// `1 * a.Ixx - 1 * a.Iyy + 0.09 * b.m` of the standard parameters.
+    pub const BASE_PARAM_NAMES: [&str; NBASE] = [
+        "bar1.Izz + 0.16 bar2.m + joint1.Ia",
+        "bar2.Izz",
+        "bar2.mx",
+        "bar2.my",
+        "joint2.Ia",
+    ];
+    /// The description's standard parameters, in the order of `PARAM_NAMES`.
+    pub const PARAMS: [f64; NPARAMS] = [
+        6.0,
+        1.4,
+        0.0,
+        0.0,
+        0.02,
+        0.0,
+        1.26,
+        0.0,
+        0.0,
+        1.26,
+        12.15,
+        2.73375,
+        0.0,
+        0.0,
+        0.05,
+        0.0,
+        1.0150937500000001,
+        0.0,
+        0.0,
+        1.0150937500000001,
+        4.5,
+        5.445,
+    ];
+    /// The description's base parameters, in the order of `BASE_PARAM_NAMES`.
+    pub const BASE_PARAMS: [f64; NBASE] = [
+        7.704,
+        1.0150937500000001,
+        2.73375,
+        0.0,
+        5.445,
+    ];
     /// The joint-space inertia matrix M(q), full and symmetric: links, payloads and reflected rotor inertia `n^2 I_r` (composite-rigid-body algorithm).
     ///
     /// Operations: 2 mul, 2 add, 0 neg, 0 div, 1 trig, 0 sqrt.
@@ -273,6 +351,102 @@ pub mod scara_simple {
         let x39 = x20 * x33;
         ([[0.0, x34], [0.0, x35]], [[x36, x37], [x38, x39]], [[x18, x21], [x21, x22]])
     }
+    /// The joint-torque regressor Y(q, qd, qdd): `inverse_dynamics(q, qd, qdd) = Y * PARAMS`, one column per standard parameter of `PARAM_NAMES`.
+    ///
+    /// Operations: 20 mul, 12 add, 0 neg, 0 div, 2 trig, 0 sqrt.
+    pub fn regressor(
+        q: &[f64; DOF],
+        qd: &[f64; DOF],
+        qdd: &[f64; DOF],
+    ) -> [[f64; NPARAMS]; DOF] {
+        let (s1, c1) = ::libm::sincos(q[1]);
+        let x1 = 0.4 * qd[0];
+        let x2 = s1 * x1;
+        let x3 = c1 * x1;
+        let x4 = qd[0] + qd[1];
+        let x5 = 0.4 * qdd[0];
+        let x6 = qdd[0] + qdd[1];
+        let x7 = s1 * x5 + qd[1] * x3;
+        let x8 = x3 * x4;
+        let x9 = c1 * x5 - qd[1] * x2 + x2 * x4;
+        let x10 = 0.4 * (s1 * (x7 - x8) + c1 * x9);
+        let x11 = x4 * x4;
+        let x12 = x9 + 0.4 * (c1 * x6 - s1 * x11);
+        let x13 = x8 - x7;
+        let x14 = x13 - 0.4 * (s1 * x6 + c1 * x11);
+        [
+            [
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                qdd[0],
+                x10,
+                x12,
+                x14,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                x6,
+                qdd[0],
+                0.0,
+            ],
+            [
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                x9,
+                x13,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                x6,
+                0.0,
+                qdd[1],
+            ],
+        ]
+    }
+    /// The base regressor Y_b(q, qd, qdd): the columns of `regressor` that are independent over all states, so that `inverse_dynamics(q, qd, qdd) = Y_b * BASE_PARAMS`; `BASE_PARAM_NAMES` says which standard parameters each base parameter combines.
+    ///
+    /// Operations: 17 mul, 10 add, 0 neg, 0 div, 2 trig, 0 sqrt.
+    pub fn base_regressor(
+        q: &[f64; DOF],
+        qd: &[f64; DOF],
+        qdd: &[f64; DOF],
+    ) -> [[f64; NBASE]; DOF] {
+        let (s1, c1) = ::libm::sincos(q[1]);
+        let x1 = 0.4 * qd[0];
+        let x2 = s1 * x1;
+        let x3 = c1 * x1;
+        let x4 = qd[0] + qd[1];
+        let x5 = 0.4 * qdd[0];
+        let x6 = qdd[0] + qdd[1];
+        let x7 = x4 * x4;
+        let x8 = c1 * x5 - qd[1] * x2 + x2 * x4;
+        let x9 = x8 + 0.4 * (c1 * x6 - s1 * x7);
+        let x10 = x3 * x4 - (s1 * x5 + qd[1] * x3);
+        let x11 = x10 - 0.4 * (s1 * x6 + c1 * x7);
+        [[qdd[0], x6, x9, x11, 0.0], [0.0, x6, x8, x10, qdd[1]]]
+    }
     /// The pose of frame `f` in the root frame: its axes as the rows of a rotation matrix (root coordinates of the frame's x, y, z in columns), then its origin.
     ///
     /// Operations, for the costliest case (`Bar2`): 6 mul, 2 add, 1 neg, 0 div, 4 trig, 0 sqrt.
@@ -354,7 +528,34 @@ pub mod scara_simple {
     }
     /// The same functions in single precision.
     pub mod f32 {
-        pub use super::{DOF, Frame};
+        pub use super::{DOF, Frame, NPARAMS, NBASE};
+        /// The description's standard parameters, in the order of `PARAM_NAMES`.
+        pub const PARAMS: [f32; NPARAMS] = [
+            6.0,
+            1.4,
+            0.0,
+            0.0,
+            0.02,
+            0.0,
+            1.26,
+            0.0,
+            0.0,
+            1.26,
+            12.15,
+            2.73375,
+            0.0,
+            0.0,
+            0.05,
+            0.0,
+            1.0150938,
+            0.0,
+            0.0,
+            1.0150938,
+            4.5,
+            5.445,
+        ];
+        /// The description's base parameters, in the order of `BASE_PARAM_NAMES`.
+        pub const BASE_PARAMS: [f32; NBASE] = [7.704, 1.0150938, 2.73375, 0.0, 5.445];
         /// The joint-space inertia matrix M(q), full and symmetric: links, payloads and reflected rotor inertia `n^2 I_r` (composite-rigid-body algorithm).
         ///
         /// Operations: 2 mul, 2 add, 0 neg, 0 div, 1 trig, 0 sqrt.
@@ -570,6 +771,102 @@ pub mod scara_simple {
                 [[x36, x37], [x38, x39]],
                 [[x18, x21], [x21, x22]],
             )
+        }
+        /// The joint-torque regressor Y(q, qd, qdd): `inverse_dynamics(q, qd, qdd) = Y * PARAMS`, one column per standard parameter of `PARAM_NAMES`.
+        ///
+        /// Operations: 20 mul, 12 add, 0 neg, 0 div, 2 trig, 0 sqrt.
+        pub fn regressor(
+            q: &[f32; DOF],
+            qd: &[f32; DOF],
+            qdd: &[f32; DOF],
+        ) -> [[f32; NPARAMS]; DOF] {
+            let (s1, c1) = ::libm::sincosf(q[1]);
+            let x1 = 0.4 * qd[0];
+            let x2 = s1 * x1;
+            let x3 = c1 * x1;
+            let x4 = qd[0] + qd[1];
+            let x5 = 0.4 * qdd[0];
+            let x6 = qdd[0] + qdd[1];
+            let x7 = s1 * x5 + qd[1] * x3;
+            let x8 = x3 * x4;
+            let x9 = c1 * x5 - qd[1] * x2 + x2 * x4;
+            let x10 = 0.4 * (s1 * (x7 - x8) + c1 * x9);
+            let x11 = x4 * x4;
+            let x12 = x9 + 0.4 * (c1 * x6 - s1 * x11);
+            let x13 = x8 - x7;
+            let x14 = x13 - 0.4 * (s1 * x6 + c1 * x11);
+            [
+                [
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    qdd[0],
+                    x10,
+                    x12,
+                    x14,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    x6,
+                    qdd[0],
+                    0.0,
+                ],
+                [
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    x9,
+                    x13,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    x6,
+                    0.0,
+                    qdd[1],
+                ],
+            ]
+        }
+        /// The base regressor Y_b(q, qd, qdd): the columns of `regressor` that are independent over all states, so that `inverse_dynamics(q, qd, qdd) = Y_b * BASE_PARAMS`; `BASE_PARAM_NAMES` says which standard parameters each base parameter combines.
+        ///
+        /// Operations: 17 mul, 10 add, 0 neg, 0 div, 2 trig, 0 sqrt.
+        pub fn base_regressor(
+            q: &[f32; DOF],
+            qd: &[f32; DOF],
+            qdd: &[f32; DOF],
+        ) -> [[f32; NBASE]; DOF] {
+            let (s1, c1) = ::libm::sincosf(q[1]);
+            let x1 = 0.4 * qd[0];
+            let x2 = s1 * x1;
+            let x3 = c1 * x1;
+            let x4 = qd[0] + qd[1];
+            let x5 = 0.4 * qdd[0];
+            let x6 = qdd[0] + qdd[1];
+            let x7 = x4 * x4;
+            let x8 = c1 * x5 - qd[1] * x2 + x2 * x4;
+            let x9 = x8 + 0.4 * (c1 * x6 - s1 * x7);
+            let x10 = x3 * x4 - (s1 * x5 + qd[1] * x3);
+            let x11 = x10 - 0.4 * (s1 * x6 + c1 * x7);
+            [[qdd[0], x6, x9, x11, 0.0], [0.0, x6, x8, x10, qdd[1]]]
         }
         /// The pose of frame `f` in the root frame: its axes as the rows of a rotation matrix (root coordinates of the frame's x, y, z in columns), then its origin.
         ///

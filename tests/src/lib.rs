@@ -3,6 +3,7 @@
 pub use dyngen::random::{Rng, random_robot_toml};
 
 use dyngen::generate::Traced;
+use dyngen::model::Drive;
 use dyngen::parallel::Mechanism;
 use dyngen::{Robot, System};
 use std::path::Path;
@@ -92,4 +93,105 @@ pub fn call(
         })
         .collect();
     t.call(&args).expect("a robot's functions have no guards")
+}
+
+/// The standard parameters as the tests read them off the IR, independently of
+/// `algo::parameters`: for each body
+/// `[m, m c, I about the body origin (xx, xy, yy, xz, yz, zz)]`, then each joint's nonzero
+/// `fv`, `fc`, `Ia`, then one scale per constant force.
+pub fn standard(robot: &Robot) -> Vec<(String, f64)> {
+    let mut out = Vec::new();
+    for j in &robot.joints {
+        let (m, c, ic) = (j.body.mass, j.body.com, j.body.inertia);
+        let cc = c[0] * c[0] + c[1] * c[1] + c[2] * c[2];
+        let io = |a: usize, b: usize| ic[a][b] + m * (if a == b { cc } else { 0.0 } - c[a] * c[b]);
+        let values = [
+            m,
+            m * c[0],
+            m * c[1],
+            m * c[2],
+            io(0, 0),
+            io(0, 1),
+            io(1, 1),
+            io(0, 2),
+            io(1, 2),
+            io(2, 2),
+        ];
+        for (name, v) in [
+            "m", "mx", "my", "mz", "Ixx", "Ixy", "Iyy", "Ixz", "Iyz", "Izz",
+        ]
+        .iter()
+        .zip(values)
+        {
+            out.push((format!("{}.{name}", j.link), v));
+        }
+    }
+    for j in &robot.joints {
+        let a = &j.actuator;
+        for (name, v) in [
+            ("fv", a.viscous),
+            ("fc", a.coulomb),
+            ("Ia", a.reflected_inertia()),
+        ] {
+            if v != 0.0 {
+                out.push((format!("{}.{name}", j.name), v));
+            }
+        }
+    }
+    for (k, f) in robot.forces.iter().enumerate() {
+        out.push((format!("{}.force{k}", robot.joints[f.joint].link), 1.0));
+    }
+    out
+}
+
+/// `robot` with the standard parameters `p` (a massless body must have no first moment).
+pub fn with_parameters(robot: &Robot, p: &[f64]) -> Robot {
+    let mut out = robot.clone();
+    let mut k = 10 * robot.dof();
+    for (i, j) in out.joints.iter_mut().enumerate() {
+        let b = &p[10 * i..10 * i + 10];
+        let m = b[0];
+        // A massless body has no first moment either: its inertia is about any point.
+        let c = if m == 0.0 {
+            [0.0; 3]
+        } else {
+            [b[1] / m, b[2] / m, b[3] / m]
+        };
+        let cc = c[0] * c[0] + c[1] * c[1] + c[2] * c[2];
+        let io = [[b[4], b[5], b[7]], [b[5], b[6], b[8]], [b[7], b[8], b[9]]];
+        j.body.mass = m;
+        j.body.com = c;
+        j.body.inertia = std::array::from_fn(|x| {
+            std::array::from_fn(|y| io[x][y] - m * (if x == y { cc } else { 0.0 } - c[x] * c[y]))
+        });
+    }
+    for j in out.joints.iter_mut() {
+        let a = &mut j.actuator;
+        if a.viscous != 0.0 {
+            a.viscous = p[k];
+            k += 1;
+        }
+        if a.coulomb != 0.0 {
+            a.coulomb = p[k];
+            k += 1;
+        }
+        if a.reflected_inertia() != 0.0 {
+            let piston = match &mut a.drive {
+                Drive::Hydraulic { piston_mass, .. } => piston_mass,
+                _ => &mut 0.0,
+            };
+            if a.gear_ratio != 0.0 && a.rotor_inertia != 0.0 {
+                a.rotor_inertia = (p[k] - *piston) / (a.gear_ratio * a.gear_ratio);
+            } else {
+                *piston = p[k];
+            }
+            k += 1;
+        }
+    }
+    for f in out.forces.iter_mut() {
+        f.force = f.force.map(|x| x * p[k]);
+        k += 1;
+    }
+    assert_eq!(k, p.len());
+    out
 }

@@ -179,7 +179,20 @@ fn only_computes(file: &str, code: &str) {
         .iter()
         .map(|r| r.name)
         .collect();
-    allowed.extend(["DOF", "JOINT_NAMES", "joint", "NFRAMES", "Frame", "sign"]);
+    allowed.extend([
+        "DOF",
+        "JOINT_NAMES",
+        "joint",
+        "NFRAMES",
+        "Frame",
+        "sign",
+        "NPARAMS",
+        "PARAM_NAMES",
+        "PARAMS",
+        "NBASE",
+        "BASE_PARAM_NAMES",
+        "BASE_PARAMS",
+    ]);
     for item in &module.content.as_ref().expect("inline module").1 {
         let name = match item {
             syn::Item::Const(c) => c.ident.to_string(),

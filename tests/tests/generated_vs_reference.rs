@@ -36,6 +36,9 @@ pub struct Compiled {
     /// `(dtau/dq, dtau/dqd)` at `(q, qd, qdd)`, or with `true` `(dqdd/dq, dqdd/dqd, M^-1)`
     /// at `(q, qd, tau)`; random robots leave them out.
     derivatives: Option<Derivatives>,
+    /// `Y * PARAMS` then `Y_b * BASE_PARAMS` at `(q, qd, qdd)` (random robots leave the
+    /// regressors out; `regressor.rs` checks theirs on the traced graphs).
+    regressed: Option<F3>,
 }
 
 /// Slices to the generated functions' fixed-size arrays, in either precision.
@@ -162,10 +165,29 @@ fn check(c: &Compiled, robot: &Robot, seed: u64, samples: usize, tol: f64) {
             tol,
         );
         check_frames(c, robot, &q, &qd, tol);
+        check_regressors(c, robot, [&q, &qd, &qdd], tol);
         if let Some(derivatives) = c.derivatives {
             check_derivatives(derivatives, robot, [&q, &qd, &qdd, &tau], tol);
         }
     }
+}
+
+/// `Y * PARAMS` and `Y_b * BASE_PARAMS` against the reference's inverse dynamics.
+fn check_regressors(c: &Compiled, robot: &Robot, [q, qd, qdd]: [&[f64]; 3], tol: f64) {
+    let Some(regressed) = c.regressed else {
+        return;
+    };
+    let tau = r::inverse_dynamics(robot, q, qd, qdd);
+    let both = regressed(q, qd, qdd);
+    let n = robot.dof();
+    let w = |f: &str| format!("{}: {f}", robot.name);
+    assert_close(&w("regressor * PARAMS"), &both[..n], tau.as_slice(), tol);
+    assert_close(
+        &w("base_regressor * BASE_PARAMS"),
+        &both[n..],
+        tau.as_slice(),
+        tol,
+    );
 }
 
 /// The compiled derivatives against the traced graphs they were emitted from (which
@@ -320,6 +342,7 @@ fn f32_code_is_within_its_documented_bound() {
                 tol,
             );
             check_frames(c, &robot, &q, &qd, tol);
+            check_regressors(c, &robot, [&q, &qd, &qdd], tol);
         }
     }
 }

@@ -15,10 +15,11 @@
 
 pub mod drive;
 pub mod kinematics;
+pub mod parameters;
 pub mod prepare;
 pub mod spatial;
 
-use crate::geom::{Vec3, cross, dot, lit_mat_t_vec, lit3};
+use crate::geom::{self, Vec3, cross, dot, lit_mat_t_vec, lit3};
 use crate::sym::Context;
 use prepare::{Kind, Model};
 use spatial::{Force, Inertia, JointTransform, Motion};
@@ -33,13 +34,43 @@ fn transforms<'m, C: Context>(cx: &C, m: &'m Model, q: &[C::S]) -> Vec<JointTran
         .collect()
 }
 
+/// The inertia of body `i` in its turned frame: the model's constants, or, where the context
+/// reads the standard parameters, those (body frame, about the origin) turned.
 fn body_inertia<C: Context>(cx: &C, m: &Model, i: usize) -> Inertia<C::S> {
     let j = &m.joints[i];
+    let Some(mass) = cx.parameter(10 * i) else {
+        return Inertia {
+            m: cx.lit(j.mass),
+            h: lit3(cx, j.h),
+            i: j.inertia.map(|x| cx.lit(x)),
+        };
+    };
+    let p = |k: usize| {
+        cx.parameter(10 * i + k)
+            .expect("every parameter is read alike")
+    };
+    let h = lit_mat_t_vec(cx, &j.align, [p(1), p(2), p(3)]);
+    let tensor = [[p(4), p(5), p(7)], [p(5), p(6), p(8)], [p(7), p(8), p(9)]];
+    let turn = geom::transpose(j.align).map(|row| row.map(|x| cx.lit(x)));
+    let io = geom::rotate_tensor(turn, tensor);
     Inertia {
-        m: cx.lit(j.mass),
-        h: lit3(cx, j.h),
-        i: j.inertia.map(|x| cx.lit(x)),
+        m: mass,
+        h,
+        i: [io[0][0], io[1][1], io[2][2], io[0][1], io[0][2], io[1][2]],
     }
+}
+
+/// A drive parameter of the model: the context's standard parameter `index` where it reads
+/// them and the value is one, else the constant.
+fn drive_parameter<C: Context>(cx: &C, index: Option<usize>, value: f64) -> C::S {
+    index
+        .and_then(|k| cx.parameter(k))
+        .unwrap_or_else(|| cx.lit(value))
+}
+
+/// The reflected rotor inertia `n^2 I_r` of a joint.
+fn reflected<C: Context>(cx: &C, j: &prepare::JointModel) -> C::S {
+    drive_parameter(cx, j.reflected_parameter, j.reflected)
 }
 
 /// Newton-Euler: joint forces for the motion `(q, qd, qdd)`, with or without gravity and the
@@ -99,15 +130,20 @@ pub fn rnea<C: Context>(
 }
 
 /// The description's constant world-frame forces as body-frame spatial forces.
-fn external_forces<C: Context>(
+pub(crate) fn external_forces<C: Context>(
     cx: &C,
     m: &Model,
     x: &[JointTransform<'_, C::S>],
 ) -> Vec<(usize, Force<C::S>)> {
     m.forces
         .iter()
-        .map(|&(body, point, force)| {
-            let f = world_vector_in_body(cx, m, x, body, lit3(cx, force));
+        .zip(&m.force_parameters)
+        .map(|(&(body, point, force), &k)| {
+            let force = match cx.parameter(k) {
+                Some(scale) => lit3(cx, force).map(|c| c * scale),
+                None => lit3(cx, force),
+            };
+            let f = world_vector_in_body(cx, m, x, body, force);
             let p = lit3(cx, point);
             (body, Force { n: cross(p, f), f })
         })
@@ -153,7 +189,8 @@ pub fn friction<C: Context>(cx: &C, m: &Model, qd: &[C::S]) -> Vec<C::S> {
             } else {
                 v.sign()
             };
-            cx.lit(j.viscous) * v + cx.lit(j.coulomb) * direction
+            drive_parameter(cx, j.viscous_parameter, j.viscous) * v
+                + drive_parameter(cx, j.coulomb_parameter, j.coulomb) * direction
         })
         .collect()
 }
@@ -171,7 +208,7 @@ pub fn inverse_dynamics<C: Context>(
     m.joints
         .iter()
         .enumerate()
-        .map(|(i, j)| tau[i] + cx.lit(j.reflected) * qdd[i] + fr[i])
+        .map(|(i, j)| tau[i] + reflected(cx, j) * qdd[i] + fr[i])
         .collect()
 }
 
@@ -195,7 +232,7 @@ pub fn mass_matrix<C: Context>(cx: &C, m: &Model, q: &[C::S]) -> Matrix<C::S> {
     let mut h = vec![vec![cx.lit(0.0); n]; n];
     for i in 0..n {
         let mut f = ic[i].apply(x[i].subspace(cx));
-        h[i][i] = x[i].subspace(cx).dot(f) + cx.lit(m.joints[i].reflected);
+        h[i][i] = x[i].subspace(cx).dot(f) + reflected(cx, &m.joints[i]);
         let mut j = i;
         while let Some(p) = m.joints[j].parent {
             f = x[j].force_to_parent(cx, f);
@@ -332,7 +369,7 @@ pub fn kinetic_energy<C: Context>(cx: &C, m: &Model, q: &[C::S], qd: &[C::S]) ->
         let vi = vp.plus(x[i].joint_motion(cx, qd[i]));
         twice = twice
             + vi.dot(body_inertia(cx, m, i).apply(vi))
-            + cx.lit(m.joints[i].reflected) * qd[i] * qd[i];
+            + reflected(cx, &m.joints[i]) * qd[i] * qd[i];
         v.push(vi);
     }
     twice * cx.lit(0.5)
@@ -344,12 +381,16 @@ pub fn potential_energy<C: Context>(cx: &C, m: &Model, q: &[C::S]) -> C::S {
     let mut total = cx.lit(0.0);
     // m g . (o + R c) = m (g . o) + (R^T g) . (m c)
     let (axes, height) = along_tree(cx, m, &x, q, m.gravity);
-    for (i, j) in m.joints.iter().enumerate() {
-        total = total - cx.lit(j.mass) * height[i] - dot(axes[i], lit3(cx, j.h));
+    for i in 0..m.dof() {
+        let body = body_inertia(cx, m, i);
+        total = total - body.m * height[i] - dot(axes[i], body.h);
     }
-    for (body, point, force) in &m.forces {
+    for ((body, point, force), &k) in m.forces.iter().zip(&m.force_parameters) {
         let (axes, height) = along_tree(cx, m, &x, q, *force);
-        total = total - height[*body] - dot(axes[*body], lit3(cx, *point));
+        total = match cx.parameter(k) {
+            Some(scale) => total - scale * (height[*body] + dot(axes[*body], lit3(cx, *point))),
+            None => total - height[*body] - dot(axes[*body], lit3(cx, *point)),
+        };
     }
     total
 }

@@ -9,6 +9,7 @@
 
 use crate::geom::{self, Mat3, Vec3, columns, cross};
 use crate::model::{Drive, JointKind, Robot};
+use std::cell::OnceCell;
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Kind {
@@ -37,6 +38,13 @@ pub struct JointModel {
     /// `v_s` of the smooth Coulomb law, 0 for `sign`.
     pub smoothing: f64,
     pub drive: Drive,
+    /// `A` with `A e_z` the joint axis: body-frame vectors are `A` times turned-frame ones.
+    pub align: Mat3,
+    /// The standard parameters of `viscous`, `coulomb` and `reflected`, where they are
+    /// parameters (values other than zero), see `algo::parameters`.
+    pub viscous_parameter: Option<usize>,
+    pub coulomb_parameter: Option<usize>,
+    pub reflected_parameter: Option<usize>,
 }
 
 /// A named frame of the description (a link, or a `[[frame]]`) fixed on a body.
@@ -57,6 +65,12 @@ pub struct Model {
     /// Constant forces: body (joint index), point in the body frame, force in the world.
     pub forces: Vec<(usize, Vec3, Vec3)>,
     pub frames: Vec<FrameModel>,
+    /// The standard parameters, in the order `algo::parameters` documents.
+    pub parameters: Vec<Parameter>,
+    /// The standard parameter that scales each constant force.
+    pub force_parameters: Vec<usize>,
+    /// The base parameters, found when first asked for (`Model::base`, in `parameters`).
+    pub(super) base: OnceCell<Base>,
 }
 
 impl Model {
@@ -99,7 +113,25 @@ impl Model {
                     gear_ratio: j.actuator.gear_ratio,
                     smoothing: j.actuator.coulomb_smoothing,
                     drive: j.actuator.drive,
+                    align: a,
+                    viscous_parameter: None,
+                    coulomb_parameter: None,
+                    reflected_parameter: None,
                 }
+            })
+            .collect();
+        let mut joints: Vec<JointModel> = joints;
+        let mut parameters = standard_parameters(robot, &mut joints);
+        let force_parameters = robot
+            .forces
+            .iter()
+            .enumerate()
+            .map(|(k, f)| {
+                parameters.push(Parameter {
+                    name: format!("{}.force{k}", robot.joints[f.joint].link),
+                    value: 1.0,
+                });
+                parameters.len() - 1
             })
             .collect();
         let forces = robot
@@ -127,6 +159,9 @@ impl Model {
             gravity: robot.gravity,
             forces,
             frames,
+            parameters,
+            force_parameters,
+            base: OnceCell::new(),
         }
     }
 
@@ -155,6 +190,73 @@ impl Model {
     pub fn ancestors(&self, i: usize) -> impl Iterator<Item = usize> + '_ {
         std::iter::successors(self.joints[i].parent, |&j| self.joints[j].parent)
     }
+}
+
+/// Names of the ten parameters of a body, in order.
+pub const BODY_PARAMETERS: [&str; 10] = [
+    "m", "mx", "my", "mz", "Ixx", "Ixy", "Iyy", "Ixz", "Iyz", "Izz",
+];
+
+/// One standard parameter: its name (`link.Ixx`, `joint.fv`) and the description's value.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Parameter {
+    pub name: String,
+    pub value: f64,
+}
+
+/// The base parameters of a robot.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Base {
+    /// The standard parameter (and regressor column) each base parameter is kept from.
+    pub columns: Vec<usize>,
+    /// Each base parameter as a combination of standard ones: `(index, coefficient)`, its
+    /// own column first with coefficient 1.
+    pub combinations: Vec<Vec<(usize, f64)>>,
+    /// Their values for the description's parameters.
+    pub values: Vec<f64>,
+    /// Names that say what each combines (`link2.Ixx - link2.Iyy + 0.09 link3.m`).
+    pub names: Vec<String>,
+}
+
+/// The standard parameters of each body (in its own frame, about its origin), then of each
+/// joint's drive where its value is not zero; records the drive parameters' indices.
+fn standard_parameters(robot: &Robot, joints: &mut [JointModel]) -> Vec<Parameter> {
+    let mut list = Vec::with_capacity(10 * robot.dof());
+    for j in &robot.joints {
+        let b = &j.body;
+        let h = geom::scale(b.com, b.mass);
+        let io = geom::mat_add(b.inertia, geom::steiner(b.mass, b.com));
+        let values = [
+            b.mass, h[0], h[1], h[2], io[0][0], io[0][1], io[1][1], io[0][2], io[1][2], io[2][2],
+        ];
+        for (name, value) in BODY_PARAMETERS.iter().zip(values) {
+            list.push(Parameter {
+                name: format!("{}.{name}", j.link),
+                value,
+            });
+        }
+    }
+    for (j, model) in robot.joints.iter().zip(joints) {
+        let drive = [
+            ("fv", j.actuator.viscous, &mut model.viscous_parameter),
+            ("fc", j.actuator.coulomb, &mut model.coulomb_parameter),
+            (
+                "Ia",
+                j.actuator.reflected_inertia(),
+                &mut model.reflected_parameter,
+            ),
+        ];
+        for (name, value, index) in drive {
+            if value != 0.0 {
+                *index = Some(list.len());
+                list.push(Parameter {
+                    name: format!("{}.{name}", j.name),
+                    value,
+                });
+            }
+        }
+    }
+    list
 }
 
 /// A rotation `A` with `A e_z = axis` (exact permutations for axis-aligned axes).

@@ -88,21 +88,21 @@ impl Words {
 
 /// The system's dynamics and how generalised forces become actuator efforts.
 enum Plant {
-    Robot(RuntimeDynamics),
+    Robot(Box<RuntimeDynamics>),
     Mechanism(Box<Runtime>),
 }
 
 impl Plant {
     fn new(system: &System) -> Plant {
         match system {
-            System::Robot(r) => Plant::Robot(RuntimeDynamics::new(r)),
+            System::Robot(r) => Plant::Robot(Box::new(RuntimeDynamics::new(r))),
             System::Mechanism(m) => Plant::Mechanism(Box::new(Runtime::new(m))),
         }
     }
 
     fn dynamics(&self) -> &dyn Dynamics {
         match self {
-            Plant::Robot(d) => d,
+            Plant::Robot(d) => d.as_ref(),
             Plant::Mechanism(rt) => rt.as_ref(),
         }
     }

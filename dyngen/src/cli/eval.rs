@@ -246,7 +246,7 @@ impl<'a> Evaluator<'a> {
         match (options.backend, system) {
             (Backend::Graph, System::Robot(r)) => Ok(Evaluator::Graph(
                 system
-                    .module(&functions)
+                    .module(&functions, crate::generate::Parameters::Constant)
                     .expect("every function of the kind exists")
                     .0
                     .traced,

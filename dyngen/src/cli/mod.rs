@@ -5,9 +5,10 @@
 
 mod analyze;
 mod eval;
+mod identify;
 mod plot;
 
-use crate::generate::{Functions, MAX_LANES, Options, ScalarType};
+use crate::generate::{Functions, MAX_LANES, Options, Parameters, ScalarType};
 use crate::limits;
 use crate::load::{LoadError, Loaded, load_path};
 use crate::system::System;
@@ -34,7 +35,20 @@ usage:
                                          function, the derivatives only up to 12 DOF
         [--lanes N]                      also a `batch` module: the functions over N states
                                          per call (1 to 64; 4 or 8 suit AVX2 and AVX-512)
+        [--parameters constant|runtime]  runtime: the inertias and drive constants as a first
+                                         argument params: &[T; NPARAMS] (robots)
   dyngen stats PATH                      operation counts of every generated function
+  dyngen identify PATH DATA.csv [--validate HELDOUT.csv] [--json] [-o FILE] [--cutoff HZ]
+                                         base parameters from measured torques (weighted least
+                                         squares): DATA.csv has t, q[J], tau[J] and optionally
+                                         qd[J], qdd[J] (else derived from q, low-passed at HZ,
+                                         default 10); -o writes them and standard parameters
+                                         that give them (JSON)
+  dyngen excite PATH [--duration S] [--harmonics K] [--sample-rate HZ] [--iterations N] [-o FILE]
+                                         an exciting trajectory for identification: a Fourier
+                                         series per joint (K harmonics of 1/S Hz; defaults 10 s,
+                                         5) within the joint limits, chosen to lower the
+                                         condition number of the base regressor
   dyngen analyze PATH TRAJECTORY [--out DIR] [--max-samples N] [--max-csv N]
                                          peak, RMS, power, energy and limit check per actuator;
                                          writes DIR/analysis.csv and torque, velocity and
@@ -158,6 +172,15 @@ pub fn run(args: &[String], out: &mut dyn Write) -> Result<(), Failure> {
                     }
                 },
             };
+            let parameters = match args.value("--parameters")?.as_deref() {
+                None | Some("constant") => Parameters::Constant,
+                Some("runtime") => Parameters::Runtime,
+                Some(other) => {
+                    return Err(Failure::usage(format!(
+                        "--parameters takes constant or runtime, not {other:?}"
+                    )));
+                }
+            };
             let path = args.path()?;
             args.finish()?;
             generate(
@@ -167,6 +190,7 @@ pub fn run(args: &[String], out: &mut dyn Write) -> Result<(), Failure> {
                     module,
                     functions,
                     lanes,
+                    parameters,
                     ..Options::default()
                 },
                 output.as_deref().map(Path::new),
@@ -193,6 +217,79 @@ pub fn run(args: &[String], out: &mut dyn Write) -> Result<(), Failure> {
             analyze::analyze(&inputs, out)
         }
         "simulate" => simulate(args, out),
+        "excite" => {
+            let duration = number(args.value("--duration")?, "--duration", 10.0)?;
+            let harmonics = number(args.value("--harmonics")?, "--harmonics", 5.0)?;
+            let rate = number(args.value("--sample-rate")?, "--sample-rate", 200.0)?;
+            let iterations = number(args.value("--iterations")?, "--iterations", 400.0)?;
+            let output = args.value("-o")?.map(PathBuf::from);
+            let path = args.path()?;
+            args.finish()?;
+            for (value, key, what) in [
+                (duration, "--duration", "a period in seconds"),
+                (rate, "--sample-rate", "samples per second"),
+            ] {
+                if !(value > 0.0 && value <= 1e6) {
+                    return Err(Failure::usage(format!(
+                        "{key} is {what}, above zero, not {value}"
+                    )));
+                }
+            }
+            let count = |value: f64, key: &str, max: f64| {
+                if value.fract() == 0.0 && (1.0..=max).contains(&value) {
+                    Ok(value as usize)
+                } else {
+                    Err(Failure::usage(format!(
+                        "{key} is a whole number from 1 to {max}, not {value}"
+                    )))
+                }
+            };
+            let harmonics = count(harmonics, "--harmonics", 50.0)?;
+            let iterations = count(iterations, "--iterations", 1e6)?;
+            let system = load(&path)?;
+            let Some(robot) = system.robot() else {
+                return Err(Failure::invalid(format!(
+                    "{}: error: excite works on a serial robot; `{}` is a parallel mechanism",
+                    path.display(),
+                    system.name()
+                )));
+            };
+            let model = crate::algo::prepare::Model::new(robot);
+            let e = crate::identify::excite(robot, &model, duration, harmonics, rate, iterations);
+            let text = crate::identify::trajectory_toml(robot, &e);
+            match output {
+                Some(file) => std::fs::write(&file, text).map_err(|e| {
+                    Failure::invalid(format!("{}: error: cannot write: {e}", file.display()))
+                }),
+                None => write_out(out, &text),
+            }
+        }
+        "identify" => {
+            let validate = args.value("--validate")?.map(PathBuf::from);
+            let json = args.flag("--json");
+            let output = args.value("-o")?.map(PathBuf::from);
+            let cutoff = number(
+                args.value("--cutoff")?,
+                "--cutoff",
+                crate::identify::DEFAULT_CUTOFF,
+            )?;
+            if !(cutoff > 0.0 && cutoff.is_finite()) {
+                return Err(Failure::usage(format!(
+                    "--cutoff is a low-pass frequency in Hz above zero, not {cutoff}"
+                )));
+            }
+            let path = args.path()?;
+            let data = args.positional("DATA.csv file")?;
+            args.finish()?;
+            let options = identify::IdentifyOptions {
+                data,
+                validate,
+                json,
+                output,
+                cutoff,
+            };
+            identify::identify(&path, &options, out)
+        }
         "help" | "--help" | "-h" => {
             write_out(out, USAGE)?;
             Ok(())

@@ -286,7 +286,7 @@ pub fn batch_function(traced: &Traced, float: Float, math: Math) -> Option<Emitt
     let mut batch = BatchHelpers::default();
     let mut params = Vec::new();
     let mut unused = Vec::new();
-    for arg in traced.args {
+    for arg in &traced.args {
         let name = format_ident!("{}", arg.name);
         let len = arg.len.tokens();
         params.push(quote!(#name: &[[#ty; LANES]; #len]));
@@ -403,7 +403,7 @@ fn body(traced: &Traced, outputs: &[Id], float: Float, math: Math, lanes: Option
     }
     let mut e = Emitter {
         graph,
-        args: traced.args,
+        args: &traced.args,
         float,
         math,
         names: vec![None; graph.len()],
@@ -458,6 +458,7 @@ fn body(traced: &Traced, outputs: &[Id], float: Float, math: Math, lanes: Option
     }
     if lanes.is_some() {
         let result = e.lane_stores(traced.shape, outputs, traced.columns.max(1));
+        e.declare_slots();
         return Body {
             statements: e.statements,
             result,
@@ -500,13 +501,7 @@ fn body(traced: &Traced, outputs: &[Id], float: Float, math: Math, lanes: Option
     } else {
         result
     };
-    if e.slots {
-        let len = Literal::usize_unsuffixed(e.next);
-        let zero = e.literal(0.0).0;
-        let float_ty = e.float_type();
-        e.statements
-            .insert(0, quote!(let mut t: [#float_ty; #len] = [#zero; #len];));
-    }
+    e.declare_slots();
     Body {
         statements: e.statements,
         result,
@@ -629,6 +624,17 @@ impl Emitter<'_> {
         }
     }
 
+    /// The scratch array, first, once every binding has its slot.
+    fn declare_slots(&mut self) {
+        if self.slots {
+            let len = Literal::usize_unsuffixed(self.next);
+            let zero = self.literal(0.0).0;
+            let float_ty = self.float_type();
+            self.statements
+                .insert(0, quote!(let mut t: [#float_ty; #len] = [#zero; #len];));
+        }
+    }
+
     fn fresh(&mut self) -> Ident {
         self.next += 1;
         format_ident!("x{}", self.next)
@@ -741,7 +747,8 @@ impl Emitter<'_> {
                     | Input::Qdd(i)
                     | Input::Tau(i)
                     | Input::X(i)
-                    | Input::U(i) => Literal::usize_unsuffixed(i as usize),
+                    | Input::U(i)
+                    | Input::P(i) => Literal::usize_unsuffixed(i as usize),
                 };
                 match self.lanes {
                     Some(_) => (quote!(#name[#i][l]), Prec::Atom),

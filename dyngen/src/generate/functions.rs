@@ -30,6 +30,8 @@ const DERIVATIVES: &[&str] = &[
     "inverse_dynamics_derivatives",
     "forward_dynamics_derivatives",
     "state_jacobian",
+    "regressor",
+    "base_regressor",
 ];
 
 impl Functions {
@@ -76,4 +78,16 @@ impl Functions {
             }
         }
     }
+}
+
+/// Where a robot's inertial and drive parameters live in the generated code.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub enum Parameters {
+    /// Baked in as constants (the fastest code).
+    #[default]
+    Constant,
+    /// A first argument `params: &[T; NPARAMS]` of every function that depends on them
+    /// (payload changes, identified values, domain randomisation); `PARAMS` holds the
+    /// description's, and `base_inverse_dynamics(base_params, ..)` is added.
+    Runtime,
 }

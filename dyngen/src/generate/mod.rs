@@ -21,7 +21,7 @@ use crate::ident::{self, comment_safe};
 use crate::system::System;
 pub use counts::Counts;
 pub use emit::{Float, Math};
-pub use functions::{DERIVATIVES_MAX_DOF, Functions, UnknownFunction};
+pub use functions::{DERIVATIVES_MAX_DOF, Functions, Parameters, UnknownFunction};
 use proc_macro2::TokenStream;
 use quote::{format_ident, quote};
 pub use trace::{Module, Traced};
@@ -51,9 +51,16 @@ pub struct Options {
     pub functions: Functions,
     /// `Some(n)`: a `batch` submodule with the functions over `n` states at once.
     pub lanes: Option<usize>,
+    pub parameters: Parameters,
 }
 
 impl Options {
+    /// The parameters as a first argument of the functions ([`Parameters::Runtime`]).
+    pub fn runtime_parameters(mut self) -> Options {
+        self.parameters = Parameters::Runtime;
+        self
+    }
+
     /// Adds the `batch` submodule: each function over `lanes` states at once, structure of
     /// arrays with the lane innermost (`[[T; LANES]; DOF]`).
     pub fn lanes(mut self, lanes: usize) -> Options {
@@ -71,6 +78,8 @@ pub enum GenerateError {
     UnknownFunction(UnknownFunction),
     /// A batch width outside `1..=MAX_LANES`.
     Lanes(usize),
+    /// Run-time parameters asked of a system that has none (a mechanism).
+    Parameters(String),
 }
 
 /// The widest batch: 64 lanes of f64 are eight AVX-512 registers per value, past any gain.
@@ -94,6 +103,10 @@ impl std::fmt::Display for GenerateError {
                 f,
                 "module name {name:?} is not a Rust identifier (try {:?})",
                 ident::module_name(name)
+            ),
+            GenerateError::Parameters(name) => write!(
+                f,
+                "mechanism `{name}` has no run-time parameters (they are a robot's inertias and drive constants); generate it without them"
             ),
             GenerateError::Lanes(n) => write!(
                 f,
@@ -129,7 +142,7 @@ pub type FunctionCounts = Vec<(&'static str, Counts)>;
 
 /// The generated module as formatted source with its header.
 pub fn generate(system: &System, options: &Options) -> Result<Generated, GenerateError> {
-    let (module, selected) = system.module(&options.functions)?;
+    let (module, selected) = module(system, options)?;
     let mut pieces = Pieces::default();
     let (shell, counts, mut warnings) =
         assemble(&module, options, &mut |traced, float, depth, batch| {
@@ -152,12 +165,20 @@ pub fn tokens(
     system: &System,
     options: &Options,
 ) -> Result<(TokenStream, Vec<String>), GenerateError> {
-    let (module, selected) = system.module(&options.functions)?;
+    let (module, selected) = module(system, options)?;
     let (tokens, _, mut warnings) = assemble(&module, options, &mut |traced, float, _, batch| {
         functions(traced, float, options.math, batch)
     })?;
     warnings.extend(selected);
     Ok((tokens, warnings))
+}
+
+/// The system's part of the module with the options' functions and parameters.
+fn module(system: &System, options: &Options) -> Result<(Module, Option<String>), GenerateError> {
+    if let (Parameters::Runtime, Some(m)) = (options.parameters, system.mechanism()) {
+        return Err(GenerateError::Parameters(m.name.clone()));
+    }
+    Ok(system.module(&options.functions, options.parameters)?)
 }
 
 /// Functions formatted one at a time, each in its module's nesting (so prettyplease breaks
@@ -274,7 +295,8 @@ fn assemble(
     };
     let (functions, counts) = body(&module.traced, primary, 1, false);
     let primary_batch = batch(body, primary, 1);
-    let named: Vec<&str> = module.traced.iter().flat_map(Traced::names).collect();
+    let mut named: Vec<&str> = module.traced.iter().flat_map(Traced::names).collect();
+    named.extend(module.arrays.iter().map(|a| a.len.constant));
     let shared = module
         .shared
         .iter()
@@ -284,16 +306,19 @@ fn assemble(
     let nested = nested.map(|float| {
         let (functions, _) = body(&module.traced, float, 2, false);
         let batch = batch(body, float, 2);
+        let arrays = arrays(module, float);
         quote! {
             /// The same functions in single precision.
             pub mod f32 {
                 #shared
+                #arrays
                 #functions
                 #batch
             }
         }
     });
     let (doc, lints, items) = (&module.doc, &module.lints, &module.items);
+    let primary_arrays = arrays(module, primary);
     // A module named `ARM` is the user's choice: no lint about its case in their crate.
     let case = name
         .to_string()
@@ -305,12 +330,27 @@ fn assemble(
         #case
         pub mod #name {
             #items
+            #primary_arrays
             #functions
             #primary_batch
             #nested
         }
     };
     Ok((tokens, counts, warnings))
+}
+
+/// The module's constant arrays in scalar type `float`.
+fn arrays(module: &Module, float: Float) -> TokenStream {
+    let ty = emit::float_type(float);
+    module
+        .arrays
+        .iter()
+        .map(|a| {
+            let (name, doc, len) = (format_ident!("{}", a.name), &a.doc, a.len.tokens());
+            let values = a.values.iter().map(|&v| emit::literal(float, v));
+            quote!(#[doc = #doc] pub const #name: [#ty; #len] = [#(#values),*];)
+        })
+        .collect()
 }
 
 /// Every function's tokens, in order.

@@ -1,8 +1,10 @@
 //! A serial robot's rows of the generation contract and the items of its module (`DOF`,
 //! `JOINT_NAMES`, `joint::<NAME>`, and `STATE` where joints name drives).
 
+use super::functions::Parameters;
 use super::trace::{
-    Arg, Built, DOF, Len, Module, Row, Run, Select, Shape, Slot, Traced, jacobians, trace,
+    Arg, Built, ConstArray, DOF, Len, Module, Row, Run, Select, Shape, Slot, Traced, jacobians,
+    trace, trace_with_parameters,
 };
 use crate::algo::{self, kinematics, prepare::Model};
 use crate::ident;
@@ -15,6 +17,10 @@ use quote::{format_ident, quote};
 pub const STATE: Len = Len::new("STATE", "S");
 /// The number of drive inputs `u`, one per joint.
 pub const INPUTS: Len = Len::new("INPUTS", "I");
+/// The number of standard parameters (`algo::parameters`).
+pub const NPARAMS: Len = Len::new("NPARAMS", "P");
+/// The number of base parameters.
+pub const NBASE: Len = Len::new("NBASE", "B");
 
 const Q: Arg = Arg::new("q", Slot::Q, DOF);
 const QD: Arg = Arg::new("qd", Slot::Qd, DOF);
@@ -22,6 +28,9 @@ const QDD: Arg = Arg::new("qdd", Slot::Qdd, DOF);
 const TAU: Arg = Arg::new("tau", Slot::Tau, DOF);
 const X: Arg = Arg::new("x", Slot::X, STATE);
 const U: Arg = Arg::new("u", Slot::U, INPUTS);
+/// The standard parameters, with run-time parameters.
+const PARAMS: Arg = Arg::new("params", Slot::P, NPARAMS);
+const BASE_PARAMS: Arg = Arg::new("base_params", Slot::P, NBASE);
 
 /// The frame argument of the frame functions.
 const FRAME: Option<Select> = Some(Select {
@@ -74,6 +83,23 @@ fn minus_inverse_times<'t>(
             -sum
         })
         .collect()
+}
+
+/// The regressor's columns `ks`, row-major: inverse dynamics traced with the parameters as
+/// inputs, differentiated by each in forward mode (it is linear in them, so the columns are
+/// free of them, and every structural zero folds away).
+fn regressor_columns<'t>(t: &'t Tracer, m: &Model, a: &[Vec<Sym<'t>>], ks: &[usize]) -> Built<'t> {
+    t.trace_parameters();
+    let tau = algo::inverse_dynamics(&t, m, &a[0], &a[1], &a[2]);
+    let one = (&t).lit(1.0);
+    let columns: Vec<Vec<Sym<'t>>> = ks
+        .iter()
+        .map(|&k| t.derivative_along(&tau, |i: Input| (i == Slot::P.at(k)).then_some(one)))
+        .collect();
+    (0..m.dof())
+        .flat_map(|row| columns.iter().map(move |c| c[row]))
+        .collect::<Vec<_>>()
+        .into()
 }
 
 /// One frame function's outputs for every frame, one frame after the other.
@@ -213,6 +239,25 @@ pub const ROWS: &[Row<Run<Model>>] = &[
         },
     },
     Row {
+        name: "regressor",
+        doc: "The joint-torque regressor Y(q, qd, qdd): `inverse_dynamics(q, qd, qdd) = Y * PARAMS`, one column per standard parameter of `PARAM_NAMES`.",
+        args: &[Q, QD, QDD],
+        shape: Shape::Matrix(DOF, NPARAMS),
+        select: None,
+        run: |t, m, a| {
+            let all: Vec<usize> = (0..m.parameters.len()).collect();
+            regressor_columns(t, m, a, &all)
+        },
+    },
+    Row {
+        name: "base_regressor",
+        doc: "The base regressor Y_b(q, qd, qdd): the columns of `regressor` that are independent over all states, so that `inverse_dynamics(q, qd, qdd) = Y_b * BASE_PARAMS`; `BASE_PARAM_NAMES` says which standard parameters each base parameter combines.",
+        args: &[Q, QD, QDD],
+        shape: Shape::Matrix(DOF, NBASE),
+        select: None,
+        run: |t, m, a| regressor_columns(t, m, a, &m.base().columns),
+    },
+    Row {
         name: "frame_pose",
         doc: "The pose of frame `f` in the root frame: its axes as the rows of a rotation matrix (root coordinates of the frame's x, y, z in columns), then its origin.",
         args: &[Q],
@@ -320,26 +365,72 @@ const STATE_ROWS: &[Row<Run<Model>>] = &[
     },
 ];
 
+/// The rows of a robot's module: every robot's, the state model's where joints name drives,
+/// the base-parameter inverse dynamics with run-time parameters.
+fn rows(drives: bool, parameters: Parameters) -> impl Iterator<Item = &'static Row<Run<Model>>> {
+    let state: &[Row<Run<Model>>] = if drives { STATE_ROWS } else { &[] };
+    let runtime: &[Row<Run<Model>>] = match parameters {
+        Parameters::Runtime => RUNTIME_ROWS,
+        Parameters::Constant => &[],
+    };
+    ROWS.iter().chain(state).chain(runtime)
+}
+
+/// With run-time parameters: inverse dynamics in the base parameters.
+const RUNTIME_ROWS: &[Row<Run<Model>>] = &[Row {
+    name: "base_inverse_dynamics",
+    doc: "Inverse dynamics in the base parameters: `inverse_dynamics` with any standard parameters that give `base_params` (the regrouped ones zero), as Newton-Euler in which the zeros fold away, so fewer operations than with every standard parameter free.",
+    args: &[BASE_PARAMS, Q, QD, QDD],
+    shape: Shape::Vector(DOF),
+    select: None,
+    // Traced in the standard parameters, then each standard parameter replaced by its base
+    // parameter where it is the one kept, by zero where it is regrouped.
+    run: |t, m, a| {
+        let tau = algo::inverse_dynamics(&t, m, &a[1], &a[2], &a[3]);
+        let base = &m.base().columns;
+        let zero = (&t).lit(0.0);
+        let by = |i: Input| match Slot::of(i) {
+            (Slot::P, k) => Some(base.iter().position(|&c| c == k).map_or(zero, |b| a[0][b])),
+            _ => None,
+        };
+        t.substitute(&tau, by).into()
+    },
+}];
+
 /// The names of a robot's functions, in module order.
-pub fn row_names(robot: &Robot) -> Vec<&'static str> {
+pub fn row_names(robot: &Robot, parameters: Parameters) -> Vec<&'static str> {
     let drives = robot
         .joints
         .iter()
         .any(|j| j.actuator.drive != crate::model::Drive::Torque);
-    let state: &[Row<Run<Model>>] = if drives { STATE_ROWS } else { &[] };
-    ROWS.iter().chain(state).map(|r| r.name).collect()
+    rows(drives, parameters).map(|r| r.name).collect()
 }
 
+/// The functions that no standard parameter enters, which keep their signatures with
+/// run-time parameters: the kinematics, the regressors (linear in the parameters, they are
+/// free of them), the drives' own laws. Every other function takes `params` first, even
+/// where a robot's structure makes it independent of them (a SCARA's gravity), so that the
+/// signatures do not depend on the robot.
+const PARAMETER_FREE: &[&str] = &[
+    "frame_pose",
+    "frame_jacobian",
+    "frame_velocity",
+    "frame_bias_acceleration",
+    "regressor",
+    "base_regressor",
+    "actuator_forces",
+];
+
 /// The traced functions of a robot, those named in `keep`.
-pub fn trace_all(model: &Model, keep: &[&str]) -> Vec<Traced> {
+pub fn trace_all(model: &Model, keep: &[&str], parameters: Parameters) -> Vec<Traced> {
     let len = |l: Len| match l.constant {
         "STATE" => model.state_len(),
+        "NPARAMS" => model.parameters.len(),
+        "NBASE" => model.base().columns.len(),
         _ => model.dof(),
     };
-    let drives = if model.has_drives() { STATE_ROWS } else { &[] };
     let frames = frame_variants(model);
-    ROWS.iter()
-        .chain(drives)
+    rows(model.has_drives(), parameters)
         .filter(|row| keep.contains(&row.name))
         .map(|row| {
             let cases = if row.select.is_some() {
@@ -347,7 +438,15 @@ pub fn trace_all(model: &Model, keep: &[&str]) -> Vec<Traced> {
             } else {
                 &[]
             };
-            trace(&row.sig(), cases, len, |t, a| (row.run)(t, model, a))
+            let reads = !PARAMETER_FREE.contains(&row.name) && row.args[0] != BASE_PARAMS;
+            match parameters {
+                Parameters::Runtime if reads => {
+                    trace_with_parameters(&row.sig(), PARAMS, cases, len, |t, a| {
+                        (row.run)(t, model, a)
+                    })
+                }
+                _ => trace(&row.sig(), cases, len, |t, a| (row.run)(t, model, a)),
+            }
         })
         .collect()
 }
@@ -359,7 +458,7 @@ fn frame_variants(model: &Model) -> Vec<String> {
 }
 
 /// The robot's module with the functions named in `keep`, less what every kind shares.
-pub fn module(robot: &Robot, keep: &[&str]) -> Module {
+pub fn module(robot: &Robot, keep: &[&str], parameters: Parameters) -> Module {
     let model = Model::new(robot);
     let dof = Literal::usize_unsuffixed(robot.dof());
     let names = robot.joints.iter().map(|j| Literal::string(&j.name));
@@ -381,6 +480,8 @@ pub fn module(robot: &Robot, keep: &[&str]) -> Module {
         }
     });
     let frames = frame_items(robot, &model);
+    let base = keep.contains(&"base_regressor") || keep.contains(&"base_inverse_dynamics");
+    let (parameter_items, arrays) = parameter_items(&model, base);
     Module {
         name: robot.name.clone(),
         doc: format!(
@@ -406,8 +507,10 @@ pub fn module(robot: &Robot, keep: &[&str]) -> Module {
                 #(#indices)*
             }
             #frames
+            #parameter_items
         },
-        shared: &["DOF", "Frame", "STATE", "INPUTS"],
+        arrays,
+        shared: &["DOF", "Frame", "STATE", "INPUTS", "NPARAMS", "NBASE"],
         summary: format!(
             "Robot `{}`, {} DOF: {}.",
             robot.name,
@@ -415,8 +518,51 @@ pub fn module(robot: &Robot, keep: &[&str]) -> Module {
             robot.joint_names().join(", ")
         ),
         width: 23,
-        traced: trace_all(&model, keep),
+        traced: trace_all(&model, keep, parameters),
     }
+}
+
+/// `NPARAMS` and `PARAM_NAMES`, and with the base regressor `NBASE` and `BASE_PARAM_NAMES`;
+/// `PARAMS` and `BASE_PARAMS` as arrays of each scalar type.
+fn parameter_items(model: &Model, base: bool) -> (proc_macro2::TokenStream, Vec<ConstArray>) {
+    let count = Literal::usize_unsuffixed(model.parameters.len());
+    let names = model.parameters.iter().map(|p| Literal::string(&p.name));
+    let mut items = quote! {
+        /// Number of standard parameters: ten per body (`m, mx, my, mz, Ixx, Ixy, Iyy, Ixz,
+        /// Iyz, Izz`: mass, first moment, and rotational inertia about the body origin, in the
+        /// body frame), then each joint's viscous (`fv`) and Coulomb (`fc`) friction and
+        /// reflected rotor inertia (`Ia`) where the description has them, then the scale of
+        /// each constant force.
+        pub const NPARAMS: usize = #count;
+        /// The standard parameters' names, `link.Ixx`, `joint.fv`.
+        pub const PARAM_NAMES: [&str; NPARAMS] = [#(#names),*];
+    };
+    let mut arrays = vec![ConstArray {
+        name: "PARAMS",
+        doc: " The description's standard parameters, in the order of `PARAM_NAMES`.".into(),
+        len: NPARAMS,
+        values: model.parameters.iter().map(|p| p.value).collect(),
+    }];
+    if base {
+        let b = model.base();
+        let count = Literal::usize_unsuffixed(b.columns.len());
+        let names = b.names.iter().map(|n| Literal::string(n));
+        items.extend(quote! {
+            /// Number of base parameters: the combinations of standard parameters that joint
+            /// torques identify.
+            pub const NBASE: usize = #count;
+            /// What each base parameter combines: `a.Ixx - a.Iyy + 0.09 b.m` is
+            /// `1 * a.Ixx - 1 * a.Iyy + 0.09 * b.m` of the standard parameters.
+            pub const BASE_PARAM_NAMES: [&str; NBASE] = [#(#names),*];
+        });
+        arrays.push(ConstArray {
+            name: "BASE_PARAMS",
+            doc: " The description's base parameters, in the order of `BASE_PARAM_NAMES`.".into(),
+            len: NBASE,
+            values: b.values.clone(),
+        });
+    }
+    (items, arrays)
 }
 
 /// `NFRAMES` and the `Frame` enum: every link (those merged by fixed joints and the root too),

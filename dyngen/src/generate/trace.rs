@@ -64,6 +64,8 @@ pub enum Slot {
     Tau,
     X,
     U,
+    /// The robot's standard parameters (run-time parameters).
+    P,
 }
 
 impl Slot {
@@ -76,6 +78,7 @@ impl Slot {
             Slot::Tau => Input::Tau(i),
             Slot::X => Input::X(i),
             Slot::U => Input::U(i),
+            Slot::P => Input::P(i),
         }
     }
 
@@ -88,6 +91,7 @@ impl Slot {
             Input::Tau(i) => (Slot::Tau, i),
             Input::X(i) => (Slot::X, i),
             Input::U(i) => (Slot::U, i),
+            Input::P(i) => (Slot::P, i),
         };
         (slot, usize::from(i))
     }
@@ -202,7 +206,7 @@ impl<R> Row<R> {
 pub struct Traced {
     pub name: &'static str,
     pub doc: &'static str,
-    pub args: &'static [Arg],
+    pub args: Vec<Arg>,
     pub shape: Shape,
     pub select: Option<Select>,
     /// The variant of each case, for a function of several (empty otherwise).
@@ -251,11 +255,38 @@ pub fn trace(
     len: impl Fn(Len) -> usize,
     run: impl for<'t> FnOnce(&'t Tracer, &[Vec<Sym<'t>>]) -> Built<'t>,
 ) -> Traced {
+    trace_args(sig, sig.args.to_vec(), cases, len, run)
+}
+
+/// [`trace`] with the robot's standard parameters as inputs and a first argument `params`
+/// that holds them.
+pub fn trace_with_parameters(
+    sig: &Signature,
+    params: Arg,
+    cases: &[String],
+    len: impl Fn(Len) -> usize,
+    run: impl for<'t> FnOnce(&'t Tracer, &[Vec<Sym<'t>>]) -> Built<'t>,
+) -> Traced {
+    let args: Vec<Arg> = std::iter::once(params)
+        .chain(sig.args.iter().copied())
+        .collect();
+    trace_args(sig, args, cases, len, |t, a| run(t, &a[1..]))
+}
+
+fn trace_args(
+    sig: &Signature,
+    arg_list: Vec<Arg>,
+    cases: &[String],
+    len: impl Fn(Len) -> usize,
+    run: impl for<'t> FnOnce(&'t Tracer, &[Vec<Sym<'t>>]) -> Built<'t>,
+) -> Traced {
     let len = |l: Len| l.constant.parse::<usize>().unwrap_or_else(|_| len(l));
     let tracer = Tracer::new();
     let t = &tracer;
-    let args: Vec<Vec<Sym<'_>>> = sig
-        .args
+    if arg_list.iter().any(|a| a.slot == Slot::P) {
+        t.trace_parameters();
+    }
+    let args: Vec<Vec<Sym<'_>>> = arg_list
         .iter()
         .map(|arg| (0..len(arg.len)).map(|i| t.input(arg.slot.at(i))).collect())
         .collect();
@@ -278,7 +309,7 @@ pub fn trace(
     Traced {
         name: sig.name,
         doc: sig.doc,
-        args: sig.args,
+        args: arg_list,
         shape: sig.shape,
         select: sig.select,
         cases: cases.to_vec(),
@@ -345,14 +376,26 @@ pub struct Module {
     pub lints: TokenStream,
     /// Constants, names and types at the top of the module.
     pub items: TokenStream,
+    /// Constant arrays of the scalar type (`PARAMS`), in the module and again, in single
+    /// precision, in its `f32` submodule.
+    pub arrays: Vec<ConstArray>,
     /// What the `f32` submodule may use from its parent (constants and types); it imports
-    /// those its functions name.
+    /// those its functions and arrays name.
     pub shared: &'static [&'static str],
     /// The header's description of the system.
     pub summary: String,
     /// Width of the function-name column in the header's counts.
     pub width: usize,
     pub traced: Vec<Traced>,
+}
+
+/// `pub const NAME: [T; LEN] = [..];` in each scalar type of the module.
+#[derive(Debug, Clone)]
+pub struct ConstArray {
+    pub name: &'static str,
+    pub doc: String,
+    pub len: Len,
+    pub values: Vec<f64>,
 }
 
 /// The function `name` of a traced module.

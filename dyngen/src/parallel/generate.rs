@@ -258,6 +258,7 @@ pub fn module(mech: &Mechanism, keep: &[&str]) -> Module {
                 #(#variants)*
             }
         },
+        arrays: Vec::new(),
         shared: &["ACTUATORS", "DOF", "LEG_JOINTS", "PoseError"],
         summary: format!(
             "Parallel mechanism `{}`: coordinates {}; actuators {}.",

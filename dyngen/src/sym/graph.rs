@@ -22,6 +22,8 @@ pub enum Input {
     X(u16),
     /// The drive inputs (voltage, current, or torque).
     U(u16),
+    /// A standard inertial or drive parameter (`params[k]`, see `algo::parameters`).
+    P(u16),
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]

@@ -5,7 +5,7 @@ pub mod graph;
 
 pub use graph::{Graph, Id, Input, Op};
 
-use std::cell::RefCell;
+use std::cell::{Cell, RefCell};
 use std::ops::{Add, Div, Mul, Neg, Sub};
 
 /// Arithmetic the dynamics algorithms need. Implemented by `f64` and by [`Sym`].
@@ -30,6 +30,11 @@ pub trait Scalar:
 pub trait Context {
     type S: Scalar;
     fn lit(&self, value: f64) -> Self::S;
+    /// Standard parameter `k` of the robot (`algo::parameters`) when the context treats the
+    /// parameters as inputs; `None` bakes the model's value in as a constant.
+    fn parameter(&self, _k: usize) -> Option<Self::S> {
+        None
+    }
 }
 
 impl Scalar for f64 {
@@ -71,11 +76,19 @@ impl Context for Numeric {
 #[derive(Debug, Default)]
 pub struct Tracer {
     graph: RefCell<Graph>,
+    /// The robot's parameters are inputs `P(k)`, not constants, from here on.
+    parameters: Cell<bool>,
 }
 
 impl Tracer {
     pub fn new() -> Self {
         Self::default()
+    }
+
+    /// From now on the algorithms read the robot's standard parameters as inputs `P(k)`
+    /// (for run-time parameters, and for the regressor as derivatives by them).
+    pub fn trace_parameters(&self) {
+        self.parameters.set(true);
     }
 
     pub fn input(&self, input: Input) -> Sym<'_> {
@@ -135,6 +148,10 @@ impl<'t> Context for &'t Tracer {
     fn lit(&self, value: f64) -> Sym<'t> {
         let id = self.graph.borrow_mut().lit(value);
         Sym { tracer: self, id }
+    }
+    fn parameter(&self, k: usize) -> Option<Sym<'t>> {
+        let k = u16::try_from(k).expect("parameter counts are limited far below u16::MAX");
+        self.parameters.get().then(|| self.input(Input::P(k)))
     }
 }
 

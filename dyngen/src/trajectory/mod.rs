@@ -9,6 +9,7 @@
 //! | [`Law::Cycloidal`] | 001 | `q0 + (q1 - q0) (s - sin(2 pi s) / (2 pi))`, `s = (t - t0) / T` |
 //! | [`Law::Sinusoid`] | 000 | `offset + amplitude sin(2 pi f t + phase)` |
 //! | [`Law::Steps`] | 002 | `offset + sum step(t, t0, h0, t1, h1)`, ADAMS' cubic STEP |
+//! | [`Law::Fourier`] | | `offset + sum_k s_k sin(2 pi k f t) + c_k cos(2 pi k f t)`, exciting motions for identification |
 //!
 //! Before its first time and after its last, a law holds its end position at rest.
 
@@ -58,6 +59,13 @@ pub enum Law {
         frequency: f64,
         /// rad.
         phase: f64,
+    },
+    /// `offset + sum_k s_k sin(2 pi k f t) + c_k cos(2 pi k f t)` over rows `[s_k, c_k]`,
+    /// `k = 1, 2, ..`: a periodic motion of base frequency `f` (Hz).
+    Fourier {
+        offset: f64,
+        frequency: f64,
+        harmonics: Vec<[f64; 2]>,
     },
     /// `offset + sum step(t, t0, h0, t1, h1)` over `[t0, h0, t1, h1]` rows.
     Steps {
@@ -138,6 +146,21 @@ impl Law {
                     qdd: -amplitude * w * w * s,
                 }
             }
+            Law::Fourier {
+                offset,
+                frequency,
+                harmonics,
+            } => {
+                let mut out = Sample::at_rest(*offset);
+                for (k, [sine, cosine]) in harmonics.iter().enumerate() {
+                    let w = 2.0 * PI * frequency * (k + 1) as f64;
+                    let (s, c) = (w * t).sin_cos();
+                    out.q += sine * s + cosine * c;
+                    out.qd += w * (sine * c - cosine * s);
+                    out.qdd -= w * w * (sine * s + cosine * c);
+                }
+                out
+            }
             Law::Steps { offset, steps } => {
                 steps.iter().fold(Sample::at_rest(*offset), |acc, r| {
                     let s = step(t, r[0], r[1], r[2], r[3]);
@@ -158,7 +181,7 @@ impl Law {
             Law::Cubic(p) => p.last().map_or(0.0, |p| p[0]),
             Law::Quintic(p) => p.last().map_or(0.0, |p| p[0]),
             Law::Cycloidal { t1, .. } => *t1,
-            Law::Sinusoid { frequency, .. } => 1.0 / frequency,
+            Law::Sinusoid { frequency, .. } | Law::Fourier { frequency, .. } => 1.0 / frequency,
             Law::Steps { steps, .. } => steps.iter().fold(0.0, |m, s| m.max(s[2])),
         }
     }

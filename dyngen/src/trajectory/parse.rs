@@ -18,7 +18,7 @@ pub type TrajectoryError = LoadError;
 /// Most samples an analysis may ask for (a 1 kHz hour is 3.6e6).
 pub const MAX_SAMPLES: f64 = 1e9;
 
-const LAWS: &str = "constant, cubic, quintic, cycloidal, sinusoid, steps";
+const LAWS: &str = "constant, cubic, quintic, cycloidal, sinusoid, fourier, steps";
 
 /// What a trajectory moves: a robot's joints (`[[joint]]` tables) or a mechanism's platform
 /// coordinates (`[[coordinate]]` tables).
@@ -298,6 +298,34 @@ fn read_law(t: &mut TableReader<'_, '_>, kind: Option<JointKind>, r: &mut Report
                 amplitude: amplitude? * k,
                 frequency: frequency.value,
                 phase: phase?,
+            })
+        }
+        "fourier" => {
+            let offset = opt(t, "offset", r);
+            let frequency = t.number("frequency", Dimension::Ratio, r);
+            let harmonics = rows::<2>(t, "harmonics", r);
+            let frequency = frequency?;
+            if !(frequency.value > 0.0 && frequency.value.is_finite()) {
+                r.error(
+                    frequency.span.clone(),
+                    format!("frequency {} Hz", frequency.value),
+                )
+                .with_hint("a Fourier law's base frequency is positive, in Hz");
+                return None;
+            }
+            let harmonics = harmonics?;
+            if harmonics.is_empty() {
+                r.error(t.span.clone(), "`harmonics` is empty")
+                    .with_hint("give one row [sine, cosine] per harmonic of the base frequency");
+                return None;
+            }
+            Some(Law::Fourier {
+                offset: offset? * k,
+                frequency: frequency.value,
+                harmonics: harmonics
+                    .iter()
+                    .map(|(_, h)| [h[0] * k, h[1] * k])
+                    .collect(),
             })
         }
         "steps" => {
