@@ -195,7 +195,9 @@ fn table(
         "base parameter", "value", "std", "std %"
     );
     for k in 0..e.values.len() {
-        let relative = if e.values[k] != 0.0 {
+        // Relative to a value that is round-off of zero, a deviation says nothing.
+        let largest = e.values.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        let relative = if e.values[k].abs() > 1e-9 * largest {
             format!("{:.2}", 100.0 * e.std[k] / e.values[k].abs())
         } else {
             "-".to_owned()
@@ -223,7 +225,7 @@ fn table(
         s.push('\n');
     }
     if standard.problems.is_empty() {
-        s.push_str("\n  physically consistent: the least change of the description's standard parameters that gives these base parameters has positive masses and valid inertias\n");
+        s.push_str("\n  physically consistent: the least change of the description's standard parameters that gives these base parameters has no negative mass and valid inertias\n");
     } else {
         s.push_str("\n  not shown physically consistent: the least change of the description's standard parameters that gives these base parameters has\n");
         for p in &standard.problems {
