@@ -4,7 +4,8 @@
 //! // A description file, relative to your crate's Cargo.toml (TOML or URDF):
 //! dyngen_macros::robot!("robots/arm.toml");
 //! // Options: scalar = f64 | f32 | both, module = NAME, math = libm | std,
-//! // functions = default | all | [mass_matrix, frame_jacobian, ...], lanes = 8 (a `batch` module)
+//! // functions = default | all | [mass_matrix, frame_jacobian, ...], lanes = 8 (a `batch` module),
+//! // parameters = constant | runtime (the inertias as a first argument `params`)
 //! dyngen_macros::robot!("robots/ur5.urdf", scalar = both, module = ur5_arm);
 //! // Inline TOML:
 //! dyngen_macros::robot!(toml = r#"
@@ -42,7 +43,7 @@
 //! This crate only parses the arguments: the work is done by `dyngen::expand`.
 
 use dyngen::expand::{MacroInput, Source, expand};
-use dyngen::generate::{Functions, Math, Options, ScalarType};
+use dyngen::generate::{Functions, Math, Options, Parameters, ScalarType};
 use proc_macro::TokenStream;
 use syn::parse::{Parse, ParseStream};
 use syn::{Ident, LitStr, Token};
@@ -124,6 +125,14 @@ impl Parse for Args {
                 ("math", "std") => options.math = Math::Std,
                 ("math", _) => return Err(syn::Error::new_spanned(&value, "math is libm or std")),
                 ("module", name) => options.module = Some(name.to_owned()),
+                ("parameters", "constant") => options.parameters = Parameters::Constant,
+                ("parameters", "runtime") => options.parameters = Parameters::Runtime,
+                ("parameters", _) => {
+                    return Err(syn::Error::new_spanned(
+                        &value,
+                        "parameters is constant or runtime",
+                    ));
+                }
                 ("functions", "all") => options.functions = Functions::All,
                 ("functions", "default") => options.functions = Functions::Default,
                 ("functions", _) => {
@@ -136,7 +145,7 @@ impl Parse for Args {
                     return Err(syn::Error::new_spanned(
                         &key,
                         format!(
-                            "unknown option `{key}`; the options are scalar, module, math, functions and lanes"
+                            "unknown option `{key}`; the options are scalar, module, math, functions, lanes and parameters"
                         ),
                     ));
                 }

@@ -107,7 +107,7 @@ fn stub_name(input: &MacroInput, fallback: &str) -> proc_macro2::Ident {
 /// the sizes, so that the user sees the description's errors and nothing else.
 fn failure(input: &MacroInput, fallback: &str, mechanism: bool, errors: Vec<String>) -> Expansion {
     let name = stub_name(input, fallback);
-    let (signatures, items): (Vec<Signature>, TokenStream) = if mechanism {
+    let (signatures, items): (Vec<(Signature, bool)>, TokenStream) = if mechanism {
         let variants = PoseError::VARIANTS.iter().map(|(name, _)| {
             let v = format_ident!("{name}");
             match *name {
@@ -121,7 +121,7 @@ fn failure(input: &MacroInput, fallback: &str, mechanism: bool, errors: Vec<Stri
         (
             crate::parallel::generate::ROWS
                 .iter()
-                .map(|r| r.sig())
+                .map(|r| (r.sig(), false))
                 .collect(),
             quote! {
                 #(pub const #sizes: usize = 0;)*
@@ -132,10 +132,14 @@ fn failure(input: &MacroInput, fallback: &str, mechanism: bool, errors: Vec<Stri
         )
     } else {
         (
-            generate::robot::ROWS.iter().map(|r| r.sig()).collect(),
+            generate::robot::stub_signatures(input.options.parameters),
             quote! {
                 pub const DOF: usize = 0;
                 pub const JOINT_NAMES: [&str; 0] = [];
+                pub const NPARAMS: usize = 0;
+                pub const PARAM_NAMES: [&str; 0] = [];
+                pub const NBASE: usize = 0;
+                pub const BASE_PARAM_NAMES: [&str; 0] = [];
                 pub const NFRAMES: usize = 0;
                 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
                 pub enum Frame {}
@@ -151,17 +155,20 @@ fn failure(input: &MacroInput, fallback: &str, mechanism: bool, errors: Vec<Stri
     let stubs = |ty: TokenStream| {
         let fns = signatures
             .iter()
-            .map(|sig| stub(sig, &ty, mechanism, false));
+            .map(|(sig, params)| stub(sig, &ty, mechanism, false, *params));
+        let arrays = (!mechanism).then(
+            || quote!(pub const PARAMS: [#ty; 0] = []; pub const BASE_PARAMS: [#ty; 0] = [];),
+        );
         // `robot!(.., lanes = N)`: the batch module too, so its call sites raise nothing.
         let batch = input.options.lanes.filter(|_| !mechanism).map(|n| {
             let n = proc_macro2::Literal::usize_unsuffixed(n);
             let fns = signatures
                 .iter()
-                .filter(|sig| generate::emit::has_batch_form(sig.select, false, sig.shape))
-                .map(|sig| stub(sig, &ty, false, true));
+                .filter(|(sig, _)| generate::emit::has_batch_form(sig.select, false, sig.shape))
+                .map(|(sig, params)| stub(sig, &ty, false, true, *params));
             quote!(pub mod batch { pub const LANES: usize = #n; #(#fns)* })
         });
-        quote!(#(#fns)* #batch)
+        quote!(#arrays #(#fns)* #batch)
     };
     let primary = match input.options.scalar {
         generate::ScalarType::F32 => stubs(quote!(f32)),
@@ -194,14 +201,25 @@ fn failure(input: &MacroInput, fallback: &str, mechanism: bool, errors: Vec<Stri
 }
 
 /// One stub function: `pub fn name<const N: usize, ..>(_: &[T; N], .., _: Frame) -> R {
-/// unreachable!() }`; with `lanes`, its batch form (every `T` a `[T; LANES]`).
-fn stub(sig: &Signature, ty: &TokenStream, fallible: bool, lanes: bool) -> TokenStream {
+/// unreachable!() }`; with `lanes`, its batch form (every `T` a `[T; LANES]`); with
+/// `params`, the run-time parameters first.
+fn stub(
+    sig: &Signature,
+    ty: &TokenStream,
+    fallible: bool,
+    lanes: bool,
+    params: bool,
+) -> TokenStream {
     let ty = &if lanes {
         quote!([#ty; LANES])
     } else {
         ty.clone()
     };
-    let mut lens: Vec<Len> = sig.args.iter().map(|a| a.len).collect();
+    let leading = params.then_some(generate::robot::NPARAMS);
+    let mut lens: Vec<Len> = leading
+        .into_iter()
+        .chain(sig.args.iter().map(|a| a.len))
+        .collect();
     lens.extend(match sig.shape {
         Shape::Scalar | Shape::Pose => vec![],
         Shape::Vector(len) => vec![len],
@@ -215,11 +233,11 @@ fn stub(sig: &Signature, ty: &TokenStream, fallible: bool, lanes: bool) -> Token
         }
     }
     let generics = generics.into_iter().map(Len::stub_tokens);
-    let mut params: Vec<TokenStream> = sig
-        .args
-        .iter()
-        .map(|a| {
-            let n = a.len.stub_tokens();
+    let mut params: Vec<TokenStream> = leading
+        .into_iter()
+        .chain(sig.args.iter().map(|a| a.len))
+        .map(|len| {
+            let n = len.stub_tokens();
             quote!(_: &[#ty; #n])
         })
         .collect();

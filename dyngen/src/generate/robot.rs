@@ -397,6 +397,21 @@ const RUNTIME_ROWS: &[Row<Run<Model>>] = &[Row {
     },
 }];
 
+/// The signatures of the functions every robot's module has (the macro's error stubs), each
+/// with whether it takes the parameters first.
+pub fn stub_signatures(parameters: Parameters) -> Vec<(super::trace::Signature, bool)> {
+    let runtime = parameters == Parameters::Runtime;
+    ROWS.iter()
+        .chain(if runtime { RUNTIME_ROWS } else { &[] })
+        .map(|row| (row.sig(), runtime && takes_parameters(row)))
+        .collect()
+}
+
+/// With run-time parameters, whether a row takes them as its first argument.
+fn takes_parameters(row: &Row<Run<Model>>) -> bool {
+    !PARAMETER_FREE.contains(&row.name) && row.args[0] != BASE_PARAMS
+}
+
 /// The names of a robot's functions, in module order.
 pub fn row_names(robot: &Robot, parameters: Parameters) -> Vec<&'static str> {
     let drives = robot
@@ -438,9 +453,8 @@ pub fn trace_all(model: &Model, keep: &[&str], parameters: Parameters) -> Vec<Tr
             } else {
                 &[]
             };
-            let reads = !PARAMETER_FREE.contains(&row.name) && row.args[0] != BASE_PARAMS;
             match parameters {
-                Parameters::Runtime if reads => {
+                Parameters::Runtime if takes_parameters(row) => {
                     trace_with_parameters(&row.sig(), PARAMS, cases, len, |t, a| {
                         (row.run)(t, model, a)
                     })
