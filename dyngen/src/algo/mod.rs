@@ -26,7 +26,11 @@ use spatial::{Force, Inertia, JointTransform, Motion};
 
 type Matrix<S> = Vec<Vec<S>>;
 
-fn transforms<'m, C: Context>(cx: &C, m: &'m Model, q: &[C::S]) -> Vec<JointTransform<'m, C::S>> {
+pub(crate) fn transforms<'m, C: Context>(
+    cx: &C,
+    m: &'m Model,
+    q: &[C::S],
+) -> Vec<JointTransform<'m, C::S>> {
     m.joints
         .iter()
         .zip(q)
@@ -73,6 +77,25 @@ fn reflected<C: Context>(cx: &C, j: &prepare::JointModel) -> C::S {
     drive_parameter(cx, j.reflected_parameter, j.reflected)
 }
 
+/// A body's velocity and acceleration in its frame, from its parent's `(vp, ap)` (the base's
+/// are zero and its acceleration) and its joint's rate and acceleration: the forward pass of
+/// Newton-Euler.
+pub(crate) fn body_motion<C: Context>(
+    cx: &C,
+    x: &JointTransform<'_, C::S>,
+    (vp, ap): (Motion<C::S>, Motion<C::S>),
+    qd: C::S,
+    qdd: C::S,
+) -> (Motion<C::S>, Motion<C::S>) {
+    let vj = x.joint_motion(cx, qd);
+    let vi = x.motion_to_child(cx, vp).plus(vj);
+    let ai = x
+        .motion_to_child(cx, ap)
+        .plus(x.joint_motion(cx, qdd))
+        .plus(vi.cross_motion(vj));
+    (vi, ai)
+}
+
 /// Newton-Euler: joint forces for the motion `(q, qd, qdd)`, with or without gravity and the
 /// constant forces. Rotor inertia and friction are not included.
 pub fn rnea<C: Context>(
@@ -103,12 +126,7 @@ pub fn rnea<C: Context>(
             Some(p) => (v[p], a[p]),
             None => (Motion::zero(cx), base),
         };
-        let vj = x[i].joint_motion(cx, qd[i]);
-        let vi = x[i].motion_to_child(cx, vp).plus(vj);
-        let ai = x[i]
-            .motion_to_child(cx, ap)
-            .plus(x[i].joint_motion(cx, qdd[i]))
-            .plus(vi.cross_motion(vj));
+        let (vi, ai) = body_motion(cx, &x[i], (vp, ap), qd[i], qdd[i]);
         let inertia = body_inertia(cx, m, i);
         f.push(inertia.apply(ai).plus(vi.cross_force(inertia.apply(vi))));
         v.push(vi);

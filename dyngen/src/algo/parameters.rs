@@ -87,13 +87,11 @@ pub fn regressor_numeric(m: &Model, q: &[f64], qd: &[f64], qdd: &[f64]) -> Vec<V
 /// each wrench carried to every ancestor joint. About 40 times faster than
 /// [`regressor_numeric`], which the tests hold it to.
 pub fn regressor(m: &Model, q: &[f64], qd: &[f64], qdd: &[f64]) -> Vec<Vec<f64>> {
-    use super::spatial::{Force, JointTransform, Motion};
+    use super::spatial::{Force, Motion};
     use crate::geom::{add, cross, mat_t_vec, mat_vec, scale};
     let cx = &crate::sym::Numeric;
     let n = m.dof();
-    let x: Vec<JointTransform<'_, f64>> = (m.joints.iter().zip(q))
-        .map(|(j, &q)| JointTransform::new(cx, j, q))
-        .collect();
+    let x = super::transforms(cx, m, q);
     let base = Motion {
         w: [0.0; 3],
         v: m.gravity.map(|g| -g),
@@ -105,11 +103,7 @@ pub fn regressor(m: &Model, q: &[f64], qd: &[f64], qdd: &[f64]) -> Vec<Vec<f64>>
             Some(p) => (v[p], a[p]),
             None => (Motion::zero(cx), base),
         };
-        let vj = x[i].joint_motion(cx, qd[i]);
-        let vi = x[i].motion_to_child(cx, vp).plus(vj);
-        let ai = (x[i].motion_to_child(cx, ap))
-            .plus(x[i].joint_motion(cx, qdd[i]))
-            .plus(vi.cross_motion(vj));
+        let (vi, ai) = super::body_motion(cx, &x[i], (vp, ap), qd[i], qdd[i]);
         v.push(vi);
         a.push(ai);
         // In the body (link) frame, where the parameters are.

@@ -140,7 +140,7 @@ fn columns(
     per_actuator: &[(&str, usize)],
 ) -> Vec<Column> {
     let column = |(symbol, field): &(&str, usize), name: &str, index| Column {
-        header: format!("{symbol}[{}]", csv_field(name)),
+        header: crate::identify::column_name(symbol, name),
         field: *field,
         index,
     };
@@ -252,19 +252,6 @@ impl Csv {
 
 fn cannot_write(path: &Path, e: std::io::Error) -> Failure {
     Failure::invalid(format!("{}: error: cannot write: {e}", path.display()))
-}
-
-/// A joint name inside a CSV header: no commas, quotes or line breaks.
-fn csv_field(name: &str) -> String {
-    name.chars()
-        .map(|c| {
-            if c == ',' || c == '"' || c.is_control() {
-                '_'
-            } else {
-                c
-            }
-        })
-        .collect()
 }
 
 /// A progress line on stderr at every tenth of a long run.

@@ -3,8 +3,8 @@
 
 use super::functions::Parameters;
 use super::trace::{
-    Arg, Built, ConstArray, DOF, Len, Module, Row, Run, Select, Shape, Slot, Traced, jacobians,
-    trace, trace_with_parameters,
+    Arg, Built, ConstArray, DOF, Len, Module, Row, Run, Select, Shape, Slot, Traced, jacobian,
+    jacobians, trace, trace_with_parameters,
 };
 use crate::algo::{self, kinematics, prepare::Model};
 use crate::ident;
@@ -91,15 +91,8 @@ fn minus_inverse_times<'t>(
 fn regressor_columns<'t>(t: &'t Tracer, m: &Model, a: &[Vec<Sym<'t>>], ks: &[usize]) -> Built<'t> {
     t.trace_parameters();
     let tau = algo::inverse_dynamics(&t, m, &a[0], &a[1], &a[2]);
-    let one = (&t).lit(1.0);
-    let columns: Vec<Vec<Sym<'t>>> = ks
-        .iter()
-        .map(|&k| t.derivative_along(&tau, |i: Input| (i == Slot::P.at(k)).then_some(one)))
-        .collect();
-    (0..m.dof())
-        .flat_map(|row| columns.iter().map(move |c| c[row]))
-        .collect::<Vec<_>>()
-        .into()
+    let inputs: Vec<Input> = ks.iter().map(|&k| Slot::P.at(k)).collect();
+    jacobian(t, &tau, &inputs).into()
 }
 
 /// One frame function's outputs for every frame, one frame after the other.
@@ -337,14 +330,7 @@ const STATE_ROWS: &[Row<Run<Model>>] = &[
         run: |t, m, a| {
             let u: Vec<_> = (0..m.dof()).map(|j| t.input(Slot::U.at(j))).collect();
             let xd = algo::drive::state_derivative(&t, m, &a[0], &u);
-            let one = (&t).lit(1.0);
-            let columns: Vec<_> = (0..m.dof())
-                .map(|j| t.derivative_along(&xd, |i: Input| (i == Slot::U.at(j)).then_some(one)))
-                .collect();
-            (0..m.state_len())
-                .flat_map(|row| columns.iter().map(move |c| c[row]))
-                .collect::<Vec<_>>()
-                .into()
+            jacobians(t, &xd, &[Slot::U], m.dof())
         },
     },
     Row {

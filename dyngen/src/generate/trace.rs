@@ -410,13 +410,23 @@ pub fn find<'a>(traced: &'a [Traced], name: &str) -> &'a Traced {
 /// entries), one row-major matrix after the other: forward-mode derivatives of the traced
 /// graph, one input at a time, in which every structural zero folds away.
 pub fn jacobians<'t>(t: &'t Tracer, outputs: &[Sym<'t>], slots: &[Slot], n: usize) -> Built<'t> {
-    let one = (&t).lit(1.0);
     let mut all = Vec::with_capacity(slots.len() * outputs.len() * n);
     for &slot in slots {
-        let columns: Vec<_> = (0..n)
-            .map(|j| t.derivative_along(outputs, |i: Input| (i == slot.at(j)).then_some(one)))
-            .collect();
-        all.extend((0..outputs.len()).flat_map(|row| columns.iter().map(move |c| c[row])));
+        let inputs: Vec<Input> = (0..n).map(|j| slot.at(j)).collect();
+        all.extend(jacobian(t, outputs, &inputs));
     }
     all.into()
+}
+
+/// The Jacobian of `outputs` by `inputs`, row-major (a row per output, a column per input):
+/// forward-mode derivatives of the traced graph, one input at a time.
+pub fn jacobian<'t>(t: &'t Tracer, outputs: &[Sym<'t>], inputs: &[Input]) -> Vec<Sym<'t>> {
+    let one = (&t).lit(1.0);
+    let columns: Vec<_> = inputs
+        .iter()
+        .map(|&j| t.derivative_along(outputs, |i: Input| (i == j).then_some(one)))
+        .collect();
+    (0..outputs.len())
+        .flat_map(|row| columns.iter().map(move |c| c[row]))
+        .collect()
 }

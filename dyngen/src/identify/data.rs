@@ -29,7 +29,8 @@ impl Data {
     }
 }
 
-/// A CSV header cell for quantity `symbol` of joint `name` (as `dyngen analyze` writes it).
+/// A CSV header cell for quantity `symbol` of joint `name`, as `dyngen analyze` writes it: the
+/// name with commas, quotes and control characters replaced by `_`.
 pub fn column_name(symbol: &str, name: &str) -> String {
     let clean: String = name
         .chars()
