@@ -146,6 +146,28 @@ fn identification_recovers_a_heavier_ur5_from_noisy_torques() {
         nominal.iter().fold(0.0f64, |m, &x| m.max(x)) > 5.0 * NOISE,
         "the URDF's model should miss the heavier robot: {nominal:?}"
     );
+    // The training residual (from the sums) is the noise too, and what a second pass over
+    // the samples with the estimate gives.
+    let values: Vec<f64> = estimates
+        .iter()
+        .map(|e| e["value"].as_f64().unwrap())
+        .collect();
+    let joints: Vec<&str> = robot.joints.iter().map(|j| j.name.as_str()).collect();
+    let text = std::fs::read_to_string(&train).unwrap();
+    let samples =
+        dyngen::identify::read_csv(&train, &text, &joints, dyngen::identify::DEFAULT_CUTOFF)
+            .unwrap_or_else(|e| panic!("{e}"));
+    let second_pass = dyngen::identify::rms(&model, &values, &samples);
+    for (&from_sums, &passed) in floats(&report["train_rms"]).iter().zip(&second_pass) {
+        assert!(
+            from_sums > 0.8 * NOISE && from_sums < 1.2 * NOISE,
+            "train RMS {from_sums} vs noise {NOISE}"
+        );
+        assert!(
+            (from_sums - passed).abs() < 1e-6 * passed,
+            "train RMS from the sums {from_sums} vs a second pass {passed}"
+        );
+    }
     assert!(report["condition_number"].as_f64().unwrap() < 1e4);
     // The written standard parameters give the identified base parameters.
     let written: Value =

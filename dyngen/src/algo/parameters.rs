@@ -80,28 +80,50 @@ pub fn regressor_numeric(m: &Model, q: &[f64], qd: &[f64], qdd: &[f64]) -> Vec<V
         .collect()
 }
 
-/// The regressor at one state by the direct recursion (for identification over many
-/// samples): body velocities and accelerations forward, each body's wrench per unit
-/// parameter in its own frame (`f = m g + (alpha x + w x w x) h`,
-/// `n = -g x h + I alpha + w x I w`, `g` the classical acceleration of the origin), then
-/// each wrench carried to every ancestor joint. About 40 times faster than
-/// [`regressor_numeric`], which the tests hold it to.
+/// The regressor at one state by the direct recursion, every column (rows the joints).
 pub fn regressor(m: &Model, q: &[f64], qd: &[f64], qdd: &[f64]) -> Vec<Vec<f64>> {
+    let all: Vec<usize> = (0..m.parameters.len()).collect();
+    regressor_columns(m, &all, q, qd, qdd)
+        .chunks(all.len().max(1))
+        .map(<[f64]>::to_vec)
+        .collect()
+}
+
+/// Columns `columns` of the regressor at one state, row-major: entry
+/// `i * columns.len() + c` is joint `i`'s force per unit of standard parameter `columns[c]`
+/// (identification asks for the base columns only). The direct recursion, about 100 times
+/// faster than [`regressor_numeric`], which the tests hold it to: body velocities and
+/// accelerations forward; each body's wrench per unit parameter in its own frame
+/// (`f = m g + (alpha x + w x w x) h`, `n = -g x h + I alpha + w x I w`, `g` the classical
+/// acceleration of the origin); then each joint's axis carried out into the frames of the
+/// bodies it moves, where one dot product per column gives the joint's share
+/// (`S_j^T X*_(j<-b) f = (X_(b<-j) S_j)^T f`).
+pub fn regressor_columns(
+    m: &Model,
+    columns: &[usize],
+    q: &[f64],
+    qd: &[f64],
+    qdd: &[f64],
+) -> Vec<f64> {
     use super::spatial::{Force, Motion};
-    use crate::geom::{add, cross, mat_t_vec, mat_vec, scale};
+    use crate::geom::{add, cross, dot, mat_vec, scale};
     let cx = &crate::sym::Numeric;
-    let n = m.dof();
+    let (n, width) = (m.dof(), columns.len());
+    let mut position = vec![usize::MAX; m.parameters.len()];
+    for (c, &k) in columns.iter().enumerate() {
+        position[k] = c;
+    }
     let x = super::transforms(cx, m, q);
-    let base = Motion {
+    let gravity = Motion {
         w: [0.0; 3],
         v: m.gravity.map(|g| -g),
     };
-    let mut y = vec![vec![0.0; m.parameters.len()]; n];
+    let mut wrenches: Vec<[Force<f64>; 10]> = Vec::with_capacity(n);
     let (mut v, mut a): (Vec<Motion<f64>>, Vec<Motion<f64>>) = (Vec::new(), Vec::new());
     for i in 0..n {
         let (vp, ap) = match m.joints[i].parent {
             Some(p) => (v[p], a[p]),
-            None => (Motion::zero(cx), base),
+            None => (Motion::zero(cx), gravity),
         };
         let (vi, ai) = super::body_motion(cx, &x[i], (vp, ap), qd[i], qdd[i]);
         v.push(vi);
@@ -116,81 +138,86 @@ pub fn regressor(m: &Model, q: &[f64], qd: &[f64], qdd: &[f64]) -> Vec<Vec<f64>>
             u[k] = 1.0;
             u
         };
-        let inertia = |iu: fn([f64; 3]) -> [f64; 3]| add(iu(alpha), cross(w, iu(w)));
-        let columns: [([f64; 3], [f64; 3]); 10] = [
-            ([0.0; 3], g),
-            (
-                scale(cross(g, e(0)), -1.0),
-                add(cross(alpha, e(0)), cross(w, cross(w, e(0)))),
-            ),
-            (
-                scale(cross(g, e(1)), -1.0),
-                add(cross(alpha, e(1)), cross(w, cross(w, e(1)))),
-            ),
-            (
-                scale(cross(g, e(2)), -1.0),
-                add(cross(alpha, e(2)), cross(w, cross(w, e(2)))),
-            ),
-            (inertia(|u| [u[0], 0.0, 0.0]), [0.0; 3]),
-            (inertia(|u| [u[1], u[0], 0.0]), [0.0; 3]),
-            (inertia(|u| [0.0, u[1], 0.0]), [0.0; 3]),
-            (inertia(|u| [u[2], 0.0, u[0]]), [0.0; 3]),
-            (inertia(|u| [0.0, u[2], u[1]]), [0.0; 3]),
-            (inertia(|u| [0.0, 0.0, u[2]]), [0.0; 3]),
-        ];
-        for (k, (torque, force)) in columns.into_iter().enumerate() {
-            let wrench = Force {
-                n: mat_t_vec(turn, torque),
-                f: mat_t_vec(turn, force),
-            };
-            carry(cx, m, &x, i, 10 * i + k, wrench, &mut y);
-        }
+        let moment = |k: usize| Force {
+            n: scale(cross(g, e(k)), -1.0),
+            f: add(cross(alpha, e(k)), cross(w, cross(w, e(k)))),
+        };
+        let inertia = |iu: fn([f64; 3]) -> [f64; 3]| Force {
+            n: add(iu(alpha), cross(w, iu(w))),
+            f: [0.0; 3],
+        };
+        wrenches.push([
+            Force { n: [0.0; 3], f: g },
+            moment(0),
+            moment(1),
+            moment(2),
+            inertia(|u| [u[0], 0.0, 0.0]),
+            inertia(|u| [u[1], u[0], 0.0]),
+            inertia(|u| [0.0, u[1], 0.0]),
+            inertia(|u| [u[2], 0.0, u[0]]),
+            inertia(|u| [0.0, u[2], u[1]]),
+            inertia(|u| [0.0, 0.0, u[2]]),
+        ]);
     }
-    for (i, j) in m.joints.iter().enumerate() {
-        if let Some(k) = j.viscous_parameter {
-            y[i][k] = qd[i];
-        }
-        if let Some(k) = j.coulomb_parameter {
-            y[i][k] = if j.smoothing > 0.0 {
-                qd[i] / (qd[i] * qd[i] + j.smoothing * j.smoothing).sqrt()
-            } else {
-                crate::sym::Scalar::sign(qd[i])
-            };
-        }
-        if let Some(k) = j.reflected_parameter {
-            y[i][k] = qdd[i];
-        }
-    }
-    for ((body, force), &k) in super::external_forces(cx, m, &x)
+    let forces: Vec<(usize, usize, Force<f64>)> = super::external_forces(cx, m, &x)
         .into_iter()
         .zip(&m.force_parameters)
-    {
-        carry(cx, m, &x, body, k, Force::zero(cx).minus(force), &mut y);
+        .filter(|&(_, &k)| position[k] != usize::MAX)
+        .map(|((body, force), &k)| (body, position[k], Force::zero(cx).minus(force)))
+        .collect();
+    let mut y = vec![0.0; n * width];
+    // Joint j's axis in the frames of the bodies it moves (its own body's joint frame first).
+    let mut axis: Vec<Option<Motion<f64>>> = vec![None; n];
+    for j in 0..n {
+        let row = &mut y[j * width..(j + 1) * width];
+        axis.fill(None);
+        axis[j] = Some(x[j].subspace(cx));
+        for b in j..n {
+            if b > j {
+                axis[b] = m.joints[b]
+                    .parent
+                    .and_then(|p| axis[p])
+                    .map(|s| x[b].motion_to_child(cx, s));
+            }
+            let Some(s) = axis[b] else { continue };
+            let turn = m.joints[b].align;
+            let s_body = Motion {
+                w: mat_vec(turn, s.w),
+                v: mat_vec(turn, s.v),
+            };
+            for (k, wrench) in wrenches[b].iter().enumerate() {
+                let c = position[10 * b + k];
+                if c != usize::MAX {
+                    // The mass's wrench is a pure force, the inertias' pure moments.
+                    row[c] = match k {
+                        0 => dot(s_body.v, wrench.f),
+                        1..=3 => s_body.dot(*wrench),
+                        _ => dot(s_body.w, wrench.n),
+                    };
+                }
+            }
+            for &(_, c, force) in forces.iter().filter(|f| f.0 == b) {
+                row[c] += s.dot(force);
+            }
+        }
+        let joint = &m.joints[j];
+        let mut put = |k: Option<usize>, value: f64| {
+            if let Some(c) = k.map(|k| position[k]).filter(|&c| c != usize::MAX) {
+                row[c] = value;
+            }
+        };
+        put(joint.viscous_parameter, qd[j]);
+        put(
+            joint.coulomb_parameter,
+            if joint.smoothing > 0.0 {
+                qd[j] / (qd[j] * qd[j] + joint.smoothing * joint.smoothing).sqrt()
+            } else {
+                crate::sym::Scalar::sign(qd[j])
+            },
+        );
+        put(joint.reflected_parameter, qdd[j]);
     }
     y
-}
-
-/// Adds the joint torques of `wrench` on body `body` (its frame) to column `k`.
-fn carry(
-    cx: &crate::sym::Numeric,
-    m: &Model,
-    x: &[super::spatial::JointTransform<'_, f64>],
-    body: usize,
-    k: usize,
-    mut wrench: super::spatial::Force<f64>,
-    y: &mut [Vec<f64>],
-) {
-    let mut j = body;
-    loop {
-        y[j][k] += x[j].subspace(cx).dot(wrench);
-        match m.joints[j].parent {
-            Some(p) => {
-                wrench = x[j].force_to_parent(cx, wrench);
-                j = p;
-            }
-            None => break,
-        }
-    }
 }
 
 /// splitmix64: a small deterministic generator for the sampled states and excitations.

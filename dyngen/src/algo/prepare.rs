@@ -9,7 +9,7 @@
 
 use crate::geom::{self, Mat3, Vec3, columns, cross};
 use crate::model::{Drive, JointKind, Robot};
-use std::cell::OnceCell;
+use std::sync::OnceLock;
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Kind {
@@ -70,7 +70,7 @@ pub struct Model {
     /// The standard parameter that scales each constant force.
     pub force_parameters: Vec<usize>,
     /// The base parameters, found when first asked for (`Model::base`, in `parameters`).
-    pub(super) base: OnceCell<Base>,
+    pub(super) base: OnceLock<Base>,
 }
 
 impl Model {
@@ -161,7 +161,7 @@ impl Model {
             frames,
             parameters,
             force_parameters,
-            base: OnceCell::new(),
+            base: OnceLock::new(),
         }
     }
 

@@ -47,8 +47,8 @@ fn condition(model: &Model, t: &crate::trajectory::Trajectory) -> f64 {
             &mut qd,
             &mut qdd,
         );
-        for row in base_rows(model, base, &q, &qd, &qdd) {
-            let y = DVector::from_vec(row);
+        for row in base_rows(model, base, &q, &qd, &qdd).chunks(nb.max(1)) {
+            let y = DVector::from_column_slice(row);
             gram += &y * y.transpose();
         }
     }

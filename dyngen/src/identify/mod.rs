@@ -7,13 +7,16 @@
 //! Butterworth run forwards and backwards), then central differences. The estimate:
 //!
 //! 1. one pass over the samples accumulates, per joint `j`, `G_j = sum y_j y_j^T`,
-//!    `c_j = sum y_j tau_j` and `sum tau_j^2` (`y_j` row `j` of the base regressor, from the
-//!    direct recursion [`crate::algo::parameters::regressor`]);
+//!    `c_j = sum y_j tau_j` and `sum tau_j^2` (`y_j` row `j` of the base regressor, its base
+//!    columns only, from the direct recursion
+//!    [`crate::algo::parameters::regressor_columns`]), in blocks of samples, on [`PARTS`]
+//!    ranges of them summed on separate threads;
 //! 2. ordinary least squares on `sum G_j` gives each joint's residual variance
 //!    `sigma_j^2 = RSS_j / (N - NBASE / DOF)`;
 //! 3. weighted least squares with weights `1 / sigma_j^2`: `A = sum G_j / sigma_j^2`,
 //!    `beta = A^-1 sum c_j / sigma_j^2`, standard deviations `sqrt(diag A^-1)`, condition
-//!    number `sqrt(lambda_max / lambda_min)` of `A` (that of the weighted stacked regressor).
+//!    number `sqrt(lambda_max / lambda_min)` of `A` (that of the weighted stacked regressor);
+//!    each joint's residual RMS from the sums, or from a second pass on a near-exact fit.
 
 mod data;
 mod excite;
@@ -21,13 +24,19 @@ mod excite;
 pub use data::{DEFAULT_CUTOFF, Data, column_name, low_pass, read_csv};
 pub use excite::{Excitation, excite, trajectory_toml};
 
-use crate::algo::parameters::{Base, regressor};
+use crate::algo::parameters::{Base, regressor_columns};
 use crate::algo::prepare::Model;
 use nalgebra::{DMatrix, DVector, SymmetricEigen};
 use std::fmt;
+use std::ops::Range;
 
 /// The condition number beyond which the excitation is called rank-deficient.
 pub const MAX_CONDITION: f64 = 1e10;
+
+/// A residual sum of squares below this fraction of the torques' sum of squares is taken
+/// again by a second pass over the samples: the sums' formula for it
+/// (`sum tau^2 - 2 beta^T c + beta^T G beta`) cancels to round-off on a near-exact fit.
+const EXACT_FIT: f64 = 1e-6;
 
 #[derive(Debug, Clone, PartialEq)]
 pub enum IdentifyError {
@@ -104,12 +113,9 @@ impl fmt::Display for IdentifyError {
 
 impl std::error::Error for IdentifyError {}
 
-/// The base regressor at one sample (rows the joints).
-fn base_rows(model: &Model, base: &Base, q: &[f64], qd: &[f64], qdd: &[f64]) -> Vec<Vec<f64>> {
-    regressor(model, q, qd, qdd)
-        .into_iter()
-        .map(|row| base.columns.iter().map(|&k| row[k]).collect())
-        .collect()
+/// The base regressor at one sample, row-major (`dof` rows of `NBASE`).
+fn base_rows(model: &Model, base: &Base, q: &[f64], qd: &[f64], qdd: &[f64]) -> Vec<f64> {
+    regressor_columns(model, &base.columns, q, qd, qdd)
 }
 
 /// What the samples give per joint: `G_j`, `c_j`, `sum tau_j^2`.
@@ -119,35 +125,127 @@ struct Sums {
     squares: Vec<f64>,
 }
 
+/// Samples whose regressor rows are summed together, column by column.
+const BLOCK: usize = 256;
+
 fn sums(model: &Model, base: &Base, data: &Data) -> Sums {
+    let parts = in_parts(data.len(), |range| part_sums(model, base, data, range));
+    let mut total = parts.into_iter();
+    let mut s = total.next().expect("PARTS > 0");
+    for part in total {
+        for j in 0..model.dof() {
+            s.gram[j] += &part.gram[j];
+            s.cross[j] += &part.cross[j];
+            s.squares[j] += part.squares[j];
+        }
+    }
+    s
+}
+
+/// The sums over the samples in `range`.
+fn part_sums(model: &Model, base: &Base, data: &Data, range: Range<usize>) -> Sums {
     let (dof, nb) = (model.dof(), base.columns.len());
     let mut s = Sums {
         gram: vec![DMatrix::zeros(nb, nb); dof],
         cross: vec![DVector::zeros(nb); dof],
         squares: vec![0.0; dof],
     };
-    for i in 0..data.len() {
+    // Per joint, a block of samples' rows stored column by column (each base column's
+    // samples contiguous), so that the sums are dot products of contiguous runs.
+    let mut block = vec![vec![0.0; BLOCK * nb]; dof];
+    let mut torques = vec![[0.0; BLOCK]; dof];
+    let mut filled = 0;
+    let last = range.end;
+    for i in range {
         let y = base_rows(model, base, &data.q[i], &data.qd[i], &data.qdd[i]);
-        for (j, row) in y.iter().enumerate() {
-            let tau = data.tau[i][j];
-            let g = &mut s.gram[j];
-            for a in 0..nb {
-                let ya = row[a];
-                if ya == 0.0 {
-                    continue;
-                }
-                for b in a..nb {
-                    g[(a, b)] += ya * row[b];
-                }
-                s.cross[j][a] += ya * tau;
+        for j in 0..dof {
+            for c in 0..nb {
+                block[j][c * BLOCK + filled] = y[j * nb + c];
             }
-            s.squares[j] += tau * tau;
+            torques[j][filled] = data.tau[i][j];
+        }
+        filled += 1;
+        if filled == BLOCK || i + 1 == last {
+            for j in 0..dof {
+                let column = |c: usize| &block[j][c * BLOCK..c * BLOCK + filled];
+                let tau = &torques[j][..filled];
+                let active: Vec<usize> = (0..nb)
+                    .filter(|&c| column(c).iter().any(|&v| v != 0.0))
+                    .collect();
+                for (k, &a) in active.iter().enumerate() {
+                    for &b in &active[k..] {
+                        s.gram[j][(a, b)] += dot(column(a), column(b));
+                    }
+                    s.cross[j][a] += dot(column(a), tau);
+                }
+                s.squares[j] += dot(tau, tau);
+            }
+            filled = 0;
         }
     }
     for g in &mut s.gram {
         g.fill_lower_triangle_with_upper_triangle();
     }
     s
+}
+
+/// The parts the samples are cut into: each is summed on its own (on as many threads as
+/// the machine has, up to this), and the parts are added in order, so that the result does
+/// not depend on the number of cores.
+const PARTS: usize = 8;
+
+/// `work` on each of the `PARTS` consecutive ranges of `0..n`, in their order.
+fn in_parts<R: Send>(n: usize, work: impl Fn(Range<usize>) -> R + Sync) -> Vec<R> {
+    let ranges: Vec<Range<usize>> = (0..PARTS)
+        .map(|p| p * n / PARTS..(p + 1) * n / PARTS)
+        .collect();
+    let threads = std::thread::available_parallelism()
+        .map_or(1, |t| t.get())
+        .min(PARTS);
+    if threads == 1 {
+        return ranges.into_iter().map(work).collect();
+    }
+    let mut results: Vec<Option<R>> = (0..PARTS).map(|_| None).collect();
+    std::thread::scope(|scope| {
+        let workers: Vec<_> = (0..threads)
+            .map(|w| {
+                let (ranges, work) = (&ranges, &work);
+                scope.spawn(move || {
+                    (w..PARTS)
+                        .step_by(threads)
+                        .map(|p| (p, work(ranges[p].clone())))
+                        .collect::<Vec<_>>()
+                })
+            })
+            .collect();
+        for worker in workers {
+            let done = worker
+                .join()
+                .unwrap_or_else(|panic| std::panic::resume_unwind(panic));
+            for (p, r) in done {
+                results[p] = Some(r);
+            }
+        }
+    });
+    results.into_iter().flatten().collect()
+}
+
+/// A dot product in four running sums (which the compiler keeps in vector registers).
+fn dot(a: &[f64], b: &[f64]) -> f64 {
+    let mut sums = [0.0; 4];
+    let (ca, cb) = (a.chunks_exact(4), b.chunks_exact(4));
+    let tail: f64 = ca
+        .remainder()
+        .iter()
+        .zip(cb.remainder())
+        .map(|(x, y)| x * y)
+        .sum();
+    for (x, y) in ca.zip(cb) {
+        for k in 0..4 {
+            sums[k] += x[k] * y[k];
+        }
+    }
+    sums[0] + sums[1] + sums[2] + sums[3] + tail
 }
 
 /// The identified base parameters.
@@ -242,8 +340,13 @@ pub fn identify(model: &Model, data: &Data) -> Result<Estimate, IdentifyError> {
             .map(|k| covariance[(k, k)].max(0.0).sqrt())
             .collect(),
         condition_number,
-        // A second pass: the sums' residual formula cancels to round-off on exact data.
-        train_rms: rms(model, beta.as_slice(), data),
+        train_rms: (0..dof)
+            .map(|j| {
+                let r = rss(&beta, j);
+                (r > EXACT_FIT * s.squares[j]).then(|| (r / n as f64).sqrt())
+            })
+            .collect::<Option<Vec<f64>>>()
+            .unwrap_or_else(|| rms(model, beta.as_slice(), data)),
         sigma,
         samples: n,
     })
@@ -252,17 +355,23 @@ pub fn identify(model: &Model, data: &Data) -> Result<Estimate, IdentifyError> {
 /// Each joint's torque RMS error of the model with base parameters `values` on `data`.
 pub fn rms(model: &Model, values: &[f64], data: &Data) -> Vec<f64> {
     let base = model.base();
-    let mut squares = vec![0.0; model.dof()];
-    for i in 0..data.len() {
-        let y = base_rows(model, base, &data.q[i], &data.qd[i], &data.qdd[i]);
-        for (j, row) in y.iter().enumerate() {
-            let predicted: f64 = row.iter().zip(values).map(|(a, b)| a * b).sum();
-            squares[j] += (predicted - data.tau[i][j]).powi(2);
+    let nb = base.columns.len();
+    let parts = in_parts(data.len(), |range| {
+        let mut squares = vec![0.0; model.dof()];
+        for i in range {
+            let y = base_rows(model, base, &data.q[i], &data.qd[i], &data.qdd[i]);
+            for (j, row) in y.chunks(nb.max(1)).enumerate() {
+                let predicted: f64 = row.iter().zip(values).map(|(a, b)| a * b).sum();
+                squares[j] += (predicted - data.tau[i][j]).powi(2);
+            }
         }
-    }
-    squares
-        .iter()
-        .map(|s| (s / data.len().max(1) as f64).sqrt())
+        squares
+    });
+    (0..model.dof())
+        .map(|j| {
+            let sum: f64 = parts.iter().map(|p| p[j]).sum();
+            (sum / data.len().max(1) as f64).sqrt()
+        })
         .collect()
 }
 
