@@ -9,7 +9,7 @@
 //! 1. one pass over the samples accumulates, per joint `j`, `G_j = sum y_j y_j^T`,
 //!    `c_j = sum y_j tau_j` and `sum tau_j^2` (`y_j` row `j` of the base regressor, its base
 //!    columns only, from the direct recursion
-//!    [`crate::algo::parameters::regressor_columns`]), in blocks of samples, on [`PARTS`]
+//!    [`crate::algo::parameters::regressor_columns`]), in blocks of samples, on eight
 //!    ranges of them summed on separate threads;
 //! 2. ordinary least squares on `sum G_j` gives each joint's residual variance
 //!    `sigma_j^2 = RSS_j / (N - NBASE / DOF)`;
