@@ -7,6 +7,8 @@
 //!   the traced `regressor` and the direct recursion `dyngen identify` uses;
 //! - `regressor * PARAMS` and `base_regressor * BASE_PARAMS` against inverse dynamics;
 //! - `NBASE` against an SVD of the stacked reference regressor;
+//! - the base parameters against Khalil and Kleinfinger's closed-form regrouping on chains
+//!   of revolute joints in DH frames (the rules written out here);
 //! - Pinocchio's `computeJointTorqueRegressor` (fixtures in tests/fixtures/pinocchio/regressor).
 
 use dyngen::algo::prepare::Model;
@@ -332,6 +334,135 @@ fn runtime_parameters_with_params_reproduce_the_constant_functions() {
                     1e-14,
                 );
             }
+        }
+    }
+}
+
+/// A chain of `dh.len()` revolute joints in modified DH frames (`(a, alpha, d)` per joint,
+/// gravity along -z) with random bodies.
+fn dh_chain(dh: &[(f64, f64, f64)], rng: &mut Rng) -> String {
+    let mut toml = String::from(
+        "[robot]\nname = \"dh_chain\"\ngravity = [0, 0, -9.81]\n\n[[link]]\nname = \"base\"\n",
+    );
+    for (j, &(a, alpha, d)) in dh.iter().enumerate() {
+        let m = rng.uniform(1.0, 5.0);
+        let c = rng.vector(3, -0.1, 0.1);
+        let [x, y, z] = [0; 3].map(|_| rng.uniform(0.05, 0.3));
+        let (ixx, iyy, izz) = (
+            m * (y * y + z * z) / 12.0,
+            m * (x * x + z * z) / 12.0,
+            m * (x * x + y * y) / 12.0,
+        );
+        let small = 0.05 * ixx.min(iyy).min(izz);
+        let [ixy, ixz, iyz] = [0; 3].map(|_| rng.uniform(-small, small));
+        toml += &format!(
+            "\n[[link]]\nname = \"l{j}\"\nmass = {m}\ncom = [{}, {}, {}]\n\
+             inertia = {{ ixx = {ixx}, iyy = {iyy}, izz = {izz}, ixy = {ixy}, ixz = {ixz}, iyz = {iyz} }}\n",
+            c[0], c[1], c[2]
+        );
+        let parent = if j == 0 {
+            "base".to_string()
+        } else {
+            format!("l{}", j - 1)
+        };
+        toml += &format!(
+            "\n[[joint]]\nname = \"j{j}\"\ntype = \"revolute\"\nparent = \"{parent}\"\nchild = \"l{j}\"\n\
+             dh = {{ convention = \"modified\", a = {a}, alpha = {alpha}, d = {d} }}\n"
+        );
+    }
+    toml
+}
+
+/// Khalil and Kleinfinger's closed-form regrouping, written here from the rules (Khalil and
+/// Dombre, *Modeling, identification and control of robots*, 2002, section 12.5; Gautier and
+/// Khalil 1990), as rows over the standard parameters: for `j = n .. 2`, link `j`'s `YY`, `MZ`
+/// and `M` form a body symmetric about `z_j`, which moves with link `j - 1`: `XXR_j = XX_j -
+/// YY_j`, and with `H = MZ_j + d_j M_j`, `Y = YY_j + 2 d_j MZ_j + d_j^2 M_j`,
+/// `XXR_(j-1) += Y`, `XYR += a S H`, `XZR -= a C H`, `YYR += C^2 Y + a^2 M`, `YZR += S C Y`,
+/// `ZZR += S^2 Y + a^2 M`, `MXR += a M`, `MYR -= S H`, `MZR += C H`, `MR += M` (`a`, `alpha`,
+/// `d` of joint `j`, `S`, `C` sine and cosine of `alpha`). Link 1, turning about gravity,
+/// keeps `ZZR1` alone. Returns each grouped parameter's own column and its row.
+fn khalil_kleinfinger(dh: &[(f64, f64, f64)]) -> Vec<(usize, Vec<f64>)> {
+    let [m, mx, my, mz, ixx, ixy, iyy, ixz, iyz, izz] = [0, 1, 2, 3, 4, 5, 6, 7, 8, 9];
+    let n = dh.len();
+    let mut g = DMatrix::<f64>::identity(10 * n, 10 * n);
+    for j in (1..n).rev() {
+        let (a, alpha, d) = dh[j];
+        let (s, c) = alpha.sin_cos();
+        let row = |k: usize| g.row(10 * j + k).clone_owned();
+        let (yy, mzj, mj) = (row(iyy), row(mz), row(m));
+        let h = &mzj + d * &mj;
+        let y = &yy + 2.0 * d * &mzj + d * d * &mj;
+        let p = 10 * (j - 1);
+        let mut add = |k: usize, v: nalgebra::RowDVector<f64>| {
+            let updated = g.row(p + k) + v;
+            g.set_row(p + k, &updated);
+        };
+        add(ixx, y.clone());
+        add(ixy, a * s * &h);
+        add(ixz, -a * c * &h);
+        add(iyy, c * c * &y + a * a * &mj);
+        add(iyz, s * c * &y);
+        add(izz, s * s * &y + a * a * &mj);
+        add(mx, a * &mj);
+        add(my, -s * &h);
+        add(mz, c * &h);
+        add(m, mj.clone());
+        let xx = g.row(10 * j + ixx) - &yy;
+        g.set_row(10 * j + ixx, &xx);
+    }
+    let mut kept = vec![izz];
+    for j in 1..n {
+        kept.extend([ixx, ixy, ixz, iyz, izz, mx, my].map(|k| 10 * j + k));
+    }
+    kept.into_iter()
+        .map(|k| (k, g.row(k).iter().copied().collect()))
+        .collect()
+}
+
+/// On chains of revolute joints in DH frames with random geometry (no parallel or
+/// perpendicular axes, where more rules apply), the first axis along gravity, Gautier's
+/// numerical base is Khalil and Kleinfinger's closed form: `7 n - 6` parameters, the same
+/// kept columns, and the same combinations.
+#[test]
+fn base_parameters_are_khalil_and_kleinfingers_regrouping_on_dh_chains() {
+    let mut rng = Rng::new(73);
+    for n in [2, 3, 6, 7] {
+        let dh: Vec<(f64, f64, f64)> = (0..n)
+            .map(|j| {
+                let sign = if rng.uniform(-1.0, 1.0) < 0.0 {
+                    -1.0
+                } else {
+                    1.0
+                };
+                match j {
+                    0 => (0.0, 0.0, rng.uniform(0.1, 0.4)),
+                    _ => (
+                        sign * rng.uniform(0.1, 0.5),
+                        sign * rng.uniform(0.2, 1.3),
+                        rng.uniform(-0.3, 0.3),
+                    ),
+                }
+            })
+            .collect();
+        let robot = load_text("dh_chain.toml", &dh_chain(&dh, &mut rng));
+        let model = Model::new(&robot);
+        let base = model.base();
+        let closed = khalil_kleinfinger(&dh);
+        assert_eq!(
+            base.columns.len(),
+            7 * n - 6,
+            "{n} joints: {:?}",
+            base.names
+        );
+        for (own, row) in &closed {
+            let b = (base.columns.iter().position(|c| c == own))
+                .unwrap_or_else(|| panic!("{n} joints: {} not kept", model.parameters[*own].name));
+            let mut ours = vec![0.0; 10 * n];
+            for &(k, c) in &base.combinations[b] {
+                ours[k] = c;
+            }
+            assert_close(&format!("{n} joints: {}", base.names[b]), &ours, row, 1e-8);
         }
     }
 }
