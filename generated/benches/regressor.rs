@@ -10,6 +10,9 @@ use std::hint::black_box;
 
 const STATES: usize = 1024;
 
+/// Torque measurement noise in the identification benchmark, N m (uniform).
+const NOISE: f64 = 0.05;
+
 fn states<const N: usize>() -> Vec<[[f64; N]; 3]> {
     let mut rng = Rng::new(7);
     (0..STATES)
@@ -84,8 +87,9 @@ fn regressors(c: &mut Criterion) {
     bench_robot!(c, panda_arm, runtime_panda_arm);
 }
 
-/// The estimate from 100,000 samples of an exciting motion of each arm (the samples already
-/// in memory: the time is the regressor recursion, the sums and the solves).
+/// The estimate from 100,000 samples of an exciting motion of each arm, torques measured with
+/// noise (the samples already in memory: the time is the regressor recursion, the sums and
+/// the solves; noise-free torques would add a second pass for the training RMS).
 fn identify(c: &mut Criterion) {
     let mut group = c.benchmark_group("identify_100k");
     group.sample_size(10);
@@ -99,18 +103,21 @@ fn identify(c: &mut Criterion) {
         let t = &excitation.trajectory;
         let n = robot.dof();
         let mut data = dyngen::identify::Data::default();
+        let mut noise = Rng::new(7);
         for k in 0..100_000 {
             let (mut q, mut qd, mut qdd) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
             let time = k as f64 * 1e-4;
             t.sample(time, &mut q, &mut qd, &mut qdd);
-            data.tau
-                .push(dyngen::algo::parameters::inverse_dynamics_with(
-                    &model,
-                    &dyngen::algo::parameters::standard(&model),
-                    &q,
-                    &qd,
-                    &qdd,
-                ));
+            let mut tau = dyngen::algo::parameters::inverse_dynamics_with(
+                &model,
+                &dyngen::algo::parameters::standard(&model),
+                &q,
+                &qd,
+                &qdd,
+            );
+            tau.iter_mut()
+                .for_each(|x| *x += noise.uniform(-NOISE, NOISE));
+            data.tau.push(tau);
             data.t.push(time);
             data.q.push(q);
             data.qd.push(qd);

@@ -158,13 +158,21 @@ fn identification_recovers_a_heavier_ur5_from_noisy_torques() {
         dyngen::identify::read_csv(&train, &text, &joints, dyngen::identify::DEFAULT_CUTOFF)
             .unwrap_or_else(|e| panic!("{e}"));
     let second_pass = dyngen::identify::rms(&model, &values, &samples);
-    for (&from_sums, &passed) in floats(&report["train_rms"]).iter().zip(&second_pass) {
+    for (j, (&from_sums, &passed)) in floats(&report["train_rms"])
+        .iter()
+        .zip(&second_pass)
+        .enumerate()
+    {
+        // The residual is large enough for the estimate to take it from the sums.
+        let squares: f64 = samples.tau.iter().map(|t| t[j] * t[j]).sum();
+        let residual = passed * passed * samples.len() as f64;
+        assert!(residual > dyngen::identify::EXACT_FIT * squares);
         assert!(
             from_sums > 0.8 * NOISE && from_sums < 1.2 * NOISE,
             "train RMS {from_sums} vs noise {NOISE}"
         );
         assert!(
-            (from_sums - passed).abs() < 1e-6 * passed,
+            (from_sums - passed).abs() < 1e-7 * passed,
             "train RMS from the sums {from_sums} vs a second pass {passed}"
         );
     }

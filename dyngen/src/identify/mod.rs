@@ -35,8 +35,10 @@ pub const MAX_CONDITION: f64 = 1e10;
 
 /// A residual sum of squares below this fraction of the torques' sum of squares is taken
 /// again by a second pass over the samples: the sums' formula for it
-/// (`sum tau^2 - 2 beta^T c + beta^T G beta`) cancels to round-off on a near-exact fit.
-const EXACT_FIT: f64 = 1e-6;
+/// (`sum tau^2 - 2 beta^T c + beta^T G beta`) loses digits as the fit nears exact (its error
+/// is a few 1e-16 of `sum tau^2`, so the RMS from the sums is within about 1e-7 of itself
+/// above this bound; only noise-free synthetic data fall below it).
+pub const EXACT_FIT: f64 = 1e-9;
 
 #[derive(Debug, Clone, PartialEq)]
 pub enum IdentifyError {
