@@ -79,6 +79,85 @@ fn usage_errors_exit_with_status_2() {
 }
 
 #[test]
+fn version_and_help_on_every_command() {
+    let out = dyngen(&["--version"]);
+    assert!(out.status.success());
+    assert_eq!(
+        text(&out.stdout).trim(),
+        format!("dyngen {}", env!("CARGO_PKG_VERSION"))
+    );
+    for command in [
+        "check", "eval", "generate", "stats", "identify", "excite", "analyze", "simulate",
+    ] {
+        for flag in ["-h", "--help"] {
+            // The flag wins over missing or present arguments: no file named `-h` is read.
+            let out = dyngen(&[command, "examples/robots/ur5.urdf", flag]);
+            assert!(
+                out.status.success(),
+                "{command} {flag}: {}",
+                text(&out.stderr)
+            );
+            let usage = text(&out.stdout);
+            assert!(
+                usage.starts_with(&format!("usage:\n  dyngen {command} ")),
+                "{usage}"
+            );
+            // Only this command's lines.
+            assert_eq!(usage.matches("  dyngen ").count(), 1, "{usage}");
+        }
+        let out = dyngen(&["help", command]);
+        assert!(out.status.success());
+        assert!(text(&out.stdout).contains(&format!("  dyngen {command} ")));
+    }
+}
+
+#[test]
+fn usage_errors_show_their_command_only() {
+    let out = dyngen(&["check"]);
+    assert_eq!(out.status.code(), Some(2));
+    let stderr = text(&out.stderr);
+    assert!(stderr.starts_with("error: missing PATH"), "{stderr}");
+    assert!(stderr.contains("  dyngen check PATH"), "{stderr}");
+    assert!(!stderr.contains("dyngen simulate"), "{stderr}");
+    let out = dyngen(&["frobnicate"]);
+    let stderr = text(&out.stderr);
+    assert!(
+        stderr.contains("commands: check, eval, generate"),
+        "{stderr}"
+    );
+    assert!(stderr.lines().count() < 5, "{stderr}");
+}
+
+#[test]
+fn a_reader_that_stops_early_is_no_error() {
+    use std::io::Read;
+    use std::process::Stdio;
+    let mut child = Command::new(env!("CARGO_BIN_EXE_dyngen"))
+        .args([
+            "generate",
+            "examples/robots/panda_arm.urdf",
+            "--scalar",
+            "both",
+        ])
+        .current_dir(workspace())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("run dyngen");
+    let mut first = [0u8; 16];
+    child
+        .stdout
+        .take()
+        .expect("piped")
+        .read_exact(&mut first)
+        .expect("some output");
+    // The pipe is closed here, before the module is written out.
+    let out = child.wait_with_output().expect("wait");
+    assert_eq!(out.status.code(), Some(0), "{}", text(&out.stderr));
+    assert!(out.stderr.is_empty(), "{}", text(&out.stderr));
+}
+
+#[test]
 fn missing_file_names_the_path() {
     let out = dyngen(&["check", "no/such/robot.toml"]);
     assert_eq!(out.status.code(), Some(1));

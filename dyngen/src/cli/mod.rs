@@ -67,11 +67,14 @@ usage:
   On a parallel mechanism, TRAJECTORY moves its platform coordinates ([[coordinate]]
   tables); analyze reports its actuators' forces with paper 000's peak model, and simulate
   tracks in platform coordinates; their effort plot is actuator_forces.svg.
-  dyngen help                            this text
+  dyngen help [COMMAND]                  this text, or one command's part of it
+                                         (also `dyngen COMMAND --help` or `-h`)
+  dyngen --version                       the version (also `-V`)
 
 exit status: 0 on success, 1 when the description or input is invalid, 2 on usage errors";
 
-/// A command that did not succeed: what to print on stderr and the exit status.
+/// A command that did not succeed: what to print on stderr (nothing when empty) and the exit
+/// status.
 #[derive(Debug)]
 pub struct Failure {
     pub message: String,
@@ -79,10 +82,23 @@ pub struct Failure {
 }
 
 impl Failure {
+    /// A usage error; [`run`] adds the command's usage to it.
     fn usage(message: impl Into<String>) -> Self {
         Failure {
-            message: format!("error: {}\n\n{USAGE}", message.into()),
+            message: format!("error: {}", message.into()),
             code: 2,
+        }
+    }
+
+    /// Output that could not be written. A reader that stopped early (`dyngen help | head`)
+    /// is no failure: the status is 0 and nothing is printed.
+    fn output(e: std::io::Error) -> Self {
+        match e.kind() {
+            std::io::ErrorKind::BrokenPipe => Failure {
+                message: String::new(),
+                code: 0,
+            },
+            _ => Failure::invalid(format!("error: cannot write output: {e}")),
         }
     }
 
@@ -100,13 +116,85 @@ impl From<LoadError> for Failure {
     }
 }
 
+/// The commands, in the order the usage lists them.
+const COMMANDS: [&str; 8] = [
+    "check", "eval", "generate", "stats", "identify", "excite", "analyze", "simulate",
+];
+
+/// One command's part of the usage: its lines, up to the next command or a blank line.
+fn command_usage(command: &str) -> Option<String> {
+    if !COMMANDS.contains(&command) {
+        return None;
+    }
+    let start = format!("  dyngen {command} ");
+    let mut lines = USAGE.lines().skip_while(|l| !l.starts_with(&start));
+    let first = lines.next()?;
+    let rest = lines.take_while(|l| !l.is_empty() && !l.starts_with("  dyngen "));
+    Some(
+        std::iter::once(first)
+            .chain(rest)
+            .collect::<Vec<_>>()
+            .join("\n"),
+    )
+}
+
+/// What follows a usage error: the command's usage, or the list of commands.
+fn usage_hint(command: Option<&str>) -> String {
+    match command.and_then(command_usage) {
+        Some(usage) => format!("usage:\n{usage}\n\n(`dyngen help` lists every command)",),
+        None => format!(
+            "commands: {}, help\n(`dyngen help` shows their options, `dyngen --version` the version)",
+            COMMANDS.join(", ")
+        ),
+    }
+}
+
 /// Runs one command with its arguments (without the program name), writing results to `out`.
+/// `-h` or `--help` among a command's arguments prints that command's usage; a usage error
+/// ends with it.
 pub fn run(args: &[String], out: &mut dyn Write) -> Result<(), Failure> {
     let Some((command, rest)) = args.split_first() else {
-        return Err(Failure::usage("no command given"));
+        let mut f = Failure::usage("no command given");
+        f.message = format!("{}\n\n{}", f.message, usage_hint(None));
+        return Err(f);
     };
+    let command = command.as_str();
+    match command {
+        "help" | "--help" | "-h" => {
+            return match rest.first().map(|c| (c, command_usage(c))) {
+                None => write_out(out, USAGE),
+                Some((_, Some(usage))) => write_out(out, &format!("usage:\n{usage}")),
+                Some((other, None)) => Err(Failure::usage(format!(
+                    "no command {other:?} to describe\n\n{}",
+                    usage_hint(None)
+                ))),
+            };
+        }
+        "--version" | "-V" => {
+            return write_out(out, &format!("dyngen {}", env!("CARGO_PKG_VERSION")));
+        }
+        _ => {}
+    }
+    let known = COMMANDS.contains(&command);
+    if known && rest.iter().any(|a| a == "-h" || a == "--help") {
+        return write_out(
+            out,
+            &format!("usage:\n{}", command_usage(command).unwrap_or_default()),
+        );
+    }
+    dispatch(command, rest, out).map_err(|mut f| {
+        if f.code == 2 {
+            let hint = usage_hint(known.then_some(command));
+            f.message = format!("{}\n\n{hint}", f.message);
+        }
+        f
+    })
+}
+
+/// Runs a command (its usage errors without the usage: [`run`] adds it).
+fn dispatch(command: &str, rest: &[String], out: &mut dyn Write) -> Result<(), Failure> {
     let mut args = Args::new(rest);
-    match command.as_str() {
+    match command {
         "check" => {
             let path = args.path()?;
             args.finish()?;
@@ -290,10 +378,6 @@ pub fn run(args: &[String], out: &mut dyn Write) -> Result<(), Failure> {
             };
             identify::identify(&path, &options, out)
         }
-        "help" | "--help" | "-h" => {
-            write_out(out, USAGE)?;
-            Ok(())
-        }
         other => Err(Failure::usage(format!("unknown command {other:?}"))),
     }
 }
@@ -458,8 +542,7 @@ fn generate(
     match output {
         Some(file) => std::fs::write(file, generated.code)
             .map_err(|e| Failure::invalid(format!("{}: error: cannot write: {e}", file.display()))),
-        None => write!(out, "{}", generated.code)
-            .map_err(|e| Failure::invalid(format!("error: cannot write output: {e}"))),
+        None => write!(out, "{}", generated.code).map_err(Failure::output),
     }
 }
 
@@ -495,12 +578,11 @@ fn stats(path: &Path, out: &mut dyn Write) -> Result<(), Failure> {
             c.flops()
         ));
     }
-    write!(out, "{text}").map_err(|e| Failure::invalid(format!("error: cannot write output: {e}")))
+    write!(out, "{text}").map_err(Failure::output)
 }
 
 fn write_out(out: &mut dyn Write, text: &str) -> Result<(), Failure> {
-    writeln!(out, "{text}")
-        .map_err(|e| Failure::invalid(format!("error: cannot write output: {e}")))
+    writeln!(out, "{text}").map_err(Failure::output)
 }
 
 /// A number option, or its default.
