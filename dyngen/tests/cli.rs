@@ -157,6 +157,57 @@ fn a_reader_that_stops_early_is_no_error() {
     assert!(out.stderr.is_empty(), "{}", text(&out.stderr));
 }
 
+/// Generated code in a crate without the `libm` dependency: one error, at the one path to it
+/// (whose doc comment names the fix), not one per call.
+#[test]
+fn a_missing_libm_is_one_error() {
+    let dir = std::env::temp_dir().join(format!("dyngen-nolibm-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let module = dir.join("ur5.rs");
+    let out = dyngen(&[
+        "generate",
+        "examples/robots/ur5.urdf",
+        "--scalar",
+        "both",
+        "--lanes",
+        "4",
+        "-o",
+        module.to_str().unwrap(),
+    ]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let generated = std::fs::read_to_string(&module).unwrap();
+    assert!(
+        !generated.contains("::libm::sincos("),
+        "calls go through `math`"
+    );
+    std::fs::write(dir.join("lib.rs"), "#![no_std]\ninclude!(\"ur5.rs\");\n").unwrap();
+    let rustc = Command::new(std::env::var("RUSTC").unwrap_or_else(|_| "rustc".into()))
+        .args([
+            "--edition",
+            "2024",
+            "--crate-type",
+            "lib",
+            "--emit",
+            "metadata",
+        ])
+        .arg("-o")
+        .arg(dir.join("out.rmeta"))
+        .arg(dir.join("lib.rs"))
+        .output()
+        .expect("run rustc");
+    let stderr = text(&rustc.stderr);
+    assert!(!rustc.status.success());
+    assert_eq!(stderr.matches("error[").count(), 1, "{stderr}");
+    assert!(stderr.contains("unresolved import `libm`"), "{stderr}");
+    let line = generated
+        .lines()
+        .position(|l| l.contains("use ::libm::"))
+        .expect("the one path");
+    let doc: Vec<&str> = generated.lines().skip(line - 4).take(4).collect();
+    assert!(doc.join(" ").contains("`libm = \"0.2\"` in the"), "{doc:?}");
+    std::fs::remove_dir_all(&dir).ok();
+}
+
 #[test]
 fn missing_file_names_the_path() {
     let out = dyngen(&["check", "no/such/robot.toml"]);

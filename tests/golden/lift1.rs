@@ -49,11 +49,17 @@ pub mod lift1 {
         /// The mass matrix is not positive definite here.
         MassSingular,
     }
+    /// The math the functions call: the `libm` crate (`libm = "0.2"` in the
+    /// `[dependencies]` of the crate that includes this module), through this one path.
+    #[allow(unused_imports)]
+    mod math {
+        pub(super) use ::libm::sqrt;
+    }
     /// Every leg's joint values at pose `x` (closed-form inverse kinematics; names in `LEG_JOINT_NAMES`).
     ///
     /// Operations: 1 mul, 0 add, 0 neg, 0 div, 0 trig, 1 sqrt.
     pub fn leg_joints(x: &[f64; DOF]) -> Result<[f64; LEG_JOINTS], PoseError> {
-        let x1 = ::libm::sqrt(x[0] * x[0]);
+        let x1 = math::sqrt(x[0] * x[0]);
         if !(0.3..=0.7).contains(&x1) {
             return Err(PoseError::Unreachable { leg: 0 });
         }
@@ -63,7 +69,7 @@ pub mod lift1 {
     ///
     /// Operations: 1 mul, 0 add, 0 neg, 0 div, 0 trig, 1 sqrt.
     pub fn actuator_positions(x: &[f64; DOF]) -> Result<[f64; ACTUATORS], PoseError> {
-        let x1 = ::libm::sqrt(x[0] * x[0]);
+        let x1 = math::sqrt(x[0] * x[0]);
         if !(0.3..=0.7).contains(&x1) {
             return Err(PoseError::Unreachable { leg: 0 });
         }
@@ -75,7 +81,7 @@ pub mod lift1 {
     pub fn actuation_jacobian(
         x: &[f64; DOF],
     ) -> Result<[[f64; DOF]; ACTUATORS], PoseError> {
-        let x1 = ::libm::sqrt(x[0] * x[0]);
+        let x1 = math::sqrt(x[0] * x[0]);
         if !(0.3..=0.7).contains(&x1) {
             return Err(PoseError::Unreachable { leg: 0 });
         }
@@ -86,7 +92,7 @@ pub mod lift1 {
     ///
     /// Operations: 8 mul, 3 add, 1 neg, 3 div, 0 trig, 1 sqrt.
     pub fn mass_matrix(x: &[f64; DOF]) -> Result<[[f64; DOF]; DOF], PoseError> {
-        let x1 = ::libm::sqrt(x[0] * x[0]);
+        let x1 = math::sqrt(x[0] * x[0]);
         if !(0.3..=0.7).contains(&x1) {
             return Err(PoseError::Unreachable { leg: 0 });
         }
@@ -103,7 +109,7 @@ pub mod lift1 {
         x: &[f64; DOF],
         xd: &[f64; DOF],
     ) -> Result<[[f64; DOF]; DOF], PoseError> {
-        let x1 = ::libm::sqrt(x[0] * x[0]);
+        let x1 = math::sqrt(x[0] * x[0]);
         if !(0.3..=0.7).contains(&x1) {
             return Err(PoseError::Unreachable { leg: 0 });
         }
@@ -123,7 +129,7 @@ pub mod lift1 {
     ///
     /// Operations: 6 mul, 3 add, 1 neg, 3 div, 0 trig, 1 sqrt.
     pub fn gravity(x: &[f64; DOF]) -> Result<[f64; DOF], PoseError> {
-        let x1 = ::libm::sqrt(x[0] * x[0]);
+        let x1 = math::sqrt(x[0] * x[0]);
         if !(0.3..=0.7).contains(&x1) {
             return Err(PoseError::Unreachable { leg: 0 });
         }
@@ -136,7 +142,7 @@ pub mod lift1 {
     ///
     /// Operations: 0 mul, 0 add, 0 neg, 0 div, 0 trig, 0 sqrt.
     pub fn external_force(x: &[f64; DOF]) -> Result<[f64; DOF], PoseError> {
-        let x1 = ::libm::sqrt(x[0] * x[0]);
+        let x1 = math::sqrt(x[0] * x[0]);
         if !(0.3..=0.7).contains(&x1) {
             return Err(PoseError::Unreachable { leg: 0 });
         }
@@ -150,7 +156,7 @@ pub mod lift1 {
         xd: &[f64; DOF],
         xdd: &[f64; DOF],
     ) -> Result<[f64; DOF], PoseError> {
-        let x1 = ::libm::sqrt(x[0] * x[0]);
+        let x1 = math::sqrt(x[0] * x[0]);
         if !(0.3..=0.7).contains(&x1) {
             return Err(PoseError::Unreachable { leg: 0 });
         }
@@ -177,7 +183,7 @@ pub mod lift1 {
         xd: &[f64; DOF],
         xdd: &[f64; DOF],
     ) -> Result<([[f64; DOF]; DOF], [[f64; DOF]; DOF]), PoseError> {
-        let x1 = ::libm::sqrt(x[0] * x[0]);
+        let x1 = math::sqrt(x[0] * x[0]);
         if !(0.3..=0.7).contains(&x1) {
             return Err(PoseError::Unreachable { leg: 0 });
         }
@@ -229,7 +235,7 @@ pub mod lift1 {
         xd: &[f64; DOF],
         xdd: &[f64; DOF],
     ) -> Result<[f64; ACTUATORS], PoseError> {
-        let x1 = ::libm::sqrt(x[0] * x[0]);
+        let x1 = math::sqrt(x[0] * x[0]);
         if !(0.3..=0.7).contains(&x1) {
             return Err(PoseError::Unreachable { leg: 0 });
         }
@@ -262,7 +268,7 @@ pub mod lift1 {
         xd: &[f64; DOF],
         f: &[f64; ACTUATORS],
     ) -> Result<[f64; DOF], PoseError> {
-        let x1 = ::libm::sqrt(x[0] * x[0]);
+        let x1 = math::sqrt(x[0] * x[0]);
         if !(0.3..=0.7).contains(&x1) {
             return Err(PoseError::Unreachable { leg: 0 });
         }
@@ -289,7 +295,7 @@ pub mod lift1 {
     ///
     /// Operations: 14 mul, 4 add, 1 neg, 3 div, 0 trig, 1 sqrt.
     pub fn kinetic_energy(x: &[f64; DOF], xd: &[f64; DOF]) -> Result<f64, PoseError> {
-        let x1 = ::libm::sqrt(x[0] * x[0]);
+        let x1 = math::sqrt(x[0] * x[0]);
         if !(0.3..=0.7).contains(&x1) {
             return Err(PoseError::Unreachable { leg: 0 });
         }
@@ -303,7 +309,7 @@ pub mod lift1 {
     ///
     /// Operations: 5 mul, 2 add, 0 neg, 1 div, 0 trig, 1 sqrt.
     pub fn potential_energy(x: &[f64; DOF]) -> Result<f64, PoseError> {
-        let x1 = ::libm::sqrt(x[0] * x[0]);
+        let x1 = math::sqrt(x[0] * x[0]);
         if !(0.3..=0.7).contains(&x1) {
             return Err(PoseError::Unreachable { leg: 0 });
         }

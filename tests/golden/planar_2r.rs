@@ -146,11 +146,17 @@ pub mod planar_2r {
         0.0,
         0.125,
     ];
+    /// The math the functions call: the `libm` crate (`libm = "0.2"` in the
+    /// `[dependencies]` of the crate that includes this module), through this one path.
+    #[allow(unused_imports)]
+    mod math {
+        pub(super) use ::libm::{sincos, sin, cos, sincosf, sinf, cosf};
+    }
     /// The joint-space inertia matrix M(q), full and symmetric: links, payloads and reflected rotor inertia `n^2 I_r` (composite-rigid-body algorithm).
     ///
     /// Operations: 2 mul, 2 add, 0 neg, 0 div, 1 trig, 0 sqrt.
     pub fn mass_matrix(q: &[f64; DOF]) -> [[f64; DOF]; DOF] {
-        let c1 = ::libm::cos(q[1]);
+        let c1 = math::cos(q[1]);
         let x1 = 1.2000000000000002 * c1 + 2.736666666666667;
         let x2 = 0.32000000000000006 + 0.6000000000000001 * c1;
         [[x1, x2], [x2, 0.44500000000000006]]
@@ -159,7 +165,7 @@ pub mod planar_2r {
     ///
     /// Operations: 9 mul, 4 add, 1 neg, 0 div, 2 trig, 0 sqrt.
     pub fn coriolis_matrix(q: &[f64; DOF], qd: &[f64; DOF]) -> [[f64; DOF]; DOF] {
-        let (s1, c1) = ::libm::sincos(q[1]);
+        let (s1, c1) = math::sincos(q[1]);
         let x1 = 1.5 * (qd[0] * c1);
         let x2 = 0.6000000000000001 * (qd[0] + qd[1]);
         let x3 = 0.6000000000000001 * (qd[0] * s1);
@@ -171,7 +177,7 @@ pub mod planar_2r {
     ///
     /// Operations: 16 mul, 8 add, 0 neg, 0 div, 2 trig, 0 sqrt.
     pub fn coriolis_vector(q: &[f64; DOF], qd: &[f64; DOF]) -> [f64; DOF] {
-        let (s1, c1) = ::libm::sincos(q[1]);
+        let (s1, c1) = math::sincos(q[1]);
         let x1 = qd[0] * s1;
         let x2 = qd[0] * c1;
         let x3 = qd[0] + qd[1];
@@ -186,8 +192,8 @@ pub mod planar_2r {
     ///
     /// Operations: 11 mul, 5 add, 0 neg, 0 div, 4 trig, 0 sqrt.
     pub fn gravity(q: &[f64; DOF]) -> [f64; DOF] {
-        let (s0, c0) = ::libm::sincos(q[0]);
-        let (s1, c1) = ::libm::sincos(q[1]);
+        let (s0, c0) = math::sincos(q[0]);
+        let (s1, c1) = math::sincos(q[1]);
         let x1 = 9.81 * s0;
         let x2 = 9.81 * c0;
         let x3 = c1 * x2 - s1 * x1;
@@ -203,8 +209,8 @@ pub mod planar_2r {
         qd: &[f64; DOF],
         qdd: &[f64; DOF],
     ) -> [f64; DOF] {
-        let (s0, c0) = ::libm::sincos(q[0]);
-        let (s1, c1) = ::libm::sincos(q[1]);
+        let (s0, c0) = math::sincos(q[0]);
+        let (s1, c1) = math::sincos(q[1]);
         let x1 = 9.81 * s0;
         let x2 = 9.81 * c0;
         let x3 = qd[0] * s1;
@@ -231,8 +237,8 @@ pub mod planar_2r {
         qd: &[f64; DOF],
         tau: &[f64; DOF],
     ) -> [f64; DOF] {
-        let (s0, c0) = ::libm::sincos(q[0]);
-        let (s1, c1) = ::libm::sincos(q[1]);
+        let (s0, c0) = math::sincos(q[0]);
+        let (s1, c1) = math::sincos(q[1]);
         let x1 = 0.32000000000000006 + 0.6000000000000001 * c1;
         let x2 = 9.81 * s0;
         let x3 = 9.81 * c0;
@@ -256,7 +262,7 @@ pub mod planar_2r {
     ///
     /// Operations: 17 mul, 8 add, 0 neg, 0 div, 2 trig, 0 sqrt.
     pub fn kinetic_energy(q: &[f64; DOF], qd: &[f64; DOF]) -> f64 {
-        let (s1, c1) = ::libm::sincos(q[1]);
+        let (s1, c1) = math::sincos(q[1]);
         let x1 = qd[0] * s1;
         let x2 = qd[0] * c1;
         let x3 = qd[0] + qd[1];
@@ -270,8 +276,8 @@ pub mod planar_2r {
     ///
     /// Operations: 6 mul, 2 add, 0 neg, 0 div, 4 trig, 0 sqrt.
     pub fn potential_energy(q: &[f64; DOF]) -> f64 {
-        let (s0, c0) = ::libm::sincos(q[0]);
-        let (s1, c1) = ::libm::sincos(q[1]);
+        let (s0, c0) = math::sincos(q[0]);
+        let (s1, c1) = math::sincos(q[1]);
         24.525 * s0 - 0.6000000000000001 * (c1 * (-9.81 * s0) + s1 * (-9.81 * c0))
     }
     /// The partial derivatives of inverse dynamics at (q, qd, qdd): (d tau / d q, d tau / d qd), rows the torques, columns the joints; d tau / d qdd is M(q). Friction is included (viscous, and Coulomb where smoothed; the sign law contributes nothing away from rest).
@@ -282,8 +288,8 @@ pub mod planar_2r {
         qd: &[f64; DOF],
         qdd: &[f64; DOF],
     ) -> ([[f64; DOF]; DOF], [[f64; DOF]; DOF]) {
-        let (s0, c0) = ::libm::sincos(q[0]);
-        let (s1, c1) = ::libm::sincos(q[1]);
+        let (s0, c0) = math::sincos(q[0]);
+        let (s1, c1) = math::sincos(q[1]);
         let x1 = 9.81 * s0;
         let x2 = 9.81 * c0;
         let x3 = qd[0] * s1;
@@ -320,8 +326,8 @@ pub mod planar_2r {
         qd: &[f64; DOF],
         tau: &[f64; DOF],
     ) -> ([[f64; DOF]; DOF], [[f64; DOF]; DOF], [[f64; DOF]; DOF]) {
-        let (s0, c0) = ::libm::sincos(q[0]);
-        let (s1, c1) = ::libm::sincos(q[1]);
+        let (s0, c0) = math::sincos(q[0]);
+        let (s1, c1) = math::sincos(q[1]);
         let x1 = 0.32000000000000006 + 0.6000000000000001 * c1;
         let x2 = 9.81 * s0;
         let x3 = 9.81 * c0;
@@ -388,8 +394,8 @@ pub mod planar_2r {
         qd: &[f64; DOF],
         qdd: &[f64; DOF],
     ) -> [[f64; NPARAMS]; DOF] {
-        let (s0, c0) = ::libm::sincos(q[0]);
-        let (s1, c1) = ::libm::sincos(q[1]);
+        let (s0, c0) = math::sincos(q[0]);
+        let (s1, c1) = math::sincos(q[1]);
         let x1 = 9.81 * s0;
         let x2 = 9.81 * c0;
         let x3 = qd[0] * s1;
@@ -465,8 +471,8 @@ pub mod planar_2r {
         qd: &[f64; DOF],
         qdd: &[f64; DOF],
     ) -> [[f64; NBASE]; DOF] {
-        let (s0, c0) = ::libm::sincos(q[0]);
-        let (s1, c1) = ::libm::sincos(q[1]);
+        let (s0, c0) = math::sincos(q[0]);
+        let (s1, c1) = math::sincos(q[1]);
         let x1 = 9.81 * s0;
         let x2 = 9.81 * c0;
         let x3 = qd[0] * s1;
@@ -491,13 +497,13 @@ pub mod planar_2r {
                 ([[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]], [0.0, 0.0, 0.0])
             }
             Frame::Link1 => {
-                let (s0, c0) = ::libm::sincos(q[0]);
+                let (s0, c0) = math::sincos(q[0]);
                 let x1 = -s0;
                 ([[c0, x1, 0.0], [s0, c0, 0.0], [0.0, 0.0, 1.0]], [0.0, 0.0, 0.0])
             }
             Frame::Link2 => {
-                let (s0, c0) = ::libm::sincos(q[0]);
-                let (s1, c1) = ::libm::sincos(q[1]);
+                let (s0, c0) = math::sincos(q[0]);
+                let (s1, c1) = math::sincos(q[1]);
                 let x1 = c0 * c1 - s0 * s1;
                 let x2 = s0 * c1 + c0 * s1;
                 let x3 = -x2;
@@ -517,7 +523,7 @@ pub mod planar_2r {
                 [[0.0, 0.0], [0.0, 0.0], [0.0, 0.0], [0.0, 0.0], [0.0, 0.0], [1.0, 0.0]]
             }
             Frame::Link2 => {
-                let (s0, c0) = ::libm::sincos(q[0]);
+                let (s0, c0) = math::sincos(q[0]);
                 let x1 = -s0;
                 [[x1, 0.0], [c0, 0.0], [0.0, 0.0], [0.0, 0.0], [0.0, 0.0], [1.0, 1.0]]
             }
@@ -531,7 +537,7 @@ pub mod planar_2r {
             Frame::Base => [0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
             Frame::Link1 => [0.0, 0.0, 0.0, 0.0, 0.0, qd[0]],
             Frame::Link2 => {
-                let (s0, c0) = ::libm::sincos(q[0]);
+                let (s0, c0) = math::sincos(q[0]);
                 let x1 = -(qd[0] * s0);
                 let x2 = qd[0] * c0;
                 let x3 = qd[0] + qd[1];
@@ -551,7 +557,7 @@ pub mod planar_2r {
             Frame::Base => [0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
             Frame::Link1 => [0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
             Frame::Link2 => {
-                let (s0, c0) = ::libm::sincos(q[0]);
+                let (s0, c0) = math::sincos(q[0]);
                 let x1 = -(qd[0] * (qd[0] * c0));
                 let x2 = -(qd[0] * (qd[0] * s0));
                 [x1, x2, 0.0, 0.0, 0.0, 0.0]
@@ -600,7 +606,7 @@ pub mod planar_2r {
         ///
         /// Operations: 2 mul, 2 add, 0 neg, 0 div, 1 trig, 0 sqrt.
         pub fn mass_matrix(q: &[f32; DOF]) -> [[f32; DOF]; DOF] {
-            let c1 = ::libm::cosf(q[1]);
+            let c1 = super::math::cosf(q[1]);
             let x1 = 1.2 * c1 + 2.7366667;
             let x2 = 0.32 + 0.6 * c1;
             [[x1, x2], [x2, 0.445]]
@@ -609,7 +615,7 @@ pub mod planar_2r {
         ///
         /// Operations: 9 mul, 4 add, 1 neg, 0 div, 2 trig, 0 sqrt.
         pub fn coriolis_matrix(q: &[f32; DOF], qd: &[f32; DOF]) -> [[f32; DOF]; DOF] {
-            let (s1, c1) = ::libm::sincosf(q[1]);
+            let (s1, c1) = super::math::sincosf(q[1]);
             let x1 = 1.5 * (qd[0] * c1);
             let x2 = 0.6 * (qd[0] + qd[1]);
             let x3 = 0.6 * (qd[0] * s1);
@@ -621,7 +627,7 @@ pub mod planar_2r {
         ///
         /// Operations: 16 mul, 8 add, 0 neg, 0 div, 2 trig, 0 sqrt.
         pub fn coriolis_vector(q: &[f32; DOF], qd: &[f32; DOF]) -> [f32; DOF] {
-            let (s1, c1) = ::libm::sincosf(q[1]);
+            let (s1, c1) = super::math::sincosf(q[1]);
             let x1 = qd[0] * s1;
             let x2 = qd[0] * c1;
             let x3 = qd[0] + qd[1];
@@ -637,8 +643,8 @@ pub mod planar_2r {
         ///
         /// Operations: 11 mul, 5 add, 0 neg, 0 div, 4 trig, 0 sqrt.
         pub fn gravity(q: &[f32; DOF]) -> [f32; DOF] {
-            let (s0, c0) = ::libm::sincosf(q[0]);
-            let (s1, c1) = ::libm::sincosf(q[1]);
+            let (s0, c0) = super::math::sincosf(q[0]);
+            let (s1, c1) = super::math::sincosf(q[1]);
             let x1 = 9.81 * s0;
             let x2 = 9.81 * c0;
             let x3 = c1 * x2 - s1 * x1;
@@ -654,8 +660,8 @@ pub mod planar_2r {
             qd: &[f32; DOF],
             qdd: &[f32; DOF],
         ) -> [f32; DOF] {
-            let (s0, c0) = ::libm::sincosf(q[0]);
-            let (s1, c1) = ::libm::sincosf(q[1]);
+            let (s0, c0) = super::math::sincosf(q[0]);
+            let (s1, c1) = super::math::sincosf(q[1]);
             let x1 = 9.81 * s0;
             let x2 = 9.81 * c0;
             let x3 = qd[0] * s1;
@@ -681,8 +687,8 @@ pub mod planar_2r {
             qd: &[f32; DOF],
             tau: &[f32; DOF],
         ) -> [f32; DOF] {
-            let (s0, c0) = ::libm::sincosf(q[0]);
-            let (s1, c1) = ::libm::sincosf(q[1]);
+            let (s0, c0) = super::math::sincosf(q[0]);
+            let (s1, c1) = super::math::sincosf(q[1]);
             let x1 = 0.32 + 0.6 * c1;
             let x2 = 9.81 * s0;
             let x3 = 9.81 * c0;
@@ -706,7 +712,7 @@ pub mod planar_2r {
         ///
         /// Operations: 17 mul, 8 add, 0 neg, 0 div, 2 trig, 0 sqrt.
         pub fn kinetic_energy(q: &[f32; DOF], qd: &[f32; DOF]) -> f32 {
-            let (s1, c1) = ::libm::sincosf(q[1]);
+            let (s1, c1) = super::math::sincosf(q[1]);
             let x1 = qd[0] * s1;
             let x2 = qd[0] * c1;
             let x3 = qd[0] + qd[1];
@@ -720,8 +726,8 @@ pub mod planar_2r {
         ///
         /// Operations: 6 mul, 2 add, 0 neg, 0 div, 4 trig, 0 sqrt.
         pub fn potential_energy(q: &[f32; DOF]) -> f32 {
-            let (s0, c0) = ::libm::sincosf(q[0]);
-            let (s1, c1) = ::libm::sincosf(q[1]);
+            let (s0, c0) = super::math::sincosf(q[0]);
+            let (s1, c1) = super::math::sincosf(q[1]);
             24.525 * s0 - 0.6 * (c1 * (-9.81 * s0) + s1 * (-9.81 * c0))
         }
         /// The partial derivatives of inverse dynamics at (q, qd, qdd): (d tau / d q, d tau / d qd), rows the torques, columns the joints; d tau / d qdd is M(q). Friction is included (viscous, and Coulomb where smoothed; the sign law contributes nothing away from rest).
@@ -732,8 +738,8 @@ pub mod planar_2r {
             qd: &[f32; DOF],
             qdd: &[f32; DOF],
         ) -> ([[f32; DOF]; DOF], [[f32; DOF]; DOF]) {
-            let (s0, c0) = ::libm::sincosf(q[0]);
-            let (s1, c1) = ::libm::sincosf(q[1]);
+            let (s0, c0) = super::math::sincosf(q[0]);
+            let (s1, c1) = super::math::sincosf(q[1]);
             let x1 = 9.81 * s0;
             let x2 = 9.81 * c0;
             let x3 = qd[0] * s1;
@@ -770,8 +776,8 @@ pub mod planar_2r {
             qd: &[f32; DOF],
             tau: &[f32; DOF],
         ) -> ([[f32; DOF]; DOF], [[f32; DOF]; DOF], [[f32; DOF]; DOF]) {
-            let (s0, c0) = ::libm::sincosf(q[0]);
-            let (s1, c1) = ::libm::sincosf(q[1]);
+            let (s0, c0) = super::math::sincosf(q[0]);
+            let (s1, c1) = super::math::sincosf(q[1]);
             let x1 = 0.32 + 0.6 * c1;
             let x2 = 9.81 * s0;
             let x3 = 9.81 * c0;
@@ -840,8 +846,8 @@ pub mod planar_2r {
             qd: &[f32; DOF],
             qdd: &[f32; DOF],
         ) -> [[f32; NPARAMS]; DOF] {
-            let (s0, c0) = ::libm::sincosf(q[0]);
-            let (s1, c1) = ::libm::sincosf(q[1]);
+            let (s0, c0) = super::math::sincosf(q[0]);
+            let (s1, c1) = super::math::sincosf(q[1]);
             let x1 = 9.81 * s0;
             let x2 = 9.81 * c0;
             let x3 = qd[0] * s1;
@@ -917,8 +923,8 @@ pub mod planar_2r {
             qd: &[f32; DOF],
             qdd: &[f32; DOF],
         ) -> [[f32; NBASE]; DOF] {
-            let (s0, c0) = ::libm::sincosf(q[0]);
-            let (s1, c1) = ::libm::sincosf(q[1]);
+            let (s0, c0) = super::math::sincosf(q[0]);
+            let (s1, c1) = super::math::sincosf(q[1]);
             let x1 = 9.81 * s0;
             let x2 = 9.81 * c0;
             let x3 = qd[0] * s1;
@@ -946,13 +952,13 @@ pub mod planar_2r {
                     )
                 }
                 Frame::Link1 => {
-                    let (s0, c0) = ::libm::sincosf(q[0]);
+                    let (s0, c0) = super::math::sincosf(q[0]);
                     let x1 = -s0;
                     ([[c0, x1, 0.0], [s0, c0, 0.0], [0.0, 0.0, 1.0]], [0.0, 0.0, 0.0])
                 }
                 Frame::Link2 => {
-                    let (s0, c0) = ::libm::sincosf(q[0]);
-                    let (s1, c1) = ::libm::sincosf(q[1]);
+                    let (s0, c0) = super::math::sincosf(q[0]);
+                    let (s1, c1) = super::math::sincosf(q[1]);
                     let x1 = c0 * c1 - s0 * s1;
                     let x2 = s0 * c1 + c0 * s1;
                     let x3 = -x2;
@@ -986,7 +992,7 @@ pub mod planar_2r {
                     ]
                 }
                 Frame::Link2 => {
-                    let (s0, c0) = ::libm::sincosf(q[0]);
+                    let (s0, c0) = super::math::sincosf(q[0]);
                     let x1 = -s0;
                     [
                         [x1, 0.0],
@@ -1007,7 +1013,7 @@ pub mod planar_2r {
                 Frame::Base => [0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
                 Frame::Link1 => [0.0, 0.0, 0.0, 0.0, 0.0, qd[0]],
                 Frame::Link2 => {
-                    let (s0, c0) = ::libm::sincosf(q[0]);
+                    let (s0, c0) = super::math::sincosf(q[0]);
                     let x1 = -(qd[0] * s0);
                     let x2 = qd[0] * c0;
                     let x3 = qd[0] + qd[1];
@@ -1027,7 +1033,7 @@ pub mod planar_2r {
                 Frame::Base => [0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
                 Frame::Link1 => [0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
                 Frame::Link2 => {
-                    let (s0, c0) = ::libm::sincosf(q[0]);
+                    let (s0, c0) = super::math::sincosf(q[0]);
                     let x1 = -(qd[0] * (qd[0] * c0));
                     let x2 = -(qd[0] * (qd[0] * s0));
                     [x1, x2, 0.0, 0.0, 0.0, 0.0]

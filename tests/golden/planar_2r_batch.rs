@@ -109,11 +109,17 @@ pub mod planar_2r_batch {
         0.25,
         0.125,
     ];
+    /// The math the functions call: the `libm` crate (`libm = "0.2"` in the
+    /// `[dependencies]` of the crate that includes this module), through this one path.
+    #[allow(unused_imports)]
+    mod math {
+        pub(super) use ::libm::{sincos, sin, cos};
+    }
     /// The joint-space inertia matrix M(q), full and symmetric: links, payloads and reflected rotor inertia `n^2 I_r` (composite-rigid-body algorithm).
     ///
     /// Operations: 2 mul, 2 add, 0 neg, 0 div, 1 trig, 0 sqrt.
     pub fn mass_matrix(q: &[f64; DOF]) -> [[f64; DOF]; DOF] {
-        let c1 = ::libm::cos(q[1]);
+        let c1 = math::cos(q[1]);
         let x1 = 1.2000000000000002 * c1 + 2.736666666666667;
         let x2 = 0.32000000000000006 + 0.6000000000000001 * c1;
         [[x1, x2], [x2, 0.44500000000000006]]
@@ -122,8 +128,8 @@ pub mod planar_2r_batch {
     ///
     /// Operations: 11 mul, 5 add, 0 neg, 0 div, 4 trig, 0 sqrt.
     pub fn gravity(q: &[f64; DOF]) -> [f64; DOF] {
-        let (s0, c0) = ::libm::sincos(q[0]);
-        let (s1, c1) = ::libm::sincos(q[1]);
+        let (s0, c0) = math::sincos(q[0]);
+        let (s1, c1) = math::sincos(q[1]);
         let x1 = 9.81 * s0;
         let x2 = 9.81 * c0;
         let x3 = c1 * x2 - s1 * x1;
@@ -139,8 +145,8 @@ pub mod planar_2r_batch {
         qd: &[f64; DOF],
         tau: &[f64; DOF],
     ) -> [f64; DOF] {
-        let (s0, c0) = ::libm::sincos(q[0]);
-        let (s1, c1) = ::libm::sincos(q[1]);
+        let (s0, c0) = math::sincos(q[0]);
+        let (s1, c1) = math::sincos(q[1]);
         let x1 = 0.32000000000000006 + 0.6000000000000001 * c1;
         let x2 = 9.81 * s0;
         let x3 = 9.81 * c0;

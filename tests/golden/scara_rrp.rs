@@ -198,11 +198,17 @@ pub mod scara_rrp {
         60.0,
         10.0,
     ];
+    /// The math the functions call: the `libm` crate (`libm = "0.2"` in the
+    /// `[dependencies]` of the crate that includes this module), through this one path.
+    #[allow(unused_imports)]
+    mod math {
+        pub(super) use ::libm::{sincos, sin, cos, sincosf, sinf, cosf};
+    }
     /// The joint-space inertia matrix M(q), full and symmetric: links, payloads and reflected rotor inertia `n^2 I_r` (composite-rigid-body algorithm).
     ///
     /// Operations: 2 mul, 2 add, 0 neg, 0 div, 1 trig, 0 sqrt.
     pub fn mass_matrix(q: &[f64; DOF]) -> [[f64; DOF]; DOF] {
-        let c1 = ::libm::cos(q[1]);
+        let c1 = math::cos(q[1]);
         let x1 = 2.488 * c1 + 9.61425;
         let x2 = 1.91025 + 1.244 * c1;
         [[x1, x2, 0.0], [x2, 7.35525, 0.0], [0.0, 0.0, 1.15]]
@@ -211,7 +217,7 @@ pub mod scara_rrp {
     ///
     /// Operations: 19 mul, 9 add, 0 neg, 0 div, 2 trig, 0 sqrt.
     pub fn coriolis_matrix(q: &[f64; DOF], qd: &[f64; DOF]) -> [[f64; DOF]; DOF] {
-        let (s1, c1) = ::libm::sincos(q[1]);
+        let (s1, c1) = math::sincos(q[1]);
         let x1 = 0.4 * qd[0];
         let x2 = c1 * x1;
         let x3 = qd[0] + qd[1];
@@ -227,7 +233,7 @@ pub mod scara_rrp {
     ///
     /// Operations: 28 mul, 16 add, 0 neg, 0 div, 2 trig, 0 sqrt.
     pub fn coriolis_vector(q: &[f64; DOF], qd: &[f64; DOF]) -> [f64; DOF] {
-        let (s1, c1) = ::libm::sincos(q[1]);
+        let (s1, c1) = math::sincos(q[1]);
         let x1 = 0.4 * qd[0];
         let x2 = s1 * x1;
         let x3 = c1 * x1;
@@ -262,7 +268,7 @@ pub mod scara_rrp {
         qd: &[f64; DOF],
         qdd: &[f64; DOF],
     ) -> [f64; DOF] {
-        let (s1, c1) = ::libm::sincos(q[1]);
+        let (s1, c1) = math::sincos(q[1]);
         let x1 = 0.4 * qd[0];
         let x2 = s1 * x1;
         let x3 = c1 * x1;
@@ -298,7 +304,7 @@ pub mod scara_rrp {
         qd: &[f64; DOF],
         tau: &[f64; DOF],
     ) -> [f64; DOF] {
-        let (s1, c1) = ::libm::sincos(q[1]);
+        let (s1, c1) = math::sincos(q[1]);
         let x1 = 1.91025 + 1.244 * c1;
         let x2 = 0.4 * qd[0];
         let x3 = s1 * x2;
@@ -332,7 +338,7 @@ pub mod scara_rrp {
     ///
     /// Operations: 27 mul, 13 add, 0 neg, 0 div, 2 trig, 0 sqrt.
     pub fn kinetic_energy(q: &[f64; DOF], qd: &[f64; DOF]) -> f64 {
-        let (s1, c1) = ::libm::sincos(q[1]);
+        let (s1, c1) = math::sincos(q[1]);
         let x1 = 0.4 * qd[0];
         let x2 = s1 * x1;
         let x3 = c1 * x1;
@@ -361,7 +367,7 @@ pub mod scara_rrp {
         qd: &[f64; DOF],
         qdd: &[f64; DOF],
     ) -> ([[f64; DOF]; DOF], [[f64; DOF]; DOF]) {
-        let (s1, c1) = ::libm::sincos(q[1]);
+        let (s1, c1) = math::sincos(q[1]);
         let x1 = 0.4 * qd[0];
         let x2 = s1 * x1;
         let x3 = c1 * x1;
@@ -410,7 +416,7 @@ pub mod scara_rrp {
         qd: &[f64; DOF],
         tau: &[f64; DOF],
     ) -> ([[f64; DOF]; DOF], [[f64; DOF]; DOF], [[f64; DOF]; DOF]) {
-        let (s1, c1) = ::libm::sincos(q[1]);
+        let (s1, c1) = math::sincos(q[1]);
         let x1 = 1.91025 + 1.244 * c1;
         let x2 = 0.4 * qd[0];
         let x3 = s1 * x2;
@@ -488,7 +494,7 @@ pub mod scara_rrp {
         qd: &[f64; DOF],
         qdd: &[f64; DOF],
     ) -> [[f64; NPARAMS]; DOF] {
-        let (s1, c1) = ::libm::sincos(q[1]);
+        let (s1, c1) = math::sincos(q[1]);
         let x1 = 0.4 * qd[0];
         let x2 = s1 * x1;
         let x3 = c1 * x1;
@@ -651,7 +657,7 @@ pub mod scara_rrp {
         qd: &[f64; DOF],
         qdd: &[f64; DOF],
     ) -> [[f64; NBASE]; DOF] {
-        let (s1, c1) = ::libm::sincos(q[1]);
+        let (s1, c1) = math::sincos(q[1]);
         let x1 = 0.4 * qd[0];
         let x2 = s1 * x1;
         let x3 = c1 * x1;
@@ -689,23 +695,23 @@ pub mod scara_rrp {
                 ([[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]], [0.0, 0.0, 0.0])
             }
             Frame::Bar1 => {
-                let (s0, c0) = ::libm::sincos(q[0]);
+                let (s0, c0) = math::sincos(q[0]);
                 let x1 = -s0;
                 ([[c0, x1, 0.0], [s0, c0, 0.0], [0.0, 0.0, 1.0]], [0.0, 0.0, 0.0])
             }
             Frame::Bar2 => {
-                let (s0, c0) = ::libm::sincos(q[0]);
+                let (s0, c0) = math::sincos(q[0]);
                 let x1 = 0.4 * c0;
                 let x2 = 0.4 * s0;
-                let (s1, c1) = ::libm::sincos(q[1]);
+                let (s1, c1) = math::sincos(q[1]);
                 let x3 = c0 * c1 - s0 * s1;
                 let x4 = s0 * c1 + c0 * s1;
                 let x5 = -x4;
                 ([[x3, x5, 0.0], [x4, x3, 0.0], [0.0, 0.0, 1.0]], [x1, x2, 0.0])
             }
             Frame::Quill => {
-                let (s0, c0) = ::libm::sincos(q[0]);
-                let (s1, c1) = ::libm::sincos(q[1]);
+                let (s0, c0) = math::sincos(q[0]);
+                let (s1, c1) = math::sincos(q[1]);
                 let x1 = c0 * c1 - s0 * s1;
                 let x2 = s0 * c1 + c0 * s1;
                 let x3 = -x2;
@@ -741,7 +747,7 @@ pub mod scara_rrp {
                 ]
             }
             Frame::Bar2 => {
-                let (s0, c0) = ::libm::sincos(q[0]);
+                let (s0, c0) = math::sincos(q[0]);
                 let x1 = 0.4 * c0;
                 let x2 = -(0.4 * s0);
                 [
@@ -754,10 +760,10 @@ pub mod scara_rrp {
                 ]
             }
             Frame::Quill => {
-                let (s0, c0) = ::libm::sincos(q[0]);
+                let (s0, c0) = math::sincos(q[0]);
                 let x1 = 0.4 * c0;
                 let x2 = 0.4 * s0;
-                let (s1, c1) = ::libm::sincos(q[1]);
+                let (s1, c1) = math::sincos(q[1]);
                 let x3 = x1 + 0.4 * (c0 * c1 - s0 * s1);
                 let x4 = x2 + 0.4 * (s0 * c1 + c0 * s1);
                 let x5 = -x4;
@@ -782,17 +788,17 @@ pub mod scara_rrp {
             Frame::Base => [0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
             Frame::Bar1 => [0.0, 0.0, 0.0, 0.0, 0.0, qd[0]],
             Frame::Bar2 => {
-                let (s0, c0) = ::libm::sincos(q[0]);
+                let (s0, c0) = math::sincos(q[0]);
                 let x1 = -(qd[0] * (0.4 * s0));
                 let x2 = qd[0] * (0.4 * c0);
                 let x3 = qd[0] + qd[1];
                 [x1, x2, 0.0, 0.0, 0.0, x3]
             }
             Frame::Quill => {
-                let (s0, c0) = ::libm::sincos(q[0]);
+                let (s0, c0) = math::sincos(q[0]);
                 let x1 = 0.4 * c0;
                 let x2 = 0.4 * s0;
-                let (s1, c1) = ::libm::sincos(q[1]);
+                let (s1, c1) = math::sincos(q[1]);
                 let x3 = qd[0] + qd[1];
                 let x4 = qd[0] * x2 + x3 * (x2 + 0.4 * (s0 * c1 + c0 * s1) - x2);
                 let x5 = -x4;
@@ -813,16 +819,16 @@ pub mod scara_rrp {
             Frame::Base => [0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
             Frame::Bar1 => [0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
             Frame::Bar2 => {
-                let (s0, c0) = ::libm::sincos(q[0]);
+                let (s0, c0) = math::sincos(q[0]);
                 let x1 = -(qd[0] * (qd[0] * (0.4 * c0)));
                 let x2 = -(qd[0] * (qd[0] * (0.4 * s0)));
                 [x1, x2, 0.0, 0.0, 0.0, 0.0]
             }
             Frame::Quill => {
-                let (s0, c0) = ::libm::sincos(q[0]);
+                let (s0, c0) = math::sincos(q[0]);
                 let x1 = 0.4 * c0;
                 let x2 = 0.4 * s0;
-                let (s1, c1) = ::libm::sincos(q[1]);
+                let (s1, c1) = math::sincos(q[1]);
                 let x3 = qd[0] + qd[1];
                 let x4 = x3 * (x3 * (x1 + 0.4 * (c0 * c1 - s0 * s1) - x1));
                 let x5 = x3 * (x3 * (x2 + 0.4 * (s0 * c1 + c0 * s1) - x2));
@@ -899,7 +905,7 @@ pub mod scara_rrp {
         ///
         /// Operations: 2 mul, 2 add, 0 neg, 0 div, 1 trig, 0 sqrt.
         pub fn mass_matrix(q: &[f32; DOF]) -> [[f32; DOF]; DOF] {
-            let c1 = ::libm::cosf(q[1]);
+            let c1 = super::math::cosf(q[1]);
             let x1 = 2.488 * c1 + 9.61425;
             let x2 = 1.91025 + 1.244 * c1;
             [[x1, x2, 0.0], [x2, 7.35525, 0.0], [0.0, 0.0, 1.15]]
@@ -908,7 +914,7 @@ pub mod scara_rrp {
         ///
         /// Operations: 19 mul, 9 add, 0 neg, 0 div, 2 trig, 0 sqrt.
         pub fn coriolis_matrix(q: &[f32; DOF], qd: &[f32; DOF]) -> [[f32; DOF]; DOF] {
-            let (s1, c1) = ::libm::sincosf(q[1]);
+            let (s1, c1) = super::math::sincosf(q[1]);
             let x1 = 0.4 * qd[0];
             let x2 = c1 * x1;
             let x3 = qd[0] + qd[1];
@@ -924,7 +930,7 @@ pub mod scara_rrp {
         ///
         /// Operations: 28 mul, 16 add, 0 neg, 0 div, 2 trig, 0 sqrt.
         pub fn coriolis_vector(q: &[f32; DOF], qd: &[f32; DOF]) -> [f32; DOF] {
-            let (s1, c1) = ::libm::sincosf(q[1]);
+            let (s1, c1) = super::math::sincosf(q[1]);
             let x1 = 0.4 * qd[0];
             let x2 = s1 * x1;
             let x3 = c1 * x1;
@@ -959,7 +965,7 @@ pub mod scara_rrp {
             qd: &[f32; DOF],
             qdd: &[f32; DOF],
         ) -> [f32; DOF] {
-            let (s1, c1) = ::libm::sincosf(q[1]);
+            let (s1, c1) = super::math::sincosf(q[1]);
             let x1 = 0.4 * qd[0];
             let x2 = s1 * x1;
             let x3 = c1 * x1;
@@ -996,7 +1002,7 @@ pub mod scara_rrp {
             qd: &[f32; DOF],
             tau: &[f32; DOF],
         ) -> [f32; DOF] {
-            let (s1, c1) = ::libm::sincosf(q[1]);
+            let (s1, c1) = super::math::sincosf(q[1]);
             let x1 = 1.91025 + 1.244 * c1;
             let x2 = 0.4 * qd[0];
             let x3 = s1 * x2;
@@ -1030,7 +1036,7 @@ pub mod scara_rrp {
         ///
         /// Operations: 27 mul, 13 add, 0 neg, 0 div, 2 trig, 0 sqrt.
         pub fn kinetic_energy(q: &[f32; DOF], qd: &[f32; DOF]) -> f32 {
-            let (s1, c1) = ::libm::sincosf(q[1]);
+            let (s1, c1) = super::math::sincosf(q[1]);
             let x1 = 0.4 * qd[0];
             let x2 = s1 * x1;
             let x3 = c1 * x1;
@@ -1060,7 +1066,7 @@ pub mod scara_rrp {
             qd: &[f32; DOF],
             qdd: &[f32; DOF],
         ) -> ([[f32; DOF]; DOF], [[f32; DOF]; DOF]) {
-            let (s1, c1) = ::libm::sincosf(q[1]);
+            let (s1, c1) = super::math::sincosf(q[1]);
             let x1 = 0.4 * qd[0];
             let x2 = s1 * x1;
             let x3 = c1 * x1;
@@ -1110,7 +1116,7 @@ pub mod scara_rrp {
             qd: &[f32; DOF],
             tau: &[f32; DOF],
         ) -> ([[f32; DOF]; DOF], [[f32; DOF]; DOF], [[f32; DOF]; DOF]) {
-            let (s1, c1) = ::libm::sincosf(q[1]);
+            let (s1, c1) = super::math::sincosf(q[1]);
             let x1 = 1.91025 + 1.244 * c1;
             let x2 = 0.4 * qd[0];
             let x3 = s1 * x2;
@@ -1189,7 +1195,7 @@ pub mod scara_rrp {
             qd: &[f32; DOF],
             qdd: &[f32; DOF],
         ) -> [[f32; NPARAMS]; DOF] {
-            let (s1, c1) = ::libm::sincosf(q[1]);
+            let (s1, c1) = super::math::sincosf(q[1]);
             let x1 = 0.4 * qd[0];
             let x2 = s1 * x1;
             let x3 = c1 * x1;
@@ -1352,7 +1358,7 @@ pub mod scara_rrp {
             qd: &[f32; DOF],
             qdd: &[f32; DOF],
         ) -> [[f32; NBASE]; DOF] {
-            let (s1, c1) = ::libm::sincosf(q[1]);
+            let (s1, c1) = super::math::sincosf(q[1]);
             let x1 = 0.4 * qd[0];
             let x2 = s1 * x1;
             let x3 = c1 * x1;
@@ -1393,23 +1399,23 @@ pub mod scara_rrp {
                     )
                 }
                 Frame::Bar1 => {
-                    let (s0, c0) = ::libm::sincosf(q[0]);
+                    let (s0, c0) = super::math::sincosf(q[0]);
                     let x1 = -s0;
                     ([[c0, x1, 0.0], [s0, c0, 0.0], [0.0, 0.0, 1.0]], [0.0, 0.0, 0.0])
                 }
                 Frame::Bar2 => {
-                    let (s0, c0) = ::libm::sincosf(q[0]);
+                    let (s0, c0) = super::math::sincosf(q[0]);
                     let x1 = 0.4 * c0;
                     let x2 = 0.4 * s0;
-                    let (s1, c1) = ::libm::sincosf(q[1]);
+                    let (s1, c1) = super::math::sincosf(q[1]);
                     let x3 = c0 * c1 - s0 * s1;
                     let x4 = s0 * c1 + c0 * s1;
                     let x5 = -x4;
                     ([[x3, x5, 0.0], [x4, x3, 0.0], [0.0, 0.0, 1.0]], [x1, x2, 0.0])
                 }
                 Frame::Quill => {
-                    let (s0, c0) = ::libm::sincosf(q[0]);
-                    let (s1, c1) = ::libm::sincosf(q[1]);
+                    let (s0, c0) = super::math::sincosf(q[0]);
+                    let (s1, c1) = super::math::sincosf(q[1]);
                     let x1 = c0 * c1 - s0 * s1;
                     let x2 = s0 * c1 + c0 * s1;
                     let x3 = -x2;
@@ -1445,7 +1451,7 @@ pub mod scara_rrp {
                     ]
                 }
                 Frame::Bar2 => {
-                    let (s0, c0) = ::libm::sincosf(q[0]);
+                    let (s0, c0) = super::math::sincosf(q[0]);
                     let x1 = 0.4 * c0;
                     let x2 = -(0.4 * s0);
                     [
@@ -1458,10 +1464,10 @@ pub mod scara_rrp {
                     ]
                 }
                 Frame::Quill => {
-                    let (s0, c0) = ::libm::sincosf(q[0]);
+                    let (s0, c0) = super::math::sincosf(q[0]);
                     let x1 = 0.4 * c0;
                     let x2 = 0.4 * s0;
-                    let (s1, c1) = ::libm::sincosf(q[1]);
+                    let (s1, c1) = super::math::sincosf(q[1]);
                     let x3 = x1 + 0.4 * (c0 * c1 - s0 * s1);
                     let x4 = x2 + 0.4 * (s0 * c1 + c0 * s1);
                     let x5 = -x4;
@@ -1486,17 +1492,17 @@ pub mod scara_rrp {
                 Frame::Base => [0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
                 Frame::Bar1 => [0.0, 0.0, 0.0, 0.0, 0.0, qd[0]],
                 Frame::Bar2 => {
-                    let (s0, c0) = ::libm::sincosf(q[0]);
+                    let (s0, c0) = super::math::sincosf(q[0]);
                     let x1 = -(qd[0] * (0.4 * s0));
                     let x2 = qd[0] * (0.4 * c0);
                     let x3 = qd[0] + qd[1];
                     [x1, x2, 0.0, 0.0, 0.0, x3]
                 }
                 Frame::Quill => {
-                    let (s0, c0) = ::libm::sincosf(q[0]);
+                    let (s0, c0) = super::math::sincosf(q[0]);
                     let x1 = 0.4 * c0;
                     let x2 = 0.4 * s0;
-                    let (s1, c1) = ::libm::sincosf(q[1]);
+                    let (s1, c1) = super::math::sincosf(q[1]);
                     let x3 = qd[0] + qd[1];
                     let x4 = qd[0] * x2 + x3 * (x2 + 0.4 * (s0 * c1 + c0 * s1) - x2);
                     let x5 = -x4;
@@ -1517,16 +1523,16 @@ pub mod scara_rrp {
                 Frame::Base => [0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
                 Frame::Bar1 => [0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
                 Frame::Bar2 => {
-                    let (s0, c0) = ::libm::sincosf(q[0]);
+                    let (s0, c0) = super::math::sincosf(q[0]);
                     let x1 = -(qd[0] * (qd[0] * (0.4 * c0)));
                     let x2 = -(qd[0] * (qd[0] * (0.4 * s0)));
                     [x1, x2, 0.0, 0.0, 0.0, 0.0]
                 }
                 Frame::Quill => {
-                    let (s0, c0) = ::libm::sincosf(q[0]);
+                    let (s0, c0) = super::math::sincosf(q[0]);
                     let x1 = 0.4 * c0;
                     let x2 = 0.4 * s0;
-                    let (s1, c1) = ::libm::sincosf(q[1]);
+                    let (s1, c1) = super::math::sincosf(q[1]);
                     let x3 = qd[0] + qd[1];
                     let x4 = x3 * (x3 * (x1 + 0.4 * (c0 * c1 - s0 * s1) - x1));
                     let x5 = x3 * (x3 * (x2 + 0.4 * (s0 * c1 + c0 * s1) - x2));

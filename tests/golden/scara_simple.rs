@@ -142,11 +142,17 @@ pub mod scara_simple {
         0.0,
         5.445,
     ];
+    /// The math the functions call: the `libm` crate (`libm = "0.2"` in the
+    /// `[dependencies]` of the crate that includes this module), through this one path.
+    #[allow(unused_imports)]
+    mod math {
+        pub(super) use ::libm::{sincos, sin, cos, sincosf, sinf, cosf};
+    }
     /// The joint-space inertia matrix M(q), full and symmetric: links, payloads and reflected rotor inertia `n^2 I_r` (composite-rigid-body algorithm).
     ///
     /// Operations: 2 mul, 2 add, 0 neg, 0 div, 1 trig, 0 sqrt.
     pub fn mass_matrix(q: &[f64; DOF]) -> [[f64; DOF]; DOF] {
-        let c1 = ::libm::cos(q[1]);
+        let c1 = math::cos(q[1]);
         let x1 = 2.1870000000000003 * c1 + 8.719093749999999;
         let x2 = 1.0150937500000001 + 1.0935000000000001 * c1;
         [[x1, x2], [x2, 6.46009375]]
@@ -155,7 +161,7 @@ pub mod scara_simple {
     ///
     /// Operations: 12 mul, 4 add, 0 neg, 0 div, 2 trig, 0 sqrt.
     pub fn coriolis_matrix(q: &[f64; DOF], qd: &[f64; DOF]) -> [[f64; DOF]; DOF] {
-        let (s1, c1) = ::libm::sincos(q[1]);
+        let (s1, c1) = math::sincos(q[1]);
         let x1 = 0.4 * qd[0];
         let x2 = 12.15 * (c1 * x1);
         let x3 = 2.73375 * (qd[0] + qd[1]);
@@ -168,7 +174,7 @@ pub mod scara_simple {
     ///
     /// Operations: 18 mul, 8 add, 0 neg, 0 div, 2 trig, 0 sqrt.
     pub fn coriolis_vector(q: &[f64; DOF], qd: &[f64; DOF]) -> [f64; DOF] {
-        let (s1, c1) = ::libm::sincos(q[1]);
+        let (s1, c1) = math::sincos(q[1]);
         let x1 = 0.4 * qd[0];
         let x2 = s1 * x1;
         let x3 = c1 * x1;
@@ -197,7 +203,7 @@ pub mod scara_simple {
         qd: &[f64; DOF],
         qdd: &[f64; DOF],
     ) -> [f64; DOF] {
-        let (s1, c1) = ::libm::sincos(q[1]);
+        let (s1, c1) = math::sincos(q[1]);
         let x1 = 0.4 * qd[0];
         let x2 = s1 * x1;
         let x3 = c1 * x1;
@@ -223,7 +229,7 @@ pub mod scara_simple {
         qd: &[f64; DOF],
         tau: &[f64; DOF],
     ) -> [f64; DOF] {
-        let (s1, c1) = ::libm::sincos(q[1]);
+        let (s1, c1) = math::sincos(q[1]);
         let x1 = 1.0150937500000001 + 1.0935000000000001 * c1;
         let x2 = 0.4 * qd[0];
         let x3 = s1 * x2;
@@ -247,7 +253,7 @@ pub mod scara_simple {
     ///
     /// Operations: 18 mul, 8 add, 0 neg, 0 div, 2 trig, 0 sqrt.
     pub fn kinetic_energy(q: &[f64; DOF], qd: &[f64; DOF]) -> f64 {
-        let (s1, c1) = ::libm::sincos(q[1]);
+        let (s1, c1) = math::sincos(q[1]);
         let x1 = 0.4 * qd[0];
         let x2 = s1 * x1;
         let x3 = c1 * x1;
@@ -273,7 +279,7 @@ pub mod scara_simple {
         qd: &[f64; DOF],
         qdd: &[f64; DOF],
     ) -> ([[f64; DOF]; DOF], [[f64; DOF]; DOF]) {
-        let (s1, c1) = ::libm::sincos(q[1]);
+        let (s1, c1) = math::sincos(q[1]);
         let x1 = 0.4 * qd[0];
         let x2 = s1 * x1;
         let x3 = c1 * x1;
@@ -304,7 +310,7 @@ pub mod scara_simple {
         qd: &[f64; DOF],
         tau: &[f64; DOF],
     ) -> ([[f64; DOF]; DOF], [[f64; DOF]; DOF], [[f64; DOF]; DOF]) {
-        let (s1, c1) = ::libm::sincos(q[1]);
+        let (s1, c1) = math::sincos(q[1]);
         let x1 = 1.0150937500000001 + 1.0935000000000001 * c1;
         let x2 = 0.4 * qd[0];
         let x3 = s1 * x2;
@@ -359,7 +365,7 @@ pub mod scara_simple {
         qd: &[f64; DOF],
         qdd: &[f64; DOF],
     ) -> [[f64; NPARAMS]; DOF] {
-        let (s1, c1) = ::libm::sincos(q[1]);
+        let (s1, c1) = math::sincos(q[1]);
         let x1 = 0.4 * qd[0];
         let x2 = s1 * x1;
         let x3 = c1 * x1;
@@ -433,7 +439,7 @@ pub mod scara_simple {
         qd: &[f64; DOF],
         qdd: &[f64; DOF],
     ) -> [[f64; NBASE]; DOF] {
-        let (s1, c1) = ::libm::sincos(q[1]);
+        let (s1, c1) = math::sincos(q[1]);
         let x1 = 0.4 * qd[0];
         let x2 = s1 * x1;
         let x3 = c1 * x1;
@@ -456,15 +462,15 @@ pub mod scara_simple {
                 ([[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]], [0.0, 0.0, 0.0])
             }
             Frame::Bar1 => {
-                let (s0, c0) = ::libm::sincos(q[0]);
+                let (s0, c0) = math::sincos(q[0]);
                 let x1 = -s0;
                 ([[c0, x1, 0.0], [s0, c0, 0.0], [0.0, 0.0, 1.0]], [0.0, 0.0, 0.0])
             }
             Frame::Bar2 => {
-                let (s0, c0) = ::libm::sincos(q[0]);
+                let (s0, c0) = math::sincos(q[0]);
                 let x1 = 0.4 * c0;
                 let x2 = 0.4 * s0;
-                let (s1, c1) = ::libm::sincos(q[1]);
+                let (s1, c1) = math::sincos(q[1]);
                 let x3 = c0 * c1 - s0 * s1;
                 let x4 = s0 * c1 + c0 * s1;
                 let x5 = -x4;
@@ -484,7 +490,7 @@ pub mod scara_simple {
                 [[0.0, 0.0], [0.0, 0.0], [0.0, 0.0], [0.0, 0.0], [0.0, 0.0], [1.0, 0.0]]
             }
             Frame::Bar2 => {
-                let (s0, c0) = ::libm::sincos(q[0]);
+                let (s0, c0) = math::sincos(q[0]);
                 let x1 = 0.4 * c0;
                 let x2 = -(0.4 * s0);
                 [[x2, 0.0], [x1, 0.0], [0.0, 0.0], [0.0, 0.0], [0.0, 0.0], [1.0, 1.0]]
@@ -499,7 +505,7 @@ pub mod scara_simple {
             Frame::Base => [0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
             Frame::Bar1 => [0.0, 0.0, 0.0, 0.0, 0.0, qd[0]],
             Frame::Bar2 => {
-                let (s0, c0) = ::libm::sincos(q[0]);
+                let (s0, c0) = math::sincos(q[0]);
                 let x1 = -(qd[0] * (0.4 * s0));
                 let x2 = qd[0] * (0.4 * c0);
                 let x3 = qd[0] + qd[1];
@@ -519,7 +525,7 @@ pub mod scara_simple {
             Frame::Base => [0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
             Frame::Bar1 => [0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
             Frame::Bar2 => {
-                let (s0, c0) = ::libm::sincos(q[0]);
+                let (s0, c0) = math::sincos(q[0]);
                 let x1 = -(qd[0] * (qd[0] * (0.4 * c0)));
                 let x2 = -(qd[0] * (qd[0] * (0.4 * s0)));
                 [x1, x2, 0.0, 0.0, 0.0, 0.0]
@@ -560,7 +566,7 @@ pub mod scara_simple {
         ///
         /// Operations: 2 mul, 2 add, 0 neg, 0 div, 1 trig, 0 sqrt.
         pub fn mass_matrix(q: &[f32; DOF]) -> [[f32; DOF]; DOF] {
-            let c1 = ::libm::cosf(q[1]);
+            let c1 = super::math::cosf(q[1]);
             let x1 = 2.187 * c1 + 8.719093;
             let x2 = 1.0150938 + 1.0935 * c1;
             [[x1, x2], [x2, 6.460094]]
@@ -569,7 +575,7 @@ pub mod scara_simple {
         ///
         /// Operations: 12 mul, 4 add, 0 neg, 0 div, 2 trig, 0 sqrt.
         pub fn coriolis_matrix(q: &[f32; DOF], qd: &[f32; DOF]) -> [[f32; DOF]; DOF] {
-            let (s1, c1) = ::libm::sincosf(q[1]);
+            let (s1, c1) = super::math::sincosf(q[1]);
             let x1 = 0.4 * qd[0];
             let x2 = 12.15 * (c1 * x1);
             let x3 = 2.73375 * (qd[0] + qd[1]);
@@ -582,7 +588,7 @@ pub mod scara_simple {
         ///
         /// Operations: 18 mul, 8 add, 0 neg, 0 div, 2 trig, 0 sqrt.
         pub fn coriolis_vector(q: &[f32; DOF], qd: &[f32; DOF]) -> [f32; DOF] {
-            let (s1, c1) = ::libm::sincosf(q[1]);
+            let (s1, c1) = super::math::sincosf(q[1]);
             let x1 = 0.4 * qd[0];
             let x2 = s1 * x1;
             let x3 = c1 * x1;
@@ -612,7 +618,7 @@ pub mod scara_simple {
             qd: &[f32; DOF],
             qdd: &[f32; DOF],
         ) -> [f32; DOF] {
-            let (s1, c1) = ::libm::sincosf(q[1]);
+            let (s1, c1) = super::math::sincosf(q[1]);
             let x1 = 0.4 * qd[0];
             let x2 = s1 * x1;
             let x3 = c1 * x1;
@@ -638,7 +644,7 @@ pub mod scara_simple {
             qd: &[f32; DOF],
             tau: &[f32; DOF],
         ) -> [f32; DOF] {
-            let (s1, c1) = ::libm::sincosf(q[1]);
+            let (s1, c1) = super::math::sincosf(q[1]);
             let x1 = 1.0150938 + 1.0935 * c1;
             let x2 = 0.4 * qd[0];
             let x3 = s1 * x2;
@@ -663,7 +669,7 @@ pub mod scara_simple {
         ///
         /// Operations: 18 mul, 8 add, 0 neg, 0 div, 2 trig, 0 sqrt.
         pub fn kinetic_energy(q: &[f32; DOF], qd: &[f32; DOF]) -> f32 {
-            let (s1, c1) = ::libm::sincosf(q[1]);
+            let (s1, c1) = super::math::sincosf(q[1]);
             let x1 = 0.4 * qd[0];
             let x2 = s1 * x1;
             let x3 = c1 * x1;
@@ -689,7 +695,7 @@ pub mod scara_simple {
             qd: &[f32; DOF],
             qdd: &[f32; DOF],
         ) -> ([[f32; DOF]; DOF], [[f32; DOF]; DOF]) {
-            let (s1, c1) = ::libm::sincosf(q[1]);
+            let (s1, c1) = super::math::sincosf(q[1]);
             let x1 = 0.4 * qd[0];
             let x2 = s1 * x1;
             let x3 = c1 * x1;
@@ -721,7 +727,7 @@ pub mod scara_simple {
             qd: &[f32; DOF],
             tau: &[f32; DOF],
         ) -> ([[f32; DOF]; DOF], [[f32; DOF]; DOF], [[f32; DOF]; DOF]) {
-            let (s1, c1) = ::libm::sincosf(q[1]);
+            let (s1, c1) = super::math::sincosf(q[1]);
             let x1 = 1.0150938 + 1.0935 * c1;
             let x2 = 0.4 * qd[0];
             let x3 = s1 * x2;
@@ -780,7 +786,7 @@ pub mod scara_simple {
             qd: &[f32; DOF],
             qdd: &[f32; DOF],
         ) -> [[f32; NPARAMS]; DOF] {
-            let (s1, c1) = ::libm::sincosf(q[1]);
+            let (s1, c1) = super::math::sincosf(q[1]);
             let x1 = 0.4 * qd[0];
             let x2 = s1 * x1;
             let x3 = c1 * x1;
@@ -854,7 +860,7 @@ pub mod scara_simple {
             qd: &[f32; DOF],
             qdd: &[f32; DOF],
         ) -> [[f32; NBASE]; DOF] {
-            let (s1, c1) = ::libm::sincosf(q[1]);
+            let (s1, c1) = super::math::sincosf(q[1]);
             let x1 = 0.4 * qd[0];
             let x2 = s1 * x1;
             let x3 = c1 * x1;
@@ -880,15 +886,15 @@ pub mod scara_simple {
                     )
                 }
                 Frame::Bar1 => {
-                    let (s0, c0) = ::libm::sincosf(q[0]);
+                    let (s0, c0) = super::math::sincosf(q[0]);
                     let x1 = -s0;
                     ([[c0, x1, 0.0], [s0, c0, 0.0], [0.0, 0.0, 1.0]], [0.0, 0.0, 0.0])
                 }
                 Frame::Bar2 => {
-                    let (s0, c0) = ::libm::sincosf(q[0]);
+                    let (s0, c0) = super::math::sincosf(q[0]);
                     let x1 = 0.4 * c0;
                     let x2 = 0.4 * s0;
-                    let (s1, c1) = ::libm::sincosf(q[1]);
+                    let (s1, c1) = super::math::sincosf(q[1]);
                     let x3 = c0 * c1 - s0 * s1;
                     let x4 = s0 * c1 + c0 * s1;
                     let x5 = -x4;
@@ -922,7 +928,7 @@ pub mod scara_simple {
                     ]
                 }
                 Frame::Bar2 => {
-                    let (s0, c0) = ::libm::sincosf(q[0]);
+                    let (s0, c0) = super::math::sincosf(q[0]);
                     let x1 = 0.4 * c0;
                     let x2 = -(0.4 * s0);
                     [
@@ -944,7 +950,7 @@ pub mod scara_simple {
                 Frame::Base => [0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
                 Frame::Bar1 => [0.0, 0.0, 0.0, 0.0, 0.0, qd[0]],
                 Frame::Bar2 => {
-                    let (s0, c0) = ::libm::sincosf(q[0]);
+                    let (s0, c0) = super::math::sincosf(q[0]);
                     let x1 = -(qd[0] * (0.4 * s0));
                     let x2 = qd[0] * (0.4 * c0);
                     let x3 = qd[0] + qd[1];
@@ -964,7 +970,7 @@ pub mod scara_simple {
                 Frame::Base => [0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
                 Frame::Bar1 => [0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
                 Frame::Bar2 => {
-                    let (s0, c0) = ::libm::sincosf(q[0]);
+                    let (s0, c0) = super::math::sincosf(q[0]);
                     let x1 = -(qd[0] * (qd[0] * (0.4 * c0)));
                     let x2 = -(qd[0] * (qd[0] * (0.4 * s0)));
                     [x1, x2, 0.0, 0.0, 0.0, 0.0]

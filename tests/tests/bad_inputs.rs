@@ -186,6 +186,7 @@ fn only_computes(file: &str, code: &str) {
         "NFRAMES",
         "Frame",
         "sign",
+        "math",
         "NPARAMS",
         "PARAM_NAMES",
         "PARAMS",

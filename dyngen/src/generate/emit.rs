@@ -51,6 +51,8 @@ struct Emitter<'a> {
     args: &'a [Arg],
     float: Float,
     math: Math,
+    /// The generated module's `math` (the one path to `libm`), from the function's module.
+    math_path: TokenStream,
     /// The binding of each node, once it has one.
     names: Vec<Option<TokenStream>>,
     /// Bindings go to slots of one scratch array `t` instead of `let`s (huge functions).
@@ -108,10 +110,11 @@ struct Body {
     live: Vec<bool>,
 }
 
-pub fn function(traced: &Traced, float: Float, math: Math) -> EmittedFunction {
+/// `traced` as a function `depth` modules deep in the generated file (1 in its module).
+pub fn function(traced: &Traced, float: Float, math: Math, depth: usize) -> EmittedFunction {
     let cases = traced.cases.len().max(1);
     let bodies: Vec<Body> = (0..cases)
-        .map(|k| body(traced, traced.outputs_of(k), float, math, None))
+        .map(|k| body(traced, traced.outputs_of(k), float, (math, depth), None))
         .collect();
     let float_ty = float_type(float);
     let mut unused = Vec::new();
@@ -240,7 +243,12 @@ pub struct EmittedBatch {
 /// of the polynomial's range sends the whole batch through the single-state function).
 /// `None` for what has no batch form: functions of several cases, with guards, or returning
 /// poses or tuples.
-pub fn batch_function(traced: &Traced, float: Float, math: Math) -> Option<EmittedBatch> {
+pub fn batch_function(
+    traced: &Traced,
+    float: Float,
+    math: Math,
+    depth: usize,
+) -> Option<EmittedBatch> {
     if !has_batch_form(traced.select, !traced.guards.is_empty(), traced.shape) {
         return None;
     }
@@ -280,7 +288,7 @@ pub fn batch_function(traced: &Traced, float: Float, math: Math) -> Option<Emitt
     } else {
         Lanes::Checked
     };
-    let b = body(traced, &traced.outputs, float, math, Some(mode));
+    let b = body(traced, &traced.outputs, float, (math, depth), Some(mode));
     // The fallback passes every argument on, so none is unused then.
     let checked = all_args && !angles.is_empty();
     let mut batch = BatchHelpers::default();
@@ -376,8 +384,20 @@ pub fn has_batch_form(select: Option<Select>, guarded: bool, shape: Shape) -> bo
         && matches!(shape, Shape::Scalar | Shape::Vector(_) | Shape::Matrix(..))
 }
 
-/// The statements and result of `outputs`, one case of `traced`.
-fn body(traced: &Traced, outputs: &[Id], float: Float, math: Math, lanes: Option<Lanes>) -> Body {
+/// The path of the generated module's private `math` module from `depth` modules deep.
+fn math_path(depth: usize) -> TokenStream {
+    let supers = (1..depth).map(|_| quote!(super::));
+    quote!(#(#supers)* math)
+}
+
+/// The statements and result of `outputs`, one case of `traced`, `depth` modules deep.
+fn body(
+    traced: &Traced,
+    outputs: &[Id],
+    float: Float,
+    (math, depth): (Math, usize),
+    lanes: Option<Lanes>,
+) -> Body {
     let graph = &traced.graph;
     let roots: Vec<Id> = outputs
         .iter()
@@ -406,6 +426,7 @@ fn body(traced: &Traced, outputs: &[Id], float: Float, math: Math, lanes: Option
         args: &traced.args,
         float,
         math,
+        math_path: math_path(depth),
         names: vec![None; graph.len()],
         slots: live.iter().filter(|&&l| l).count() > SLOT_THRESHOLD,
         depth: vec![0; graph.len()],
@@ -687,6 +708,7 @@ impl Emitter<'_> {
         };
         let float = format_ident!("{}", f);
         let libm = |name: &str| format_ident!("{}{}", name, suffix);
+        let path = &self.math_path;
         let statement = match (sin.is_some(), cos.is_some(), self.math, self.lanes) {
             (_, _, _, Some(Lanes::Kernel)) => {
                 let bind = |name: &Ident, used: bool| if used { quote!(#name) } else { quote!(_) };
@@ -695,17 +717,17 @@ impl Emitter<'_> {
             }
             (true, true, Math::Libm, _) => {
                 let call = libm("sincos");
-                quote!(let (#s, #c) = ::libm::#call(#arg);)
+                quote!(let (#s, #c) = #path::#call(#arg);)
             }
             (true, true, Math::Std, _) => quote!(let (#s, #c) = #float::sin_cos(#arg);),
             (true, false, Math::Libm, _) => {
                 let call = libm("sin");
-                quote!(let #s = ::libm::#call(#arg);)
+                quote!(let #s = #path::#call(#arg);)
             }
             (true, false, Math::Std, _) => quote!(let #s = #float::sin(#arg);),
             (false, _, Math::Libm, _) => {
                 let call = libm("cos");
-                quote!(let #c = ::libm::#call(#arg);)
+                quote!(let #c = #path::#call(#arg);)
             }
             (false, _, Math::Std, _) => quote!(let #c = #float::cos(#arg);),
         };
@@ -801,9 +823,10 @@ impl Emitter<'_> {
             }
             Op::Sqrt(a) => {
                 let (x, _) = self.expr(a);
+                let path = &self.math_path;
                 let call = match (self.math, self.float) {
-                    (Math::Libm, Float::F64) => quote!(::libm::sqrt(#x)),
-                    (Math::Libm, Float::F32) => quote!(::libm::sqrtf(#x)),
+                    (Math::Libm, Float::F64) => quote!(#path::sqrt(#x)),
+                    (Math::Libm, Float::F32) => quote!(#path::sqrtf(#x)),
                     (Math::Std, Float::F64) => quote!(f64::sqrt(#x)),
                     (Math::Std, Float::F32) => quote!(f32::sqrt(#x)),
                 };
@@ -815,9 +838,10 @@ impl Emitter<'_> {
             }
             Op::Atan2(y, x) => {
                 let ((y, _), (x, _)) = (self.expr(y), self.expr(x));
+                let path = &self.math_path;
                 let call = match (self.math, self.float) {
-                    (Math::Libm, Float::F64) => quote!(::libm::atan2(#y, #x)),
-                    (Math::Libm, Float::F32) => quote!(::libm::atan2f(#y, #x)),
+                    (Math::Libm, Float::F64) => quote!(#path::atan2(#y, #x)),
+                    (Math::Libm, Float::F32) => quote!(#path::atan2f(#y, #x)),
                     (Math::Std, Float::F64) => quote!(f64::atan2(#y, #x)),
                     (Math::Std, Float::F32) => quote!(f32::atan2(#y, #x)),
                 };

@@ -166,9 +166,10 @@ pub fn tokens(
     options: &Options,
 ) -> Result<(TokenStream, Vec<String>), GenerateError> {
     let (module, selected) = module(system, options)?;
-    let (tokens, _, mut warnings) = assemble(&module, options, &mut |traced, float, _, batch| {
-        functions(traced, float, options.math, batch)
-    })?;
+    let (tokens, _, mut warnings) =
+        assemble(&module, options, &mut |traced, float, depth, batch| {
+            functions(traced, float, options.math, depth, batch)
+        })?;
     warnings.extend(selected);
     Ok((tokens, warnings))
 }
@@ -204,7 +205,7 @@ impl Pieces {
         depth: usize,
         batch: bool,
     ) -> (TokenStream, FunctionCounts) {
-        let (items, helpers, counts) = items(traced, float, math, batch);
+        let (items, helpers, counts) = items(traced, float, (math, depth), batch);
         let mut markers = TokenStream::new();
         for item in items {
             let marker = Self::marker(self.formatted.len());
@@ -303,6 +304,7 @@ fn assemble(
         .filter(|s| named.contains(s))
         .map(|s| format_ident!("{s}"));
     let shared = quote!(pub use super::{#(#shared),*};);
+    let nested_float = nested;
     let nested = nested.map(|float| {
         let (functions, _) = body(&module.traced, float, 2, false);
         let batch = batch(body, float, 2);
@@ -324,6 +326,8 @@ fn assemble(
         .to_string()
         .contains(|c: char| c.is_ascii_uppercase())
         .then(|| quote!(#[allow(non_snake_case)]));
+    let floats: Vec<Float> = std::iter::once(primary).chain(nested_float).collect();
+    let math = math_module(module, options.math, &floats);
     let tokens = quote! {
         #[doc = #doc]
         #[allow(#lints)]
@@ -331,12 +335,66 @@ fn assemble(
         pub mod #name {
             #items
             #primary_arrays
+            #math
             #functions
             #primary_batch
             #nested
         }
     };
     Ok((tokens, counts, warnings))
+}
+
+/// The private module through which every function reaches `libm`: one path, so that a
+/// crate without the `libm` dependency gets one error (with rustc's hint to add it), not one
+/// per call. Only the functions some live node needs, in the module's scalar types.
+fn math_module(module: &Module, math: Math, floats: &[Float]) -> TokenStream {
+    use crate::sym::graph::Op;
+    if math != Math::Libm {
+        return TokenStream::new();
+    }
+    let (mut trig, mut sqrt, mut atan2) = (false, false, false);
+    for t in &module.traced {
+        let roots: Vec<_> = (t.outputs.iter().copied())
+            .chain(t.guards.iter().map(|g| g.value))
+            .collect();
+        let live = t.graph.live(&roots);
+        for (op, _) in t.graph.ops().iter().zip(&live).filter(|(_, l)| **l) {
+            match op {
+                Op::Sin(_) | Op::Cos(_) => trig = true,
+                Op::Sqrt(_) => sqrt = true,
+                Op::Atan2(..) => atan2 = true,
+                _ => {}
+            }
+        }
+    }
+    let mut names = Vec::new();
+    for float in floats {
+        let suffix = match float {
+            Float::F64 => "",
+            Float::F32 => "f",
+        };
+        let used = [
+            (trig, "sincos"),
+            (trig, "sin"),
+            (trig, "cos"),
+            (sqrt, "sqrt"),
+            (atan2, "atan2"),
+        ];
+        for (_, name) in used.iter().filter(|(u, _)| *u) {
+            names.push(format_ident!("{name}{suffix}"));
+        }
+    }
+    if names.is_empty() {
+        return TokenStream::new();
+    }
+    quote! {
+        /// The math the functions call: the `libm` crate (`libm = "0.2"` in the
+        /// `[dependencies]` of the crate that includes this module), through this one path.
+        #[allow(unused_imports)]
+        mod math {
+            pub(super) use ::libm::{#(#names),*};
+        }
+    }
 }
 
 /// The module's constant arrays in scalar type `float`.
@@ -358,18 +416,19 @@ fn functions(
     traced: &[Traced],
     float: Float,
     math: Math,
+    depth: usize,
     batch: bool,
 ) -> (TokenStream, FunctionCounts) {
-    let (items, helpers, counts) = items(traced, float, math, batch);
+    let (items, helpers, counts) = items(traced, float, (math, depth), batch);
     (quote!(#(#items)* #helpers), counts)
 }
 
-/// Each function of `traced` (or its batch form) as its own item, the helpers they call,
-/// and the functions' operation counts.
+/// Each function of `traced` (or its batch form) as its own item `depth` modules deep, the
+/// helpers they call, and the functions' operation counts.
 fn items(
     traced: &[Traced],
     float: Float,
-    math: Math,
+    (math, depth): (Math, usize),
     batch: bool,
 ) -> (Vec<TokenStream>, TokenStream, FunctionCounts) {
     let (mut items, mut counts) = (Vec::new(), Vec::new());
@@ -377,7 +436,7 @@ fn items(
         let (mut needs, mut trig) = (emit::BatchHelpers::default(), false);
         for f in traced
             .iter()
-            .filter_map(|t| emit::batch_function(t, float, math))
+            .filter_map(|t| emit::batch_function(t, float, math, depth))
         {
             items.push(f.tokens);
             needs |= f.batch;
@@ -391,7 +450,7 @@ fn items(
     }
     let mut helpers = emit::Helpers::default();
     for t in traced {
-        let f = emit::function(t, float, math);
+        let f = emit::function(t, float, math, depth);
         items.push(f.tokens);
         counts.push((t.name, f.counts));
         helpers |= f.helpers;
