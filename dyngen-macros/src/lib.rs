@@ -176,3 +176,37 @@ pub fn robot(input: TokenStream) -> TokenStream {
     }
     tokens.into()
 }
+
+/// Includes the module a build script wrote with `dyngen::build`: `include_robot!("arm")` is
+/// `include!(concat!(env!("OUT_DIR"), "/arm.rs"))`, with errors that say what is missing (no
+/// build script, or no such module among those it wrote).
+///
+/// ```ignore
+/// // build.rs: dyngen::build::compile("robots/arm.toml")?;
+/// dyngen_macros::include_robot!("arm");
+/// let m = arm::mass_matrix(&q);
+/// ```
+#[proc_macro]
+pub fn include_robot(input: TokenStream) -> TokenStream {
+    let name = match syn::parse2::<LitStr>(input.into()) {
+        Ok(name) => name,
+        Err(e) => {
+            return syn::Error::new(
+                e.span(),
+                "expected the name of a module the build script wrote, as a string: include_robot!(\"arm\")",
+            )
+            .to_compile_error()
+            .into();
+        }
+    };
+    let out_dir = std::env::var_os("OUT_DIR").map(std::path::PathBuf::from);
+    match dyngen::expand::included_file(&name.value(), out_dir.as_deref()) {
+        Ok(file) => {
+            let file = file.to_string_lossy().into_owned();
+            quote::quote!(include!(#file);).into()
+        }
+        Err(message) => syn::Error::new(name.span(), message)
+            .to_compile_error()
+            .into(),
+    }
+}

@@ -277,3 +277,41 @@ fn stub(
         }
     }
 }
+
+/// The file `include_robot!(name)` includes (`name.rs` in the build script's `out_dir`), or
+/// why there is none.
+pub fn included_file(name: &str, out_dir: Option<&Path>) -> Result<PathBuf, String> {
+    if !ident::is_identifier(name) {
+        return Err(format!(
+            "{name:?} is not a module name: the build script writes `<module>.rs`, the module named after the robot (or `Builder::module`)"
+        ));
+    }
+    let Some(dir) = out_dir else {
+        return Err(
+            "OUT_DIR is not set: include_robot! includes what this crate's build script wrote with dyngen::build; add a build.rs that calls it (or use robot!)".into(),
+        );
+    };
+    let file = dir.join(format!("{name}.rs"));
+    if file.is_file() {
+        return Ok(file);
+    }
+    let mut written: Vec<String> = std::fs::read_dir(dir)
+        .into_iter()
+        .flatten()
+        .flatten()
+        .filter_map(|e| {
+            let path = e.path();
+            (path.extension()? == "rs").then(|| path.file_stem()?.to_str().map(str::to_owned))?
+        })
+        .collect();
+    written.sort();
+    Err(match written.as_slice() {
+        [] => format!(
+            "no module `{name}`: the build script wrote no .rs file to OUT_DIR; call dyngen::build::compile (or Builder::write) in build.rs"
+        ),
+        some => format!(
+            "no module `{name}` among those the build script wrote ({}); modules are named after the robot, or as Builder::module chose",
+            some.join(", ")
+        ),
+    })
+}

@@ -209,6 +209,66 @@ fn a_missing_libm_is_one_error() {
 }
 
 #[test]
+fn generate_check_finds_a_stale_module() {
+    let dir = std::env::temp_dir().join(format!("dyngen-check-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let file = dir.join("planar_2r.rs");
+    let robot = "examples/robots/planar_2r.toml";
+    let out = dyngen(&[
+        "generate",
+        robot,
+        "--scalar",
+        "both",
+        "-o",
+        file.to_str().unwrap(),
+    ]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let check = |extra: &[&str]| {
+        let mut args = vec!["generate", robot, "--check", file.to_str().unwrap()];
+        args.extend(extra);
+        dyngen(&args)
+    };
+    let out = check(&["--scalar", "both"]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    assert!(text(&out.stdout).contains("up to date"));
+    // Other options give another module: stale.
+    let out = check(&[]);
+    assert_eq!(out.status.code(), Some(1));
+    assert!(
+        text(&out.stderr).contains("error: stale"),
+        "{}",
+        text(&out.stderr)
+    );
+    // One edited line is found where it is.
+    let committed = std::fs::read_to_string(&file).unwrap();
+    let line = committed
+        .lines()
+        .position(|l| l.contains("pub fn gravity"))
+        .unwrap();
+    let edited: Vec<String> = (committed.lines().enumerate())
+        .map(|(i, l)| {
+            if i == line {
+                format!("{l} // edited")
+            } else {
+                l.to_owned()
+            }
+        })
+        .collect();
+    std::fs::write(&file, edited.join("\n") + "\n").unwrap();
+    let out = check(&["--scalar", "both"]);
+    assert_eq!(out.status.code(), Some(1));
+    let stderr = text(&out.stderr);
+    assert!(
+        stderr.contains(&format!("planar_2r.rs:{}: error: stale", line + 1)),
+        "{stderr}"
+    );
+    assert!(stderr.contains("1 differ"), "{stderr}");
+    let out = check(&["-o", "x.rs"]);
+    assert_eq!(out.status.code(), Some(2));
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
 fn missing_file_names_the_path() {
     let out = dyngen(&["check", "no/such/robot.toml"]);
     assert_eq!(out.status.code(), Some(1));

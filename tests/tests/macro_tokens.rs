@@ -1,5 +1,5 @@
 //! The macro's expansion is the build-script API's module: the same tokens, and compiled,
-//! the same bits.
+//! the same bits. `include_robot!` includes what this crate's build script wrote.
 
 use dyngen::expand::{MacroInput, Source, expand};
 use dyngen::generate::{Options, ScalarType};
@@ -11,6 +11,41 @@ dyngen_macros::robot!(
     scalar = both,
     module = scara_from_macro
 );
+
+/// tests/build.rs writes the bundled robots to OUT_DIR with `dyngen::build`.
+#[allow(dead_code)]
+mod included {
+    dyngen_macros::include_robot!("planar_2r");
+}
+
+#[test]
+fn include_robot_includes_the_build_scripts_module() {
+    use included::planar_2r as p;
+    assert_eq!(p::JOINT_NAMES, ["shoulder", "elbow"]);
+    // planar_2r.toml's closed form: H11 = 2.7366... + 1.2 cos q2, H12 = 0.32 + 0.6 cos q2.
+    let m = p::mass_matrix(&[0.3, 0.0]);
+    assert!((m[0][0] - (2.736_666_666_666_667 + 1.2)).abs() < 1e-12);
+    assert!((m[0][1] - 0.92).abs() < 1e-12);
+}
+
+#[test]
+fn include_robot_says_what_is_missing() {
+    use dyngen::expand::included_file;
+    let dir = std::env::temp_dir().join(format!("dyngen-include-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let err = included_file("arm", None).unwrap_err();
+    assert!(err.starts_with("OUT_DIR is not set"), "{err}");
+    let err = included_file("my-arm", Some(&dir)).unwrap_err();
+    assert!(err.contains("is not a module name"), "{err}");
+    let err = included_file("arm", Some(&dir)).unwrap_err();
+    assert!(err.contains("wrote no .rs file"), "{err}");
+    std::fs::write(dir.join("ur5.rs"), "").unwrap();
+    std::fs::write(dir.join("panda.rs"), "").unwrap();
+    let err = included_file("arm", Some(&dir)).unwrap_err();
+    assert!(err.contains("(panda, ur5)"), "{err}");
+    assert_eq!(included_file("ur5", Some(&dir)), Ok(dir.join("ur5.rs")));
+    std::fs::remove_dir_all(&dir).ok();
+}
 
 /// The build-script API's output for the same robot, compiled.
 #[allow(dead_code)]

@@ -30,13 +30,15 @@ usage:
                                          J'qd (a robot's links and [[frame]]s)
         [--derivatives]                  also d tau/d q, d tau/d qd and, for states with
                                          tau, d qdd/d q, d qdd/d qd and M^-1 (robots)
-  dyngen generate PATH [--scalar f64|f32|both] [--module NAME] [-o FILE]
+  dyngen generate PATH [--scalar f64|f32|both] [--module NAME] [-o FILE | --check FILE]
         [--functions default|all|NAME,..] write the generated Rust module; default: every
                                          function, the derivatives only up to 12 DOF
         [--lanes N]                      also a `batch` module: the functions over N states
                                          per call (1 to 64; 4 or 8 suit AVX2 and AVX-512)
         [--parameters constant|runtime]  runtime: the inertias and drive constants as a first
                                          argument params: &[T; NPARAMS] (robots)
+                                         --check FILE: exit 1, saying where, when the committed
+                                         FILE is not what these options generate now
   dyngen stats PATH                      operation counts of every generated function
   dyngen identify PATH DATA.csv [--validate HELDOUT.csv] [--json] [-o FILE] [--cutoff HZ]
                                          base parameters from measured torques (weighted least
@@ -238,7 +240,16 @@ fn dispatch(command: &str, rest: &[String], out: &mut dyn Write) -> Result<(), F
                 }
             };
             let module = args.value("--module")?;
-            let output = args.value("-o")?;
+            let output = match (args.value("-o")?, args.value("--check")?) {
+                (Some(_), Some(_)) => {
+                    return Err(Failure::usage(
+                        "-o writes the module and --check compares it with a file: give one",
+                    ));
+                }
+                (Some(file), None) => Some(Output::Write(PathBuf::from(file))),
+                (None, Some(file)) => Some(Output::Check(PathBuf::from(file))),
+                (None, None) => None,
+            };
             let functions = match args.value("--functions")?.as_deref() {
                 None | Some("default") => Functions::Default,
                 Some("all") => Functions::All,
@@ -281,7 +292,7 @@ fn dispatch(command: &str, rest: &[String], out: &mut dyn Write) -> Result<(), F
                     parameters,
                     ..Options::default()
                 },
-                output.as_deref().map(Path::new),
+                output,
                 out,
             )
         }
@@ -526,10 +537,16 @@ fn check(path: &Path, out: &mut dyn Write) -> Result<(), Failure> {
     )
 }
 
+/// Where `generate` puts the module: a file, or a comparison with a committed one.
+enum Output {
+    Write(PathBuf),
+    Check(PathBuf),
+}
+
 fn generate(
     path: &Path,
     mut options: Options,
-    output: Option<&Path>,
+    output: Option<Output>,
     out: &mut dyn Write,
 ) -> Result<(), Failure> {
     let system = load(path)?;
@@ -540,10 +557,48 @@ fn generate(
         eprintln!("{}: warning: {w}", path.display());
     }
     match output {
-        Some(file) => std::fs::write(file, generated.code)
+        Some(Output::Write(file)) => std::fs::write(&file, generated.code)
             .map_err(|e| Failure::invalid(format!("{}: error: cannot write: {e}", file.display()))),
+        Some(Output::Check(file)) => check_generated(path, &file, &generated.code, out),
         None => write!(out, "{}", generated.code).map_err(Failure::output),
     }
+}
+
+/// `generate --check FILE`: whether the committed `file` is what generation gives now; when
+/// not, exit status 1 and where they part.
+fn check_generated(
+    path: &Path,
+    file: &Path,
+    code: &str,
+    out: &mut dyn Write,
+) -> Result<(), Failure> {
+    let committed = std::fs::read_to_string(file)
+        .map_err(|e| Failure::invalid(format!("{}: error: cannot read: {e}", file.display())))?;
+    if committed == code {
+        return write_out(out, &format!("{}: up to date", file.display()));
+    }
+    let (old, new): (Vec<&str>, Vec<&str>) = (committed.lines().collect(), code.lines().collect());
+    let first = (old.iter().zip(&new))
+        .position(|(a, b)| a != b)
+        .unwrap_or(old.len().min(new.len()));
+    let differing =
+        (old.iter().zip(&new)).filter(|(a, b)| a != b).count() + old.len().abs_diff(new.len());
+    let show = |lines: &[&str]| {
+        lines
+            .get(first)
+            .map_or("(end of file)".to_owned(), |l| format!("{:?}", l.trim()))
+    };
+    Err(Failure::invalid(format!(
+        "{}:{}: error: stale: generating from {} gives another module ({} lines here, {} now; {differing} differ)\n  here: {}\n  now:  {}\n  = help: regenerate it with the same options and `-o {}` in place of `--check`",
+        file.display(),
+        first + 1,
+        path.display(),
+        old.len(),
+        new.len(),
+        show(&old),
+        show(&new),
+        file.display(),
+    )))
 }
 
 fn stats(path: &Path, out: &mut dyn Write) -> Result<(), Failure> {
