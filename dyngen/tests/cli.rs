@@ -443,6 +443,11 @@ fn analyze_writes_the_table_csv_and_plots() {
         "header and one row per sample"
     );
     assert!(csv.starts_with("t,q[joint1],qd[joint1],qdd[joint1],tau[joint1],power[joint1],"));
+    // Compact cells: an exponent for tiny values, never a negative zero, every cell a number.
+    for cell in csv.lines().skip(1).flat_map(|l| l.split(',')) {
+        assert!(cell != "-0" && cell.len() <= 24, "cell {cell:?}");
+        assert!(cell.parse::<f64>().is_ok(), "cell {cell:?}");
+    }
     for plot in ["torque.svg", "velocity.svg", "power.svg"] {
         let svg = std::fs::read_to_string(out.join(plot)).unwrap();
         assert!(

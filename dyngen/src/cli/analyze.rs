@@ -225,9 +225,10 @@ impl Csv {
 
     fn row(&mut self, t: f64, fields: &[&[f64]]) {
         self.line.clear();
-        write!(self.line, "{t}").expect("writing to a String");
+        write!(self.line, "{}", csv_number(t)).expect("writing to a String");
         for c in &self.columns {
-            write!(self.line, ",{}", fields[c.field][c.index]).expect("writing to a String");
+            write!(self.line, ",{}", csv_number(fields[c.field][c.index]))
+                .expect("writing to a String");
         }
         self.flush_line();
     }
@@ -247,6 +248,16 @@ impl Csv {
                 .map_err(|e| cannot_write(&self.path, e))
                 .map(|()| self.path),
         }
+    }
+}
+
+/// A CSV cell: every digit that round-trips, an exponent below 1e-5 (not 26 decimals for
+/// 2e-9), and no negative zero.
+fn csv_number(x: f64) -> String {
+    if x == 0.0 {
+        "0".to_owned()
+    } else {
+        crate::diag::number(x)
     }
 }
 
