@@ -143,7 +143,7 @@ fn command_usage(command: &str) -> Option<String> {
 /// What follows a usage error: the command's usage, or the list of commands.
 fn usage_hint(command: Option<&str>) -> String {
     match command.and_then(command_usage) {
-        Some(usage) => format!("usage:\n{usage}\n\n(`dyngen help` lists every command)",),
+        Some(usage) => format!("usage:\n{usage}\n\n(`dyngen help` lists every command)"),
         None => format!(
             "commands: {}, help\n(`dyngen help` shows their options, `dyngen --version` the version)",
             COMMANDS.join(", ")
@@ -153,47 +153,41 @@ fn usage_hint(command: Option<&str>) -> String {
 
 /// Runs one command with its arguments (without the program name), writing results to `out`.
 /// `-h` or `--help` among a command's arguments prints that command's usage; a usage error
-/// ends with it.
+/// ends with it (or with the list of commands).
 pub fn run(args: &[String], out: &mut dyn Write) -> Result<(), Failure> {
-    let Some((command, rest)) = args.split_first() else {
-        let mut f = Failure::usage("no command given");
-        f.message = format!("{}\n\n{}", f.message, usage_hint(None));
-        return Err(f);
+    let command = args.first().map(String::as_str);
+    let result = match command {
+        None => Err(Failure::usage("no command given")),
+        Some(command) => run_command(command, &args[1..], out),
     };
-    let command = command.as_str();
-    match command {
-        "help" | "--help" | "-h" => {
-            return match rest.first().map(|c| (c, command_usage(c))) {
-                None => write_out(out, USAGE),
-                Some((_, Some(usage))) => write_out(out, &format!("usage:\n{usage}")),
-                Some((other, None)) => Err(Failure::usage(format!(
-                    "no command {other:?} to describe\n\n{}",
-                    usage_hint(None)
-                ))),
-            };
-        }
-        "--version" | "-V" => {
-            return write_out(out, &format!("dyngen {}", env!("CARGO_PKG_VERSION")));
-        }
-        _ => {}
-    }
-    let known = COMMANDS.contains(&command);
-    if known && rest.iter().any(|a| a == "-h" || a == "--help") {
-        return write_out(
-            out,
-            &format!("usage:\n{}", command_usage(command).unwrap_or_default()),
-        );
-    }
-    dispatch(command, rest, out).map_err(|mut f| {
+    result.map_err(|mut f| {
         if f.code == 2 {
-            let hint = usage_hint(known.then_some(command));
-            f.message = format!("{}\n\n{hint}", f.message);
+            f.message = format!("{}\n\n{}", f.message, usage_hint(command));
         }
         f
     })
 }
 
-/// Runs a command (its usage errors without the usage: [`run`] adds it).
+/// Help, the version, or a command.
+fn run_command(command: &str, rest: &[String], out: &mut dyn Write) -> Result<(), Failure> {
+    match command {
+        "help" | "--help" | "-h" => match rest.first().map(|c| (c, command_usage(c))) {
+            None => write_out(out, USAGE),
+            Some((_, Some(usage))) => write_out(out, &format!("usage:\n{usage}")),
+            Some((other, None)) => Err(Failure::usage(format!("no command {other:?} to describe"))),
+        },
+        "--version" | "-V" => write_out(out, &format!("dyngen {}", env!("CARGO_PKG_VERSION"))),
+        _ => match command_usage(command) {
+            Some(usage) if rest.iter().any(|a| a == "-h" || a == "--help") => {
+                write_out(out, &format!("usage:\n{usage}"))
+            }
+            _ => dispatch(command, rest, out),
+        },
+    }
+}
+
+/// Runs a command (its usage errors without the usage: [`run`] adds it, or the list of
+/// commands for an unknown one).
 fn dispatch(command: &str, rest: &[String], out: &mut dyn Write) -> Result<(), Failure> {
     let mut args = Args::new(rest);
     match command {

@@ -114,7 +114,7 @@ struct Body {
 pub fn function(traced: &Traced, float: Float, math: Math, depth: usize) -> EmittedFunction {
     let cases = traced.cases.len().max(1);
     let bodies: Vec<Body> = (0..cases)
-        .map(|k| body(traced, traced.outputs_of(k), float, (math, depth), None))
+        .map(|k| body(traced, traced.outputs_of(k), float, math, depth, None))
         .collect();
     let float_ty = float_type(float);
     let mut unused = Vec::new();
@@ -273,7 +273,7 @@ pub fn batch_function(
         Shape::Pose | Shape::Matrices(..) => return None,
     };
     let graph = &traced.graph;
-    let live = graph.live(&traced.outputs);
+    let live = traced.live(&traced.outputs);
     let mut angles: Vec<Id> = Vec::new();
     for (id, op) in graph.ops().iter().enumerate() {
         if let (true, Op::Sin(a) | Op::Cos(a)) = (live[id], op)
@@ -288,7 +288,7 @@ pub fn batch_function(
     } else {
         Lanes::Checked
     };
-    let b = body(traced, &traced.outputs, float, (math, depth), Some(mode));
+    let b = body(traced, &traced.outputs, float, math, depth, Some(mode));
     // The fallback passes every argument on, so none is unused then.
     let checked = all_args && !angles.is_empty();
     let mut batch = BatchHelpers::default();
@@ -395,16 +395,12 @@ fn body(
     traced: &Traced,
     outputs: &[Id],
     float: Float,
-    (math, depth): (Math, usize),
+    math: Math,
+    depth: usize,
     lanes: Option<Lanes>,
 ) -> Body {
     let graph = &traced.graph;
-    let roots: Vec<Id> = outputs
-        .iter()
-        .copied()
-        .chain(traced.guards.iter().map(|g| g.value))
-        .collect();
-    let live = graph.live(&roots);
+    let live = traced.live(outputs);
     let mut uses = vec![0usize; graph.len()];
     for (id, op) in graph.ops().iter().enumerate() {
         if live[id] {

@@ -205,7 +205,7 @@ impl Pieces {
         depth: usize,
         batch: bool,
     ) -> (TokenStream, FunctionCounts) {
-        let (items, helpers, counts) = items(traced, float, (math, depth), batch);
+        let (items, helpers, counts) = items(traced, float, math, depth, batch);
         let mut markers = TokenStream::new();
         for item in items {
             let marker = Self::marker(self.formatted.len());
@@ -288,6 +288,7 @@ fn assemble(
         ScalarType::F32 => (Float::F32, None),
         ScalarType::Both => (Float::F64, Some(Float::F32)),
     };
+    let floats: Vec<Float> = std::iter::once(primary).chain(nested).collect();
     let batch = |body: &mut Bodies<'_>, float: Float, depth: usize| {
         lanes.map(|lanes| {
             let (functions, _) = body(&module.traced, float, depth + 1, true);
@@ -304,7 +305,6 @@ fn assemble(
         .filter(|s| named.contains(s))
         .map(|s| format_ident!("{s}"));
     let shared = quote!(pub use super::{#(#shared),*};);
-    let nested_float = nested;
     let nested = nested.map(|float| {
         let (functions, _) = body(&module.traced, float, 2, false);
         let batch = batch(body, float, 2);
@@ -326,7 +326,6 @@ fn assemble(
         .to_string()
         .contains(|c: char| c.is_ascii_uppercase())
         .then(|| quote!(#[allow(non_snake_case)]));
-    let floats: Vec<Float> = std::iter::once(primary).chain(nested_float).collect();
     let math = math_module(module, options.math, &floats);
     let tokens = quote! {
         #[doc = #doc]
@@ -345,8 +344,8 @@ fn assemble(
 }
 
 /// The private module through which every function reaches `libm`: one path, so that a
-/// crate without the `libm` dependency gets one error (with rustc's hint to add it), not one
-/// per call. Only the functions some live node needs, in the module's scalar types.
+/// crate without the `libm` dependency gets one error, at this import, not one per call.
+/// Only the functions some live node needs, in the module's scalar types.
 fn math_module(module: &Module, math: Math, floats: &[Float]) -> TokenStream {
     use crate::sym::graph::Op;
     if math != Math::Libm {
@@ -354,10 +353,7 @@ fn math_module(module: &Module, math: Math, floats: &[Float]) -> TokenStream {
     }
     let (mut trig, mut sqrt, mut atan2) = (false, false, false);
     for t in &module.traced {
-        let roots: Vec<_> = (t.outputs.iter().copied())
-            .chain(t.guards.iter().map(|g| g.value))
-            .collect();
-        let live = t.graph.live(&roots);
+        let live = t.live(&t.outputs);
         for (op, _) in t.graph.ops().iter().zip(&live).filter(|(_, l)| **l) {
             match op {
                 Op::Sin(_) | Op::Cos(_) => trig = true,
@@ -419,7 +415,7 @@ fn functions(
     depth: usize,
     batch: bool,
 ) -> (TokenStream, FunctionCounts) {
-    let (items, helpers, counts) = items(traced, float, (math, depth), batch);
+    let (items, helpers, counts) = items(traced, float, math, depth, batch);
     (quote!(#(#items)* #helpers), counts)
 }
 
@@ -428,7 +424,8 @@ fn functions(
 fn items(
     traced: &[Traced],
     float: Float,
-    (math, depth): (Math, usize),
+    math: Math,
+    depth: usize,
     batch: bool,
 ) -> (Vec<TokenStream>, TokenStream, FunctionCounts) {
     let (mut items, mut counts) = (Vec::new(), Vec::new());

@@ -328,6 +328,14 @@ fn trace_args(
 }
 
 impl Traced {
+    /// The nodes that `outputs` (some or all of the function's) or a guard depend on.
+    pub fn live(&self, outputs: &[Id]) -> Vec<bool> {
+        let roots: Vec<Id> = (outputs.iter().copied())
+            .chain(self.guards.iter().map(|g| g.value))
+            .collect();
+        self.graph.live(&roots)
+    }
+
     /// The outputs of case `case` (all outputs of a function without cases).
     pub fn outputs_of(&self, case: usize) -> &[Id] {
         match self.cases.len() {
