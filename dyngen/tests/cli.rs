@@ -16,6 +16,11 @@ fn workspace() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("..")
 }
 
+/// A scratch folder (or file) path of this test process.
+fn scratch(name: &str) -> PathBuf {
+    std::env::temp_dir().join(format!("dyngen-{name}-{}", std::process::id()))
+}
+
 fn text(bytes: &[u8]) -> String {
     String::from_utf8_lossy(bytes).into_owned()
 }
@@ -50,7 +55,7 @@ fn check_accepts_every_bundled_robot() {
 
 #[test]
 fn check_refuses_a_bad_file_with_exit_status_1_and_located_errors() {
-    let dir = std::env::temp_dir().join(format!("dyngen-cli-{}", std::process::id()));
+    let dir = scratch("cli");
     std::fs::create_dir_all(&dir).unwrap();
     let bad = dir.join("bad.toml");
     std::fs::write(
@@ -161,7 +166,7 @@ fn a_reader_that_stops_early_is_no_error() {
 /// (whose doc comment names the fix), not one per call.
 #[test]
 fn a_missing_libm_is_one_error() {
-    let dir = std::env::temp_dir().join(format!("dyngen-nolibm-{}", std::process::id()));
+    let dir = scratch("nolibm");
     std::fs::create_dir_all(&dir).unwrap();
     let module = dir.join("ur5.rs");
     let out = dyngen(&[
@@ -210,7 +215,7 @@ fn a_missing_libm_is_one_error() {
 
 #[test]
 fn generate_check_finds_a_stale_module() {
-    let dir = std::env::temp_dir().join(format!("dyngen-check-{}", std::process::id()));
+    let dir = scratch("check");
     std::fs::create_dir_all(&dir).unwrap();
     let file = dir.join("planar_2r.rs");
     let robot = "examples/robots/planar_2r.toml";
@@ -414,7 +419,7 @@ fn eval_graph_backend_agrees_with_the_reference_backend() {
 
 #[test]
 fn analyze_writes_the_table_csv_and_plots() {
-    let out = std::env::temp_dir().join(format!("dyngen-analyze-{}", std::process::id()));
+    let out = scratch("analyze");
     let robot = workspace().join("examples/robots/daiv1.toml");
     let traj = workspace().join("examples/trajectories/scara_rrp_cycloidal.toml");
     let o = dyngen(&[
@@ -460,7 +465,7 @@ fn analyze_writes_the_table_csv_and_plots() {
 
 #[test]
 fn simulate_runs_computed_torque_control() {
-    let out = std::env::temp_dir().join(format!("dyngen-simulate-{}", std::process::id()));
+    let out = scratch("simulate");
     let robot = workspace().join("examples/robots/scara_rrp.toml");
     let traj = workspace().join("examples/trajectories/scara_rrp_cycloidal.toml");
     let (robot, traj, dir) = (
@@ -504,7 +509,7 @@ fn simulate_runs_computed_torque_control() {
 
 #[test]
 fn analyze_reports_a_bad_trajectory_located() {
-    let dir = std::env::temp_dir().join(format!("dyngen-badtraj-{}", std::process::id()));
+    let dir = scratch("badtraj");
     std::fs::create_dir_all(&dir).unwrap();
     let traj = dir.join("bad.toml");
     std::fs::write(
@@ -560,7 +565,7 @@ fn numbers(v: &serde_json::Value) -> Vec<f64> {
 
 #[test]
 fn eval_works_on_every_bundled_mechanism_with_both_backends() {
-    let dir = std::env::temp_dir().join(format!("dyngen-eval-{}", std::process::id()));
+    let dir = scratch("eval");
     std::fs::create_dir_all(&dir).unwrap();
     for name in ["gough_stewart", "rrs3", "sps3u", "ups3_bionic"] {
         let path = format!("examples/mechanisms/{name}.toml");
@@ -627,7 +632,7 @@ fn eval_works_on_every_bundled_mechanism_with_both_backends() {
 
 #[test]
 fn simulate_takes_a_mismatched_controller_for_mechanisms_too() {
-    let out = std::env::temp_dir().join(format!("dyngen-mismatch-{}", std::process::id()));
+    let out = scratch("mismatch");
     let run = |mechanism: &str, extra: &[&str]| {
         let mut args = vec![
             "simulate",
@@ -665,7 +670,7 @@ fn simulate_takes_a_mismatched_controller_for_mechanisms_too() {
 
 #[test]
 fn analyze_and_simulate_run_the_papers_parallel_analyses() {
-    let out = std::env::temp_dir().join(format!("dyngen-parallel-{}", std::process::id()));
+    let out = scratch("parallel");
     let o = dyngen(&[
         "analyze",
         "examples/mechanisms/ups3_bionic.toml",
@@ -790,7 +795,7 @@ fn runs_beyond_the_sample_limit_are_refused_before_they_start() {
         "{stderr}"
     );
     assert!(start.elapsed() < std::time::Duration::from_secs(20));
-    let out = std::env::temp_dir().join(format!("dyngen-max-{}", std::process::id()));
+    let out = scratch("max");
     let o = dyngen(&[
         "analyze",
         "examples/mechanisms/sps3u.toml",
@@ -806,7 +811,7 @@ fn runs_beyond_the_sample_limit_are_refused_before_they_start() {
 
 #[test]
 fn a_simulation_whose_path_leaves_the_workspace_says_where() {
-    let dir = std::env::temp_dir().join(format!("dyngen-far-{}", std::process::id()));
+    let dir = scratch("far");
     std::fs::create_dir_all(&dir).unwrap();
     let motion = std::fs::read_to_string(workspace().join("examples/trajectories/sps3u_ctc.toml"))
         .unwrap()
