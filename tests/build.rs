@@ -234,8 +234,9 @@ const RUNTIME_FUNCTIONS: &[&str] = &[
     "base_inverse_dynamics",
 ];
 
-/// Every bundled robot with run-time parameters, f64 and f32, as `runtime_<name>`
-/// (`runtime.rs`), and `runtime_checks.rs`: a block of one `check!(module, file)` per robot.
+/// Every bundled robot with run-time parameters, f64 and f32, as `runtime_<name>`, and with
+/// constant ones, f64, as `constant_<name>` (`runtime.rs`), and `runtime_checks.rs`: a block
+/// of one `check!(runtime, constant, file)` per robot.
 fn runtime(out: &Path, bundled: &[PathBuf]) -> Result<(), dyngen::build::BuildError> {
     let (mut code, mut checks) = (String::new(), String::new());
     for path in bundled {
@@ -248,12 +249,25 @@ fn runtime(out: &Path, bundled: &[PathBuf]) -> Result<(), dyngen::build::BuildEr
             ..Options::default()
         }
         .runtime_parameters();
-        let text = generated(&system, path, &options);
-        let file = out.join(format!("runtime_{name}.rs"));
-        dyngen::build::write_if_changed(&file, &text)?;
-        writeln!(code, "include!({:?});", file.display().to_string()).unwrap();
+        let constant = Options {
+            scalar: ScalarType::F64,
+            module: Some(format!("constant_{name}")),
+            functions: Functions::Only(
+                (RUNTIME_FUNCTIONS.iter())
+                    .filter(|&&f| f != "base_inverse_dynamics")
+                    .map(|f| f.to_string())
+                    .collect(),
+            ),
+            ..Options::default()
+        };
+        for (options, prefix) in [(options, "runtime"), (constant, "constant")] {
+            let text = generated(&system, path, &options);
+            let file = out.join(format!("{prefix}_{name}.rs"));
+            dyngen::build::write_if_changed(&file, &text)?;
+            writeln!(code, "include!({:?});", file.display().to_string()).unwrap();
+        }
         let file = path.file_name().unwrap().to_str().unwrap();
-        writeln!(checks, "check!(runtime_{name}, {file:?});").unwrap();
+        writeln!(checks, "check!(runtime_{name}, constant_{name}, {file:?});").unwrap();
     }
     dyngen::build::write_if_changed(&out.join("runtime.rs"), &code)?;
     let checks = format!("{{\n{checks}}}\n");

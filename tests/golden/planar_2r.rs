@@ -11,9 +11,9 @@
 //   inverse_dynamics           27    20     0     0     4     0
 //   forward_dynamics           30    20     0     1     4     0
 //   kinetic_energy             17     8     0     0     2     0
-//   potential_energy            6     2     0     0     4     0
-//   inverse_dynamics_derivatives    47    28     0     0     4     0
-//   forward_dynamics_derivatives    78    53     2     1     4     0
+//   potential_energy            6     3     1     0     4     0
+//   inverse_dynamics_derivatives    45    28     0     0     4     0
+//   forward_dynamics_derivatives    76    53     2     1     4     0
 //   regressor                  19    15     1     0     4     0
 //   base_regressor             17    13     1     0     4     0
 //   frame_pose                  4     2     1     0     4     0
@@ -157,9 +157,10 @@ pub mod planar_2r {
     /// Operations: 2 mul, 2 add, 0 neg, 0 div, 1 trig, 0 sqrt.
     pub fn mass_matrix(q: &[f64; DOF]) -> [[f64; DOF]; DOF] {
         let c1 = math::cos(q[1]);
-        let x1 = 1.2000000000000002 * c1 + 2.736666666666667;
-        let x2 = 0.32000000000000006 + 0.6000000000000001 * c1;
-        [[x1, x2], [x2, 0.44500000000000006]]
+        let x1 = 0.6000000000000001 * c1;
+        let x2 = 2.0 * x1 + 2.736666666666667;
+        let x3 = 0.32000000000000006 + x1;
+        [[x2, x3], [x3, 0.44500000000000006]]
     }
     /// The Christoffel-consistent Coriolis matrix C(q, qd), so that dM/dt = C + C^T (Echeandia-Wensing recursion).
     ///
@@ -239,24 +240,25 @@ pub mod planar_2r {
     ) -> [f64; DOF] {
         let (s0, c0) = math::sincos(q[0]);
         let (s1, c1) = math::sincos(q[1]);
-        let x1 = 0.32000000000000006 + 0.6000000000000001 * c1;
-        let x2 = 9.81 * s0;
-        let x3 = 9.81 * c0;
-        let x4 = qd[0] * s1;
-        let x5 = qd[0] * c1;
-        let x6 = qd[0] + qd[1];
-        let x7 = c1 * x3 - s1 * x2 - qd[1] * x4;
-        let x8 = 1.5 * x4;
-        let x9 = 1.5 * x5 + 0.6000000000000001 * x6;
-        let x10 = 0.6000000000000001 * x7 + (x4 * x9 - x5 * x8);
-        let x11 = s1 * (1.5 * (c1 * x2 + s1 * x3 + qd[1] * x5) - x6 * x9)
-            + c1 * (1.5 * x7 + x6 * x8);
-        let x12 = tau[1] - x10;
-        let x13 = 2.2471910112359548 * x1;
-        let x14 = 1.0 / (1.2000000000000002 * c1 + 2.736666666666667 - x1 * x13)
-            * (tau[0] - (x3 + (x10 + x11)) - x12 * x13);
-        let x15 = 2.2471910112359548 * x12 - x13 * x14;
-        [x14, x15]
+        let x1 = 0.6000000000000001 * c1;
+        let x2 = 0.32000000000000006 + x1;
+        let x3 = 9.81 * s0;
+        let x4 = 9.81 * c0;
+        let x5 = qd[0] * s1;
+        let x6 = qd[0] * c1;
+        let x7 = qd[0] + qd[1];
+        let x8 = c1 * x4 - s1 * x3 - qd[1] * x5;
+        let x9 = 1.5 * x5;
+        let x10 = 1.5 * x6 + 0.6000000000000001 * x7;
+        let x11 = 0.6000000000000001 * x8 + (x5 * x10 - x6 * x9);
+        let x12 = s1 * (1.5 * (c1 * x3 + s1 * x4 + qd[1] * x6) - x7 * x10)
+            + c1 * (1.5 * x8 + x7 * x9);
+        let x13 = tau[1] - x11;
+        let x14 = 2.2471910112359548 * x2;
+        let x15 = 1.0 / (2.0 * x1 + 2.736666666666667 - x2 * x14)
+            * (tau[0] - (x4 + (x11 + x12)) - x13 * x14);
+        let x16 = 2.2471910112359548 * x13 - x14 * x15;
+        [x15, x16]
     }
     /// Kinetic energy 1/2 qd^T M(q) qd, rotors included.
     ///
@@ -274,15 +276,16 @@ pub mod planar_2r {
     }
     /// Potential energy of gravity and the constant forces, zero with every body at the base origin.
     ///
-    /// Operations: 6 mul, 2 add, 0 neg, 0 div, 4 trig, 0 sqrt.
+    /// Operations: 6 mul, 3 add, 1 neg, 0 div, 4 trig, 0 sqrt.
     pub fn potential_energy(q: &[f64; DOF]) -> f64 {
         let (s0, c0) = math::sincos(q[0]);
         let (s1, c1) = math::sincos(q[1]);
-        24.525 * s0 - 0.6000000000000001 * (c1 * (-9.81 * s0) + s1 * (-9.81 * c0))
+        let x1 = -9.81 * s0;
+        -(x1 - 14.715 * s0 + 0.6000000000000001 * (c1 * x1 + s1 * (-9.81 * c0)))
     }
     /// The partial derivatives of inverse dynamics at (q, qd, qdd): (d tau / d q, d tau / d qd), rows the torques, columns the joints; d tau / d qdd is M(q). Friction is included (viscous, and Coulomb where smoothed; the sign law contributes nothing away from rest).
     ///
-    /// Operations: 47 mul, 28 add, 0 neg, 0 div, 4 trig, 0 sqrt.
+    /// Operations: 45 mul, 28 add, 0 neg, 0 div, 4 trig, 0 sqrt.
     pub fn inverse_dynamics_derivatives(
         q: &[f64; DOF],
         qd: &[f64; DOF],
@@ -303,24 +306,25 @@ pub mod planar_2r {
         let x11 = 1.5 * x4;
         let x12 = 0.6000000000000001 * x5;
         let x13 = x11 + x12;
-        let x14 = -9.81 * s0;
-        let x15 = c1 * x14 - s1 * x2;
-        let x16 = 0.6000000000000001 * x15;
-        let x17 = x16 + (s1 * (1.5 * (c1 * x2 + s1 * x14)) + c1 * (1.5 * x15)) - x1;
-        let x18 = -1.5 * x3;
-        let x19 = x4 * x13 + x3 * x18 - (x4 * x11 - x3 * x10) - 0.6000000000000001 * x7;
-        let x20 = c1 * (x8 - x5 * x13) + s1 * (x9 - x5 * x18)
+        let x14 = x5 * x10;
+        let x15 = -9.81 * s0;
+        let x16 = c1 * x15 - s1 * x2;
+        let x17 = 0.6000000000000001 * x16;
+        let x18 = x17 + (s1 * (1.5 * (c1 * x2 + s1 * x15)) + c1 * (1.5 * x16)) - x1;
+        let x19 = x3 * x10;
+        let x20 = x4 * x13 - x19 - (x4 * x11 - x19) - 0.6000000000000001 * x7;
+        let x21 = c1 * (x8 - x5 * x13) + s1 * (x9 + x14)
             + (c1 * (x5 * x11 - x8)
-                - s1 * (x9 + 0.6000000000000001 * (qdd[0] + qdd[1]) + x5 * x10));
-        let x21 = x19 + x20;
-        let x22 = 1.2000000000000002 * x3;
-        let x23 = -2.0 * (s1 * (0.6000000000000001 * qd[1]));
-        let x24 = 2.0 * (s1 * (0.5 * (x11 - x12 - x13)));
-        ([[x17, x21], [x16, x19]], [[x23, x24], [x22, 0.0]])
+                - s1 * (x9 + 0.6000000000000001 * (qdd[0] + qdd[1]) + x14));
+        let x22 = x20 + x21;
+        let x23 = 2.0 * (0.6000000000000001 * x3);
+        let x24 = -2.0 * (s1 * (0.6000000000000001 * qd[1]));
+        let x25 = 2.0 * (s1 * (0.5 * (x11 - x12 - x13)));
+        ([[x18, x22], [x17, x20]], [[x24, x25], [x23, 0.0]])
     }
     /// The partial derivatives of forward dynamics at (q, qd, tau): (d qdd / d q, d qdd / d qd, d qdd / d tau = M(q)^-1), rows the accelerations, columns the joints.
     ///
-    /// Operations: 78 mul, 53 add, 2 neg, 1 div, 4 trig, 0 sqrt.
+    /// Operations: 76 mul, 53 add, 2 neg, 1 div, 4 trig, 0 sqrt.
     pub fn forward_dynamics_derivatives(
         q: &[f64; DOF],
         qd: &[f64; DOF],
@@ -328,63 +332,64 @@ pub mod planar_2r {
     ) -> ([[f64; DOF]; DOF], [[f64; DOF]; DOF], [[f64; DOF]; DOF]) {
         let (s0, c0) = math::sincos(q[0]);
         let (s1, c1) = math::sincos(q[1]);
-        let x1 = 0.32000000000000006 + 0.6000000000000001 * c1;
-        let x2 = 9.81 * s0;
-        let x3 = 9.81 * c0;
-        let x4 = qd[0] * s1;
-        let x5 = qd[0] * c1;
-        let x6 = qd[0] + qd[1];
-        let x7 = c1 * x2;
-        let x8 = s1 * x3;
-        let x9 = c1 * x3;
-        let x10 = s1 * x2;
-        let x11 = qd[1] * x5;
-        let x12 = qd[1] * x4;
-        let x13 = x9 - x10 - x12;
-        let x14 = 1.5 * x4;
+        let x1 = 0.6000000000000001 * c1;
+        let x2 = 0.32000000000000006 + x1;
+        let x3 = 9.81 * s0;
+        let x4 = 9.81 * c0;
+        let x5 = qd[0] * s1;
+        let x6 = qd[0] * c1;
+        let x7 = qd[0] + qd[1];
+        let x8 = c1 * x3;
+        let x9 = s1 * x4;
+        let x10 = c1 * x4;
+        let x11 = s1 * x3;
+        let x12 = qd[1] * x6;
+        let x13 = qd[1] * x5;
+        let x14 = x10 - x11 - x13;
         let x15 = 1.5 * x5;
-        let x16 = 0.6000000000000001 * x6;
-        let x17 = x15 + x16;
-        let x18 = x6 * x17;
-        let x19 = x6 * x14;
-        let x20 = 0.6000000000000001 * x13 + (x4 * x17 - x5 * x14);
-        let x21 = x20 + (s1 * (1.5 * (x7 + x8 + x11) - x18) + c1 * (1.5 * x13 + x19));
-        let x22 = tau[1] - x20;
-        let x23 = 2.2471910112359548 * x1;
-        let x24 = 1.0 / (1.2000000000000002 * c1 + 2.736666666666667 - x1 * x23);
-        let x25 = x24 * (tau[0] - (x3 + x21) - x22 * x23);
-        let x26 = x23 * x24;
-        let x27 = -x26;
-        let x28 = 2.2471910112359548 + x23 * x26;
-        let x29 = -9.81 * s0;
-        let x30 = c1 * x29 - x8;
-        let x31 = 0.6000000000000001 * x30;
-        let x32 = x31 + (s1 * (1.5 * (x9 + s1 * x29)) + c1 * (1.5 * x30)) - x2;
-        let x33 = -1.5 * x4;
-        let x34 = x3 + x25;
-        let x35 = x11 + (x7 + s1 * x34);
-        let x36 = 1.5 * x35;
-        let x37 = 1.5 * (c1 * x34 - x10 - x12);
-        let x38 = s1
-            * (x19
-                + (x37
+        let x16 = 1.5 * x6;
+        let x17 = 0.6000000000000001 * x7;
+        let x18 = x16 + x17;
+        let x19 = x7 * x18;
+        let x20 = x7 * x15;
+        let x21 = 0.6000000000000001 * x14 + (x5 * x18 - x6 * x15);
+        let x22 = x21 + (s1 * (1.5 * (x8 + x9 + x12) - x19) + c1 * (1.5 * x14 + x20));
+        let x23 = tau[1] - x21;
+        let x24 = 2.2471910112359548 * x2;
+        let x25 = 1.0 / (2.0 * x1 + 2.736666666666667 - x2 * x24);
+        let x26 = x25 * (tau[0] - (x4 + x22) - x23 * x24);
+        let x27 = x24 * x25;
+        let x28 = -x27;
+        let x29 = 2.2471910112359548 + x24 * x27;
+        let x30 = -9.81 * s0;
+        let x31 = c1 * x30 - x9;
+        let x32 = 0.6000000000000001 * x31;
+        let x33 = x32 + (s1 * (1.5 * (x10 + s1 * x30)) + c1 * (1.5 * x31)) - x3;
+        let x34 = x5 * x15;
+        let x35 = x4 + x26;
+        let x36 = x12 + (x8 + s1 * x35);
+        let x37 = 1.5 * x36;
+        let x38 = 1.5 * (c1 * x35 - x11 - x13);
+        let x39 = s1
+            * (x20
+                + (x38
                     + 0.6000000000000001
-                        * (x25 + (2.2471910112359548 * x22 - x23 * x25))));
-        let x39 = x5 * x17 + x4 * x33 - (x5 * x15 - x4 * x14) - 0.6000000000000001 * x35;
-        let x40 = x39
-            + (c1 * (x36 - x18) + s1 * (x37 - x6 * x33) + (c1 * (x6 * x15 - x36) - x38));
-        let x41 = 1.2000000000000002 * x4;
-        let x42 = -2.0 * (s1 * (0.6000000000000001 * qd[1]));
-        let x43 = 2.0 * (s1 * (0.5 * (x15 - x16 - x17)));
-        let x44 = x26 * x31 - x24 * x32;
-        let x45 = x26 * x39 - x24 * x40;
-        let x46 = x26 * x32 - x28 * x31;
-        let x47 = x26 * x40 - x28 * x39;
-        let x48 = x26 * x41 - x24 * x42;
-        let x49 = -(x24 * x43);
-        let x50 = x26 * x42 - x28 * x41;
-        let x51 = x26 * x43;
-        ([[x44, x45], [x46, x47]], [[x48, x49], [x50, x51]], [[x24, x27], [x27, x28]])
+                        * (x26 + (2.2471910112359548 * x23 - x24 * x26))));
+        let x40 = x6 * x18 - x34 - (x6 * x16 - x34) - 0.6000000000000001 * x36;
+        let x41 = x40
+            + (c1 * (x37 - x19) + s1 * (x20 + x38) + (c1 * (x7 * x16 - x37) - x39));
+        let x42 = 2.0 * (0.6000000000000001 * x5);
+        let x43 = -2.0 * (s1 * (0.6000000000000001 * qd[1]));
+        let x44 = 2.0 * (s1 * (0.5 * (x16 - x17 - x18)));
+        let x45 = x27 * x32 - x25 * x33;
+        let x46 = x27 * x40 - x25 * x41;
+        let x47 = x27 * x33 - x29 * x32;
+        let x48 = x27 * x41 - x29 * x40;
+        let x49 = x27 * x42 - x25 * x43;
+        let x50 = -(x25 * x44);
+        let x51 = x27 * x43 - x29 * x42;
+        let x52 = x27 * x44;
+        ([[x45, x46], [x47, x48]], [[x49, x50], [x51, x52]], [[x25, x28], [x28, x29]])
     }
     /// The joint-torque regressor Y(q, qd, qdd): `inverse_dynamics(q, qd, qdd) = Y * PARAMS`, one column per standard parameter of `PARAM_NAMES`.
     ///
@@ -607,9 +612,10 @@ pub mod planar_2r {
         /// Operations: 2 mul, 2 add, 0 neg, 0 div, 1 trig, 0 sqrt.
         pub fn mass_matrix(q: &[f32; DOF]) -> [[f32; DOF]; DOF] {
             let c1 = super::math::cosf(q[1]);
-            let x1 = 1.2 * c1 + 2.7366667;
-            let x2 = 0.32 + 0.6 * c1;
-            [[x1, x2], [x2, 0.445]]
+            let x1 = 0.6 * c1;
+            let x2 = 2.0 * x1 + 2.7366667;
+            let x3 = 0.32 + x1;
+            [[x2, x3], [x3, 0.445]]
         }
         /// The Christoffel-consistent Coriolis matrix C(q, qd), so that dM/dt = C + C^T (Echeandia-Wensing recursion).
         ///
@@ -689,24 +695,25 @@ pub mod planar_2r {
         ) -> [f32; DOF] {
             let (s0, c0) = super::math::sincosf(q[0]);
             let (s1, c1) = super::math::sincosf(q[1]);
-            let x1 = 0.32 + 0.6 * c1;
-            let x2 = 9.81 * s0;
-            let x3 = 9.81 * c0;
-            let x4 = qd[0] * s1;
-            let x5 = qd[0] * c1;
-            let x6 = qd[0] + qd[1];
-            let x7 = c1 * x3 - s1 * x2 - qd[1] * x4;
-            let x8 = 1.5 * x4;
-            let x9 = 1.5 * x5 + 0.6 * x6;
-            let x10 = 0.6 * x7 + (x4 * x9 - x5 * x8);
-            let x11 = s1 * (1.5 * (c1 * x2 + s1 * x3 + qd[1] * x5) - x6 * x9)
-                + c1 * (1.5 * x7 + x6 * x8);
-            let x12 = tau[1] - x10;
-            let x13 = 2.247191 * x1;
-            let x14 = 1.0 / (1.2 * c1 + 2.7366667 - x1 * x13)
-                * (tau[0] - (x3 + (x10 + x11)) - x12 * x13);
-            let x15 = 2.247191 * x12 - x13 * x14;
-            [x14, x15]
+            let x1 = 0.6 * c1;
+            let x2 = 0.32 + x1;
+            let x3 = 9.81 * s0;
+            let x4 = 9.81 * c0;
+            let x5 = qd[0] * s1;
+            let x6 = qd[0] * c1;
+            let x7 = qd[0] + qd[1];
+            let x8 = c1 * x4 - s1 * x3 - qd[1] * x5;
+            let x9 = 1.5 * x5;
+            let x10 = 1.5 * x6 + 0.6 * x7;
+            let x11 = 0.6 * x8 + (x5 * x10 - x6 * x9);
+            let x12 = s1 * (1.5 * (c1 * x3 + s1 * x4 + qd[1] * x6) - x7 * x10)
+                + c1 * (1.5 * x8 + x7 * x9);
+            let x13 = tau[1] - x11;
+            let x14 = 2.247191 * x2;
+            let x15 = 1.0 / (2.0 * x1 + 2.7366667 - x2 * x14)
+                * (tau[0] - (x4 + (x11 + x12)) - x13 * x14);
+            let x16 = 2.247191 * x13 - x14 * x15;
+            [x15, x16]
         }
         /// Kinetic energy 1/2 qd^T M(q) qd, rotors included.
         ///
@@ -724,15 +731,16 @@ pub mod planar_2r {
         }
         /// Potential energy of gravity and the constant forces, zero with every body at the base origin.
         ///
-        /// Operations: 6 mul, 2 add, 0 neg, 0 div, 4 trig, 0 sqrt.
+        /// Operations: 6 mul, 3 add, 1 neg, 0 div, 4 trig, 0 sqrt.
         pub fn potential_energy(q: &[f32; DOF]) -> f32 {
             let (s0, c0) = super::math::sincosf(q[0]);
             let (s1, c1) = super::math::sincosf(q[1]);
-            24.525 * s0 - 0.6 * (c1 * (-9.81 * s0) + s1 * (-9.81 * c0))
+            let x1 = -9.81 * s0;
+            -(x1 - 14.715 * s0 + 0.6 * (c1 * x1 + s1 * (-9.81 * c0)))
         }
         /// The partial derivatives of inverse dynamics at (q, qd, qdd): (d tau / d q, d tau / d qd), rows the torques, columns the joints; d tau / d qdd is M(q). Friction is included (viscous, and Coulomb where smoothed; the sign law contributes nothing away from rest).
         ///
-        /// Operations: 47 mul, 28 add, 0 neg, 0 div, 4 trig, 0 sqrt.
+        /// Operations: 45 mul, 28 add, 0 neg, 0 div, 4 trig, 0 sqrt.
         pub fn inverse_dynamics_derivatives(
             q: &[f32; DOF],
             qd: &[f32; DOF],
@@ -753,24 +761,24 @@ pub mod planar_2r {
             let x11 = 1.5 * x4;
             let x12 = 0.6 * x5;
             let x13 = x11 + x12;
-            let x14 = -9.81 * s0;
-            let x15 = c1 * x14 - s1 * x2;
-            let x16 = 0.6 * x15;
-            let x17 = x16 + (s1 * (1.5 * (c1 * x2 + s1 * x14)) + c1 * (1.5 * x15)) - x1;
-            let x18 = -1.5 * x3;
-            let x19 = x4 * x13 + x3 * x18 - (x4 * x11 - x3 * x10) - 0.6 * x7;
-            let x20 = c1 * (x8 - x5 * x13) + s1 * (x9 - x5 * x18)
-                + (c1 * (x5 * x11 - x8)
-                    - s1 * (x9 + 0.6 * (qdd[0] + qdd[1]) + x5 * x10));
-            let x21 = x19 + x20;
-            let x22 = 1.2 * x3;
-            let x23 = -2.0 * (s1 * (0.6 * qd[1]));
-            let x24 = 2.0 * (s1 * (0.5 * (x11 - x12 - x13)));
-            ([[x17, x21], [x16, x19]], [[x23, x24], [x22, 0.0]])
+            let x14 = x5 * x10;
+            let x15 = -9.81 * s0;
+            let x16 = c1 * x15 - s1 * x2;
+            let x17 = 0.6 * x16;
+            let x18 = x17 + (s1 * (1.5 * (c1 * x2 + s1 * x15)) + c1 * (1.5 * x16)) - x1;
+            let x19 = x3 * x10;
+            let x20 = x4 * x13 - x19 - (x4 * x11 - x19) - 0.6 * x7;
+            let x21 = c1 * (x8 - x5 * x13) + s1 * (x9 + x14)
+                + (c1 * (x5 * x11 - x8) - s1 * (x9 + 0.6 * (qdd[0] + qdd[1]) + x14));
+            let x22 = x20 + x21;
+            let x23 = 2.0 * (0.6 * x3);
+            let x24 = -2.0 * (s1 * (0.6 * qd[1]));
+            let x25 = 2.0 * (s1 * (0.5 * (x11 - x12 - x13)));
+            ([[x18, x22], [x17, x20]], [[x24, x25], [x23, 0.0]])
         }
         /// The partial derivatives of forward dynamics at (q, qd, tau): (d qdd / d q, d qdd / d qd, d qdd / d tau = M(q)^-1), rows the accelerations, columns the joints.
         ///
-        /// Operations: 78 mul, 53 add, 2 neg, 1 div, 4 trig, 0 sqrt.
+        /// Operations: 76 mul, 53 add, 2 neg, 1 div, 4 trig, 0 sqrt.
         pub fn forward_dynamics_derivatives(
             q: &[f32; DOF],
             qd: &[f32; DOF],
@@ -778,64 +786,64 @@ pub mod planar_2r {
         ) -> ([[f32; DOF]; DOF], [[f32; DOF]; DOF], [[f32; DOF]; DOF]) {
             let (s0, c0) = super::math::sincosf(q[0]);
             let (s1, c1) = super::math::sincosf(q[1]);
-            let x1 = 0.32 + 0.6 * c1;
-            let x2 = 9.81 * s0;
-            let x3 = 9.81 * c0;
-            let x4 = qd[0] * s1;
-            let x5 = qd[0] * c1;
-            let x6 = qd[0] + qd[1];
-            let x7 = c1 * x2;
-            let x8 = s1 * x3;
-            let x9 = c1 * x3;
-            let x10 = s1 * x2;
-            let x11 = qd[1] * x5;
-            let x12 = qd[1] * x4;
-            let x13 = x9 - x10 - x12;
-            let x14 = 1.5 * x4;
+            let x1 = 0.6 * c1;
+            let x2 = 0.32 + x1;
+            let x3 = 9.81 * s0;
+            let x4 = 9.81 * c0;
+            let x5 = qd[0] * s1;
+            let x6 = qd[0] * c1;
+            let x7 = qd[0] + qd[1];
+            let x8 = c1 * x3;
+            let x9 = s1 * x4;
+            let x10 = c1 * x4;
+            let x11 = s1 * x3;
+            let x12 = qd[1] * x6;
+            let x13 = qd[1] * x5;
+            let x14 = x10 - x11 - x13;
             let x15 = 1.5 * x5;
-            let x16 = 0.6 * x6;
-            let x17 = x15 + x16;
-            let x18 = x6 * x17;
-            let x19 = x6 * x14;
-            let x20 = 0.6 * x13 + (x4 * x17 - x5 * x14);
-            let x21 = x20
-                + (s1 * (1.5 * (x7 + x8 + x11) - x18) + c1 * (1.5 * x13 + x19));
-            let x22 = tau[1] - x20;
-            let x23 = 2.247191 * x1;
-            let x24 = 1.0 / (1.2 * c1 + 2.7366667 - x1 * x23);
-            let x25 = x24 * (tau[0] - (x3 + x21) - x22 * x23);
-            let x26 = x23 * x24;
-            let x27 = -x26;
-            let x28 = 2.247191 + x23 * x26;
-            let x29 = -9.81 * s0;
-            let x30 = c1 * x29 - x8;
-            let x31 = 0.6 * x30;
-            let x32 = x31 + (s1 * (1.5 * (x9 + s1 * x29)) + c1 * (1.5 * x30)) - x2;
-            let x33 = -1.5 * x4;
-            let x34 = x3 + x25;
-            let x35 = x11 + (x7 + s1 * x34);
-            let x36 = 1.5 * x35;
-            let x37 = 1.5 * (c1 * x34 - x10 - x12);
-            let x38 = s1 * (x19 + (x37 + 0.6 * (x25 + (2.247191 * x22 - x23 * x25))));
-            let x39 = x5 * x17 + x4 * x33 - (x5 * x15 - x4 * x14) - 0.6 * x35;
-            let x40 = x39
-                + (c1 * (x36 - x18) + s1 * (x37 - x6 * x33)
-                    + (c1 * (x6 * x15 - x36) - x38));
-            let x41 = 1.2 * x4;
-            let x42 = -2.0 * (s1 * (0.6 * qd[1]));
-            let x43 = 2.0 * (s1 * (0.5 * (x15 - x16 - x17)));
-            let x44 = x26 * x31 - x24 * x32;
-            let x45 = x26 * x39 - x24 * x40;
-            let x46 = x26 * x32 - x28 * x31;
-            let x47 = x26 * x40 - x28 * x39;
-            let x48 = x26 * x41 - x24 * x42;
-            let x49 = -(x24 * x43);
-            let x50 = x26 * x42 - x28 * x41;
-            let x51 = x26 * x43;
+            let x16 = 1.5 * x6;
+            let x17 = 0.6 * x7;
+            let x18 = x16 + x17;
+            let x19 = x7 * x18;
+            let x20 = x7 * x15;
+            let x21 = 0.6 * x14 + (x5 * x18 - x6 * x15);
+            let x22 = x21
+                + (s1 * (1.5 * (x8 + x9 + x12) - x19) + c1 * (1.5 * x14 + x20));
+            let x23 = tau[1] - x21;
+            let x24 = 2.247191 * x2;
+            let x25 = 1.0 / (2.0 * x1 + 2.7366667 - x2 * x24);
+            let x26 = x25 * (tau[0] - (x4 + x22) - x23 * x24);
+            let x27 = x24 * x25;
+            let x28 = -x27;
+            let x29 = 2.247191 + x24 * x27;
+            let x30 = -9.81 * s0;
+            let x31 = c1 * x30 - x9;
+            let x32 = 0.6 * x31;
+            let x33 = x32 + (s1 * (1.5 * (x10 + s1 * x30)) + c1 * (1.5 * x31)) - x3;
+            let x34 = x5 * x15;
+            let x35 = x4 + x26;
+            let x36 = x12 + (x8 + s1 * x35);
+            let x37 = 1.5 * x36;
+            let x38 = 1.5 * (c1 * x35 - x11 - x13);
+            let x39 = s1 * (x20 + (x38 + 0.6 * (x26 + (2.247191 * x23 - x24 * x26))));
+            let x40 = x6 * x18 - x34 - (x6 * x16 - x34) - 0.6 * x36;
+            let x41 = x40
+                + (c1 * (x37 - x19) + s1 * (x20 + x38) + (c1 * (x7 * x16 - x37) - x39));
+            let x42 = 2.0 * (0.6 * x5);
+            let x43 = -2.0 * (s1 * (0.6 * qd[1]));
+            let x44 = 2.0 * (s1 * (0.5 * (x16 - x17 - x18)));
+            let x45 = x27 * x32 - x25 * x33;
+            let x46 = x27 * x40 - x25 * x41;
+            let x47 = x27 * x33 - x29 * x32;
+            let x48 = x27 * x41 - x29 * x40;
+            let x49 = x27 * x42 - x25 * x43;
+            let x50 = -(x25 * x44);
+            let x51 = x27 * x43 - x29 * x42;
+            let x52 = x27 * x44;
             (
-                [[x44, x45], [x46, x47]],
-                [[x48, x49], [x50, x51]],
-                [[x24, x27], [x27, x28]],
+                [[x45, x46], [x47, x48]],
+                [[x49, x50], [x51, x52]],
+                [[x25, x28], [x28, x29]],
             )
         }
         /// The joint-torque regressor Y(q, qd, qdd): `inverse_dynamics(q, qd, qdd) = Y * PARAMS`, one column per standard parameter of `PARAM_NAMES`.

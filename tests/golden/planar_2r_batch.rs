@@ -120,9 +120,10 @@ pub mod planar_2r_batch {
     /// Operations: 2 mul, 2 add, 0 neg, 0 div, 1 trig, 0 sqrt.
     pub fn mass_matrix(q: &[f64; DOF]) -> [[f64; DOF]; DOF] {
         let c1 = math::cos(q[1]);
-        let x1 = 1.2000000000000002 * c1 + 2.736666666666667;
-        let x2 = 0.32000000000000006 + 0.6000000000000001 * c1;
-        [[x1, x2], [x2, 0.44500000000000006]]
+        let x1 = 0.6000000000000001 * c1;
+        let x2 = 2.0 * x1 + 2.736666666666667;
+        let x3 = 0.32000000000000006 + x1;
+        [[x2, x3], [x3, 0.44500000000000006]]
     }
     /// G(q) = dV/dq: the torques that hold the robot still against gravity and the description's constant forces.
     ///
@@ -147,24 +148,25 @@ pub mod planar_2r_batch {
     ) -> [f64; DOF] {
         let (s0, c0) = math::sincos(q[0]);
         let (s1, c1) = math::sincos(q[1]);
-        let x1 = 0.32000000000000006 + 0.6000000000000001 * c1;
-        let x2 = 9.81 * s0;
-        let x3 = 9.81 * c0;
-        let x4 = qd[0] * s1;
-        let x5 = qd[0] * c1;
-        let x6 = qd[0] + qd[1];
-        let x7 = c1 * x3 - s1 * x2 - qd[1] * x4;
-        let x8 = 1.5 * x4;
-        let x9 = 1.5 * x5 + 0.6000000000000001 * x6;
-        let x10 = 0.6000000000000001 * x7 + (x4 * x9 - x5 * x8);
-        let x11 = s1 * (1.5 * (c1 * x2 + s1 * x3 + qd[1] * x5) - x6 * x9)
-            + c1 * (1.5 * x7 + x6 * x8);
-        let x12 = tau[1] - x10;
-        let x13 = 2.2471910112359548 * x1;
-        let x14 = 1.0 / (1.2000000000000002 * c1 + 2.736666666666667 - x1 * x13)
-            * (tau[0] - (x3 + (x10 + x11)) - x12 * x13);
-        let x15 = 2.2471910112359548 * x12 - x13 * x14;
-        [x14, x15]
+        let x1 = 0.6000000000000001 * c1;
+        let x2 = 0.32000000000000006 + x1;
+        let x3 = 9.81 * s0;
+        let x4 = 9.81 * c0;
+        let x5 = qd[0] * s1;
+        let x6 = qd[0] * c1;
+        let x7 = qd[0] + qd[1];
+        let x8 = c1 * x4 - s1 * x3 - qd[1] * x5;
+        let x9 = 1.5 * x5;
+        let x10 = 1.5 * x6 + 0.6000000000000001 * x7;
+        let x11 = 0.6000000000000001 * x8 + (x5 * x10 - x6 * x9);
+        let x12 = s1 * (1.5 * (c1 * x3 + s1 * x4 + qd[1] * x6) - x7 * x10)
+            + c1 * (1.5 * x8 + x7 * x9);
+        let x13 = tau[1] - x11;
+        let x14 = 2.2471910112359548 * x2;
+        let x15 = 1.0 / (2.0 * x1 + 2.736666666666667 - x2 * x14)
+            * (tau[0] - (x4 + (x11 + x12)) - x13 * x14);
+        let x16 = 2.2471910112359548 * x13 - x14 * x15;
+        [x15, x16]
     }
     /// The functions over 4 states per call, structure of arrays with the lane innermost (`q[joint][lane]`), `no_std` and without intrinsics: each loops over the lanes around the single-state body, which LLVM vectorises. A batch with an angle beyond the sine polynomial's range is computed state by state instead.
     #[allow(clippy::needless_range_loop)]
@@ -188,11 +190,12 @@ pub mod planar_2r_batch {
             }
             for l in 0..LANES {
                 let (_, c1) = sincos_kernel(q[1][l]);
-                let x1 = 1.2000000000000002 * c1 + 2.736666666666667;
-                let x2 = 0.32000000000000006 + 0.6000000000000001 * c1;
-                out[0][0][l] = x1;
-                out[0][1][l] = x2;
-                out[1][0][l] = x2;
+                let x1 = 0.6000000000000001 * c1;
+                let x2 = 2.0 * x1 + 2.736666666666667;
+                let x3 = 0.32000000000000006 + x1;
+                out[0][0][l] = x2;
+                out[0][1][l] = x3;
+                out[1][0][l] = x3;
                 out[1][1][l] = 0.44500000000000006;
             }
             out
@@ -250,25 +253,26 @@ pub mod planar_2r_batch {
             for l in 0..LANES {
                 let (s0, c0) = sincos_kernel(q[0][l]);
                 let (s1, c1) = sincos_kernel(q[1][l]);
-                let x1 = 0.32000000000000006 + 0.6000000000000001 * c1;
-                let x2 = 9.81 * s0;
-                let x3 = 9.81 * c0;
-                let x4 = qd[0][l] * s1;
-                let x5 = qd[0][l] * c1;
-                let x6 = qd[0][l] + qd[1][l];
-                let x7 = c1 * x3 - s1 * x2 - qd[1][l] * x4;
-                let x8 = 1.5 * x4;
-                let x9 = 1.5 * x5 + 0.6000000000000001 * x6;
-                let x10 = 0.6000000000000001 * x7 + (x4 * x9 - x5 * x8);
-                let x11 = s1 * (1.5 * (c1 * x2 + s1 * x3 + qd[1][l] * x5) - x6 * x9)
-                    + c1 * (1.5 * x7 + x6 * x8);
-                let x12 = tau[1][l] - x10;
-                let x13 = 2.2471910112359548 * x1;
-                let x14 = 1.0 / (1.2000000000000002 * c1 + 2.736666666666667 - x1 * x13)
-                    * (tau[0][l] - (x3 + (x10 + x11)) - x12 * x13);
-                let x15 = 2.2471910112359548 * x12 - x13 * x14;
-                out[0][l] = x14;
-                out[1][l] = x15;
+                let x1 = 0.6000000000000001 * c1;
+                let x2 = 0.32000000000000006 + x1;
+                let x3 = 9.81 * s0;
+                let x4 = 9.81 * c0;
+                let x5 = qd[0][l] * s1;
+                let x6 = qd[0][l] * c1;
+                let x7 = qd[0][l] + qd[1][l];
+                let x8 = c1 * x4 - s1 * x3 - qd[1][l] * x5;
+                let x9 = 1.5 * x5;
+                let x10 = 1.5 * x6 + 0.6000000000000001 * x7;
+                let x11 = 0.6000000000000001 * x8 + (x5 * x10 - x6 * x9);
+                let x12 = s1 * (1.5 * (c1 * x3 + s1 * x4 + qd[1][l] * x6) - x7 * x10)
+                    + c1 * (1.5 * x8 + x7 * x9);
+                let x13 = tau[1][l] - x11;
+                let x14 = 2.2471910112359548 * x2;
+                let x15 = 1.0 / (2.0 * x1 + 2.736666666666667 - x2 * x14)
+                    * (tau[0][l] - (x4 + (x11 + x12)) - x13 * x14);
+                let x16 = 2.2471910112359548 * x13 - x14 * x15;
+                out[0][l] = x15;
+                out[1][l] = x16;
             }
             out
         }

@@ -4,16 +4,16 @@
 //
 // Operation counts per call:
 //   function                 mul   add   neg   div  trig  sqrt
-//   mass_matrix                 2     2     0     0     1     0
-//   coriolis_matrix            19     9     0     0     2     0
+//   mass_matrix                 3     2     0     0     1     0
+//   coriolis_matrix            26    14     0     0     2     0
 //   coriolis_vector            28    16     0     0     2     0
 //   gravity                     0     0     0     0     0     0
 //   inverse_dynamics           45    33     0     0     2     0
-//   forward_dynamics           43    30     0     1     2     0
+//   forward_dynamics           44    30     0     1     2     0
 //   kinetic_energy             27    13     0     0     2     0
 //   potential_energy            1     0     0     0     0     0
-//   inverse_dynamics_derivatives    60    40     0     0     2     0
-//   forward_dynamics_derivatives    99    71     1     1     2     0
+//   inverse_dynamics_derivatives    59    45     0     0     2     0
+//   forward_dynamics_derivatives    99    76     1     1     2     0
 //   regressor                  28    24     0     0     2     0
 //   base_regressor             24    17     0     0     2     0
 //   frame_pose                  8     4     1     0     4     0
@@ -206,28 +206,33 @@ pub mod scara_rrp {
     }
     /// The joint-space inertia matrix M(q), full and symmetric: links, payloads and reflected rotor inertia `n^2 I_r` (composite-rigid-body algorithm).
     ///
-    /// Operations: 2 mul, 2 add, 0 neg, 0 div, 1 trig, 0 sqrt.
+    /// Operations: 3 mul, 2 add, 0 neg, 0 div, 1 trig, 0 sqrt.
     pub fn mass_matrix(q: &[f64; DOF]) -> [[f64; DOF]; DOF] {
         let c1 = math::cos(q[1]);
-        let x1 = 2.488 * c1 + 9.61425;
-        let x2 = 1.91025 + 1.244 * c1;
-        [[x1, x2, 0.0], [x2, 7.35525, 0.0], [0.0, 0.0, 1.15]]
+        let x1 = 3.11 * c1;
+        let x2 = 0.8 * x1 + 9.61425;
+        let x3 = 1.91025 + 0.4 * x1;
+        [[x2, x3, 0.0], [x3, 7.35525, 0.0], [0.0, 0.0, 1.15]]
     }
     /// The Christoffel-consistent Coriolis matrix C(q, qd), so that dM/dt = C + C^T (Echeandia-Wensing recursion).
     ///
-    /// Operations: 19 mul, 9 add, 0 neg, 0 div, 2 trig, 0 sqrt.
+    /// Operations: 26 mul, 14 add, 0 neg, 0 div, 2 trig, 0 sqrt.
     pub fn coriolis_matrix(q: &[f64; DOF], qd: &[f64; DOF]) -> [[f64; DOF]; DOF] {
         let (s1, c1) = math::sincos(q[1]);
         let x1 = 0.4 * qd[0];
-        let x2 = c1 * x1;
-        let x3 = qd[0] + qd[1];
-        let x4 = 11.0 * x2 + 2.65 * x3 + 1.15 * (x2 + 0.4 * x3);
-        let x5 = 12.15 * x2;
-        let x6 = 3.11 * x3;
-        let x7 = 0.4 * (s1 * (0.5 * (x5 - x6 - x4)));
-        let x8 = 3.11 * (s1 * x1) + 0.4 * (s1 * (0.5 * (x4 - (x5 + x6))));
-        let x9 = -0.4 * (s1 * (3.11 * qd[1]));
-        [[x9, x7, 0.0], [x8, 0.0, 0.0], [0.0, 0.0, 0.0]]
+        let x2 = s1 * x1;
+        let x3 = c1 * x1;
+        let x4 = qd[0] + qd[1];
+        let x5 = 11.0 * x2 + 1.15 * x2;
+        let x6 = 11.0 * x3 + 2.65 * x4 + 1.15 * (x3 + 0.4 * x4);
+        let x7 = 12.15 * x3;
+        let x8 = 12.15 * x2;
+        let x9 = 3.11 * x4;
+        let x10 = 0.4 * (s1 * (0.5 * (x7 - x9 - x6)) + c1 * (0.5 * (x5 - x8)));
+        let x11 = 3.11 * x2
+            + 0.4 * (s1 * (0.5 * (x6 - (x7 + x9))) + c1 * (0.5 * (x8 - x5)));
+        let x12 = -0.4 * (s1 * (3.11 * qd[1]));
+        [[x12, x10, 0.0], [x11, 0.0, 0.0], [0.0, 0.0, 0.0]]
     }
     /// C(q, qd) qd, the velocity-product torques (Newton-Euler with qdd = 0 and no gravity).
     ///
@@ -298,41 +303,42 @@ pub mod scara_rrp {
     }
     /// qdd = M(q)^-1 (tau - C(q, qd) qd - G(q) - friction(qd)), by a tree-sparse L^T D L factorisation of M. Where M is singular (a chain that moves no mass or rotor) the result is not finite.
     ///
-    /// Operations: 43 mul, 30 add, 0 neg, 1 div, 2 trig, 0 sqrt, 3 sign.
+    /// Operations: 44 mul, 30 add, 0 neg, 1 div, 2 trig, 0 sqrt, 3 sign.
     pub fn forward_dynamics(
         q: &[f64; DOF],
         qd: &[f64; DOF],
         tau: &[f64; DOF],
     ) -> [f64; DOF] {
         let (s1, c1) = math::sincos(q[1]);
-        let x1 = 1.91025 + 1.244 * c1;
-        let x2 = 0.4 * qd[0];
-        let x3 = s1 * x2;
-        let x4 = c1 * x2;
-        let x5 = qd[0] + qd[1];
-        let x6 = qd[1] * x4;
-        let x7 = qd[1] * x3;
-        let x8 = 11.0 * x3;
-        let x9 = 11.0 * x4 + 2.65 * x5;
-        let x10 = x4 + 0.4 * x5;
-        let x11 = 1.15 * x3;
-        let x12 = 1.15 * x10;
-        let x13 = x5 * x11 - 1.15 * x7;
-        let x14 = x3 * x9 - x4 * x8 - 2.65 * x7 + (x3 * x12 - x10 * x11 + 0.4 * x13);
-        let x15 = x14
+        let x1 = 3.11 * c1;
+        let x2 = 1.91025 + 0.4 * x1;
+        let x3 = 0.4 * qd[0];
+        let x4 = s1 * x3;
+        let x5 = c1 * x3;
+        let x6 = qd[0] + qd[1];
+        let x7 = qd[1] * x5;
+        let x8 = qd[1] * x4;
+        let x9 = 11.0 * x4;
+        let x10 = 11.0 * x5 + 2.65 * x6;
+        let x11 = x5 + 0.4 * x6;
+        let x12 = 1.15 * x4;
+        let x13 = 1.15 * x11;
+        let x14 = x6 * x12 - 1.15 * x8;
+        let x15 = x4 * x10 - x5 * x9 - 2.65 * x8 + (x4 * x13 - x11 * x12 + 0.4 * x14);
+        let x16 = x15
             + 0.4
-                * (s1 * (11.0 * x6 - x5 * x9 + (1.15 * x6 - x5 * x12))
-                    + c1 * (x5 * x8 - 11.0 * x7 + x13));
-        let x16 = sign(qd[0]);
-        let x17 = sign(qd[1]);
-        let x18 = sign(qd[2]);
-        let x19 = tau[1] - x14 - (1.5 * qd[1] + 2.0 * x17);
-        let x20 = 0.13595730940484688 * x1;
-        let x21 = 1.0 / (2.488 * c1 + 9.61425 - x1 * x20)
-            * (tau[0] - x15 - (2.0 * qd[0] + 3.0 * x16) - x19 * x20);
-        let x22 = 0.8695652173913044 * (tau[2] - 11.2815 - (60.0 * qd[2] + 10.0 * x18));
-        let x23 = 0.13595730940484688 * x19 - x20 * x21;
-        [x21, x23, x22]
+                * (s1 * (11.0 * x7 - x6 * x10 + (1.15 * x7 - x6 * x13))
+                    + c1 * (x6 * x9 - 11.0 * x8 + x14));
+        let x17 = sign(qd[0]);
+        let x18 = sign(qd[1]);
+        let x19 = sign(qd[2]);
+        let x20 = tau[1] - x15 - (1.5 * qd[1] + 2.0 * x18);
+        let x21 = 0.13595730940484688 * x2;
+        let x22 = 1.0 / (0.8 * x1 + 9.61425 - x2 * x21)
+            * (tau[0] - x16 - (2.0 * qd[0] + 3.0 * x17) - x20 * x21);
+        let x23 = 0.8695652173913044 * (tau[2] - 11.2815 - (60.0 * qd[2] + 10.0 * x19));
+        let x24 = 0.13595730940484688 * x20 - x21 * x22;
+        [x22, x24, x23]
     }
     /// Kinetic energy 1/2 qd^T M(q) qd, rotors included.
     ///
@@ -361,7 +367,7 @@ pub mod scara_rrp {
     }
     /// The partial derivatives of inverse dynamics at (q, qd, qdd): (d tau / d q, d tau / d qd), rows the torques, columns the joints; d tau / d qdd is M(q). Friction is included (viscous, and Coulomb where smoothed; the sign law contributes nothing away from rest).
     ///
-    /// Operations: 60 mul, 40 add, 0 neg, 0 div, 2 trig, 0 sqrt.
+    /// Operations: 59 mul, 45 add, 0 neg, 0 div, 2 trig, 0 sqrt.
     pub fn inverse_dynamics_derivatives(
         q: &[f64; DOF],
         qd: &[f64; DOF],
@@ -381,109 +387,120 @@ pub mod scara_rrp {
         let x11 = 11.0 * x2;
         let x12 = 11.0 * x3;
         let x13 = x12 + 2.65 * x4;
-        let x14 = x3 + 0.4 * x4;
-        let x15 = 1.15 * x7;
-        let x16 = 1.15 * x2;
-        let x17 = 1.15 * x14;
-        let x18 = -11.0 * x2;
-        let x19 = 1.15 * x3;
-        let x20 = -1.15 * x2;
-        let x21 = x4 * x19 - x15;
-        let x22 = x3 * x13 + x2 * x18 - (x3 * x12 - x2 * x11) - 2.65 * x7
-            + (x3 * x17 + x2 * x20 - (x14 * x19 - x2 * x16) + 0.4 * x21);
-        let x23 = c1 * (x4 * x12 - x9 + x21)
-            - s1 * (x10 + 2.65 * x6 + x4 * x11 + (1.15 * (x8 + 0.4 * x6) + x4 * x16));
-        let x24 = 0.4
-            * (c1 * (x9 - x4 * x13 + (x15 - x4 * x17))
-                + s1 * (x10 - x4 * x18 + (1.15 * x8 - x4 * x20)) + x23);
-        let x25 = x22 + x24;
-        let x26 = x13 + x17;
-        let x27 = 12.15 * x3;
-        let x28 = 3.11 * x4;
-        let x29 = 2.0 - 0.8 * (s1 * (3.11 * qd[1]));
-        let x30 = 0.8 * (s1 * (0.5 * (x27 - x28 - x26)));
-        let x31 = 2.0 * (3.11 * x2 + 0.4 * (s1 * (0.5 * (x26 - (x27 + x28)))));
+        let x14 = x4 * x11;
+        let x15 = x3 + 0.4 * x4;
+        let x16 = 1.15 * x7;
+        let x17 = 1.15 * x2;
+        let x18 = 1.15 * x15;
+        let x19 = x4 * x17;
+        let x20 = x2 * x11;
+        let x21 = 1.15 * x3;
+        let x22 = x2 * x17;
+        let x23 = x4 * x21 - x16;
+        let x24 = x3 * x13 - x20 - (x3 * x12 - x20) - 2.65 * x7
+            + (x3 * x18 - x22 - (x15 * x21 - x22) + 0.4 * x23);
+        let x25 = c1 * (x4 * x12 - x9 + x23)
+            - s1 * (x10 + 2.65 * x6 + x14 + (1.15 * (x8 + 0.4 * x6) + x19));
+        let x26 = 0.4
+            * (c1 * (x9 - x4 * x13 + (x16 - x4 * x18))
+                + s1 * (x10 + x14 + (x19 + 1.15 * x8)) + x25);
+        let x27 = x24 + x26;
+        let x28 = x11 + x17;
+        let x29 = x13 + x18;
+        let x30 = 12.15 * x3;
+        let x31 = 12.15 * x2;
+        let x32 = 3.11 * x4;
+        let x33 = 3.11 * x2
+            + 0.4 * (s1 * (0.5 * (x29 - (x30 + x32))) + c1 * (0.5 * (x31 - x28)));
+        let x34 = 2.0 - 0.8 * (s1 * (3.11 * qd[1]));
+        let x35 = 0.8 * (s1 * (0.5 * (x30 - x32 - x29)) + c1 * (0.5 * (x28 - x31)));
+        let x36 = 2.0 * x33;
         (
-            [[0.0, x25, 0.0], [0.0, x22, 0.0], [0.0, 0.0, 0.0]],
-            [[x29, x30, 0.0], [x31, 1.5, 0.0], [0.0, 0.0, 60.0]],
+            [[0.0, x27, 0.0], [0.0, x24, 0.0], [0.0, 0.0, 0.0]],
+            [[x34, x35, 0.0], [x36, 1.5, 0.0], [0.0, 0.0, 60.0]],
         )
     }
     /// The partial derivatives of forward dynamics at (q, qd, tau): (d qdd / d q, d qdd / d qd, d qdd / d tau = M(q)^-1), rows the accelerations, columns the joints.
     ///
-    /// Operations: 99 mul, 71 add, 1 neg, 1 div, 2 trig, 0 sqrt, 2 sign.
+    /// Operations: 99 mul, 76 add, 1 neg, 1 div, 2 trig, 0 sqrt, 2 sign.
     pub fn forward_dynamics_derivatives(
         q: &[f64; DOF],
         qd: &[f64; DOF],
         tau: &[f64; DOF],
     ) -> ([[f64; DOF]; DOF], [[f64; DOF]; DOF], [[f64; DOF]; DOF]) {
         let (s1, c1) = math::sincos(q[1]);
-        let x1 = 1.91025 + 1.244 * c1;
-        let x2 = 0.4 * qd[0];
-        let x3 = s1 * x2;
-        let x4 = c1 * x2;
-        let x5 = qd[0] + qd[1];
-        let x6 = qd[1] * x4;
-        let x7 = qd[1] * x3;
-        let x8 = 11.0 * x3;
+        let x1 = 3.11 * c1;
+        let x2 = 1.91025 + 0.4 * x1;
+        let x3 = 0.4 * qd[0];
+        let x4 = s1 * x3;
+        let x5 = c1 * x3;
+        let x6 = qd[0] + qd[1];
+        let x7 = qd[1] * x5;
+        let x8 = qd[1] * x4;
         let x9 = 11.0 * x4;
-        let x10 = x9 + 2.65 * x5;
-        let x11 = x5 * x10;
-        let x12 = x5 * x8;
-        let x13 = x4 + 0.4 * x5;
-        let x14 = 1.15 * x3;
-        let x15 = 1.15 * x13;
-        let x16 = x5 * x15;
-        let x17 = x5 * x14;
-        let x18 = x17 - 1.15 * x7;
-        let x19 = x3 * x10 - x4 * x8 - 2.65 * x7 + (x3 * x15 - x13 * x14 + 0.4 * x18);
-        let x20 = x19
+        let x10 = 11.0 * x5;
+        let x11 = x10 + 2.65 * x6;
+        let x12 = x6 * x11;
+        let x13 = x6 * x9;
+        let x14 = x5 + 0.4 * x6;
+        let x15 = 1.15 * x4;
+        let x16 = 1.15 * x14;
+        let x17 = x6 * x16;
+        let x18 = x6 * x15;
+        let x19 = x18 - 1.15 * x8;
+        let x20 = x4 * x11 - x5 * x9 - 2.65 * x8 + (x4 * x16 - x14 * x15 + 0.4 * x19);
+        let x21 = x20
             + 0.4
-                * (s1 * (11.0 * x6 - x11 + (1.15 * x6 - x16))
-                    + c1 * (x12 - 11.0 * x7 + x18));
-        let x21 = sign(qd[0]);
-        let x22 = sign(qd[1]);
-        let x23 = tau[1] - x19 - (1.5 * qd[1] + 2.0 * x22);
-        let x24 = 0.13595730940484688 * x1;
-        let x25 = 1.0 / (2.488 * c1 + 9.61425 - x1 * x24);
-        let x26 = x25 * (tau[0] - x20 - (2.0 * qd[0] + 3.0 * x21) - x23 * x24);
-        let x27 = x24 * x25;
-        let x28 = -x27;
-        let x29 = 0.13595730940484688 + x24 * x27;
-        let x30 = -11.0 * x3;
-        let x31 = 1.15 * x4;
-        let x32 = -1.15 * x3;
-        let x33 = 0.4 * x26;
-        let x34 = x26 + (0.13595730940484688 * x23 - x24 * x26);
-        let x35 = x6 + s1 * x33;
-        let x36 = c1 * x33 - x7;
-        let x37 = 11.0 * x35;
+                * (s1 * (11.0 * x7 - x12 + (1.15 * x7 - x17))
+                    + c1 * (x13 - 11.0 * x8 + x19));
+        let x22 = sign(qd[0]);
+        let x23 = sign(qd[1]);
+        let x24 = tau[1] - x20 - (1.5 * qd[1] + 2.0 * x23);
+        let x25 = 0.13595730940484688 * x2;
+        let x26 = 1.0 / (0.8 * x1 + 9.61425 - x2 * x25);
+        let x27 = x26 * (tau[0] - x21 - (2.0 * qd[0] + 3.0 * x22) - x24 * x25);
+        let x28 = x25 * x26;
+        let x29 = -x28;
+        let x30 = 0.13595730940484688 + x25 * x28;
+        let x31 = x4 * x9;
+        let x32 = 1.15 * x5;
+        let x33 = x4 * x15;
+        let x34 = 0.4 * x27;
+        let x35 = x27 + (0.13595730940484688 * x24 - x25 * x27);
+        let x36 = x7 + s1 * x34;
+        let x37 = c1 * x34 - x8;
         let x38 = 11.0 * x36;
-        let x39 = 1.15 * x35;
-        let x40 = x5 * x31 - x39;
-        let x41 = x4 * x10 + x3 * x30 - (x4 * x9 - x3 * x8) - 2.65 * x35
-            + (x4 * x15 + x3 * x32 - (x13 * x31 - x3 * x14) + 0.4 * x40);
-        let x42 = c1 * (x5 * x9 - x37 + x40)
-            - s1 * (x12 + (x38 + 2.65 * x34) + (x17 + 1.15 * (x36 + 0.4 * x34)));
-        let x43 = 0.4
-            * (c1 * (x37 - x11 + (x39 - x16))
-                + s1 * (x38 - x5 * x30 + (1.15 * x36 - x5 * x32)) + x42);
-        let x44 = x41 + x43;
-        let x45 = x10 + x15;
-        let x46 = 12.15 * x4;
-        let x47 = 3.11 * x5;
-        let x48 = 2.0 - 0.8 * (s1 * (3.11 * qd[1]));
-        let x49 = 0.8 * (s1 * (0.5 * (x46 - x47 - x45)));
-        let x50 = 2.0 * (3.11 * x3 + 0.4 * (s1 * (0.5 * (x45 - (x46 + x47)))));
-        let x51 = x27 * x41 - x25 * x44;
-        let x52 = x27 * x44 - x29 * x41;
-        let x53 = x27 * x50 - x25 * x48;
-        let x54 = 1.5 * x27 - x25 * x49;
-        let x55 = x27 * x48 - x29 * x50;
-        let x56 = x27 * x49 - 1.5 * x29;
+        let x39 = 11.0 * x37;
+        let x40 = 1.15 * x36;
+        let x41 = x6 * x32 - x40;
+        let x42 = x5 * x11 - x31 - (x5 * x10 - x31) - 2.65 * x36
+            + (x5 * x16 - x33 - (x14 * x32 - x33) + 0.4 * x41);
+        let x43 = c1 * (x6 * x10 - x38 + x41)
+            - s1 * (x13 + (x39 + 2.65 * x35) + (x18 + 1.15 * (x37 + 0.4 * x35)));
+        let x44 = 0.4
+            * (c1 * (x38 - x12 + (x40 - x17)) + s1 * (x13 + x39 + (x18 + 1.15 * x37))
+                + x43);
+        let x45 = x42 + x44;
+        let x46 = x9 + x15;
+        let x47 = x11 + x16;
+        let x48 = 12.15 * x5;
+        let x49 = 12.15 * x4;
+        let x50 = 3.11 * x6;
+        let x51 = 3.11 * x4
+            + 0.4 * (s1 * (0.5 * (x47 - (x48 + x50))) + c1 * (0.5 * (x49 - x46)));
+        let x52 = 2.0 - 0.8 * (s1 * (3.11 * qd[1]));
+        let x53 = 0.8 * (s1 * (0.5 * (x48 - x50 - x47)) + c1 * (0.5 * (x46 - x49)));
+        let x54 = 2.0 * x51;
+        let x55 = x28 * x42 - x26 * x45;
+        let x56 = x28 * x45 - x30 * x42;
+        let x57 = x28 * x54 - x26 * x52;
+        let x58 = 1.5 * x28 - x26 * x53;
+        let x59 = x28 * x52 - x30 * x54;
+        let x60 = x28 * x53 - 1.5 * x30;
         (
-            [[0.0, x51, 0.0], [0.0, x52, 0.0], [0.0, 0.0, 0.0]],
-            [[x53, x54, 0.0], [x55, x56, 0.0], [0.0, 0.0, -52.173913043478265]],
-            [[x25, x28, 0.0], [x28, x29, 0.0], [0.0, 0.0, 0.8695652173913044]],
+            [[0.0, x55, 0.0], [0.0, x56, 0.0], [0.0, 0.0, 0.0]],
+            [[x57, x58, 0.0], [x59, x60, 0.0], [0.0, 0.0, -52.173913043478265]],
+            [[x26, x29, 0.0], [x29, x30, 0.0], [0.0, 0.0, 0.8695652173913044]],
         )
     }
     /// The joint-torque regressor Y(q, qd, qdd): `inverse_dynamics(q, qd, qdd) = Y * PARAMS`, one column per standard parameter of `PARAM_NAMES`.
@@ -903,28 +920,33 @@ pub mod scara_rrp {
         ];
         /// The joint-space inertia matrix M(q), full and symmetric: links, payloads and reflected rotor inertia `n^2 I_r` (composite-rigid-body algorithm).
         ///
-        /// Operations: 2 mul, 2 add, 0 neg, 0 div, 1 trig, 0 sqrt.
+        /// Operations: 3 mul, 2 add, 0 neg, 0 div, 1 trig, 0 sqrt.
         pub fn mass_matrix(q: &[f32; DOF]) -> [[f32; DOF]; DOF] {
             let c1 = super::math::cosf(q[1]);
-            let x1 = 2.488 * c1 + 9.61425;
-            let x2 = 1.91025 + 1.244 * c1;
-            [[x1, x2, 0.0], [x2, 7.35525, 0.0], [0.0, 0.0, 1.15]]
+            let x1 = 3.11 * c1;
+            let x2 = 0.8 * x1 + 9.61425;
+            let x3 = 1.91025 + 0.4 * x1;
+            [[x2, x3, 0.0], [x3, 7.35525, 0.0], [0.0, 0.0, 1.15]]
         }
         /// The Christoffel-consistent Coriolis matrix C(q, qd), so that dM/dt = C + C^T (Echeandia-Wensing recursion).
         ///
-        /// Operations: 19 mul, 9 add, 0 neg, 0 div, 2 trig, 0 sqrt.
+        /// Operations: 26 mul, 14 add, 0 neg, 0 div, 2 trig, 0 sqrt.
         pub fn coriolis_matrix(q: &[f32; DOF], qd: &[f32; DOF]) -> [[f32; DOF]; DOF] {
             let (s1, c1) = super::math::sincosf(q[1]);
             let x1 = 0.4 * qd[0];
-            let x2 = c1 * x1;
-            let x3 = qd[0] + qd[1];
-            let x4 = 11.0 * x2 + 2.65 * x3 + 1.15 * (x2 + 0.4 * x3);
-            let x5 = 12.15 * x2;
-            let x6 = 3.11 * x3;
-            let x7 = 0.4 * (s1 * (0.5 * (x5 - x6 - x4)));
-            let x8 = 3.11 * (s1 * x1) + 0.4 * (s1 * (0.5 * (x4 - (x5 + x6))));
-            let x9 = -0.4 * (s1 * (3.11 * qd[1]));
-            [[x9, x7, 0.0], [x8, 0.0, 0.0], [0.0, 0.0, 0.0]]
+            let x2 = s1 * x1;
+            let x3 = c1 * x1;
+            let x4 = qd[0] + qd[1];
+            let x5 = 11.0 * x2 + 1.15 * x2;
+            let x6 = 11.0 * x3 + 2.65 * x4 + 1.15 * (x3 + 0.4 * x4);
+            let x7 = 12.15 * x3;
+            let x8 = 12.15 * x2;
+            let x9 = 3.11 * x4;
+            let x10 = 0.4 * (s1 * (0.5 * (x7 - x9 - x6)) + c1 * (0.5 * (x5 - x8)));
+            let x11 = 3.11 * x2
+                + 0.4 * (s1 * (0.5 * (x6 - (x7 + x9))) + c1 * (0.5 * (x8 - x5)));
+            let x12 = -0.4 * (s1 * (3.11 * qd[1]));
+            [[x12, x10, 0.0], [x11, 0.0, 0.0], [0.0, 0.0, 0.0]]
         }
         /// C(q, qd) qd, the velocity-product torques (Newton-Euler with qdd = 0 and no gravity).
         ///
@@ -996,41 +1018,43 @@ pub mod scara_rrp {
         }
         /// qdd = M(q)^-1 (tau - C(q, qd) qd - G(q) - friction(qd)), by a tree-sparse L^T D L factorisation of M. Where M is singular (a chain that moves no mass or rotor) the result is not finite.
         ///
-        /// Operations: 43 mul, 30 add, 0 neg, 1 div, 2 trig, 0 sqrt, 3 sign.
+        /// Operations: 44 mul, 30 add, 0 neg, 1 div, 2 trig, 0 sqrt, 3 sign.
         pub fn forward_dynamics(
             q: &[f32; DOF],
             qd: &[f32; DOF],
             tau: &[f32; DOF],
         ) -> [f32; DOF] {
             let (s1, c1) = super::math::sincosf(q[1]);
-            let x1 = 1.91025 + 1.244 * c1;
-            let x2 = 0.4 * qd[0];
-            let x3 = s1 * x2;
-            let x4 = c1 * x2;
-            let x5 = qd[0] + qd[1];
-            let x6 = qd[1] * x4;
-            let x7 = qd[1] * x3;
-            let x8 = 11.0 * x3;
-            let x9 = 11.0 * x4 + 2.65 * x5;
-            let x10 = x4 + 0.4 * x5;
-            let x11 = 1.15 * x3;
-            let x12 = 1.15 * x10;
-            let x13 = x5 * x11 - 1.15 * x7;
-            let x14 = x3 * x9 - x4 * x8 - 2.65 * x7 + (x3 * x12 - x10 * x11 + 0.4 * x13);
-            let x15 = x14
+            let x1 = 3.11 * c1;
+            let x2 = 1.91025 + 0.4 * x1;
+            let x3 = 0.4 * qd[0];
+            let x4 = s1 * x3;
+            let x5 = c1 * x3;
+            let x6 = qd[0] + qd[1];
+            let x7 = qd[1] * x5;
+            let x8 = qd[1] * x4;
+            let x9 = 11.0 * x4;
+            let x10 = 11.0 * x5 + 2.65 * x6;
+            let x11 = x5 + 0.4 * x6;
+            let x12 = 1.15 * x4;
+            let x13 = 1.15 * x11;
+            let x14 = x6 * x12 - 1.15 * x8;
+            let x15 = x4 * x10 - x5 * x9 - 2.65 * x8
+                + (x4 * x13 - x11 * x12 + 0.4 * x14);
+            let x16 = x15
                 + 0.4
-                    * (s1 * (11.0 * x6 - x5 * x9 + (1.15 * x6 - x5 * x12))
-                        + c1 * (x5 * x8 - 11.0 * x7 + x13));
-            let x16 = sign(qd[0]);
-            let x17 = sign(qd[1]);
-            let x18 = sign(qd[2]);
-            let x19 = tau[1] - x14 - (1.5 * qd[1] + 2.0 * x17);
-            let x20 = 0.13595732 * x1;
-            let x21 = 1.0 / (2.488 * c1 + 9.61425 - x1 * x20)
-                * (tau[0] - x15 - (2.0 * qd[0] + 3.0 * x16) - x19 * x20);
-            let x22 = 0.8695652 * (tau[2] - 11.2815 - (60.0 * qd[2] + 10.0 * x18));
-            let x23 = 0.13595732 * x19 - x20 * x21;
-            [x21, x23, x22]
+                    * (s1 * (11.0 * x7 - x6 * x10 + (1.15 * x7 - x6 * x13))
+                        + c1 * (x6 * x9 - 11.0 * x8 + x14));
+            let x17 = sign(qd[0]);
+            let x18 = sign(qd[1]);
+            let x19 = sign(qd[2]);
+            let x20 = tau[1] - x15 - (1.5 * qd[1] + 2.0 * x18);
+            let x21 = 0.13595732 * x2;
+            let x22 = 1.0 / (0.8 * x1 + 9.61425 - x2 * x21)
+                * (tau[0] - x16 - (2.0 * qd[0] + 3.0 * x17) - x20 * x21);
+            let x23 = 0.8695652 * (tau[2] - 11.2815 - (60.0 * qd[2] + 10.0 * x19));
+            let x24 = 0.13595732 * x20 - x21 * x22;
+            [x22, x24, x23]
         }
         /// Kinetic energy 1/2 qd^T M(q) qd, rotors included.
         ///
@@ -1060,7 +1084,7 @@ pub mod scara_rrp {
         }
         /// The partial derivatives of inverse dynamics at (q, qd, qdd): (d tau / d q, d tau / d qd), rows the torques, columns the joints; d tau / d qdd is M(q). Friction is included (viscous, and Coulomb where smoothed; the sign law contributes nothing away from rest).
         ///
-        /// Operations: 60 mul, 40 add, 0 neg, 0 div, 2 trig, 0 sqrt.
+        /// Operations: 59 mul, 45 add, 0 neg, 0 div, 2 trig, 0 sqrt.
         pub fn inverse_dynamics_derivatives(
             q: &[f32; DOF],
             qd: &[f32; DOF],
@@ -1080,111 +1104,121 @@ pub mod scara_rrp {
             let x11 = 11.0 * x2;
             let x12 = 11.0 * x3;
             let x13 = x12 + 2.65 * x4;
-            let x14 = x3 + 0.4 * x4;
-            let x15 = 1.15 * x7;
-            let x16 = 1.15 * x2;
-            let x17 = 1.15 * x14;
-            let x18 = -11.0 * x2;
-            let x19 = 1.15 * x3;
-            let x20 = -1.15 * x2;
-            let x21 = x4 * x19 - x15;
-            let x22 = x3 * x13 + x2 * x18 - (x3 * x12 - x2 * x11) - 2.65 * x7
-                + (x3 * x17 + x2 * x20 - (x14 * x19 - x2 * x16) + 0.4 * x21);
-            let x23 = c1 * (x4 * x12 - x9 + x21)
-                - s1
-                    * (x10 + 2.65 * x6 + x4 * x11 + (1.15 * (x8 + 0.4 * x6) + x4 * x16));
-            let x24 = 0.4
-                * (c1 * (x9 - x4 * x13 + (x15 - x4 * x17))
-                    + s1 * (x10 - x4 * x18 + (1.15 * x8 - x4 * x20)) + x23);
-            let x25 = x22 + x24;
-            let x26 = x13 + x17;
-            let x27 = 12.15 * x3;
-            let x28 = 3.11 * x4;
-            let x29 = 2.0 - 0.8 * (s1 * (3.11 * qd[1]));
-            let x30 = 0.8 * (s1 * (0.5 * (x27 - x28 - x26)));
-            let x31 = 2.0 * (3.11 * x2 + 0.4 * (s1 * (0.5 * (x26 - (x27 + x28)))));
+            let x14 = x4 * x11;
+            let x15 = x3 + 0.4 * x4;
+            let x16 = 1.15 * x7;
+            let x17 = 1.15 * x2;
+            let x18 = 1.15 * x15;
+            let x19 = x4 * x17;
+            let x20 = x2 * x11;
+            let x21 = 1.15 * x3;
+            let x22 = x2 * x17;
+            let x23 = x4 * x21 - x16;
+            let x24 = x3 * x13 - x20 - (x3 * x12 - x20) - 2.65 * x7
+                + (x3 * x18 - x22 - (x15 * x21 - x22) + 0.4 * x23);
+            let x25 = c1 * (x4 * x12 - x9 + x23)
+                - s1 * (x10 + 2.65 * x6 + x14 + (1.15 * (x8 + 0.4 * x6) + x19));
+            let x26 = 0.4
+                * (c1 * (x9 - x4 * x13 + (x16 - x4 * x18))
+                    + s1 * (x10 + x14 + (x19 + 1.15 * x8)) + x25);
+            let x27 = x24 + x26;
+            let x28 = x11 + x17;
+            let x29 = x13 + x18;
+            let x30 = 12.15 * x3;
+            let x31 = 12.15 * x2;
+            let x32 = 3.11 * x4;
+            let x33 = 3.11 * x2
+                + 0.4 * (s1 * (0.5 * (x29 - (x30 + x32))) + c1 * (0.5 * (x31 - x28)));
+            let x34 = 2.0 - 0.8 * (s1 * (3.11 * qd[1]));
+            let x35 = 0.8 * (s1 * (0.5 * (x30 - x32 - x29)) + c1 * (0.5 * (x28 - x31)));
+            let x36 = 2.0 * x33;
             (
-                [[0.0, x25, 0.0], [0.0, x22, 0.0], [0.0, 0.0, 0.0]],
-                [[x29, x30, 0.0], [x31, 1.5, 0.0], [0.0, 0.0, 60.0]],
+                [[0.0, x27, 0.0], [0.0, x24, 0.0], [0.0, 0.0, 0.0]],
+                [[x34, x35, 0.0], [x36, 1.5, 0.0], [0.0, 0.0, 60.0]],
             )
         }
         /// The partial derivatives of forward dynamics at (q, qd, tau): (d qdd / d q, d qdd / d qd, d qdd / d tau = M(q)^-1), rows the accelerations, columns the joints.
         ///
-        /// Operations: 99 mul, 71 add, 1 neg, 1 div, 2 trig, 0 sqrt, 2 sign.
+        /// Operations: 99 mul, 76 add, 1 neg, 1 div, 2 trig, 0 sqrt, 2 sign.
         pub fn forward_dynamics_derivatives(
             q: &[f32; DOF],
             qd: &[f32; DOF],
             tau: &[f32; DOF],
         ) -> ([[f32; DOF]; DOF], [[f32; DOF]; DOF], [[f32; DOF]; DOF]) {
             let (s1, c1) = super::math::sincosf(q[1]);
-            let x1 = 1.91025 + 1.244 * c1;
-            let x2 = 0.4 * qd[0];
-            let x3 = s1 * x2;
-            let x4 = c1 * x2;
-            let x5 = qd[0] + qd[1];
-            let x6 = qd[1] * x4;
-            let x7 = qd[1] * x3;
-            let x8 = 11.0 * x3;
+            let x1 = 3.11 * c1;
+            let x2 = 1.91025 + 0.4 * x1;
+            let x3 = 0.4 * qd[0];
+            let x4 = s1 * x3;
+            let x5 = c1 * x3;
+            let x6 = qd[0] + qd[1];
+            let x7 = qd[1] * x5;
+            let x8 = qd[1] * x4;
             let x9 = 11.0 * x4;
-            let x10 = x9 + 2.65 * x5;
-            let x11 = x5 * x10;
-            let x12 = x5 * x8;
-            let x13 = x4 + 0.4 * x5;
-            let x14 = 1.15 * x3;
-            let x15 = 1.15 * x13;
-            let x16 = x5 * x15;
-            let x17 = x5 * x14;
-            let x18 = x17 - 1.15 * x7;
-            let x19 = x3 * x10 - x4 * x8 - 2.65 * x7
-                + (x3 * x15 - x13 * x14 + 0.4 * x18);
-            let x20 = x19
+            let x10 = 11.0 * x5;
+            let x11 = x10 + 2.65 * x6;
+            let x12 = x6 * x11;
+            let x13 = x6 * x9;
+            let x14 = x5 + 0.4 * x6;
+            let x15 = 1.15 * x4;
+            let x16 = 1.15 * x14;
+            let x17 = x6 * x16;
+            let x18 = x6 * x15;
+            let x19 = x18 - 1.15 * x8;
+            let x20 = x4 * x11 - x5 * x9 - 2.65 * x8
+                + (x4 * x16 - x14 * x15 + 0.4 * x19);
+            let x21 = x20
                 + 0.4
-                    * (s1 * (11.0 * x6 - x11 + (1.15 * x6 - x16))
-                        + c1 * (x12 - 11.0 * x7 + x18));
-            let x21 = sign(qd[0]);
-            let x22 = sign(qd[1]);
-            let x23 = tau[1] - x19 - (1.5 * qd[1] + 2.0 * x22);
-            let x24 = 0.13595732 * x1;
-            let x25 = 1.0 / (2.488 * c1 + 9.61425 - x1 * x24);
-            let x26 = x25 * (tau[0] - x20 - (2.0 * qd[0] + 3.0 * x21) - x23 * x24);
-            let x27 = x24 * x25;
-            let x28 = -x27;
-            let x29 = 0.13595732 + x24 * x27;
-            let x30 = -11.0 * x3;
-            let x31 = 1.15 * x4;
-            let x32 = -1.15 * x3;
-            let x33 = 0.4 * x26;
-            let x34 = x26 + (0.13595732 * x23 - x24 * x26);
-            let x35 = x6 + s1 * x33;
-            let x36 = c1 * x33 - x7;
-            let x37 = 11.0 * x35;
+                    * (s1 * (11.0 * x7 - x12 + (1.15 * x7 - x17))
+                        + c1 * (x13 - 11.0 * x8 + x19));
+            let x22 = sign(qd[0]);
+            let x23 = sign(qd[1]);
+            let x24 = tau[1] - x20 - (1.5 * qd[1] + 2.0 * x23);
+            let x25 = 0.13595732 * x2;
+            let x26 = 1.0 / (0.8 * x1 + 9.61425 - x2 * x25);
+            let x27 = x26 * (tau[0] - x21 - (2.0 * qd[0] + 3.0 * x22) - x24 * x25);
+            let x28 = x25 * x26;
+            let x29 = -x28;
+            let x30 = 0.13595732 + x25 * x28;
+            let x31 = x4 * x9;
+            let x32 = 1.15 * x5;
+            let x33 = x4 * x15;
+            let x34 = 0.4 * x27;
+            let x35 = x27 + (0.13595732 * x24 - x25 * x27);
+            let x36 = x7 + s1 * x34;
+            let x37 = c1 * x34 - x8;
             let x38 = 11.0 * x36;
-            let x39 = 1.15 * x35;
-            let x40 = x5 * x31 - x39;
-            let x41 = x4 * x10 + x3 * x30 - (x4 * x9 - x3 * x8) - 2.65 * x35
-                + (x4 * x15 + x3 * x32 - (x13 * x31 - x3 * x14) + 0.4 * x40);
-            let x42 = c1 * (x5 * x9 - x37 + x40)
-                - s1 * (x12 + (x38 + 2.65 * x34) + (x17 + 1.15 * (x36 + 0.4 * x34)));
-            let x43 = 0.4
-                * (c1 * (x37 - x11 + (x39 - x16))
-                    + s1 * (x38 - x5 * x30 + (1.15 * x36 - x5 * x32)) + x42);
-            let x44 = x41 + x43;
-            let x45 = x10 + x15;
-            let x46 = 12.15 * x4;
-            let x47 = 3.11 * x5;
-            let x48 = 2.0 - 0.8 * (s1 * (3.11 * qd[1]));
-            let x49 = 0.8 * (s1 * (0.5 * (x46 - x47 - x45)));
-            let x50 = 2.0 * (3.11 * x3 + 0.4 * (s1 * (0.5 * (x45 - (x46 + x47)))));
-            let x51 = x27 * x41 - x25 * x44;
-            let x52 = x27 * x44 - x29 * x41;
-            let x53 = x27 * x50 - x25 * x48;
-            let x54 = 1.5 * x27 - x25 * x49;
-            let x55 = x27 * x48 - x29 * x50;
-            let x56 = x27 * x49 - 1.5 * x29;
+            let x39 = 11.0 * x37;
+            let x40 = 1.15 * x36;
+            let x41 = x6 * x32 - x40;
+            let x42 = x5 * x11 - x31 - (x5 * x10 - x31) - 2.65 * x36
+                + (x5 * x16 - x33 - (x14 * x32 - x33) + 0.4 * x41);
+            let x43 = c1 * (x6 * x10 - x38 + x41)
+                - s1 * (x13 + (x39 + 2.65 * x35) + (x18 + 1.15 * (x37 + 0.4 * x35)));
+            let x44 = 0.4
+                * (c1 * (x38 - x12 + (x40 - x17)) + s1 * (x13 + x39 + (x18 + 1.15 * x37))
+                    + x43);
+            let x45 = x42 + x44;
+            let x46 = x9 + x15;
+            let x47 = x11 + x16;
+            let x48 = 12.15 * x5;
+            let x49 = 12.15 * x4;
+            let x50 = 3.11 * x6;
+            let x51 = 3.11 * x4
+                + 0.4 * (s1 * (0.5 * (x47 - (x48 + x50))) + c1 * (0.5 * (x49 - x46)));
+            let x52 = 2.0 - 0.8 * (s1 * (3.11 * qd[1]));
+            let x53 = 0.8 * (s1 * (0.5 * (x48 - x50 - x47)) + c1 * (0.5 * (x46 - x49)));
+            let x54 = 2.0 * x51;
+            let x55 = x28 * x42 - x26 * x45;
+            let x56 = x28 * x45 - x30 * x42;
+            let x57 = x28 * x54 - x26 * x52;
+            let x58 = 1.5 * x28 - x26 * x53;
+            let x59 = x28 * x52 - x30 * x54;
+            let x60 = x28 * x53 - 1.5 * x30;
             (
-                [[0.0, x51, 0.0], [0.0, x52, 0.0], [0.0, 0.0, 0.0]],
-                [[x53, x54, 0.0], [x55, x56, 0.0], [0.0, 0.0, -52.173912]],
-                [[x25, x28, 0.0], [x28, x29, 0.0], [0.0, 0.0, 0.8695652]],
+                [[0.0, x55, 0.0], [0.0, x56, 0.0], [0.0, 0.0, 0.0]],
+                [[x57, x58, 0.0], [x59, x60, 0.0], [0.0, 0.0, -52.173912]],
+                [[x26, x29, 0.0], [x29, x30, 0.0], [0.0, 0.0, 0.8695652]],
             )
         }
         /// The joint-torque regressor Y(q, qd, qdd): `inverse_dynamics(q, qd, qdd) = Y * PARAMS`, one column per standard parameter of `PARAM_NAMES`.

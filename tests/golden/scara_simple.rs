@@ -4,16 +4,16 @@
 //
 // Operation counts per call:
 //   function                 mul   add   neg   div  trig  sqrt
-//   mass_matrix                 2     2     0     0     1     0
+//   mass_matrix                 3     2     0     0     1     0
 //   coriolis_matrix            12     4     0     0     2     0
 //   coriolis_vector            18     8     0     0     2     0
 //   gravity                     0     0     0     0     0     0
 //   inverse_dynamics           26    16     0     0     2     0
-//   forward_dynamics           26    15     0     1     2     0
+//   forward_dynamics           27    15     0     1     2     0
 //   kinetic_energy             18     8     0     0     2     0
 //   potential_energy            0     0     0     0     0     0
-//   inverse_dynamics_derivatives    36    20     0     0     2     0
-//   forward_dynamics_derivatives    64    38     2     1     2     0
+//   inverse_dynamics_derivatives    34    20     0     0     2     0
+//   forward_dynamics_derivatives    63    38     2     1     2     0
 //   regressor                  20    12     0     0     2     0
 //   base_regressor             17    10     0     0     2     0
 //   frame_pose                  6     2     1     0     4     0
@@ -150,12 +150,13 @@ pub mod scara_simple {
     }
     /// The joint-space inertia matrix M(q), full and symmetric: links, payloads and reflected rotor inertia `n^2 I_r` (composite-rigid-body algorithm).
     ///
-    /// Operations: 2 mul, 2 add, 0 neg, 0 div, 1 trig, 0 sqrt.
+    /// Operations: 3 mul, 2 add, 0 neg, 0 div, 1 trig, 0 sqrt.
     pub fn mass_matrix(q: &[f64; DOF]) -> [[f64; DOF]; DOF] {
         let c1 = math::cos(q[1]);
-        let x1 = 2.1870000000000003 * c1 + 8.719093749999999;
-        let x2 = 1.0150937500000001 + 1.0935000000000001 * c1;
-        [[x1, x2], [x2, 6.46009375]]
+        let x1 = 2.73375 * c1;
+        let x2 = 0.8 * x1 + 8.719093749999999;
+        let x3 = 1.0150937500000001 + 0.4 * x1;
+        [[x2, x3], [x3, 6.46009375]]
     }
     /// The Christoffel-consistent Coriolis matrix C(q, qd), so that dM/dt = C + C^T (Echeandia-Wensing recursion).
     ///
@@ -223,31 +224,32 @@ pub mod scara_simple {
     }
     /// qdd = M(q)^-1 (tau - C(q, qd) qd - G(q) - friction(qd)), by a tree-sparse L^T D L factorisation of M. Where M is singular (a chain that moves no mass or rotor) the result is not finite.
     ///
-    /// Operations: 26 mul, 15 add, 0 neg, 1 div, 2 trig, 0 sqrt.
+    /// Operations: 27 mul, 15 add, 0 neg, 1 div, 2 trig, 0 sqrt.
     pub fn forward_dynamics(
         q: &[f64; DOF],
         qd: &[f64; DOF],
         tau: &[f64; DOF],
     ) -> [f64; DOF] {
         let (s1, c1) = math::sincos(q[1]);
-        let x1 = 1.0150937500000001 + 1.0935000000000001 * c1;
-        let x2 = 0.4 * qd[0];
-        let x3 = s1 * x2;
-        let x4 = c1 * x2;
-        let x5 = qd[0] + qd[1];
-        let x6 = qd[1] * x3;
-        let x7 = 12.15 * x3;
-        let x8 = 12.15 * x4 + 2.73375 * x5;
-        let x9 = x3 * x8 - x4 * x7 - 2.73375 * x6;
-        let x10 = x9
+        let x1 = 2.73375 * c1;
+        let x2 = 1.0150937500000001 + 0.4 * x1;
+        let x3 = 0.4 * qd[0];
+        let x4 = s1 * x3;
+        let x5 = c1 * x3;
+        let x6 = qd[0] + qd[1];
+        let x7 = qd[1] * x4;
+        let x8 = 12.15 * x4;
+        let x9 = 12.15 * x5 + 2.73375 * x6;
+        let x10 = x4 * x9 - x5 * x8 - 2.73375 * x7;
+        let x11 = x10
             + 0.4
-                * (s1 * (12.15 * (qd[1] * x4) - x5 * x8) + c1 * (x5 * x7 - 12.15 * x6));
-        let x11 = tau[1] - x9;
-        let x12 = 0.15479651514345283 * x1;
-        let x13 = 1.0 / (2.1870000000000003 * c1 + 8.719093749999999 - x1 * x12)
-            * (tau[0] - x10 - x11 * x12);
-        let x14 = 0.15479651514345283 * x11 - x12 * x13;
-        [x13, x14]
+                * (s1 * (12.15 * (qd[1] * x5) - x6 * x9) + c1 * (x6 * x8 - 12.15 * x7));
+        let x12 = tau[1] - x10;
+        let x13 = 0.15479651514345283 * x2;
+        let x14 = 1.0 / (0.8 * x1 + 8.719093749999999 - x2 * x13)
+            * (tau[0] - x11 - x12 * x13);
+        let x15 = 0.15479651514345283 * x12 - x13 * x14;
+        [x14, x15]
     }
     /// Kinetic energy 1/2 qd^T M(q) qd, rotors included.
     ///
@@ -273,7 +275,7 @@ pub mod scara_simple {
     }
     /// The partial derivatives of inverse dynamics at (q, qd, qdd): (d tau / d q, d tau / d qd), rows the torques, columns the joints; d tau / d qdd is M(q). Friction is included (viscous, and Coulomb where smoothed; the sign law contributes nothing away from rest).
     ///
-    /// Operations: 36 mul, 20 add, 0 neg, 0 div, 2 trig, 0 sqrt.
+    /// Operations: 34 mul, 20 add, 0 neg, 0 div, 2 trig, 0 sqrt.
     pub fn inverse_dynamics_derivatives(
         q: &[f64; DOF],
         qd: &[f64; DOF],
@@ -292,70 +294,71 @@ pub mod scara_simple {
         let x10 = 12.15 * x3;
         let x11 = 2.73375 * x4;
         let x12 = x10 + x11;
-        let x13 = -12.15 * x2;
-        let x14 = x3 * x12 + x2 * x13 - (x3 * x10 - x2 * x9) - 2.73375 * x6;
-        let x15 = c1 * (x7 - x4 * x12) + s1 * (x8 - x4 * x13)
-            + (c1 * (x4 * x10 - x7) - s1 * (x8 + 2.73375 * (qdd[0] + qdd[1]) + x4 * x9));
-        let x16 = x14 + 0.4 * x15;
-        let x17 = 5.4675 * x2;
-        let x18 = -0.8 * (s1 * (2.73375 * qd[1]));
-        let x19 = 0.8 * (s1 * (0.5 * (x10 - x11 - x12)));
-        ([[0.0, x16], [0.0, x14]], [[x18, x19], [x17, 0.0]])
+        let x13 = x4 * x9;
+        let x14 = x2 * x9;
+        let x15 = x3 * x12 - x14 - (x3 * x10 - x14) - 2.73375 * x6;
+        let x16 = c1 * (x7 - x4 * x12) + s1 * (x8 + x13)
+            + (c1 * (x4 * x10 - x7) - s1 * (x8 + 2.73375 * (qdd[0] + qdd[1]) + x13));
+        let x17 = x15 + 0.4 * x16;
+        let x18 = 2.0 * (2.73375 * x2);
+        let x19 = -0.8 * (s1 * (2.73375 * qd[1]));
+        let x20 = 0.8 * (s1 * (0.5 * (x10 - x11 - x12)));
+        ([[0.0, x17], [0.0, x15]], [[x19, x20], [x18, 0.0]])
     }
     /// The partial derivatives of forward dynamics at (q, qd, tau): (d qdd / d q, d qdd / d qd, d qdd / d tau = M(q)^-1), rows the accelerations, columns the joints.
     ///
-    /// Operations: 64 mul, 38 add, 2 neg, 1 div, 2 trig, 0 sqrt.
+    /// Operations: 63 mul, 38 add, 2 neg, 1 div, 2 trig, 0 sqrt.
     pub fn forward_dynamics_derivatives(
         q: &[f64; DOF],
         qd: &[f64; DOF],
         tau: &[f64; DOF],
     ) -> ([[f64; DOF]; DOF], [[f64; DOF]; DOF], [[f64; DOF]; DOF]) {
         let (s1, c1) = math::sincos(q[1]);
-        let x1 = 1.0150937500000001 + 1.0935000000000001 * c1;
-        let x2 = 0.4 * qd[0];
-        let x3 = s1 * x2;
-        let x4 = c1 * x2;
-        let x5 = qd[0] + qd[1];
-        let x6 = qd[1] * x4;
-        let x7 = qd[1] * x3;
-        let x8 = 12.15 * x3;
+        let x1 = 2.73375 * c1;
+        let x2 = 1.0150937500000001 + 0.4 * x1;
+        let x3 = 0.4 * qd[0];
+        let x4 = s1 * x3;
+        let x5 = c1 * x3;
+        let x6 = qd[0] + qd[1];
+        let x7 = qd[1] * x5;
+        let x8 = qd[1] * x4;
         let x9 = 12.15 * x4;
-        let x10 = 2.73375 * x5;
-        let x11 = x9 + x10;
-        let x12 = x5 * x11;
-        let x13 = x5 * x8;
-        let x14 = x3 * x11 - x4 * x8 - 2.73375 * x7;
-        let x15 = tau[0]
-            - (x14 + 0.4 * (s1 * (12.15 * x6 - x12) + c1 * (x13 - 12.15 * x7)));
-        let x16 = tau[1] - x14;
-        let x17 = 0.15479651514345283 * x1;
-        let x18 = 1.0 / (2.1870000000000003 * c1 + 8.719093749999999 - x1 * x17);
-        let x19 = x18 * (x15 - x16 * x17);
-        let x20 = x17 * x18;
-        let x21 = -x20;
-        let x22 = 0.15479651514345283 + x17 * x20;
-        let x23 = -12.15 * x3;
-        let x24 = 0.4 * x19;
-        let x25 = x6 + s1 * x24;
-        let x26 = 12.15 * x25;
-        let x27 = 12.15 * (c1 * x24 - x7);
-        let x28 = s1
-            * (x13 + (x27 + 2.73375 * (x19 + (0.15479651514345283 * x16 - x17 * x19))));
-        let x29 = x4 * x11 + x3 * x23 - (x4 * x9 - x3 * x8) - 2.73375 * x25;
-        let x30 = x29
+        let x10 = 12.15 * x5;
+        let x11 = 2.73375 * x6;
+        let x12 = x10 + x11;
+        let x13 = x6 * x12;
+        let x14 = x6 * x9;
+        let x15 = x4 * x12 - x5 * x9 - 2.73375 * x8;
+        let x16 = tau[0]
+            - (x15 + 0.4 * (s1 * (12.15 * x7 - x13) + c1 * (x14 - 12.15 * x8)));
+        let x17 = tau[1] - x15;
+        let x18 = 0.15479651514345283 * x2;
+        let x19 = 1.0 / (0.8 * x1 + 8.719093749999999 - x2 * x18);
+        let x20 = x19 * (x16 - x17 * x18);
+        let x21 = x18 * x19;
+        let x22 = -x21;
+        let x23 = 0.15479651514345283 + x18 * x21;
+        let x24 = x4 * x9;
+        let x25 = 0.4 * x20;
+        let x26 = x7 + s1 * x25;
+        let x27 = 12.15 * x26;
+        let x28 = 12.15 * (c1 * x25 - x8);
+        let x29 = s1
+            * (x14 + (x28 + 2.73375 * (x20 + (0.15479651514345283 * x17 - x18 * x20))));
+        let x30 = x5 * x12 - x24 - (x5 * x10 - x24) - 2.73375 * x26;
+        let x31 = x30
             + 0.4
-                * (c1 * (x26 - x12) + s1 * (x27 - x5 * x23)
-                    + (c1 * (x5 * x9 - x26) - x28));
-        let x31 = 5.4675 * x3;
-        let x32 = -0.8 * (s1 * (2.73375 * qd[1]));
-        let x33 = 0.8 * (s1 * (0.5 * (x9 - x10 - x11)));
-        let x34 = x20 * x29 - x18 * x30;
-        let x35 = x20 * x30 - x22 * x29;
-        let x36 = x20 * x31 - x18 * x32;
-        let x37 = -(x18 * x33);
-        let x38 = x20 * x32 - x22 * x31;
-        let x39 = x20 * x33;
-        ([[0.0, x34], [0.0, x35]], [[x36, x37], [x38, x39]], [[x18, x21], [x21, x22]])
+                * (c1 * (x27 - x13) + s1 * (x14 + x28) + (c1 * (x6 * x10 - x27) - x29));
+        let x32 = 2.0 * (2.73375 * x4);
+        let x33 = -0.8 * (s1 * (2.73375 * qd[1]));
+        let x34 = 0.8 * (s1 * (0.5 * (x10 - x11 - x12)));
+        let x35 = x21 * x30 - x19 * x31;
+        let x36 = x21 * x31 - x23 * x30;
+        let x37 = x21 * x32 - x19 * x33;
+        let x38 = -(x19 * x34);
+        let x39 = x21 * x33 - x23 * x32;
+        let x40 = x21 * x34;
+        ([[0.0, x35], [0.0, x36]], [[x37, x38], [x39, x40]], [[x19, x22], [x22, x23]])
     }
     /// The joint-torque regressor Y(q, qd, qdd): `inverse_dynamics(q, qd, qdd) = Y * PARAMS`, one column per standard parameter of `PARAM_NAMES`.
     ///
@@ -564,12 +567,13 @@ pub mod scara_simple {
         pub const BASE_PARAMS: [f32; NBASE] = [7.704, 1.0150938, 2.73375, 0.0, 5.445];
         /// The joint-space inertia matrix M(q), full and symmetric: links, payloads and reflected rotor inertia `n^2 I_r` (composite-rigid-body algorithm).
         ///
-        /// Operations: 2 mul, 2 add, 0 neg, 0 div, 1 trig, 0 sqrt.
+        /// Operations: 3 mul, 2 add, 0 neg, 0 div, 1 trig, 0 sqrt.
         pub fn mass_matrix(q: &[f32; DOF]) -> [[f32; DOF]; DOF] {
             let c1 = super::math::cosf(q[1]);
-            let x1 = 2.187 * c1 + 8.719093;
-            let x2 = 1.0150938 + 1.0935 * c1;
-            [[x1, x2], [x2, 6.460094]]
+            let x1 = 2.73375 * c1;
+            let x2 = 0.8 * x1 + 8.719093;
+            let x3 = 1.0150938 + 0.4 * x1;
+            [[x2, x3], [x3, 6.460094]]
         }
         /// The Christoffel-consistent Coriolis matrix C(q, qd), so that dM/dt = C + C^T (Echeandia-Wensing recursion).
         ///
@@ -638,32 +642,33 @@ pub mod scara_simple {
         }
         /// qdd = M(q)^-1 (tau - C(q, qd) qd - G(q) - friction(qd)), by a tree-sparse L^T D L factorisation of M. Where M is singular (a chain that moves no mass or rotor) the result is not finite.
         ///
-        /// Operations: 26 mul, 15 add, 0 neg, 1 div, 2 trig, 0 sqrt.
+        /// Operations: 27 mul, 15 add, 0 neg, 1 div, 2 trig, 0 sqrt.
         pub fn forward_dynamics(
             q: &[f32; DOF],
             qd: &[f32; DOF],
             tau: &[f32; DOF],
         ) -> [f32; DOF] {
             let (s1, c1) = super::math::sincosf(q[1]);
-            let x1 = 1.0150938 + 1.0935 * c1;
-            let x2 = 0.4 * qd[0];
-            let x3 = s1 * x2;
-            let x4 = c1 * x2;
-            let x5 = qd[0] + qd[1];
-            let x6 = qd[1] * x3;
-            let x7 = 12.15 * x3;
-            let x8 = 12.15 * x4 + 2.73375 * x5;
-            let x9 = x3 * x8 - x4 * x7 - 2.73375 * x6;
-            let x10 = x9
+            let x1 = 2.73375 * c1;
+            let x2 = 1.0150938 + 0.4 * x1;
+            let x3 = 0.4 * qd[0];
+            let x4 = s1 * x3;
+            let x5 = c1 * x3;
+            let x6 = qd[0] + qd[1];
+            let x7 = qd[1] * x4;
+            let x8 = 12.15 * x4;
+            let x9 = 12.15 * x5 + 2.73375 * x6;
+            let x10 = x4 * x9 - x5 * x8 - 2.73375 * x7;
+            let x11 = x10
                 + 0.4
-                    * (s1 * (12.15 * (qd[1] * x4) - x5 * x8)
-                        + c1 * (x5 * x7 - 12.15 * x6));
-            let x11 = tau[1] - x9;
-            let x12 = 0.15479651 * x1;
-            let x13 = 1.0 / (2.187 * c1 + 8.719093 - x1 * x12)
-                * (tau[0] - x10 - x11 * x12);
-            let x14 = 0.15479651 * x11 - x12 * x13;
-            [x13, x14]
+                    * (s1 * (12.15 * (qd[1] * x5) - x6 * x9)
+                        + c1 * (x6 * x8 - 12.15 * x7));
+            let x12 = tau[1] - x10;
+            let x13 = 0.15479651 * x2;
+            let x14 = 1.0 / (0.8 * x1 + 8.719093 - x2 * x13)
+                * (tau[0] - x11 - x12 * x13);
+            let x15 = 0.15479651 * x12 - x13 * x14;
+            [x14, x15]
         }
         /// Kinetic energy 1/2 qd^T M(q) qd, rotors included.
         ///
@@ -689,7 +694,7 @@ pub mod scara_simple {
         }
         /// The partial derivatives of inverse dynamics at (q, qd, qdd): (d tau / d q, d tau / d qd), rows the torques, columns the joints; d tau / d qdd is M(q). Friction is included (viscous, and Coulomb where smoothed; the sign law contributes nothing away from rest).
         ///
-        /// Operations: 36 mul, 20 add, 0 neg, 0 div, 2 trig, 0 sqrt.
+        /// Operations: 34 mul, 20 add, 0 neg, 0 div, 2 trig, 0 sqrt.
         pub fn inverse_dynamics_derivatives(
             q: &[f32; DOF],
             qd: &[f32; DOF],
@@ -708,74 +713,75 @@ pub mod scara_simple {
             let x10 = 12.15 * x3;
             let x11 = 2.73375 * x4;
             let x12 = x10 + x11;
-            let x13 = -12.15 * x2;
-            let x14 = x3 * x12 + x2 * x13 - (x3 * x10 - x2 * x9) - 2.73375 * x6;
-            let x15 = c1 * (x7 - x4 * x12) + s1 * (x8 - x4 * x13)
-                + (c1 * (x4 * x10 - x7)
-                    - s1 * (x8 + 2.73375 * (qdd[0] + qdd[1]) + x4 * x9));
-            let x16 = x14 + 0.4 * x15;
-            let x17 = 5.4675 * x2;
-            let x18 = -0.8 * (s1 * (2.73375 * qd[1]));
-            let x19 = 0.8 * (s1 * (0.5 * (x10 - x11 - x12)));
-            ([[0.0, x16], [0.0, x14]], [[x18, x19], [x17, 0.0]])
+            let x13 = x4 * x9;
+            let x14 = x2 * x9;
+            let x15 = x3 * x12 - x14 - (x3 * x10 - x14) - 2.73375 * x6;
+            let x16 = c1 * (x7 - x4 * x12) + s1 * (x8 + x13)
+                + (c1 * (x4 * x10 - x7) - s1 * (x8 + 2.73375 * (qdd[0] + qdd[1]) + x13));
+            let x17 = x15 + 0.4 * x16;
+            let x18 = 2.0 * (2.73375 * x2);
+            let x19 = -0.8 * (s1 * (2.73375 * qd[1]));
+            let x20 = 0.8 * (s1 * (0.5 * (x10 - x11 - x12)));
+            ([[0.0, x17], [0.0, x15]], [[x19, x20], [x18, 0.0]])
         }
         /// The partial derivatives of forward dynamics at (q, qd, tau): (d qdd / d q, d qdd / d qd, d qdd / d tau = M(q)^-1), rows the accelerations, columns the joints.
         ///
-        /// Operations: 64 mul, 38 add, 2 neg, 1 div, 2 trig, 0 sqrt.
+        /// Operations: 63 mul, 38 add, 2 neg, 1 div, 2 trig, 0 sqrt.
         pub fn forward_dynamics_derivatives(
             q: &[f32; DOF],
             qd: &[f32; DOF],
             tau: &[f32; DOF],
         ) -> ([[f32; DOF]; DOF], [[f32; DOF]; DOF], [[f32; DOF]; DOF]) {
             let (s1, c1) = super::math::sincosf(q[1]);
-            let x1 = 1.0150938 + 1.0935 * c1;
-            let x2 = 0.4 * qd[0];
-            let x3 = s1 * x2;
-            let x4 = c1 * x2;
-            let x5 = qd[0] + qd[1];
-            let x6 = qd[1] * x4;
-            let x7 = qd[1] * x3;
-            let x8 = 12.15 * x3;
+            let x1 = 2.73375 * c1;
+            let x2 = 1.0150938 + 0.4 * x1;
+            let x3 = 0.4 * qd[0];
+            let x4 = s1 * x3;
+            let x5 = c1 * x3;
+            let x6 = qd[0] + qd[1];
+            let x7 = qd[1] * x5;
+            let x8 = qd[1] * x4;
             let x9 = 12.15 * x4;
-            let x10 = 2.73375 * x5;
-            let x11 = x9 + x10;
-            let x12 = x5 * x11;
-            let x13 = x5 * x8;
-            let x14 = x3 * x11 - x4 * x8 - 2.73375 * x7;
-            let x15 = tau[0]
-                - (x14 + 0.4 * (s1 * (12.15 * x6 - x12) + c1 * (x13 - 12.15 * x7)));
-            let x16 = tau[1] - x14;
-            let x17 = 0.15479651 * x1;
-            let x18 = 1.0 / (2.187 * c1 + 8.719093 - x1 * x17);
-            let x19 = x18 * (x15 - x16 * x17);
-            let x20 = x17 * x18;
-            let x21 = -x20;
-            let x22 = 0.15479651 + x17 * x20;
-            let x23 = -12.15 * x3;
-            let x24 = 0.4 * x19;
-            let x25 = x6 + s1 * x24;
-            let x26 = 12.15 * x25;
-            let x27 = 12.15 * (c1 * x24 - x7);
-            let x28 = s1
-                * (x13 + (x27 + 2.73375 * (x19 + (0.15479651 * x16 - x17 * x19))));
-            let x29 = x4 * x11 + x3 * x23 - (x4 * x9 - x3 * x8) - 2.73375 * x25;
-            let x30 = x29
+            let x10 = 12.15 * x5;
+            let x11 = 2.73375 * x6;
+            let x12 = x10 + x11;
+            let x13 = x6 * x12;
+            let x14 = x6 * x9;
+            let x15 = x4 * x12 - x5 * x9 - 2.73375 * x8;
+            let x16 = tau[0]
+                - (x15 + 0.4 * (s1 * (12.15 * x7 - x13) + c1 * (x14 - 12.15 * x8)));
+            let x17 = tau[1] - x15;
+            let x18 = 0.15479651 * x2;
+            let x19 = 1.0 / (0.8 * x1 + 8.719093 - x2 * x18);
+            let x20 = x19 * (x16 - x17 * x18);
+            let x21 = x18 * x19;
+            let x22 = -x21;
+            let x23 = 0.15479651 + x18 * x21;
+            let x24 = x4 * x9;
+            let x25 = 0.4 * x20;
+            let x26 = x7 + s1 * x25;
+            let x27 = 12.15 * x26;
+            let x28 = 12.15 * (c1 * x25 - x8);
+            let x29 = s1
+                * (x14 + (x28 + 2.73375 * (x20 + (0.15479651 * x17 - x18 * x20))));
+            let x30 = x5 * x12 - x24 - (x5 * x10 - x24) - 2.73375 * x26;
+            let x31 = x30
                 + 0.4
-                    * (c1 * (x26 - x12) + s1 * (x27 - x5 * x23)
-                        + (c1 * (x5 * x9 - x26) - x28));
-            let x31 = 5.4675 * x3;
-            let x32 = -0.8 * (s1 * (2.73375 * qd[1]));
-            let x33 = 0.8 * (s1 * (0.5 * (x9 - x10 - x11)));
-            let x34 = x20 * x29 - x18 * x30;
-            let x35 = x20 * x30 - x22 * x29;
-            let x36 = x20 * x31 - x18 * x32;
-            let x37 = -(x18 * x33);
-            let x38 = x20 * x32 - x22 * x31;
-            let x39 = x20 * x33;
+                    * (c1 * (x27 - x13) + s1 * (x14 + x28)
+                        + (c1 * (x6 * x10 - x27) - x29));
+            let x32 = 2.0 * (2.73375 * x4);
+            let x33 = -0.8 * (s1 * (2.73375 * qd[1]));
+            let x34 = 0.8 * (s1 * (0.5 * (x10 - x11 - x12)));
+            let x35 = x21 * x30 - x19 * x31;
+            let x36 = x21 * x31 - x23 * x30;
+            let x37 = x21 * x32 - x19 * x33;
+            let x38 = -(x19 * x34);
+            let x39 = x21 * x33 - x23 * x32;
+            let x40 = x21 * x34;
             (
-                [[0.0, x34], [0.0, x35]],
-                [[x36, x37], [x38, x39]],
-                [[x18, x21], [x21, x22]],
+                [[0.0, x35], [0.0, x36]],
+                [[x37, x38], [x39, x40]],
+                [[x19, x22], [x22, x23]],
             )
         }
         /// The joint-torque regressor Y(q, qd, qdd): `inverse_dynamics(q, qd, qdd) = Y * PARAMS`, one column per standard parameter of `PARAM_NAMES`.

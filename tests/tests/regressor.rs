@@ -287,7 +287,8 @@ fn regressors_agree_with_pinocchio() {
     }
 }
 
-/// The run-time-parameter functions fed `PARAMS` against the constant ones.
+/// The run-time-parameter functions fed `PARAMS` against the constant ones: the same bits
+/// (an exact zero may differ in sign: `0 * x` is `-0` for negative `x`).
 #[test]
 fn runtime_parameters_with_params_reproduce_the_constant_functions() {
     for path in dyngen_examples::bundled_robots() {
@@ -327,12 +328,7 @@ fn runtime_parameters_with_params_reproduce_the_constant_functions() {
                 with.extend(&state);
                 let want = c.call(&state).expect("no guards");
                 let got = rt.call(&with).expect("no guards");
-                assert_close(
-                    &format!("{}: runtime {}", robot.name, c.name),
-                    &got,
-                    &want,
-                    1e-14,
-                );
+                assert_same_bits(&format!("{}: runtime {}", robot.name, c.name), &got, &want);
             }
         }
     }
@@ -464,5 +460,16 @@ fn base_parameters_are_khalil_and_kleinfingers_regrouping_on_dh_chains() {
             }
             assert_close(&format!("{n} joints: {}", base.names[b]), &ours, row, 1e-8);
         }
+    }
+}
+
+/// `got` and `want` hold the same numbers, bit for bit (but the sign of a zero).
+fn assert_same_bits(what: &str, got: &[f64], want: &[f64]) {
+    assert_eq!(got.len(), want.len(), "{what}: lengths");
+    for (k, (g, w)) in got.iter().zip(want).enumerate() {
+        assert!(
+            g.to_bits() == w.to_bits() || (*g == 0.0 && *w == 0.0),
+            "{what}[{k}]: {g:e} against {w:e}, not the same bits"
+        );
     }
 }

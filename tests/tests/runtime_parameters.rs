@@ -3,7 +3,8 @@
 //! the tests read them off the IR; with `PARAMS`, and with other parameters (each body's
 //! mass, first moment and inertia scaled together, friction and rotors changed), every
 //! function agrees with the reference interpreter on the robot those parameters describe;
-//! `base_inverse_dynamics(BASE_PARAMS, ..)` is `inverse_dynamics(PARAMS, ..)`.
+//! `base_inverse_dynamics(BASE_PARAMS, ..)` is `inverse_dynamics(PARAMS, ..)`; and in f64,
+//! with `PARAMS`, every function gives the same bits as the module with constant parameters.
 
 #[allow(dead_code)]
 mod compiled {
@@ -43,8 +44,19 @@ fn altered(robot: &dyngen::Robot, p: &[f64], rng: &mut Rng) -> Vec<f64> {
     out
 }
 
+/// The same bits, but the sign of a zero.
+fn assert_same_bits(what: &str, got: &[f64], want: &[f64]) {
+    for (k, (g, w)) in got.iter().zip(want).enumerate() {
+        assert!(
+            g.to_bits() == w.to_bits() || (*g == 0.0 && *w == 0.0),
+            "{what}[{k}]: {g:e} against the constant module's {w:e}, not the same bits"
+        );
+    }
+}
+
 macro_rules! check {
-    ($module:ident, $file:expr) => {{
+    ($module:ident, $constant:ident, $file:expr) => {{
+        use compiled::$constant as c;
         use compiled::$module as g;
         let robot = load(&dyngen_examples::robots_dir().join($file));
         let ir: Vec<f64> = standard(&robot).iter().map(|(_, v)| *v).collect();
@@ -110,6 +122,39 @@ macro_rules! check {
                 tol,
             );
             if sample % 2 == 0 {
+                let bits = |f: &str, got: Vec<f64>, want: Vec<f64>| {
+                    assert_same_bits(&w(&format!("{f} with PARAMS")), &got, &want)
+                };
+                bits(
+                    "mass_matrix",
+                    flat(&g::mass_matrix(&p, &qa)),
+                    flat(&c::mass_matrix(&qa)),
+                );
+                bits(
+                    "gravity",
+                    wide(&g::gravity(&p, &qa)),
+                    wide(&c::gravity(&qa)),
+                );
+                bits(
+                    "inverse_dynamics",
+                    wide(&ours),
+                    wide(&c::inverse_dynamics(&qa, &qda, &qdda)),
+                );
+                bits(
+                    "forward_dynamics",
+                    wide(&g::forward_dynamics(&p, &qa, &qda, &taua)),
+                    wide(&c::forward_dynamics(&qa, &qda, &taua)),
+                );
+                bits(
+                    "kinetic_energy",
+                    vec![g::kinetic_energy(&p, &qa, &qda)],
+                    vec![c::kinetic_energy(&qa, &qda)],
+                );
+                bits(
+                    "potential_energy",
+                    vec![g::potential_energy(&p, &qa)],
+                    vec![c::potential_energy(&qa)],
+                );
                 let base = g::base_inverse_dynamics(&g::BASE_PARAMS, &qa, &qda, &qdda);
                 assert_close(
                     &w("base_inverse_dynamics"),

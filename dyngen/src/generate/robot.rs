@@ -431,6 +431,7 @@ pub fn trace_all(model: &Model, keep: &[&str], parameters: Parameters) -> Vec<Tr
         _ => model.dof(),
     };
     let frames = frame_variants(model);
+    let values: Vec<f64> = model.parameters.iter().map(|p| p.value).collect();
     rows(model.has_drives(), parameters)
         .filter(|row| keep.contains(&row.name))
         .map(|row| {
@@ -444,6 +445,12 @@ pub fn trace_all(model: &Model, keep: &[&str], parameters: Parameters) -> Vec<Tr
                     trace_with_parameters(&row.sig(), PARAMS, cases, len, |t, a| {
                         (row.run)(t, model, a)
                     })
+                }
+                Parameters::Constant if takes_parameters(row) => {
+                    trace_with_parameters(&row.sig(), PARAMS, cases, len, |t, a| {
+                        (row.run)(t, model, a)
+                    })
+                    .with_parameters(&values)
                 }
                 _ => trace(&row.sig(), cases, len, |t, a| (row.run)(t, model, a)),
             }

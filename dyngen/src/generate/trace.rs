@@ -328,6 +328,32 @@ fn trace_args(
 }
 
 impl Traced {
+    /// The function with its run-time parameters (its first argument, `params`) fixed to
+    /// `values`, folded exactly ([`Graph::specialised`]): the same bits as the run-time
+    /// function called with `values`, in the code of a function without them.
+    pub fn with_parameters(self, values: &[f64]) -> Traced {
+        debug_assert_eq!(self.args.first().map(|a| a.slot), Some(Slot::P));
+        let roots: Vec<Id> = (self.outputs.iter().copied())
+            .chain(self.guards.iter().map(|g| g.value))
+            .collect();
+        let (graph, roots) = self.graph.specialised(&roots, |i| match Slot::of(i) {
+            (Slot::P, k) => Some(values[k]),
+            _ => None,
+        });
+        let (outputs, guards) = roots.split_at(self.outputs.len());
+        Traced {
+            args: self.args[1..].to_vec(),
+            outputs: outputs.to_vec(),
+            guards: (self.guards.iter().zip(guards))
+                .map(|(g, &value)| Guard { value, ..g.clone() })
+                .collect(),
+            graph,
+            ..self
+        }
+    }
+}
+
+impl Traced {
     /// The nodes that `outputs` (some or all of the function's) or a guard depend on.
     pub fn live(&self, outputs: &[Id]) -> Vec<bool> {
         let roots: Vec<Id> = (outputs.iter().copied())

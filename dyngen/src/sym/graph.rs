@@ -1,10 +1,18 @@
 //! The expression arena: hash-consed nodes whose children always come before them.
 //!
 //! Construction folds constants and applies algebraic identities (`x*0`, `x*1`, `x+0`,
-//! `-(-x)`, `x - x`, constant chains `c1*(c2*x)`), and orders commutative operands
-//! canonically, so equal subexpressions become one node and structural zeros vanish before
-//! they are ever emitted. Node order is creation order, which is deterministic for a
-//! deterministic tracer; it is exactly the order of `let` bindings in emitted code.
+//! `-(-x)`, `x - x`, chains `c1*(c2*x)`, like terms `c1 x + c2 x`, constants gathered across
+//! sums), and orders commutative operands canonically, so equal subexpressions become one
+//! node and structural zeros vanish before they are ever emitted. Node order is creation
+//! order, which is deterministic for a deterministic tracer; it is exactly the order of
+//! `let` bindings in emitted code.
+//!
+//! The regrouping rewrites treat a node of constants and parameters `P(k)` alone ("fixed")
+//! as they treat a constant. Functions with constant parameters are traced with the
+//! parameters as inputs, then [`Graph::specialised`] to their values with exact folding
+//! only; so the run-time-parameter function called with the description's parameters gives
+//! the same bits as the constant one, and the constant one still folds what regrouping by
+//! the parameters allows.
 
 use std::collections::HashMap;
 
@@ -63,6 +71,15 @@ impl Op {
 pub struct Graph {
     nodes: Vec<Op>,
     index: HashMap<Op, Id>,
+    /// Per node: whether it depends on constants and parameters `P(k)` alone, so that the
+    /// rewrites that gather constants gather these too (computed once per call at run time,
+    /// folded where the parameters are fixed).
+    fixed: Vec<bool>,
+    /// Only the exact rewrites: constants folded as the code computes them, the identities
+    /// of 0 and 1, and signs moved (IEEE negation is exact); none that regroups terms
+    /// (`c1 x + c2 x`, constants gathered across sums, `c1 (c2 x)`), and no sine, cosine
+    /// or angle of a constant, which the code computes with its own functions.
+    exact: bool,
 }
 
 impl Graph {
@@ -99,6 +116,12 @@ impl Graph {
             return id;
         }
         let id = Id::try_from(self.nodes.len()).expect("expression graph exceeds u32 nodes");
+        let fixed = match op {
+            Op::Const(_) | Op::Input(Input::P(_)) => true,
+            Op::Input(_) => false,
+            _ => op.children().all(|c| self.fixed[c as usize]),
+        };
+        self.fixed.push(fixed);
         self.nodes.push(op);
         self.index.insert(op, id);
         id
@@ -111,6 +134,11 @@ impl Graph {
 
     pub fn input(&mut self, input: Input) -> Id {
         self.intern(Op::Input(input))
+    }
+
+    /// True for a node of constants and parameters alone.
+    fn is_fixed(&self, id: Id) -> bool {
+        self.fixed[id as usize]
     }
 
     fn negated(&self, id: Id) -> Option<Id> {
@@ -139,6 +167,9 @@ impl Graph {
         if let Some(d) = self.negative_product(a) {
             return self.sub(b, d);
         }
+        if self.exact || (self.is_fixed(a) && self.is_fixed(b)) {
+            return self.intern(Op::Add(a.min(b), a.max(b)));
+        }
         if let Some(sum) = self.combine_terms(a, b, 1.0) {
             return sum;
         }
@@ -164,33 +195,43 @@ impl Graph {
         }
     }
 
-    /// `c1 x + c2 x = (c1 + c2) x` (with `sign` -1 for a difference).
+    /// `c1 x + c2 x = (c1 + c2) x` (with `sign` -1 for a difference), for fixed `c1`, `c2`.
     fn combine_terms(&mut self, a: Id, b: Id, sign: f64) -> Option<Id> {
         let (ca, xa) = self.scaled(a);
         let (cb, xb) = self.scaled(b);
         if xa != xb {
             return None;
         }
-        let k = self.lit(ca + sign * cb);
+        let k = self.signed_sum(ca, cb, sign);
         Some(self.mul(k, xa))
     }
 
-    /// A node as `c * x`: its constant factor and the rest.
-    fn scaled(&self, id: Id) -> (f64, Id) {
+    /// `a + sign b`.
+    fn signed_sum(&mut self, a: Id, b: Id, sign: f64) -> Id {
+        if sign > 0.0 {
+            self.add(a, b)
+        } else {
+            self.sub(a, b)
+        }
+    }
+
+    /// A node as `c * x`: its fixed factor (a constant or parameters) and the rest.
+    fn scaled(&mut self, id: Id) -> (Id, Id) {
         match self.op(id) {
-            Op::Mul(c, x) if self.constant(c).is_some() => (self.constant(c).unwrap_or(1.0), x),
-            Op::Neg(x) => (-1.0, x),
-            _ => (1.0, id),
+            Op::Mul(c, x) if self.is_fixed(c) && !self.is_fixed(x) => (c, x),
+            Op::Mul(x, c) if self.is_fixed(c) && !self.is_fixed(x) => (c, x),
+            Op::Neg(x) => (self.lit(-1.0), x),
+            _ => (self.lit(1.0), id),
         }
     }
 
     /// Gathers constants in sums and differences. With each operand written as
-    /// `c + s x` (`c` constant, `s` = +-1), `a + sign b = (ca + sign cb) + (sa x + sign sb y)`;
-    /// applied when both operands have a constant part.
+    /// `c + s x` (`c` fixed, `s` = +-1), `a + sign b = (ca + sign cb) + (sa x + sign sb y)`;
+    /// applied when both operands have a fixed part.
     fn collect_constant(&mut self, a: Id, b: Id, sign: f64) -> Option<Id> {
         let (ca, ta) = self.affine(a)?;
         let (cb, tb) = self.affine(b)?;
-        let k = self.lit(ca + sign * cb);
+        let k = self.signed_sum(ca, cb, sign);
         let tb = tb.map(|(s, y)| (sign * s, y));
         let rest = match (ta, tb) {
             (None, None) => return Some(k),
@@ -209,20 +250,20 @@ impl Graph {
         })
     }
 
-    /// A node with a constant part, as `(c, s x)`; `None` when it has no constant part.
-    fn affine(&self, id: Id) -> Option<(f64, Option<(f64, Id)>)> {
-        if let Some(c) = self.constant(id) {
-            return Some((c, None));
+    /// A node with a fixed part, as `(c, s x)`; `None` when it has no fixed part.
+    fn affine(&mut self, id: Id) -> Option<(Id, Option<(f64, Id)>)> {
+        if self.is_fixed(id) {
+            return Some((id, None));
         }
         match self.op(id) {
-            Op::Add(x, y) => match (self.constant(x), self.constant(y)) {
-                (Some(c), None) => Some((c, Some((1.0, y)))),
-                (None, Some(c)) => Some((c, Some((1.0, x)))),
+            Op::Add(x, y) => match (self.is_fixed(x), self.is_fixed(y)) {
+                (true, false) => Some((x, Some((1.0, y)))),
+                (false, true) => Some((y, Some((1.0, x)))),
                 _ => None,
             },
-            Op::Sub(x, y) => match (self.constant(x), self.constant(y)) {
-                (Some(c), None) => Some((c, Some((-1.0, y)))),
-                (None, Some(c)) => Some((-c, Some((1.0, x)))),
+            Op::Sub(x, y) => match (self.is_fixed(x), self.is_fixed(y)) {
+                (true, false) => Some((x, Some((-1.0, y)))),
+                (false, true) => Some((self.neg(y), Some((1.0, x)))),
                 _ => None,
             },
             _ => None,
@@ -248,6 +289,9 @@ impl Graph {
         }
         if let Some(p) = self.negative_product(b) {
             return self.add(a, p);
+        }
+        if self.exact || (self.is_fixed(a) && self.is_fixed(b)) {
+            return self.intern(Op::Sub(a, b));
         }
         if let Some(d) = self.combine_terms(a, b, -1.0) {
             return d;
@@ -290,17 +334,17 @@ impl Graph {
             if c == -1.0 {
                 return self.neg(b);
             }
-            if let Op::Mul(x, y) = self.op(b)
-                && let Some(c2) = self.constant(x)
-            {
-                let k = self.lit(c * c2);
-                return self.mul(k, y);
+            if let Some(product) = self.gather_factors(a, b) {
+                return product;
             }
             if let Some(nb) = self.negated(b) {
                 let k = self.lit(-c);
                 return self.mul(k, nb);
             }
             return self.intern(Op::Mul(a, b));
+        }
+        if let Some(product) = self.gather_factors(a, b) {
+            return product;
         }
         match (self.negated(a), self.negated(b)) {
             (Some(x), Some(y)) => return self.mul(x, y),
@@ -318,6 +362,25 @@ impl Graph {
         self.intern(Op::Mul(a, b))
     }
 
+    /// `c1 (c2 x) = (c1 c2) x` for fixed `c1` and `c2`.
+    fn gather_factors(&mut self, a: Id, b: Id) -> Option<Id> {
+        if self.exact {
+            return None;
+        }
+        let (c, rest) = match (self.is_fixed(a), self.is_fixed(b)) {
+            (true, false) => (a, b),
+            (false, true) => (b, a),
+            _ => return None,
+        };
+        let (c2, x) = match self.op(rest) {
+            Op::Mul(c2, x) if self.is_fixed(c2) => (c2, x),
+            Op::Mul(x, c2) if self.is_fixed(c2) => (c2, x),
+            _ => return None,
+        };
+        let k = self.mul(c, c2);
+        Some(self.mul(k, x))
+    }
+
     pub fn div(&mut self, a: Id, b: Id) -> Id {
         match (self.constant(a), self.constant(b)) {
             (Some(x), Some(y)) if y != 0.0 => return self.lit(x / y),
@@ -330,15 +393,15 @@ impl Graph {
 
     pub fn sin(&mut self, a: Id) -> Id {
         match self.constant(a) {
-            Some(x) => self.lit(x.sin()),
-            None => self.intern(Op::Sin(a)),
+            Some(x) if !self.exact => self.lit(x.sin()),
+            _ => self.intern(Op::Sin(a)),
         }
     }
 
     pub fn cos(&mut self, a: Id) -> Id {
         match self.constant(a) {
-            Some(x) => self.lit(x.cos()),
-            None => self.intern(Op::Cos(a)),
+            Some(x) if !self.exact => self.lit(x.cos()),
+            _ => self.intern(Op::Cos(a)),
         }
     }
 
@@ -364,7 +427,7 @@ impl Graph {
 
     pub fn atan2(&mut self, y: Id, x: Id) -> Id {
         match (self.constant(y), self.constant(x)) {
-            (Some(a), Some(b)) => self.lit(a.atan2(b)),
+            (Some(a), Some(b)) if !self.exact => self.lit(a.atan2(b)),
             _ => self.intern(Op::Atan2(y, x)),
         }
     }
@@ -413,6 +476,49 @@ impl Graph {
             };
         }
         outputs.iter().map(|&o| new[o as usize]).collect()
+    }
+
+    /// A new graph of `roots` with some inputs fixed to values (`value(input)`; `None` keeps
+    /// the input), folded only where folding is exact ([`Graph::exact`]), so that every node
+    /// computes the bits its original computes with those inputs (up to the sign of an exact
+    /// zero, for finite inputs). Returns the graph and the new id of each root.
+    pub fn specialised(
+        &self,
+        roots: &[Id],
+        value: impl Fn(Input) -> Option<f64>,
+    ) -> (Graph, Vec<Id>) {
+        let needed = self.live(roots);
+        let mut g = Graph {
+            exact: true,
+            ..Graph::default()
+        };
+        let mut new: Vec<Id> = vec![0; self.nodes.len()];
+        for (id, op) in self.nodes.iter().enumerate() {
+            if !needed[id] {
+                continue;
+            }
+            let n = |c: Id| new[c as usize];
+            new[id] = match *op {
+                Op::Const(bits) => g.lit(f64::from_bits(bits)),
+                Op::Input(i) => match value(i) {
+                    Some(v) => g.lit(v),
+                    None => g.input(i),
+                },
+                Op::Add(a, b) => g.add(n(a), n(b)),
+                Op::Sub(a, b) => g.sub(n(a), n(b)),
+                Op::Mul(a, b) => g.mul(n(a), n(b)),
+                Op::Div(a, b) => g.div(n(a), n(b)),
+                Op::Neg(a) => g.neg(n(a)),
+                Op::Sin(a) => g.sin(n(a)),
+                Op::Cos(a) => g.cos(n(a)),
+                Op::Sqrt(a) => g.sqrt(n(a)),
+                Op::Sign(a) => g.sign(n(a)),
+                Op::Atan2(y, x) => g.atan2(n(y), n(x)),
+            };
+        }
+        g.exact = false;
+        let roots = roots.iter().map(|&r| new[r as usize]).collect();
+        (g, roots)
     }
 
     /// Evaluates every node up to the largest output with f64 arithmetic.
