@@ -5,7 +5,8 @@
 //! dyngen_macros::robot!("robots/arm.toml");
 //! // Options: scalar = f64 | f32 | both, module = NAME, math = libm | std,
 //! // functions = default | all | [mass_matrix, frame_jacobian, ...], lanes = 8 (a `batch` module),
-//! // parameters = constant | runtime (the inertias as a first argument `params`)
+//! // parameters = constant | runtime (the inertias as a first argument `params`),
+//! // repair_inertia = true (unphysical inertia tensors replaced by the nearest physical ones)
 //! dyngen_macros::robot!("robots/ur5.urdf", scalar = both, module = ur5_arm);
 //! // Inline TOML:
 //! dyngen_macros::robot!(toml = r#"
@@ -76,6 +77,7 @@ impl Parse for Args {
             (Source::Inline(text.value()), text.span())
         };
         let mut options = Options::default();
+        let mut load = dyngen::LoadOptions::default();
         while !stream.is_empty() {
             stream.parse::<Token![,]>()?;
             if stream.is_empty() {
@@ -88,6 +90,13 @@ impl Parse for Args {
                 syn::bracketed!(list in stream);
                 let names = list.parse_terminated(Ident::parse, Token![,])?;
                 options.functions = Functions::Only(names.iter().map(Ident::to_string).collect());
+                continue;
+            }
+            if key == "repair_inertia" {
+                let on: syn::LitBool = stream
+                    .parse()
+                    .map_err(|e| syn::Error::new(e.span(), "repair_inertia is true or false"))?;
+                load.repair_inertia = on.value;
                 continue;
             }
             if key == "lanes" {
@@ -145,14 +154,18 @@ impl Parse for Args {
                     return Err(syn::Error::new_spanned(
                         &key,
                         format!(
-                            "unknown option `{key}`; the options are scalar, module, math, functions, lanes and parameters"
+                            "unknown option `{key}`; the options are scalar, module, math, functions, lanes, parameters and repair_inertia"
                         ),
                     ));
                 }
             }
         }
         Ok(Args {
-            input: MacroInput { source, options },
+            input: MacroInput {
+                source,
+                options,
+                load,
+            },
             span,
         })
     }

@@ -106,6 +106,7 @@ pub struct Builder {
     functions: Functions,
     lanes: Option<usize>,
     parameters: Parameters,
+    load: crate::LoadOptions,
     /// The first misuse, reported by [`Builder::generate`].
     misuse: Option<String>,
 }
@@ -122,6 +123,7 @@ impl Default for Builder {
             functions: Functions::Default,
             lanes: None,
             parameters: Parameters::Constant,
+            load: crate::LoadOptions::default(),
             misuse: None,
         }
     }
@@ -186,6 +188,13 @@ impl Builder {
         self
     }
 
+    /// Replaces each inertia tensor that would be refused as unphysical by the nearest
+    /// physical one, with a warning that says so (see [`crate::LoadOptions`]).
+    pub fn repair_inertia(mut self) -> Self {
+        self.load.repair_inertia = true;
+        self
+    }
+
     /// Which functions every module holds (by default all but the derivatives of robots over
     /// [`crate::generate::DERIVATIVES_MAX_DOF`] coordinates).
     pub fn functions(mut self, functions: Functions) -> Self {
@@ -226,7 +235,7 @@ impl Builder {
             if self.cargo_directives {
                 println!("cargo:rerun-if-changed={}", full.display());
             }
-            let loaded = crate::load_path(&full)?;
+            let loaded = crate::load_path_with(&full, &self.load)?;
             let options = Options {
                 scalar: self.scalar,
                 module: input.module.clone(),

@@ -6,7 +6,7 @@ use crate::diag::Diagnostics;
 use crate::generate::trace::{Len, Shape, Signature};
 use crate::generate::{self, Options};
 use crate::ident;
-use crate::load::{LoadError, load_str, looks_like_mechanism, read_file_as};
+use crate::load::{LoadError, load_str_with, looks_like_mechanism, read_file_as};
 use crate::parallel::PoseError;
 use proc_macro2::TokenStream;
 use quote::{format_ident, quote};
@@ -23,6 +23,7 @@ pub enum Source {
 pub struct MacroInput {
     pub source: Source,
     pub options: Options,
+    pub load: crate::LoadOptions,
 }
 
 /// The expansion: the module, or the errors (each already rendered with `path:line:col`,
@@ -53,7 +54,7 @@ pub fn expand(input: &MacroInput, manifest_dir: &Path) -> Expansion {
         Source::Path(p) => p.clone(),
         Source::Inline(_) => "robot".to_owned(),
     };
-    let module = load_str(&label, &text)
+    let module = load_str_with(&label, &text, &input.load)
         .map_err(|e| match e {
             LoadError::Invalid(d) => rendered(&d),
             other => vec![other.to_string().replacen(": error: ", ": ", 1)],

@@ -186,7 +186,14 @@ pub fn snap_rotation(m: Mat3) -> Mat3 {
 
 /// Eigenvalues of a symmetric 3x3 matrix, ascending (cyclic Jacobi rotations).
 pub fn symmetric_eigenvalues(m: Mat3) -> Vec3 {
+    symmetric_eigen(m).0
+}
+
+/// Eigenvalues of a symmetric 3x3 matrix, ascending, and the eigenvectors as the columns of
+/// a rotation in the same order (cyclic Jacobi rotations): `m = V diag(e) V^T`.
+pub fn symmetric_eigen(m: Mat3) -> (Vec3, Mat3) {
     let mut a = m;
+    let mut v = IDENTITY;
     for _ in 0..50 {
         let off = a[0][1].powi(2) + a[0][2].powi(2) + a[1][2].powi(2);
         let diag = a[0][0].powi(2) + a[1][1].powi(2) + a[2][2].powi(2);
@@ -208,11 +215,81 @@ pub fn symmetric_eigenvalues(m: Mat3) -> Vec3 {
             j[p][q] = s;
             j[q][p] = -s;
             a = mat_mul(transpose(j), mat_mul(a, j));
+            v = mat_mul(v, j);
         }
     }
-    let mut e = [a[0][0], a[1][1], a[2][2]];
-    e.sort_by(f64::total_cmp);
-    e
+    let mut order = [0, 1, 2];
+    order.sort_by(|&i, &k| a[i][i].total_cmp(&a[k][k]));
+    let e = order.map(|i| a[i][i]);
+    let vectors = [0, 1, 2].map(|row| order.map(|i| v[row][i]));
+    (e, vectors)
+}
+
+/// The physical tensor nearest to a symmetric `m` (Frobenius norm): its eigenvalues projected
+/// onto the principal moments a rigid body can have (non-negative, each at most the sum of the
+/// other two), its eigenvectors kept. Those moments are the non-negative combinations of
+/// `(0, 1, 1)`, `(1, 0, 1)` and `(1, 1, 0)` (a thin plate about each axis), so the projection
+/// is a least-squares fit with non-negative weights on those three, found by trying each set
+/// of them.
+pub fn nearest_physical(m: Mat3) -> Mat3 {
+    let (e, v) = symmetric_eigen(m);
+    let rays = [[0.0, 1.0, 1.0], [1.0, 0.0, 1.0], [1.0, 1.0, 0.0]];
+    let mut best = ([0.0; 3], dot(e, e));
+    for set in 1..8usize {
+        let used: Vec<usize> = (0..3).filter(|k| set & (1 << k) != 0).collect();
+        // Normal equations G^T G w = G^T e on the rays used (ray . ray = 2, ray . other = 1).
+        let n = used.len();
+        let mut g = [[0.0; 4]; 3];
+        for (i, &a) in used.iter().enumerate() {
+            for (k, &b) in used.iter().enumerate() {
+                g[i][k] = if a == b { 2.0 } else { 1.0 };
+            }
+            g[i][3] = dot(rays[a], e);
+        }
+        let Some(w) = solve(&mut g, n) else {
+            continue;
+        };
+        if w[..n].iter().any(|&x| x < 0.0) {
+            continue;
+        }
+        let mut fit = [0.0; 3];
+        for (i, &a) in used.iter().enumerate() {
+            fit = add(fit, scale(rays[a], w[i]));
+        }
+        let miss = sub(fit, e);
+        if dot(miss, miss) < best.1 {
+            best = (fit, dot(miss, miss));
+        }
+    }
+    let d = best.0;
+    let scaled = [0, 1, 2].map(|row| [0, 1, 2].map(|k| v[row][k] * d[k]));
+    mat_mul(scaled, transpose(v))
+}
+
+/// Solves the `n` x `n` system in the first `n` columns of `g` (right-hand side in column 3) by
+/// Gaussian elimination; `None` when singular.
+fn solve(g: &mut [[f64; 4]; 3], n: usize) -> Option<[f64; 3]> {
+    for c in 0..n {
+        let p = (c..n).max_by(|&a, &b| g[a][c].abs().total_cmp(&g[b][c].abs()))?;
+        if g[p][c].abs() < 1e-12 {
+            return None;
+        }
+        g.swap(c, p);
+        let pivot = g[c];
+        for (row, r) in g.iter_mut().enumerate().take(n) {
+            if row != c {
+                let f = r[c] / pivot[c];
+                for (x, p) in r.iter_mut().zip(pivot).skip(c) {
+                    *x -= f * p;
+                }
+            }
+        }
+    }
+    let mut w = [0.0; 3];
+    for (c, x) in w.iter_mut().enumerate().take(n) {
+        *x = g[c][3] / g[c][c];
+    }
+    Some(w)
 }
 
 #[cfg(test)]
@@ -226,6 +303,63 @@ mod tests {
         let e = symmetric_eigenvalues(rotate_tensor(r, d));
         for (got, want) in e.iter().zip([1.0, 2.0, 5.0]) {
             assert!((got - want).abs() < 1e-12, "{e:?}");
+        }
+    }
+
+    #[test]
+    fn eigenvectors_rebuild_the_tensor() {
+        let m = rotate_tensor(
+            rpy([0.3, -0.7, 1.9]),
+            [[1.0, 0.2, 0.0], [0.2, 2.0, 0.1], [0.0, 0.1, 5.0]],
+        );
+        let (e, v) = symmetric_eigen(m);
+        let back = mat_mul(
+            [0, 1, 2].map(|r| [0, 1, 2].map(|k| v[r][k] * e[k])),
+            transpose(v),
+        );
+        for (a, b) in back.iter().flatten().zip(m.iter().flatten()) {
+            assert!((a - b).abs() < 1e-12, "{back:?} against {m:?}");
+        }
+    }
+
+    /// A physical tensor is its own nearest; an unphysical one lands on the boundary, nearer
+    /// than any other physical tensor tried.
+    #[test]
+    fn nearest_physical_tensor() {
+        let r = rpy([0.4, 0.1, -1.2]);
+        let physical = rotate_tensor(r, [[1.0, 0.0, 0.0], [0.0, 2.0, 0.0], [0.0, 0.0, 2.5]]);
+        let same = nearest_physical(physical);
+        for (a, b) in same.iter().flatten().zip(physical.iter().flatten()) {
+            assert!((a - b).abs() < 1e-12);
+        }
+        for d in [
+            [1.0, 1.0, 3.0],
+            [-0.1, 1.0, 1.0],
+            [-1.0, -1.0, 0.5],
+            [0.0, 0.0, 1.0],
+        ] {
+            let bad = rotate_tensor(r, [[d[0], 0.0, 0.0], [0.0, d[1], 0.0], [0.0, 0.0, d[2]]]);
+            let fixed = nearest_physical(bad);
+            let e = symmetric_eigenvalues(fixed);
+            assert!(
+                e[0] >= -1e-12 && e[2] <= e[0] + e[1] + 1e-12,
+                "{d:?}: {e:?}"
+            );
+            let far = |m: Mat3| {
+                let diff = [0, 1, 2].map(|i| sub(m[i], bad[i]));
+                diff.iter().map(|row| dot(*row, *row)).sum::<f64>()
+            };
+            // Other physical tensors with the same axes: none is nearer.
+            for t in [
+                [0.0, 1.0, 1.0],
+                [1.0, 1.0, 2.0],
+                [0.5, 0.5, 1.0],
+                [0.0, 0.0, 0.0],
+            ] {
+                let other =
+                    rotate_tensor(r, [[t[0], 0.0, 0.0], [0.0, t[1], 0.0], [0.0, 0.0, t[2]]]);
+                assert!(far(fixed) <= far(other) + 1e-12, "{d:?}: {t:?} is nearer");
+            }
         }
     }
 

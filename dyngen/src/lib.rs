@@ -141,6 +141,8 @@ pub mod random;
 pub mod sym;
 pub(crate) mod validate;
 
-pub use load::{LoadError, Loaded, load_path, load_str};
+pub use load::{
+    LoadError, LoadOptions, Loaded, load_path, load_path_with, load_str, load_str_with,
+};
 pub use model::Robot;
 pub use system::System;

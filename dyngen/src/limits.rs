@@ -4,7 +4,7 @@
 /// Largest description file read, in bytes.
 pub const MAX_FILE_BYTES: usize = 4 * 1024 * 1024;
 /// Most moving joints (degrees of freedom) in one robot.
-pub const MAX_DOF: usize = 64;
+pub const MAX_DOF: usize = 128;
 /// Most links, and most joints of any type, in one description.
 pub const MAX_ELEMENTS: usize = 1024;
 /// Most attributes on one XML element (URDF elements have a handful).

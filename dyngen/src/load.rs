@@ -40,12 +40,26 @@ pub struct Loaded {
     pub warnings: Diagnostics,
 }
 
+/// How a description is read.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct LoadOptions {
+    /// Replace each inertia tensor that would be refused as unphysical by the nearest
+    /// physical one (its eigenvalues projected onto a rigid body's principal moments), with a
+    /// warning that says so (`--repair-inertia`, [`crate::build::Builder::repair_inertia`]).
+    pub repair_inertia: bool,
+}
+
 /// Reads, parses and validates a description file: `.urdf` (or `.xml`) is URDF, anything
 /// else TOML unless it starts with `<`. A TOML file with a `[mechanism]` table is a parallel
 /// mechanism, any other a serial robot.
 pub fn load_path(path: &Path) -> Result<Loaded, LoadError> {
+    load_path_with(path, &LoadOptions::default())
+}
+
+/// [`load_path`] with options.
+pub fn load_path_with(path: &Path, options: &LoadOptions) -> Result<Loaded, LoadError> {
     let text = read_file(path)?;
-    load_str(path, &text)
+    load_str_with(path, &text, options)
 }
 
 /// Reads a file with the size limit and a readable error: only regular files (a FIFO would
@@ -104,6 +118,11 @@ pub(crate) fn read_file_as(path: &Path, label: &Path) -> Result<String, LoadErro
 
 /// Parses and validates description text; `path` names it in messages and picks the format.
 pub fn load_str(path: &Path, text: &str) -> Result<Loaded, LoadError> {
+    load_str_with(path, text, &LoadOptions::default())
+}
+
+/// [`load_str`] with options.
+pub fn load_str_with(path: &Path, text: &str, options: &LoadOptions) -> Result<Loaded, LoadError> {
     if text.len() > limits::MAX_FILE_BYTES {
         return Err(LoadError::Io {
             path: path.to_path_buf(),
@@ -122,7 +141,7 @@ pub fn load_str(path: &Path, text: &str) -> Result<Loaded, LoadError> {
     };
     if urdf {
         let (description, diagnostics) = describe::urdf::parse(file.clone());
-        return robot(description, diagnostics, file);
+        return robot(description, diagnostics, file, options);
     }
     let mut r = Reporter::new(file.clone());
     let hint = if looks_like_mechanism(text) {
@@ -147,7 +166,7 @@ pub fn load_str(path: &Path, text: &str) -> Result<Loaded, LoadError> {
     }
     let description = describe::toml::read(&mut doc, &mut r, file.clone());
     doc.finish(&mut r);
-    robot(description, r.finish(), file)
+    robot(description, r.finish(), file, options)
 }
 
 /// A robot description checked against the size limit, then validated.
@@ -155,6 +174,7 @@ fn robot(
     description: Option<Description>,
     mut diagnostics: Diagnostics,
     file: std::sync::Arc<SourceFile>,
+    options: &LoadOptions,
 ) -> Result<Loaded, LoadError> {
     if let Some(d) = &description {
         let count = d.links.len().max(d.joints.len());
@@ -176,7 +196,7 @@ fn robot(
     };
     // The front end's errors and validation's are reported together.
     let read = !diagnostics.has_errors();
-    let (robot, found) = validate(&description, read);
+    let (robot, found) = validate(&description, read, options.repair_inertia);
     diagnostics.extend(found);
     match robot {
         Some(robot) => Ok(Loaded {

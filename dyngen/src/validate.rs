@@ -9,7 +9,7 @@
 
 use crate::describe::*;
 use crate::diag::{Diagnostics, Reporter, Span, number};
-use crate::geom::{self, Transform, Vec3};
+use crate::geom::{self, Mat3, Transform, Vec3};
 use crate::ident;
 use crate::limits;
 use crate::model::*;
@@ -21,32 +21,51 @@ use std::collections::BTreeMap;
 /// (it refused some value) gets every local check, so that one pass reports all, but none of
 /// the whole-model ones (the tree, the effective inertias), which a table or value left out
 /// would mislead; its model is `None`.
-pub fn validate(desc: &Description, complete: bool) -> (Option<Robot>, Diagnostics) {
+///
+/// A link whose tensor is not physical on its own is judged by what the dynamics sees (see
+/// [`settle_flaws`]); `repair_inertia` moves the tensors that would still be refused to the
+/// nearest physical ones.
+pub fn validate(
+    desc: &Description,
+    complete: bool,
+    repair_inertia: bool,
+) -> (Option<Robot>, Diagnostics) {
     let mut r = Reporter::new(desc.file.clone());
     let name = robot_name(desc, &mut r);
     let gravity = match &desc.gravity {
         Some(g) => finite3(g, "gravity", &mut r),
         None => [0.0, 0.0, -9.81],
     };
-    let links = check_links(desc, &mut r);
+    let mut links = check_links(desc, &mut r);
     let joints = check_joints(desc, &links, &mut r);
     let loads = check_loads(desc, &links, &mut r);
     let extra_frames = check_frames(desc, &links, &mut r);
-    if !complete {
-        return (None, r.finish());
-    }
-    let tree = check_tree(desc, &links, &joints, &mut r);
-    if r.has_errors() {
-        return (None, r.finish());
-    }
-    let Some(tree) = tree else {
+    let tree = if complete {
+        check_tree(desc, &links, &joints, &mut r)
+    } else {
+        None
+    };
+    let Some(tree) = tree.filter(|_| !r.has_errors()) else {
+        // Without a tree, no body is known: each link's flaw is its own error.
+        refuse_flaws(&mut links, &mut r);
         return (None, r.finish());
     };
-    let robot =
-        build(desc, name, gravity, &links, &joints, &tree, &loads, &mut r).map(|mut robot| {
-            add_frames(&mut robot, &extra_frames);
-            robot
-        });
+    let mut robot = build(desc, &name, gravity, &links, &joints, &tree, &loads, &mut r);
+    let Some(first) = &robot else {
+        refuse_flaws(&mut links, &mut r);
+        return (None, r.finish());
+    };
+    if settle_flaws(&mut links, first, repair_inertia, &mut r) {
+        // Only tensors changed: the same tree, so the same messages, which were given.
+        let mut again = Reporter::new(desc.file.clone());
+        robot = build(
+            desc, &name, gravity, &links, &joints, &tree, &loads, &mut again,
+        );
+    }
+    let robot = robot.map(|mut robot| {
+        add_frames(&mut robot, &extra_frames);
+        robot
+    });
     if robot
         .as_ref()
         .is_some_and(|robot| robot.dof() > limits::MAX_DOF)
@@ -73,6 +92,9 @@ pub fn validate(desc: &Description, complete: bool) -> (Option<Robot>, Diagnosti
 /// inertia `M_ii` vanishes makes `M(q)` singular and forward dynamics undefined. `M_ii` is
 /// looked at in three poses, so that a joint which moves mass everywhere but at home passes;
 /// it counts as zero below 64 eps of the largest diagonal entry, where `M` is singular in f64.
+/// An error in a TOML description (a mass forgotten); in an imported URDF a warning, as
+/// Pinocchio loads it (grippers and mimic fingers with massless links): M, C, G and inverse
+/// dynamics are still defined.
 fn check_effective_inertia(desc: &Description, robot: &Robot, r: &mut Reporter) {
     let model = crate::algo::prepare::Model::new(robot);
     let n = robot.dof();
@@ -91,16 +113,20 @@ fn check_effective_inertia(desc: &Description, robot: &Robot, r: &mut Reporter) 
             .iter()
             .find(|j| j.name.value == joint.name)
             .map_or(desc.name.span.clone(), |j| j.name.span.clone());
-        r.error(
-            span,
-            format!(
-                "joint {:?} moves no mass: its effective inertia M_ii is zero in every pose",
-                joint.name
-            ),
-        )
-        .with_hint(
-            "give the links it moves a mass and inertia, or the joint an actuator rotor_inertia; without them M(q) is singular and forward dynamics undefined",
+        let message = format!(
+            "joint {:?} moves no mass: its effective inertia M_ii is zero in every pose",
+            joint.name
         );
+        let hint = "give the links it moves a mass and inertia, or the joint an actuator rotor_inertia; without them M(q) is singular and forward dynamics undefined";
+        match desc.format {
+            Format::Toml => r.error(span, message).with_hint(hint),
+            Format::Urdf => r
+                .warning(
+                    span,
+                    format!("{message}, so M(q) is singular and forward dynamics not finite"),
+                )
+                .with_hint(hint),
+        };
     }
 }
 
@@ -231,6 +257,140 @@ fn add_frames(robot: &mut Robot, extra: &[ExtraFrame]) {
 struct LinkInfo {
     index: usize,
     inertia: Inertia,
+    /// The tensor is not physical on its own: judged once the bodies are merged.
+    flaw: Option<Flaw>,
+}
+
+/// How far from physical a tensor may be, relative to the robot's largest tensor, and still
+/// count as round-off: iCub's `-2.4e-35` moments are; a `-1.9` beside `1e9` is not (the
+/// printed digits of a real tensor carry more than this, so a real error stays an error).
+pub const ROUND_OFF: f64 = 1e-12;
+
+/// Links whose tensors are not physical on their own, judged by what the dynamics of `robot`
+/// (built with them as given) sees, in this order: fixed to the base, a link cannot affect a
+/// fixed-base robot's dynamics; in a body (links joined by fixed joints, payloads) whose
+/// summed tensor is physical, it is what that body is made of; off by round-off
+/// ([`ROUND_OFF`] of the robot's largest tensor), it is moved to the nearest physical
+/// tensor; with `repair`, so is any other. Each is a warning that says what was done; what
+/// is left is an error. Returns whether a tensor changed (the robot must be built again).
+fn settle_flaws(
+    links: &mut BTreeMap<String, LinkInfo>,
+    robot: &Robot,
+    repair: bool,
+    r: &mut Reporter,
+) -> bool {
+    let size = |m: Mat3| {
+        geom::symmetric_eigenvalues(m)
+            .iter()
+            .map(|x| x.abs())
+            .sum::<f64>()
+    };
+    let scale = (links.values()).fold(0.0f64, |s, l| s.max(size(l.inertia.inertia)));
+    let mut flawed: Vec<(&String, &mut LinkInfo)> = (links.iter_mut())
+        .filter(|(_, l)| l.flaw.is_some())
+        .collect();
+    flawed.sort_by_key(|(_, l)| l.index);
+    let mut changed = false;
+    for (name, info) in flawed {
+        let Some(flaw) = info.flaw.take() else {
+            continue;
+        };
+        let Some(frame) = robot.frames.iter().find(|f| f.link == **name) else {
+            continue;
+        };
+        let body = frame.joint;
+        if body.is_none() {
+            r.warning(
+                flaw.span,
+                format!(
+                    "{}; the link is fixed to the base of this fixed-base robot, where no inertia affects the dynamics: accepted as given",
+                    flaw.message
+                ),
+            )
+            .with_hint("correct the tensor before giving the robot a floating base");
+            continue;
+        }
+        let others: Vec<&str> = (robot.frames.iter())
+            .filter(|f| f.joint == body && f.link != **name)
+            .map(|f| f.link.as_str())
+            .collect();
+        let merged = body.map(|b| robot.joints[b].body.inertia);
+        if merged.is_some_and(|m| unphysical(&m, "").is_none()) {
+            let with = match others.as_slice() {
+                [] => "its payload".to_owned(),
+                links => format!("link {} (fixed joints)", quoted_list(links)),
+            };
+            r.warning(
+                flaw.span,
+                format!(
+                    "{}; with {with} it forms one body whose tensor is physical, which is what the dynamics sees: accepted as given",
+                    flaw.message
+                ),
+            );
+            continue;
+        }
+        let before = info.inertia.inertia;
+        let after = geom::nearest_physical(before);
+        let moments = fmt_moments(&geom::symmetric_eigenvalues(after));
+        if flaw.amount <= ROUND_OFF * scale {
+            r.warning(
+                flaw.span,
+                format!(
+                    "{}; that is round-off beside the robot's largest tensor ({} kg m^2): replaced by the nearest physical tensor, principal moments {moments} kg m^2",
+                    flaw.message,
+                    number(scale)
+                ),
+            );
+        } else if repair {
+            r.warning(
+                flaw.span,
+                format!(
+                    "{}; repaired (--repair-inertia): replaced by the nearest physical tensor, principal moments {moments} kg m^2",
+                    flaw.message
+                ),
+            );
+        } else {
+            r.error(flaw.span, flaw.message).with_hint(format!(
+                "{}; or use the nearest physical tensor: --repair-inertia, `Builder::repair_inertia()`, `robot!(.., repair_inertia = true)`",
+                flaw.hint
+            ));
+            continue;
+        }
+        info.inertia.inertia = after;
+        changed = true;
+    }
+    changed
+}
+
+/// Each remaining flaw as an error.
+fn refuse_flaws(links: &mut BTreeMap<String, LinkInfo>, r: &mut Reporter) {
+    let mut flaws: Vec<(usize, Flaw)> = (links.values_mut())
+        .filter_map(|l| l.flaw.take().map(|f| (l.index, f)))
+        .collect();
+    flaws.sort_by_key(|(index, _)| *index);
+    for (_, flaw) in flaws {
+        r.error(flaw.span, flaw.message).with_hint(flaw.hint);
+    }
+}
+
+/// `"a", "b" and "c"`.
+fn quoted_list(names: &[&str]) -> String {
+    let quoted: Vec<String> = names.iter().map(|n| format!("{n:?}")).collect();
+    match quoted.split_last() {
+        Some((last, [])) => last.clone(),
+        Some((last, rest)) => format!("{} and {last}", rest.join(", ")),
+        None => String::new(),
+    }
+}
+
+/// What is wrong with a link's tensor that is not physical on its own.
+struct Flaw {
+    span: Span,
+    message: String,
+    hint: &'static str,
+    /// How far its principal moments are from a rigid body's (kg m^2): the most negative
+    /// moment's magnitude, or the triangle inequality's shortfall.
+    amount: f64,
 }
 
 fn check_links(desc: &Description, r: &mut Reporter) -> BTreeMap<String, LinkInfo> {
@@ -239,10 +399,10 @@ fn check_links(desc: &Description, r: &mut Reporter) -> BTreeMap<String, LinkInf
         if !check_name_length(&link.name, "link", r) {
             continue;
         }
-        let inertia = link
+        let (inertia, flaw) = link
             .inertial
             .as_ref()
-            .and_then(|i| check_inertial(i, &format!("link {:?}", link.name.value), r))
+            .and_then(|i| read_inertial(i, &format!("link {:?}", link.name.value), r))
             .unwrap_or_default();
         if let Some(first) = links.get(&link.name.value) {
             r.error(
@@ -255,7 +415,14 @@ fn check_links(desc: &Description, r: &mut Reporter) -> BTreeMap<String, LinkInf
             ));
             continue;
         }
-        links.insert(link.name.value.clone(), LinkInfo { index, inertia });
+        links.insert(
+            link.name.value.clone(),
+            LinkInfo {
+                index,
+                inertia,
+                flaw,
+            },
+        );
     }
     links
 }
@@ -295,8 +462,24 @@ fn location(desc: &Description, span: Span) -> String {
     format!("{}:{line}:{col}", desc.file.path().display())
 }
 
-/// Checks mass properties and returns them in the link frame.
+/// Checks mass properties and returns them in the link frame; a tensor no rigid body has is
+/// an error.
 pub(crate) fn check_inertial(i: &InertialDesc, what: &str, r: &mut Reporter) -> Option<Inertia> {
+    let (inertia, flaw) = read_inertial(i, what, r)?;
+    if let Some(flaw) = flaw {
+        r.error(flaw.span, flaw.message).with_hint(flaw.hint);
+        return None;
+    }
+    Some(inertia)
+}
+
+/// Mass properties in the link frame, and what keeps the tensor from being physical, if
+/// anything; `None` (with errors) when they cannot be read as numbers at all.
+fn read_inertial(
+    i: &InertialDesc,
+    what: &str,
+    r: &mut Reporter,
+) -> Option<(Inertia, Option<Flaw>)> {
     let mut ok = true;
     let mass = i.mass.value;
     if !mass.is_finite() {
@@ -309,7 +492,7 @@ pub(crate) fn check_inertial(i: &InertialDesc, what: &str, r: &mut Reporter) -> 
     } else if mass < 0.0 {
         r.error(
             i.mass.span.clone(),
-            format!("negative mass {mass} kg on {what}"),
+            format!("negative mass {} kg on {what}", number(mass)),
         )
         .with_hint("a mass is zero or positive, in kg");
         ok = false;
@@ -340,32 +523,49 @@ pub(crate) fn check_inertial(i: &InertialDesc, what: &str, r: &mut Reporter) -> 
                 i.inertia.spans[b][a].clone(),
                 format!(
                     "inertia tensor of {what} is not symmetric: I[{b}][{a}] = {} but I[{a}][{b}] = {}",
-                    m[b][a], m[a][b]
+                    number(m[b][a]),
+                    number(m[a][b])
                 ),
             )
             .with_hint("an inertia tensor is symmetric; write the same value on both sides of the diagonal");
             return None;
         }
     }
+    let flaw = unphysical(m, what).map(|(message, hint, amount)| Flaw {
+        span: i.inertia.span.clone(),
+        message,
+        hint,
+        amount,
+    });
+    let r_inertia = geom::rpy(rpy);
+    let inertia = Inertia {
+        mass,
+        com,
+        inertia: geom::rotate_tensor(r_inertia, *m),
+    };
+    Some((inertia, flaw))
+}
+
+/// Why no rigid body has the tensor `m` (about its centre of mass), if none has: the message,
+/// a hint, and how far its principal moments are from physical (kg m^2).
+fn unphysical(m: &Mat3, what: &str) -> Option<(String, &'static str, f64)> {
     let e = geom::symmetric_eigenvalues(*m);
     let size = e[0].abs() + e[1].abs() + e[2].abs();
     // A negative moment is refused unless it is the eigenvalue solver's own round-off: a
     // relative allowance would let 1e9-sized moments hide a negative one of -1.9.
     if e[0] < -64.0 * f64::EPSILON * size {
-        r.error(
-            i.inertia.span.clone(),
+        return Some((
             format!(
                 "inertia tensor of {what} is not positive semi-definite: its principal moments (eigenvalues) are {} kg m^2",
                 fmt_moments(&e)
             ),
-        )
-        .with_hint("check the signs of the products of inertia (ixy, ixz, iyz) and that the tensor is about the centre of mass");
-        return None;
+            "check the signs of the products of inertia (ixy, ixz, iyz) and that the tensor is about the centre of mass",
+            -e[0],
+        ));
     }
     // Printed tensors of rods and discs sit on the triangle's edge: allow the digits' error.
     if e[0] + e[1] < e[2] - 1e-9 * size {
-        r.error(
-            i.inertia.span.clone(),
+        return Some((
             format!(
                 "inertia tensor of {what} breaks the triangle inequality: principal moments {} kg m^2, and {} + {} = {} < {}",
                 fmt_moments(&e),
@@ -374,16 +574,11 @@ pub(crate) fn check_inertial(i: &InertialDesc, what: &str, r: &mut Reporter) -> 
                 number(e[0] + e[1]),
                 number(e[2])
             ),
-        )
-        .with_hint("no rigid body has these moments: each principal moment is at most the sum of the other two");
-        return None;
+            "no rigid body has these moments: each principal moment is at most the sum of the other two",
+            e[2] - e[0] - e[1],
+        ));
     }
-    let r_inertia = geom::rpy(rpy);
-    Some(Inertia {
-        mass,
-        com,
-        inertia: geom::rotate_tensor(r_inertia, *m),
-    })
+    None
 }
 
 fn fmt_moments(e: &Vec3) -> String {
@@ -414,6 +609,25 @@ fn finite(v: &Sp<f64>, what: &str, r: &mut Reporter) -> Option<f64> {
     } else {
         Some(v.value)
     }
+}
+
+/// A limit's value: beyond any robot's scale (`1e16`, `inf`: the usual ways to write "none")
+/// it means no limit, with a warning.
+fn limit_value(joint: &JointDesc, v: &Sp<f64>, what: &str, r: &mut Reporter) -> Option<f64> {
+    if v.value.is_nan() || v.value.abs() <= limits::MAX_MAGNITUDE {
+        return finite(v, what, r);
+    }
+    r.warning(
+        v.span.clone(),
+        format!(
+            "joint {:?}: `{what}` = {} is beyond +-{:e}: read as no limit",
+            joint.name.value,
+            number(v.value),
+            limits::MAX_MAGNITUDE
+        ),
+    )
+    .with_hint("leave the limit out to say there is none");
+    None
 }
 
 fn out_of_range(span: &Span, what: &str, value: &str, r: &mut Reporter) {
@@ -527,7 +741,7 @@ fn check_joints(
         let (pre, post) = placement(&joint.placement, r);
         let axis = check_axis(desc, joint, r);
         let limits = check_limits(desc, joint, kind, r);
-        let actuator = check_actuator(joint, kind, r);
+        let actuator = check_actuator(desc.format, joint, kind, r);
         out.push(JointInfo {
             kind,
             axis,
@@ -614,8 +828,9 @@ fn check_limits(
 ) -> Limits {
     let l = &joint.limits;
     let mut out = Limits::default();
-    let get =
-        |v: &Option<Sp<f64>>, what, r: &mut Reporter| v.as_ref().and_then(|v| finite(v, what, r));
+    let get = |v: &Option<Sp<f64>>, what, r: &mut Reporter| {
+        v.as_ref().and_then(|v| limit_value(joint, v, what, r))
+    };
     let lower = get(&l.lower, "lower", r);
     let upper = get(&l.upper, "upper", r);
     let velocity = get(&l.velocity, "velocity", r);
@@ -645,8 +860,10 @@ fn check_limits(
                     .as_ref()
                     .map_or(joint.span.clone(), |s| s.span.clone()),
                 format!(
-                    "joint {:?}: lower limit {lo} is not below upper limit {hi}",
-                    joint.name.value
+                    "joint {:?}: lower limit {} is not below upper limit {}",
+                    joint.name.value,
+                    number(lo),
+                    number(hi)
                 ),
             )
             .with_hint("swap the limits, or remove them for an unbounded joint");
@@ -674,8 +891,9 @@ fn check_limits(
                         .as_ref()
                         .map_or(joint.span.clone(), |s| s.span.clone()),
                     format!(
-                        "joint {:?}: {what} limit {v} is not positive",
-                        joint.name.value
+                        "joint {:?}: {what} limit {} is not positive",
+                        joint.name.value,
+                        number(v)
                     ),
                 )
                 .with_hint("a limit is a positive magnitude; remove it if there is none");
@@ -686,7 +904,12 @@ fn check_limits(
     out
 }
 
-fn check_actuator(joint: &JointDesc, kind: Option<Kind>, r: &mut Reporter) -> Actuator {
+fn check_actuator(
+    format: Format,
+    joint: &JointDesc,
+    kind: Option<Kind>,
+    r: &mut Reporter,
+) -> Actuator {
     let a = &joint.actuator;
     let mut out = Actuator::default();
     let given = [
@@ -702,11 +925,25 @@ fn check_actuator(joint: &JointDesc, kind: Option<Kind>, r: &mut Reporter) -> Ac
             .find_map(|v| v.as_ref())
             .filter(|v| v.value != 0.0)
         {
-            r.error(
-                v.span.clone(),
-                format!("fixed joint {:?} has actuator parameters", joint.name.value),
-            )
-            .with_hint("a fixed joint has no motion to drive; remove them or make the joint move");
+            if format == Format::Urdf {
+                // A <dynamics> element written on every joint alike: Pinocchio ignores it.
+                r.warning(
+                    v.span.clone(),
+                    format!(
+                        "fixed joint {:?} has <dynamics>: ignored, a fixed joint does not move",
+                        joint.name.value
+                    ),
+                )
+                .with_hint("remove the <dynamics> element, or make the joint move");
+            } else {
+                r.error(
+                    v.span.clone(),
+                    format!("fixed joint {:?} has actuator parameters", joint.name.value),
+                )
+                .with_hint(
+                    "a fixed joint has no motion to drive; remove them or make the joint move",
+                );
+            }
         }
         let drive = a.dc_motor.as_ref().map(|d| &d.span);
         if let Some(span) = drive.or(a.hydraulic.as_ref().map(|h| &h.span)) {
@@ -741,7 +978,11 @@ fn check_actuator(joint: &JointDesc, kind: Option<Kind>, r: &mut Reporter) -> Ac
                 Some(x) => {
                     r.error(
                         v.span.clone(),
-                        format!("negative {what} {x} on joint {:?}", joint.name.value),
+                        format!(
+                            "negative {what} {} on joint {:?}",
+                            number(x),
+                            joint.name.value
+                        ),
                     )
                     .with_hint("inertias and friction coefficients are zero or positive");
                 }
@@ -1027,7 +1268,7 @@ fn check_loads(
 #[allow(clippy::too_many_arguments)]
 fn build(
     desc: &Description,
-    name: String,
+    name: &str,
     gravity: Vec3,
     links: &BTreeMap<String, LinkInfo>,
     joints: &[JointInfo],
@@ -1126,7 +1367,7 @@ fn build(
         return None;
     }
     Some(Robot {
-        name,
+        name: name.to_owned(),
         source: desc.file.path().to_path_buf(),
         gravity,
         joints: model_joints,

@@ -73,6 +73,41 @@ fn check_refuses_a_bad_file_with_exit_status_1_and_located_errors() {
     std::fs::remove_dir_all(&dir).ok();
 }
 
+/// A moving body no rigid body can be is refused, naming the repair; `--repair-inertia`
+/// (on any command that reads a description) loads it with a warning that says what it did.
+#[test]
+fn repair_inertia_loads_an_unphysical_body_with_a_warning() {
+    let dir = scratch("repair");
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("bent.urdf");
+    std::fs::write(
+        &path,
+        "<robot name=\"bent\">\n<link name=\"base\"/>\n<link name=\"arm\"><inertial><mass value=\"1\"/><inertia ixx=\"1\" ixy=\"0\" ixz=\"0\" iyy=\"1\" iyz=\"0\" izz=\"3\"/></inertial></link>\n<joint name=\"j\" type=\"revolute\"><parent link=\"base\"/><child link=\"arm\"/><axis xyz=\"0 0 1\"/></joint>\n</robot>\n",
+    )
+    .unwrap();
+    let file = path.to_str().unwrap();
+    let refused = dyngen(&["check", file]);
+    assert_eq!(refused.status.code(), Some(1));
+    assert!(
+        text(&refused.stderr).contains("--repair-inertia"),
+        "{}",
+        text(&refused.stderr)
+    );
+    for args in [
+        ["check", "--repair-inertia", file],
+        ["stats", file, "--repair-inertia"],
+    ] {
+        let out = dyngen(&args);
+        assert!(out.status.success(), "{args:?}: {}", text(&out.stderr));
+        let warned = text(&out.stderr);
+        assert!(
+            warned.contains("repaired (--repair-inertia): replaced by the nearest physical tensor"),
+            "{args:?}: {warned}"
+        );
+    }
+    std::fs::remove_dir_all(&dir).ok();
+}
+
 #[test]
 fn usage_errors_exit_with_status_2() {
     let out = dyngen(&["frobnicate"]);

@@ -126,6 +126,7 @@ fn every_corpus_file_gets_its_located_error_through_every_way_in() {
         let input = MacroInput {
             source: Source::Path(row.file.clone()),
             options: Options::default(),
+            load: Default::default(),
         };
         let expansion = expand(&input, &corpus());
         if accepted {
@@ -287,13 +288,13 @@ fn absurd_sizes_get_clear_errors_quickly() {
     refused_with(&deep, "deep.toml", "malformed TOML");
 
     let mut moving = String::from("[robot]\nname = \"many\"\n[[link]]\nname = \"l0\"\n");
-    for i in 1..=65 {
+    for i in 1..=129 {
         moving.push_str(&format!("[[link]]\nname = \"l{i}\"\nmass = 1\ninertia = {{ ixx = 1, iyy = 1, izz = 1 }}\n[[joint]]\nname = \"j{i}\"\ntype = \"revolute\"\nparent = \"l{}\"\nchild = \"l{i}\"\n", i - 1));
     }
     refused_with(
         &moving,
         "many.toml",
-        "the robot has 65 moving joints; dyngen supports at most 64",
+        "the robot has 129 moving joints; dyngen supports at most 128",
     );
 }
 
@@ -322,6 +323,7 @@ fn devices_pipes_and_folders_are_refused_without_reading_them() {
         let input = MacroInput {
             source: Source::Path(path.display().to_string()),
             options: Options::default(),
+            load: Default::default(),
         };
         let expansion = expand(&input, Path::new("/"));
         assert!(

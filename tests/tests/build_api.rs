@@ -115,3 +115,22 @@ fn an_upper_case_module_name_brings_no_case_lint_into_the_users_crate() {
         .code;
     assert!(!code.contains("non_snake_case"));
 }
+
+/// `Builder::repair_inertia()` generates a robot whose moving body no rigid body can be (paper
+/// 003's printed platform tensor), which the builder refuses without it.
+#[test]
+fn repair_inertia_lets_the_builder_generate_an_unphysical_body() {
+    let dir = out_dir("repair");
+    let platform = Path::new(env!("CARGO_MANIFEST_DIR")).join("ui/robots/platform_003.toml");
+    let builder = || {
+        Builder::new()
+            .robot(&platform)
+            .out_dir(&dir)
+            .cargo_directives(false)
+    };
+    let e = builder().generate().unwrap_err();
+    assert!(e.to_string().contains("not positive semi-definite"), "{e}");
+    let files = builder().repair_inertia().generate().expect("repaired");
+    assert_eq!(files.len(), 1);
+    std::fs::remove_dir_all(&dir).ok();
+}

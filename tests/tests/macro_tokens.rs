@@ -81,6 +81,7 @@ fn macro_and_build_script_emit_the_same_tokens() {
                 scalar,
                 ..Options::default()
             },
+            load: Default::default(),
         };
         let expansion = expand(&input, workspace());
         assert!(expansion.errors.is_empty(), "{:?}", expansion.errors);
@@ -165,6 +166,7 @@ fn the_macro_emits_only_the_functions_asked_for() {
             functions,
             ..Options::default()
         },
+        load: Default::default(),
     };
     let only = dyngen::generate::Functions::Only(vec!["mass_matrix".into()]);
     let e = expand(&input(only), workspace());
@@ -177,6 +179,33 @@ fn the_macro_emits_only_the_functions_asked_for() {
         e.errors
             .iter()
             .any(|m| m.contains("no function \"mass_matrx\"") && m.contains("mass_matrix")),
+        "{:?}",
+        e.errors
+    );
+}
+
+// `repair_inertia = true`: paper 003's printed platform tensor, which is not positive
+// semi-definite, replaced by the nearest physical one.
+dyngen_macros::robot!(
+    "ui/robots/platform_003.toml",
+    module = repaired_platform,
+    functions = [mass_matrix],
+    repair_inertia = true
+);
+
+#[test]
+fn the_macro_repairs_inertia_when_asked() {
+    // A prismatic lift: M is the mass, whatever the tensor.
+    let m = repaired_platform::mass_matrix(&[0.1]);
+    assert!((m[0][0] - 4.5).abs() < 1e-12, "{m:?}");
+    let refused = MacroInput {
+        source: Source::Path("ui/robots/platform_003.toml".into()),
+        options: Options::default(),
+        load: Default::default(),
+    };
+    let e = expand(&refused, Path::new(env!("CARGO_MANIFEST_DIR")));
+    assert!(
+        e.errors.iter().any(|m| m.contains("repair_inertia = true")),
         "{:?}",
         e.errors
     );

@@ -471,3 +471,146 @@ fn extra_frames_are_checked_and_placed() {
     );
     assert!(h.contains("did you mean \"arm\"?"), "{h}");
 }
+
+/// A URDF robot: a base link with `base`'s `<inertial>`, a revolute joint to link `arm` (`arm`'s
+/// inertial), and `extra` elements.
+fn urdf(base: &str, arm: &str, extra: &str) -> String {
+    format!(
+        "<robot name=\"r\">\n<link name=\"base\">{base}</link>\n<link name=\"arm\">{arm}</link>\n<joint name=\"j\" type=\"revolute\"><parent link=\"base\"/><child link=\"arm\"/><axis xyz=\"0 0 1\"/><limit lower=\"-1\" upper=\"1\" effort=\"10\" velocity=\"2\"/></joint>\n{extra}</robot>\n"
+    )
+}
+
+fn inertial(ixx: f64, iyy: f64, izz: f64) -> String {
+    format!(
+        "<inertial><mass value=\"1\"/><inertia ixx=\"{ixx}\" ixy=\"0\" ixz=\"0\" iyy=\"{iyy}\" iyz=\"0\" izz=\"{izz}\"/></inertial>"
+    )
+}
+
+/// Loads with `repair`: the robot and every warning's message, or the rendered errors.
+fn load_urdf(text: &str, repair: bool) -> Result<(dyngen::Robot, Vec<String>), String> {
+    let options = dyngen::LoadOptions {
+        repair_inertia: repair,
+    };
+    match dyngen::load_str_with(Path::new("r.urdf"), text, &options) {
+        Ok(loaded) => {
+            let warnings = loaded
+                .warnings
+                .warnings()
+                .map(|w| w.message.clone())
+                .collect();
+            let robot = loaded.system.robot().expect("a robot").clone();
+            Ok((robot, warnings))
+        }
+        Err(e) => Err(e.to_string()),
+    }
+}
+
+/// The principal moments of the first body, ascending.
+fn moments(robot: &dyngen::Robot) -> [f64; 3] {
+    let i = robot.joints[0].body.inertia;
+    let m = nalgebra::Matrix3::from_fn(|r, c| i[r][c]);
+    let mut e: Vec<f64> = m.symmetric_eigen().eigenvalues.iter().copied().collect();
+    e.sort_by(f64::total_cmp);
+    [e[0], e[1], e[2]]
+}
+
+/// The base of a fixed-base robot does not move: its tensor cannot matter (Go1's and
+/// ANYmal's all-1e-6 dummy tensor), so it is a warning.
+#[test]
+fn an_unphysical_base_link_is_a_warning() {
+    let dummy = "<inertial><mass value=\"0.001\"/><inertia ixx=\"1e-6\" ixy=\"1e-6\" ixz=\"1e-6\" iyy=\"1e-6\" iyz=\"1e-6\" izz=\"1e-6\"/></inertial>";
+    let text = urdf(dummy, &inertial(0.1, 0.1, 0.1), "");
+    let (_, warnings) = load_urdf(&text, false).expect("loads");
+    assert_eq!(warnings.len(), 1, "{warnings:#?}");
+    assert!(warnings[0].contains("link \"base\" breaks the triangle inequality"));
+    assert!(warnings[0].contains("fixed to the base of this fixed-base robot"));
+}
+
+/// A link that is not physical alone but is, with the links fixed to it, one physical body:
+/// what the dynamics sees is the body, so it is a warning and the tensor is kept.
+#[test]
+fn a_link_in_a_physical_merged_body_is_a_warning() {
+    let plate = format!(
+        "<link name=\"plate\">{}</link>\n<joint name=\"glue\" type=\"fixed\"><parent link=\"arm\"/><child link=\"plate\"/></joint>\n",
+        inertial(0.1, 0.1, 1.0)
+    );
+    let text = urdf("", &inertial(1.0, 1.0, 1.0), &plate);
+    let (robot, warnings) = load_urdf(&text, false).expect("loads");
+    assert_eq!(warnings.len(), 1, "{warnings:#?}");
+    assert!(warnings[0].contains("link \"plate\" breaks the triangle inequality"));
+    assert!(warnings[0].contains("with link \"arm\" (fixed joints) it forms one body"));
+    let e = moments(&robot);
+    assert!(
+        (e[0] - 1.1).abs() < 1e-12 && (e[2] - 2.0).abs() < 1e-12,
+        "{e:?}"
+    );
+}
+
+/// A moment off by round-off (here -1e-12 beside 1 kg m^2) is replaced by the nearest
+/// physical tensor, with a warning.
+#[test]
+fn a_round_off_flaw_is_snapped_with_a_warning() {
+    let text = urdf("", &inertial(-1e-12, 1.0, 1.0), "");
+    let (robot, warnings) = load_urdf(&text, false).expect("loads");
+    assert_eq!(warnings.len(), 1, "{warnings:#?}");
+    assert!(
+        warnings[0].contains("not positive semi-definite"),
+        "{}",
+        warnings[0]
+    );
+    assert!(warnings[0].contains("that is round-off"), "{}", warnings[0]);
+    let e = moments(&robot);
+    assert!(e[0] >= 0.0 && (e[1] - 1.0).abs() < 1e-12, "{e:?}");
+}
+
+/// A moving body no rigid body can be is an error that names the repair; with it, the
+/// nearest physical tensor (the moments projected onto the triangle's boundary) is used.
+#[test]
+fn an_unphysical_moving_body_is_an_error_or_repaired() {
+    let text = urdf("", &inertial(1.0, 1.0, 3.0), "");
+    let error = load_urdf(&text, false).expect_err("refused");
+    assert!(
+        error.contains("link \"arm\" breaks the triangle inequality"),
+        "{error}"
+    );
+    assert!(error.contains("--repair-inertia"), "{error}");
+    let (robot, warnings) = load_urdf(&text, true).expect("repaired");
+    assert_eq!(warnings.len(), 1, "{warnings:#?}");
+    assert!(
+        warnings[0].contains("repaired (--repair-inertia)"),
+        "{}",
+        warnings[0]
+    );
+    let e = moments(&robot);
+    for (got, want) in e.iter().zip([4.0 / 3.0, 4.0 / 3.0, 8.0 / 3.0]) {
+        assert!((got - want).abs() < 1e-12, "{e:?}");
+    }
+}
+
+/// `+-1e16` is the usual way to write "no limit": a warning, and no limit.
+#[test]
+fn huge_limits_mean_none() {
+    let text = urdf("", &inertial(0.1, 0.1, 0.1), "").replace(
+        "lower=\"-1\" upper=\"1\" effort=\"10\"",
+        "lower=\"-1e16\" upper=\"1e16\" effort=\"1e16\"",
+    );
+    let (robot, warnings) = load_urdf(&text, false).expect("loads");
+    assert_eq!(warnings.len(), 3, "{warnings:#?}");
+    assert!(
+        warnings.iter().all(|w| w.contains("read as no limit")),
+        "{warnings:#?}"
+    );
+    let l = robot.joints[0].limits;
+    assert_eq!((l.lower, l.upper, l.effort), (None, None, None));
+    assert_eq!(l.velocity, Some(2.0));
+}
+
+/// Damping and friction on a fixed joint (written on every joint alike) are ignored.
+#[test]
+fn urdf_dynamics_on_a_fixed_joint_is_a_warning() {
+    let tool = "<link name=\"tool\"/>\n<joint name=\"flange\" type=\"fixed\"><parent link=\"arm\"/><child link=\"tool\"/><dynamics damping=\"0.5\" friction=\"0.1\"/></joint>\n";
+    let text = urdf("", &inertial(0.1, 0.1, 0.1), tool);
+    let (_, warnings) = load_urdf(&text, false).expect("loads");
+    assert_eq!(warnings.len(), 1, "{warnings:#?}");
+    assert!(warnings[0].contains("fixed joint \"flange\" has <dynamics>: ignored"));
+}

@@ -96,6 +96,7 @@ pub struct FrameOutput {
 
 /// What `dyngen eval` computes, and with what.
 pub struct EvalOptions {
+    pub load: crate::LoadOptions,
     /// Joint friction in `tau` and `qdd`.
     pub friction: bool,
     pub backend: Backend,
@@ -120,7 +121,7 @@ pub fn eval(
     options: &EvalOptions,
     out: &mut dyn Write,
 ) -> Result<(), Failure> {
-    let mut system = super::load(path)?;
+    let mut system = super::load(path, &options.load)?;
     if options.frames && system.mechanism().is_some() {
         return Err(Failure::invalid(format!(
             "{}: error: --frames is for robots; a mechanism's platform pose is its coordinates, and `actuation_jacobian` its Jacobian",

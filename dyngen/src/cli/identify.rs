@@ -12,6 +12,7 @@ use std::io::Write;
 use std::path::{Path, PathBuf};
 
 pub struct IdentifyOptions {
+    pub load: crate::LoadOptions,
     pub data: PathBuf,
     pub validate: Option<PathBuf>,
     pub json: bool,
@@ -81,7 +82,7 @@ pub fn identify(
     options: &IdentifyOptions,
     out: &mut dyn Write,
 ) -> Result<(), Failure> {
-    let system = load(path)?;
+    let system = load(path, &options.load)?;
     let Some(robot) = system.robot() else {
         return Err(Failure::invalid(format!(
             "{}: error: identify works on a serial robot; `{}` is a parallel mechanism",

@@ -10,7 +10,7 @@ mod plot;
 
 use crate::generate::{Functions, MAX_LANES, Options, Parameters, ScalarType};
 use crate::limits;
-use crate::load::{LoadError, Loaded, load_path};
+use crate::load::{LoadError, LoadOptions, Loaded, load_path_with};
 use crate::system::System;
 use crate::trajectory::Trajectory;
 use crate::trajectory::parse::{Target, load_for};
@@ -69,6 +69,10 @@ usage:
   On a parallel mechanism, TRAJECTORY moves its platform coordinates ([[coordinate]]
   tables); analyze reports its actuators' forces with paper 000's peak model, and simulate
   tracks in platform coordinates; their effort plot is actuator_forces.svg.
+
+  Every command that reads a description also takes
+        [--repair-inertia]               replace each inertia tensor no rigid body has by
+                                         the nearest physical one, with a warning each
   dyngen help [COMMAND]                  this text, or one command's part of it
                                          (also `dyngen COMMAND --help` or `-h`)
   dyngen --version                       the version (also `-V`)
@@ -190,11 +194,14 @@ fn run_command(command: &str, rest: &[String], out: &mut dyn Write) -> Result<()
 /// commands for an unknown one).
 fn dispatch(command: &str, rest: &[String], out: &mut dyn Write) -> Result<(), Failure> {
     let mut args = Args::new(rest);
+    let how = &LoadOptions {
+        repair_inertia: args.flag("--repair-inertia"),
+    };
     match command {
         "check" => {
             let path = args.path()?;
             args.finish()?;
-            check(&path, out)
+            check(&path, how, out)
         }
         "eval" => {
             let states = args
@@ -215,6 +222,7 @@ fn dispatch(command: &str, rest: &[String], out: &mut dyn Write) -> Result<(), F
             let path = args.path()?;
             args.finish()?;
             let options = eval::EvalOptions {
+                load: *how,
                 friction,
                 backend,
                 frames,
@@ -278,6 +286,7 @@ fn dispatch(command: &str, rest: &[String], out: &mut dyn Write) -> Result<(), F
             args.finish()?;
             generate(
                 &path,
+                how,
                 Options {
                     scalar,
                     module,
@@ -293,7 +302,7 @@ fn dispatch(command: &str, rest: &[String], out: &mut dyn Write) -> Result<(), F
         "stats" => {
             let path = args.path()?;
             args.finish()?;
-            stats(&path, out)
+            stats(&path, how, out)
         }
         "analyze" => {
             let out_dir = args.value("--out")?.map(PathBuf::from);
@@ -302,14 +311,14 @@ fn dispatch(command: &str, rest: &[String], out: &mut dyn Write) -> Result<(), F
             let path = args.path()?;
             let trajectory = args.positional("TRAJECTORY file")?;
             args.finish()?;
-            let inputs = Inputs::new(&path, &trajectory, out_dir)?;
+            let inputs = Inputs::new(&path, how, &trajectory, out_dir)?;
             let t = &inputs.trajectory;
             let samples = t.duration * t.sample_rate + 1.0;
             within(samples, max, "samples of the trajectory")?;
             within_csv(analyze::csv_values(&inputs.system, false, samples), max_csv)?;
             analyze::analyze(&inputs, out)
         }
-        "simulate" => simulate(args, out),
+        "simulate" => simulate(args, how, out),
         "excite" => {
             let duration = number(args.value("--duration")?, "--duration", 10.0)?;
             let harmonics = number(args.value("--harmonics")?, "--harmonics", 5.0)?;
@@ -339,7 +348,7 @@ fn dispatch(command: &str, rest: &[String], out: &mut dyn Write) -> Result<(), F
             };
             let harmonics = count(harmonics, "--harmonics", 50.0)?;
             let iterations = count(iterations, "--iterations", 1e6)?;
-            let system = load(&path)?;
+            let system = load(&path, how)?;
             let Some(robot) = system.robot() else {
                 return Err(Failure::invalid(format!(
                     "{}: error: excite works on a serial robot; `{}` is a parallel mechanism",
@@ -375,6 +384,7 @@ fn dispatch(command: &str, rest: &[String], out: &mut dyn Write) -> Result<(), F
             let data = args.positional("DATA.csv file")?;
             args.finish()?;
             let options = identify::IdentifyOptions {
+                load: *how,
                 data,
                 validate,
                 json,
@@ -388,7 +398,7 @@ fn dispatch(command: &str, rest: &[String], out: &mut dyn Write) -> Result<(), F
 }
 
 /// `dyngen simulate`: its options checked before anything is loaded or run.
-fn simulate(mut args: Args<'_>, out: &mut dyn Write) -> Result<(), Failure> {
+fn simulate(mut args: Args<'_>, how: &LoadOptions, out: &mut dyn Write) -> Result<(), Failure> {
     match args.value("--controller")?.as_deref() {
         Some("ctc") => {}
         Some(other) => {
@@ -420,7 +430,7 @@ fn simulate(mut args: Args<'_>, out: &mut dyn Write) -> Result<(), Failure> {
             "--mismatch is the controller's relative mass error, above -1, not {mismatch}"
         )));
     }
-    let inputs = Inputs::new(&path, &trajectory, out_dir)?;
+    let inputs = Inputs::new(&path, how, &trajectory, out_dir)?;
     let steps = inputs.trajectory.duration / dt + 1.0;
     within(steps, max, "steps of --dt")?;
     within_csv(analyze::csv_values(&inputs.system, true, steps), max_csv)?;
@@ -437,8 +447,8 @@ fn simulate(mut args: Args<'_>, out: &mut dyn Write) -> Result<(), Failure> {
 }
 
 /// Loads a description, printing its warnings on stderr.
-fn load(path: &Path) -> Result<System, Failure> {
-    let Loaded { system, warnings } = load_path(path)?;
+fn load(path: &Path, how: &LoadOptions) -> Result<System, Failure> {
+    let Loaded { system, warnings } = load_path_with(path, how)?;
     if !warnings.is_empty() {
         eprintln!("{warnings}");
     }
@@ -453,8 +463,13 @@ pub struct Inputs {
 }
 
 impl Inputs {
-    fn new(path: &Path, trajectory: &Path, out_dir: Option<PathBuf>) -> Result<Inputs, Failure> {
-        let system = load(path)?;
+    fn new(
+        path: &Path,
+        how: &LoadOptions,
+        trajectory: &Path,
+        out_dir: Option<PathBuf>,
+    ) -> Result<Inputs, Failure> {
+        let system = load(path, how)?;
         let trajectory = load_for(trajectory, &Target::of(&system))
             .map_err(|e| Failure::invalid(e.to_string()))?;
         let out_dir = out_dir.unwrap_or_else(|| Path::new("target/dyngen").join(system.name()));
@@ -523,8 +538,8 @@ fn within(count: f64, max: f64, what: &str) -> Result<(), Failure> {
     )))
 }
 
-fn check(path: &Path, out: &mut dyn Write) -> Result<(), Failure> {
-    let system = load(path)?;
+fn check(path: &Path, how: &LoadOptions, out: &mut dyn Write) -> Result<(), Failure> {
+    let system = load(path, how)?;
     write_out(
         out,
         &format!("{}: ok: {}", path.display(), system.summary()),
@@ -539,11 +554,12 @@ enum Output {
 
 fn generate(
     path: &Path,
+    how: &LoadOptions,
     mut options: Options,
     output: Option<Output>,
     out: &mut dyn Write,
 ) -> Result<(), Failure> {
-    let system = load(path)?;
+    let system = load(path, how)?;
     options.source = path.file_name().map(|n| n.to_string_lossy().into_owned());
     let generated = crate::generate::generate(&system, &options)
         .map_err(|e| Failure::invalid(format!("{}: error: {e}", path.display())))?;
@@ -595,8 +611,8 @@ fn check_generated(
     )))
 }
 
-fn stats(path: &Path, out: &mut dyn Write) -> Result<(), Failure> {
-    let system = load(path)?;
+fn stats(path: &Path, how: &LoadOptions, out: &mut dyn Write) -> Result<(), Failure> {
+    let system = load(path, how)?;
     let what = match &system {
         System::Robot(r) => format!("robot `{}`, {} DOF", r.name, r.dof()),
         System::Mechanism(m) => format!("mechanism `{}`, {} coordinates", m.name, m.dof()),

@@ -55,7 +55,7 @@ pub fn parse(file: Arc<SourceFile>) -> (Option<Description>, Diagnostics) {
         .with_hint("expand it first: `xacro robot.urdf.xacro -o robot.urdf`, then give dyngen robot.urdf");
         return (None, r.finish());
     }
-    let name = required_attr(robot, "name", &mut r);
+    let name = robot_name(robot, &file, &mut r);
     let mut links = Vec::new();
     let mut joints = Vec::new();
     for node in robot.children().filter(Node::is_element) {
@@ -283,6 +283,27 @@ fn unexpanded_xacro(node: Node<'_, '_>) -> bool {
             .namespace()
             .is_some_and(|ns| ns.ends_with("wiki/xacro"))
             || node.attributes().any(|a| a.value().contains("${")))
+}
+
+/// The `<robot>`'s name, or, as Pinocchio does without one, the file's stem with a warning.
+fn robot_name(robot: Node<'_, '_>, file: &SourceFile, r: &mut Reporter) -> Option<Sp<String>> {
+    if let Some(a) = attribute(robot, "name") {
+        return Some(Sp::new(a.value().to_string(), a.range_value()));
+    }
+    let stem = file
+        .path()
+        .file_stem()
+        .map(|s| s.to_string_lossy().into_owned());
+    let Some(stem) = stem.filter(|s| !s.is_empty()) else {
+        return required_attr(robot, "name", r);
+    };
+    let tag = robot.range().start..robot.range().start + "<robot".len();
+    r.warning(
+        tag.clone(),
+        format!("<robot> without the `name` attribute: named {stem:?} after the file"),
+    )
+    .with_hint("give the robot a name: <robot name=\"...\">");
+    Some(Sp::new(stem, tag))
 }
 
 fn required_attr(node: Node<'_, '_>, key: &str, r: &mut Reporter) -> Option<Sp<String>> {
