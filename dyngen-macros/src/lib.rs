@@ -36,14 +36,17 @@
 //! `gravity`, `inverse_dynamics`, `forward_dynamics`, `kinetic_energy`, `potential_energy`.
 //! The calling crate needs `libm` as a dependency (unless `math = std`). Editing the
 //! description file recompiles the crate. Errors in the description are compile errors on
-//! the macro's argument that quote `path:line:col`, the offending line and a hint.
+//! the macro's argument that quote `path:line:col`, the offending line and a hint; for an
+//! inline robot (a raw string, or one without escapes) the path, line and column are those
+//! of your source file. (A stable compiler cannot point a compile error inside a string
+//! literal, so the error's own span is the whole literal.)
 //!
 //! Paths are resolved against `DYNGEN_MANIFEST_DIR` when it is set (for build systems other
 //! than cargo, and for UI tests), else against `CARGO_MANIFEST_DIR`.
 //!
 //! This crate only parses the arguments: the work is done by `dyngen::expand`.
 
-use dyngen::expand::{MacroInput, Source, expand};
+use dyngen::expand::{InlineAt, MacroInput, Source, expand};
 use dyngen::generate::{Functions, Math, Options, Parameters, ScalarType};
 use proc_macro::TokenStream;
 use syn::parse::{Parse, ParseStream};
@@ -74,7 +77,7 @@ impl Parse for Args {
             }
             stream.parse::<Token![=]>()?;
             let text: LitStr = stream.parse()?;
-            (Source::Inline(text.value()), text.span())
+            (Source::Inline(text.value(), inline_at(&text)), text.span())
         };
         let mut options = Options::default();
         let mut load = dyngen::LoadOptions::default();
@@ -169,6 +172,23 @@ impl Parse for Args {
             span,
         })
     }
+}
+
+/// Where the inline text starts in the calling file, when its value is the source text
+/// between the quotes (a raw string, or a plain one without escapes), so that errors can
+/// name that file's lines and columns.
+fn inline_at(text: &LitStr) -> Option<InlineAt> {
+    let span = text.span().unwrap();
+    let source = span.source_text()?;
+    let open = source.find('"')? + 1;
+    if !source[open..].starts_with(&text.value()) {
+        return None;
+    }
+    Some(InlineAt {
+        file: span.file(),
+        line: span.line(),
+        column: span.column() + open,
+    })
 }
 
 /// Generates a robot's dynamics module; see the crate documentation.

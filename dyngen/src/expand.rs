@@ -16,8 +16,18 @@ use std::path::{Path, PathBuf};
 pub enum Source {
     /// A file, relative to the invoking crate's `CARGO_MANIFEST_DIR`.
     Path(String),
-    /// Description text written in the macro call (TOML).
-    Inline(String),
+    /// Description text written in the macro call (TOML), and where it starts in the calling
+    /// source file when the compiler says so and the text is that file's (a raw string, or
+    /// one without escapes): errors are then located in that file.
+    Inline(String, Option<InlineAt>),
+}
+
+/// Where an inline description's text starts: the calling file (as the compiler names it)
+/// and the one-based line and column of the string's first character.
+pub struct InlineAt {
+    pub file: String,
+    pub line: usize,
+    pub column: usize,
 }
 
 pub struct MacroInput {
@@ -48,11 +58,18 @@ pub fn expand(input: &MacroInput, manifest_dir: &Path) -> Expansion {
                 Err(LoadError::Invalid(d)) => return failure(input, path, false, rendered(&d)),
             }
         }
-        Source::Inline(text) => (PathBuf::from("<inline robot>.toml"), text.clone(), None),
+        Source::Inline(text, None) => (PathBuf::from("<inline robot>.toml"), text.clone(), None),
+        // Blank lines and spaces before the text put every line and column where it is in
+        // the calling file.
+        Source::Inline(text, Some(at)) => {
+            let before =
+                "\n".repeat(at.line.saturating_sub(1)) + &" ".repeat(at.column.saturating_sub(1));
+            (PathBuf::from(&at.file), before + text, None)
+        }
     };
     let fallback = match &input.source {
         Source::Path(p) => p.clone(),
-        Source::Inline(_) => "robot".to_owned(),
+        Source::Inline(..) => "robot".to_owned(),
     };
     let module = load_str_with(&label, &text, &input.load)
         .map_err(|e| match e {

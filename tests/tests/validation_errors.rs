@@ -614,3 +614,19 @@ fn urdf_dynamics_on_a_fixed_joint_is_a_warning() {
     assert_eq!(warnings.len(), 1, "{warnings:#?}");
     assert!(warnings[0].contains("fixed joint \"flange\" has <dynamics>: ignored"));
 }
+
+/// A misspelt optional key is one error, its "did you mean": nothing said of its absence.
+#[test]
+fn a_misspelt_key_brings_no_follow_on_errors() {
+    let text = robot("").replace("mass = 1.0", "mas = 1.0\ncom = [0, 0, 0.1]");
+    let d = diagnostics("typo.toml", &text);
+    assert_eq!(d.len(), 1, "{d:#?}");
+    assert!(d[0].2.contains("unknown key `mas`") && d[0].3.contains("did you mean `mass`?"));
+    let load = format!(
+        "{}[[load]]\nlink = \"arm\"\nforse = [0, 0, -10]\npoint = [0, 0, 0.1]\n",
+        robot("")
+    );
+    let d = diagnostics("typo.toml", &load);
+    assert_eq!(d.len(), 1, "{d:#?}");
+    assert!(d[0].2.contains("unknown key `forse`"), "{d:#?}");
+}

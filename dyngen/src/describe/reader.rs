@@ -63,23 +63,32 @@ impl<'a, 'i> TableReader<'a, 'i> {
         self.table.get(key)
     }
 
+    /// A key of the table, other than `key`, that looks like a misspelling of it.
+    fn typo_of(&self, key: &str) -> Option<&'a str> {
+        let present: Vec<&'a str> = (self.table.iter())
+            .map(|(k, _)| k.get_ref().as_ref())
+            .collect();
+        present
+            .into_iter()
+            .filter(|k| *k != key)
+            .find(|k| crate::diag::closest_name(k, &[key]).is_some())
+    }
+
+    /// True when the optional `key` is absent but a key that looks like its misspelling is
+    /// there: what follows from its absence is noise beside the unknown key's "did you mean"
+    /// (which [`TableReader::finish`] reports).
+    pub(crate) fn misspelt_key(&self, key: &str) -> bool {
+        !self.has(key) && self.typo_of(key).is_some()
+    }
+
     /// Reports a missing key; when a key present in the table looks like a misspelling of
     /// it, the error points there instead (and that key counts as seen).
     fn missing(&mut self, key: &'static str, r: &mut Reporter) {
-        let present: Vec<&str> = self
-            .table
-            .iter()
-            .map(|(k, _)| k.get_ref().as_ref())
-            .collect();
-        let typo = present
-            .iter()
-            .filter(|k| **k != key)
-            .find(|k| crate::diag::closest_name(k, &[key]).is_some());
-        if let Some(typo) = typo {
+        if let Some(typo) = self.typo_of(key) {
             let span = self
                 .table
                 .iter()
-                .find(|(k, _)| k.get_ref().as_ref() as &str == *typo)
+                .find(|(k, _)| k.get_ref().as_ref() as &str == typo)
                 .map_or(self.span.clone(), |(k, _)| k.span());
             r.error(
                 span,

@@ -119,8 +119,8 @@ pub(crate) fn read_inertial(
     let com = t.vec3("com", Dimension::Length, r);
     let inertia = t.inertia("inertia", r);
     let Some(mass) = mass else {
-        if t.has("mass") {
-            // `mass` is there but unreadable; that error says enough.
+        if t.has("mass") || t.misspelt_key("mass") {
+            // `mass` is there but unreadable, or misspelt; that error says enough.
             return None;
         }
         if let Some(com) = &com {
@@ -283,11 +283,12 @@ fn read_load(t: &mut TableReader<'_, '_>, r: &mut Reporter) -> Option<LoadDesc> 
     };
     let force = t.vec3("force", Dimension::Force, r);
     let point = t.vec3("point", Dimension::Length, r);
-    if !has_mass && force.is_none() {
+    let misspelt = t.misspelt_key("mass") || t.misspelt_key("force");
+    if !has_mass && force.is_none() && !misspelt {
         r.error(t.span.clone(), "a [[load]] needs `mass` (a payload) or `force`")
             .with_hint("for a payload: mass, com, inertia; for a constant force: force = [fx, fy, fz] in N, point = [x, y, z] in the link frame");
     }
-    if let (Some(point), None) = (&point, &force) {
+    if let (Some(point), None, false) = (&point, &force, t.misspelt_key("force")) {
         r.error(point.span.clone(), "`point` given without `force`");
     }
     let force = force.map(|force| ForceDesc {
