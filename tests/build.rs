@@ -235,7 +235,7 @@ const RUNTIME_FUNCTIONS: &[&str] = &[
 ];
 
 /// Every bundled robot with run-time parameters, f64 and f32, as `runtime_<name>`, and with
-/// constant ones, f64, as `constant_<name>` (`runtime.rs`), and `runtime_checks.rs`: a block
+/// constant ones, f64 and f32, as `constant_<name>` (`runtime.rs`), and `runtime_checks.rs`: a block
 /// of one `check!(runtime, constant, file)` per robot.
 fn runtime(out: &Path, bundled: &[PathBuf]) -> Result<(), dyngen::build::BuildError> {
     let (mut code, mut checks) = (String::new(), String::new());
@@ -250,7 +250,7 @@ fn runtime(out: &Path, bundled: &[PathBuf]) -> Result<(), dyngen::build::BuildEr
         }
         .runtime_parameters();
         let constant = Options {
-            scalar: ScalarType::F64,
+            scalar: ScalarType::Both,
             module: Some(format!("constant_{name}")),
             functions: Functions::Only(
                 (RUNTIME_FUNCTIONS.iter())

@@ -923,10 +923,10 @@ pub mod scara_rrp {
         /// Operations: 3 mul, 2 add, 0 neg, 0 div, 1 trig, 0 sqrt.
         pub fn mass_matrix(q: &[f32; DOF]) -> [[f32; DOF]; DOF] {
             let c1 = super::math::cosf(q[1]);
-            let x1 = 3.11 * c1;
+            let x1 = 3.1100001 * c1;
             let x2 = 0.8 * x1 + 9.61425;
             let x3 = 1.91025 + 0.4 * x1;
-            [[x2, x3, 0.0], [x3, 7.35525, 0.0], [0.0, 0.0, 1.15]]
+            [[x2, x3, 0.0], [x3, 7.3552504, 0.0], [0.0, 0.0, 1.15]]
         }
         /// The Christoffel-consistent Coriolis matrix C(q, qd), so that dM/dt = C + C^T (Echeandia-Wensing recursion).
         ///
@@ -941,11 +941,11 @@ pub mod scara_rrp {
             let x6 = 11.0 * x3 + 2.65 * x4 + 1.15 * (x3 + 0.4 * x4);
             let x7 = 12.15 * x3;
             let x8 = 12.15 * x2;
-            let x9 = 3.11 * x4;
+            let x9 = 3.1100001 * x4;
             let x10 = 0.4 * (s1 * (0.5 * (x7 - x9 - x6)) + c1 * (0.5 * (x5 - x8)));
-            let x11 = 3.11 * x2
+            let x11 = 3.1100001 * x2
                 + 0.4 * (s1 * (0.5 * (x6 - (x7 + x9))) + c1 * (0.5 * (x8 - x5)));
-            let x12 = -0.4 * (s1 * (3.11 * qd[1]));
+            let x12 = -0.4 * (s1 * (3.1100001 * qd[1]));
             [[x12, x10, 0.0], [x11, 0.0, 0.0], [0.0, 0.0, 0.0]]
         }
         /// C(q, qd) qd, the velocity-product torques (Newton-Euler with qdd = 0 and no gravity).
@@ -1025,7 +1025,7 @@ pub mod scara_rrp {
             tau: &[f32; DOF],
         ) -> [f32; DOF] {
             let (s1, c1) = super::math::sincosf(q[1]);
-            let x1 = 3.11 * c1;
+            let x1 = 3.1100001 * c1;
             let x2 = 1.91025 + 0.4 * x1;
             let x3 = 0.4 * qd[0];
             let x4 = s1 * x3;
@@ -1049,11 +1049,11 @@ pub mod scara_rrp {
             let x18 = sign(qd[1]);
             let x19 = sign(qd[2]);
             let x20 = tau[1] - x15 - (1.5 * qd[1] + 2.0 * x18);
-            let x21 = 0.13595732 * x2;
+            let x21 = 0.1359573 * x2;
             let x22 = 1.0 / (0.8 * x1 + 9.61425 - x2 * x21)
                 * (tau[0] - x16 - (2.0 * qd[0] + 3.0 * x17) - x20 * x21);
-            let x23 = 0.8695652 * (tau[2] - 11.2815 - (60.0 * qd[2] + 10.0 * x19));
-            let x24 = 0.13595732 * x20 - x21 * x22;
+            let x23 = 0.86956525 * (tau[2] - 11.2815 - (60.0 * qd[2] + 10.0 * x19));
+            let x24 = 0.1359573 * x20 - x21 * x22;
             [x22, x24, x23]
         }
         /// Kinetic energy 1/2 qd^T M(q) qd, rotors included.
@@ -1126,10 +1126,10 @@ pub mod scara_rrp {
             let x29 = x13 + x18;
             let x30 = 12.15 * x3;
             let x31 = 12.15 * x2;
-            let x32 = 3.11 * x4;
-            let x33 = 3.11 * x2
+            let x32 = 3.1100001 * x4;
+            let x33 = 3.1100001 * x2
                 + 0.4 * (s1 * (0.5 * (x29 - (x30 + x32))) + c1 * (0.5 * (x31 - x28)));
-            let x34 = 2.0 - 0.8 * (s1 * (3.11 * qd[1]));
+            let x34 = 2.0 - 0.8 * (s1 * (3.1100001 * qd[1]));
             let x35 = 0.8 * (s1 * (0.5 * (x30 - x32 - x29)) + c1 * (0.5 * (x28 - x31)));
             let x36 = 2.0 * x33;
             (
@@ -1146,7 +1146,7 @@ pub mod scara_rrp {
             tau: &[f32; DOF],
         ) -> ([[f32; DOF]; DOF], [[f32; DOF]; DOF], [[f32; DOF]; DOF]) {
             let (s1, c1) = super::math::sincosf(q[1]);
-            let x1 = 3.11 * c1;
+            let x1 = 3.1100001 * c1;
             let x2 = 1.91025 + 0.4 * x1;
             let x3 = 0.4 * qd[0];
             let x4 = s1 * x3;
@@ -1174,17 +1174,17 @@ pub mod scara_rrp {
             let x22 = sign(qd[0]);
             let x23 = sign(qd[1]);
             let x24 = tau[1] - x20 - (1.5 * qd[1] + 2.0 * x23);
-            let x25 = 0.13595732 * x2;
+            let x25 = 0.1359573 * x2;
             let x26 = 1.0 / (0.8 * x1 + 9.61425 - x2 * x25);
             let x27 = x26 * (tau[0] - x21 - (2.0 * qd[0] + 3.0 * x22) - x24 * x25);
             let x28 = x25 * x26;
             let x29 = -x28;
-            let x30 = 0.13595732 + x25 * x28;
+            let x30 = 0.1359573 + x25 * x28;
             let x31 = x4 * x9;
             let x32 = 1.15 * x5;
             let x33 = x4 * x15;
             let x34 = 0.4 * x27;
-            let x35 = x27 + (0.13595732 * x24 - x25 * x27);
+            let x35 = x27 + (0.1359573 * x24 - x25 * x27);
             let x36 = x7 + s1 * x34;
             let x37 = c1 * x34 - x8;
             let x38 = 11.0 * x36;
@@ -1203,10 +1203,10 @@ pub mod scara_rrp {
             let x47 = x11 + x16;
             let x48 = 12.15 * x5;
             let x49 = 12.15 * x4;
-            let x50 = 3.11 * x6;
-            let x51 = 3.11 * x4
+            let x50 = 3.1100001 * x6;
+            let x51 = 3.1100001 * x4
                 + 0.4 * (s1 * (0.5 * (x47 - (x48 + x50))) + c1 * (0.5 * (x49 - x46)));
-            let x52 = 2.0 - 0.8 * (s1 * (3.11 * qd[1]));
+            let x52 = 2.0 - 0.8 * (s1 * (3.1100001 * qd[1]));
             let x53 = 0.8 * (s1 * (0.5 * (x48 - x50 - x47)) + c1 * (0.5 * (x46 - x49)));
             let x54 = 2.0 * x51;
             let x55 = x28 * x42 - x26 * x45;
@@ -1217,8 +1217,8 @@ pub mod scara_rrp {
             let x60 = x28 * x53 - 1.5 * x30;
             (
                 [[0.0, x55, 0.0], [0.0, x56, 0.0], [0.0, 0.0, 0.0]],
-                [[x57, x58, 0.0], [x59, x60, 0.0], [0.0, 0.0, -52.173912]],
-                [[x26, x29, 0.0], [x29, x30, 0.0], [0.0, 0.0, 0.8695652]],
+                [[x57, x58, 0.0], [x59, x60, 0.0], [0.0, 0.0, -52.173916]],
+                [[x26, x29, 0.0], [x29, x30, 0.0], [0.0, 0.0, 0.86956525]],
             )
         }
         /// The joint-torque regressor Y(q, qd, qdd): `inverse_dynamics(q, qd, qdd) = Y * PARAMS`, one column per standard parameter of `PARAM_NAMES`.

@@ -571,7 +571,7 @@ pub mod scara_simple {
         pub fn mass_matrix(q: &[f32; DOF]) -> [[f32; DOF]; DOF] {
             let c1 = super::math::cosf(q[1]);
             let x1 = 2.73375 * c1;
-            let x2 = 0.8 * x1 + 8.719093;
+            let x2 = 0.8 * x1 + 8.719094;
             let x3 = 1.0150938 + 0.4 * x1;
             [[x2, x3], [x3, 6.460094]]
         }
@@ -665,7 +665,7 @@ pub mod scara_simple {
                         + c1 * (x6 * x8 - 12.15 * x7));
             let x12 = tau[1] - x10;
             let x13 = 0.15479651 * x2;
-            let x14 = 1.0 / (0.8 * x1 + 8.719093 - x2 * x13)
+            let x14 = 1.0 / (0.8 * x1 + 8.719094 - x2 * x13)
                 * (tau[0] - x11 - x12 * x13);
             let x15 = 0.15479651 * x12 - x13 * x14;
             [x14, x15]
@@ -752,7 +752,7 @@ pub mod scara_simple {
                 - (x15 + 0.4 * (s1 * (12.15 * x7 - x13) + c1 * (x14 - 12.15 * x8)));
             let x17 = tau[1] - x15;
             let x18 = 0.15479651 * x2;
-            let x19 = 1.0 / (0.8 * x1 + 8.719093 - x2 * x18);
+            let x19 = 1.0 / (0.8 * x1 + 8.719094 - x2 * x18);
             let x20 = x19 * (x16 - x17 * x18);
             let x21 = x18 * x19;
             let x22 = -x21;

@@ -3,8 +3,10 @@
 //! the tests read them off the IR; with `PARAMS`, and with other parameters (each body's
 //! mass, first moment and inertia scaled together, friction and rotors changed), every
 //! function agrees with the reference interpreter on the robot those parameters describe;
-//! `base_inverse_dynamics(BASE_PARAMS, ..)` is `inverse_dynamics(PARAMS, ..)`; and in f64,
-//! with `PARAMS`, every function gives the same bits as the module with constant parameters.
+//! `base_inverse_dynamics(BASE_PARAMS, ..)` is `inverse_dynamics(PARAMS, ..)`; and with
+//! `PARAMS`, every function gives the same bits as the module with constant parameters, in
+//! f64 and in f32 (but the sign of an exact zero: `0 * x` is `-0` for a negative `x`, which
+//! the constant form folds to `0`; it happens, e.g. in arm5_dh's gravity).
 
 #[allow(dead_code)]
 mod compiled {
@@ -154,6 +156,38 @@ macro_rules! check {
                     "potential_energy",
                     vec![g::potential_energy(&p, &qa)],
                     vec![c::potential_energy(&qa)],
+                );
+                let ps = g::f32::PARAMS;
+                let (qs, qds, qdds, taus) = (narrow(&q), narrow(&qd), narrow(&qdd), narrow(&tau));
+                bits(
+                    "f32 mass_matrix",
+                    flat(&g::f32::mass_matrix(&ps, &qs)),
+                    flat(&c::f32::mass_matrix(&qs)),
+                );
+                bits(
+                    "f32 gravity",
+                    wide(&g::f32::gravity(&ps, &qs)),
+                    wide(&c::f32::gravity(&qs)),
+                );
+                bits(
+                    "f32 inverse_dynamics",
+                    wide(&g::f32::inverse_dynamics(&ps, &qs, &qds, &qdds)),
+                    wide(&c::f32::inverse_dynamics(&qs, &qds, &qdds)),
+                );
+                bits(
+                    "f32 forward_dynamics",
+                    wide(&g::f32::forward_dynamics(&ps, &qs, &qds, &taus)),
+                    wide(&c::f32::forward_dynamics(&qs, &qds, &taus)),
+                );
+                bits(
+                    "f32 kinetic_energy",
+                    vec![f64::from(g::f32::kinetic_energy(&ps, &qs, &qds))],
+                    vec![f64::from(c::f32::kinetic_energy(&qs, &qds))],
+                );
+                bits(
+                    "f32 potential_energy",
+                    vec![f64::from(g::f32::potential_energy(&ps, &qs))],
+                    vec![f64::from(c::f32::potential_energy(&qs))],
                 );
                 let base = g::base_inverse_dynamics(&g::BASE_PARAMS, &qa, &qda, &qdda);
                 assert_close(

@@ -83,9 +83,10 @@ impl Functions {
 /// Where a robot's inertial and drive parameters live in the generated code.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
 pub enum Parameters {
-    /// Baked in as constants (the fastest code). In f64 the functions give the same bits as
-    /// the [`Parameters::Runtime`] ones called with `PARAMS` (but the sign of an exact zero):
-    /// they are those functions with the parameters folded in exactly.
+    /// Baked in as constants (the fastest code). The functions give the same bits as the
+    /// [`Parameters::Runtime`] ones called with `PARAMS`, in f64 and in f32 (but the sign of
+    /// an exact zero, `0 * x` being `-0` for a negative `x`): they are those functions with
+    /// the parameters folded in exactly, in each precision's arithmetic.
     #[default]
     Constant,
     /// A first argument `params: &[T; NPARAMS]` of every function that depends on them

@@ -433,7 +433,7 @@ fn items(
         let (mut needs, mut trig) = (emit::BatchHelpers::default(), false);
         for f in traced
             .iter()
-            .filter_map(|t| emit::batch_function(t, float, math, depth))
+            .filter_map(|t| emit::batch_function(computed_in(t, float), float, math, depth))
         {
             items.push(f.tokens);
             needs |= f.batch;
@@ -447,12 +447,20 @@ fn items(
     }
     let mut helpers = emit::Helpers::default();
     for t in traced {
-        let f = emit::function(t, float, math, depth);
+        let f = emit::function(computed_in(t, float), float, math, depth);
         items.push(f.tokens);
         counts.push((t.name, f.counts));
         helpers |= f.helpers;
     }
     (items, helper_functions(helpers, float), counts)
+}
+
+/// The graph whose code computes `t` in `float`: its f32 form where it has one.
+fn computed_in(t: &Traced, float: Float) -> &Traced {
+    match (float, &t.single) {
+        (Float::F32, Some(single)) => single,
+        _ => t,
+    }
 }
 
 /// The module-private functions the emitted ones call.

@@ -220,6 +220,9 @@ pub struct Traced {
     pub parts: Vec<usize>,
     /// Checks made before returning; a function with guards returns `Result<_, PoseError>`.
     pub guards: Vec<Guard>,
+    /// The function as f32 code computes it, where that is another graph: constant
+    /// parameters folded in single precision ([`Traced::with_parameters`]).
+    pub single: Option<Box<Traced>>,
 }
 
 impl Traced {
@@ -324,22 +327,34 @@ fn trace_args(
             _ => Vec::new(),
         },
         guards,
+        single: None,
     }
 }
 
 impl Traced {
     /// The function with its run-time parameters (its first argument, `params`) fixed to
     /// `values`, folded exactly ([`Graph::specialised`]): the same bits as the run-time
-    /// function called with `values`, in the code of a function without them.
+    /// function called with `values`, in the code of a function without them; its f32 form
+    /// ([`Traced::single`]) folded in single precision, the same bits as the f32 run-time
+    /// function called with `values` rounded to f32.
     pub fn with_parameters(self, values: &[f64]) -> Traced {
+        let single = self.clone().fixed(values, true);
+        Traced {
+            single: Some(Box::new(single)),
+            ..self.fixed(values, false)
+        }
+    }
+
+    fn fixed(self, values: &[f64], single: bool) -> Traced {
         debug_assert_eq!(self.args.first().map(|a| a.slot), Some(Slot::P));
         let roots: Vec<Id> = (self.outputs.iter().copied())
             .chain(self.guards.iter().map(|g| g.value))
             .collect();
-        let (graph, roots) = self.graph.specialised(&roots, |i| match Slot::of(i) {
+        let by = |i| match Slot::of(i) {
             (Slot::P, k) => Some(values[k]),
             _ => None,
-        });
+        };
+        let (graph, roots) = self.graph.specialised(&roots, by, single);
         let (outputs, guards) = roots.split_at(self.outputs.len());
         Traced {
             args: self.args[1..].to_vec(),

@@ -10,9 +10,9 @@
 //! The regrouping rewrites treat a node of constants and parameters `P(k)` alone ("fixed")
 //! as they treat a constant. Functions with constant parameters are traced with the
 //! parameters as inputs, then [`Graph::specialised`] to their values with exact folding
-//! only; so the run-time-parameter function called with the description's parameters gives
-//! the same bits as the constant one, and the constant one still folds what regrouping by
-//! the parameters allows.
+//! only (in f32 arithmetic for f32 code); so the run-time-parameter function called with the
+//! description's parameters gives the same bits as the constant one, and the constant one
+//! still folds what regrouping by the parameters allows.
 
 use std::collections::HashMap;
 
@@ -80,6 +80,10 @@ pub struct Graph {
     /// (`c1 x + c2 x`, constants gathered across sums, `c1 (c2 x)`), and no sine, cosine
     /// or angle of a constant, which the code computes with its own functions.
     exact: bool,
+    /// Every constant rounded to f32 (with `exact`): folds then compute what f32 code does,
+    /// since f64 arithmetic on f32 values rounded once to f32 is f32 arithmetic for `+ - * /`
+    /// and the square root.
+    single: bool,
 }
 
 impl Graph {
@@ -128,6 +132,11 @@ impl Graph {
     }
 
     pub fn lit(&mut self, value: f64) -> Id {
+        let value = if self.single {
+            f64::from(value as f32)
+        } else {
+            value
+        };
         let value = if value == 0.0 { 0.0 } else { value };
         self.intern(Op::Const(value.to_bits()))
     }
@@ -481,15 +490,18 @@ impl Graph {
     /// A new graph of `roots` with some inputs fixed to values (`value(input)`; `None` keeps
     /// the input), folded only where folding is exact ([`Graph::exact`]), so that every node
     /// computes the bits its original computes with those inputs (up to the sign of an exact
-    /// zero, for finite inputs). Returns the graph and the new id of each root.
+    /// zero, for finite inputs). With `single`, every constant and fold is rounded to f32:
+    /// the bits f32 code computes. Returns the graph and the new id of each root.
     pub fn specialised(
         &self,
         roots: &[Id],
         value: impl Fn(Input) -> Option<f64>,
+        single: bool,
     ) -> (Graph, Vec<Id>) {
         let needed = self.live(roots);
         let mut g = Graph {
             exact: true,
+            single,
             ..Graph::default()
         };
         let mut new: Vec<Id> = vec![0; self.nodes.len()];
@@ -517,6 +529,7 @@ impl Graph {
             };
         }
         g.exact = false;
+        g.single = false;
         let roots = roots.iter().map(|&r| new[r as usize]).collect();
         (g, roots)
     }
