@@ -230,66 +230,31 @@ pub fn symmetric_eigen(m: Mat3) -> (Vec3, Mat3) {
 /// other two), its eigenvectors kept. Those moments are the non-negative combinations of
 /// `(0, 1, 1)`, `(1, 0, 1)` and `(1, 1, 0)` (a thin plate about each axis), so the projection
 /// is a least-squares fit with non-negative weights on those three, found by trying each set
-/// of them.
+/// of them. For a set of `n` rays the normal matrix is `I + J` (each ray's square is 2, any
+/// two meet in 1), whose inverse is `I - J / (n + 1)`.
 pub fn nearest_physical(m: Mat3) -> Mat3 {
     let (e, v) = symmetric_eigen(m);
     let rays = [[0.0, 1.0, 1.0], [1.0, 0.0, 1.0], [1.0, 1.0, 0.0]];
     let mut best = ([0.0; 3], dot(e, e));
     for set in 1..8usize {
-        let used: Vec<usize> = (0..3).filter(|k| set & (1 << k) != 0).collect();
-        // Normal equations G^T G w = G^T e on the rays used (ray . ray = 2, ray . other = 1).
-        let n = used.len();
-        let mut g = [[0.0; 4]; 3];
-        for (i, &a) in used.iter().enumerate() {
-            for (k, &b) in used.iter().enumerate() {
-                g[i][k] = if a == b { 2.0 } else { 1.0 };
-            }
-            g[i][3] = dot(rays[a], e);
-        }
-        let Some(w) = solve(&mut g, n) else {
-            continue;
-        };
-        if w[..n].iter().any(|&x| x < 0.0) {
+        let used: Vec<Vec3> = (0..3)
+            .filter(|k| set & (1 << k) != 0)
+            .map(|k| rays[k])
+            .collect();
+        let h: Vec<f64> = used.iter().map(|&ray| dot(ray, e)).collect();
+        let mean = h.iter().sum::<f64>() / (used.len() + 1) as f64;
+        let w: Vec<f64> = h.iter().map(|x| x - mean).collect();
+        if w.iter().any(|&x| x < 0.0) {
             continue;
         }
-        let mut fit = [0.0; 3];
-        for (i, &a) in used.iter().enumerate() {
-            fit = add(fit, scale(rays[a], w[i]));
-        }
+        let fit = (used.iter().zip(&w)).fold([0.0; 3], |f, (&ray, &x)| add(f, scale(ray, x)));
         let miss = sub(fit, e);
         if dot(miss, miss) < best.1 {
             best = (fit, dot(miss, miss));
         }
     }
-    let d = best.0;
-    let scaled = [0, 1, 2].map(|row| [0, 1, 2].map(|k| v[row][k] * d[k]));
-    mat_mul(scaled, transpose(v))
-}
-
-/// Solves the `n` x `n` system in the first `n` columns of `g` (right-hand side in column 3) by
-/// Gaussian elimination; `None` when singular.
-fn solve(g: &mut [[f64; 4]; 3], n: usize) -> Option<[f64; 3]> {
-    for c in 0..n {
-        let p = (c..n).max_by(|&a, &b| g[a][c].abs().total_cmp(&g[b][c].abs()))?;
-        if g[p][c].abs() < 1e-12 {
-            return None;
-        }
-        g.swap(c, p);
-        let pivot = g[c];
-        for (row, r) in g.iter_mut().enumerate().take(n) {
-            if row != c {
-                let f = r[c] / pivot[c];
-                for (x, p) in r.iter_mut().zip(pivot).skip(c) {
-                    *x -= f * p;
-                }
-            }
-        }
-    }
-    let mut w = [0.0; 3];
-    for (c, x) in w.iter_mut().enumerate().take(n) {
-        *x = g[c][3] / g[c][c];
-    }
-    Some(w)
+    let [a, b, c] = best.0;
+    rotate_tensor(v, [[a, 0.0, 0.0], [0.0, b, 0.0], [0.0, 0.0, c]])
 }
 
 #[cfg(test)]
@@ -313,10 +278,7 @@ mod tests {
             [[1.0, 0.2, 0.0], [0.2, 2.0, 0.1], [0.0, 0.1, 5.0]],
         );
         let (e, v) = symmetric_eigen(m);
-        let back = mat_mul(
-            [0, 1, 2].map(|r| [0, 1, 2].map(|k| v[r][k] * e[k])),
-            transpose(v),
-        );
+        let back = rotate_tensor(v, [[e[0], 0.0, 0.0], [0.0, e[1], 0.0], [0.0, 0.0, e[2]]]);
         for (a, b) in back.iter().flatten().zip(m.iter().flatten()) {
             assert!((a - b).abs() < 1e-12, "{back:?} against {m:?}");
         }

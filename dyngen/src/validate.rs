@@ -298,8 +298,7 @@ fn settle_flaws(
         let Some(frame) = robot.frames.iter().find(|f| f.link == **name) else {
             continue;
         };
-        let body = frame.joint;
-        if body.is_none() {
+        let Some(body) = frame.joint else {
             r.warning(
                 flaw.span,
                 format!(
@@ -309,13 +308,12 @@ fn settle_flaws(
             )
             .with_hint("correct the tensor before giving the robot a floating base");
             continue;
-        }
-        let others: Vec<&str> = (robot.frames.iter())
-            .filter(|f| f.joint == body && f.link != **name)
-            .map(|f| f.link.as_str())
-            .collect();
-        let merged = body.map(|b| robot.joints[b].body.inertia);
-        if merged.is_some_and(|m| unphysical(&m, "").is_none()) {
+        };
+        if unphysical(&robot.joints[body].body.inertia, "", &flaw.span).is_none() {
+            let others: Vec<&str> = (robot.frames.iter())
+                .filter(|f| f.joint == Some(body) && f.link != **name)
+                .map(|f| f.link.as_str())
+                .collect();
             let with = match others.as_slice() {
                 [] => "its payload".to_owned(),
                 links => format!("link {} (fixed joints)", quoted_list(links)),
@@ -329,8 +327,7 @@ fn settle_flaws(
             );
             continue;
         }
-        let before = info.inertia.inertia;
-        let after = geom::nearest_physical(before);
+        let after = geom::nearest_physical(info.inertia.inertia);
         let moments = fmt_moments(&geom::symmetric_eigenvalues(after));
         if flaw.amount <= ROUND_OFF * scale {
             r.warning(
@@ -531,12 +528,7 @@ fn read_inertial(
             return None;
         }
     }
-    let flaw = unphysical(m, what).map(|(message, hint, amount)| Flaw {
-        span: i.inertia.span.clone(),
-        message,
-        hint,
-        amount,
-    });
+    let flaw = unphysical(m, what, &i.inertia.span);
     let r_inertia = geom::rpy(rpy);
     let inertia = Inertia {
         mass,
@@ -546,15 +538,21 @@ fn read_inertial(
     Some((inertia, flaw))
 }
 
-/// Why no rigid body has the tensor `m` (about its centre of mass), if none has: the message,
-/// a hint, and how far its principal moments are from physical (kg m^2).
-fn unphysical(m: &Mat3, what: &str) -> Option<(String, &'static str, f64)> {
+/// Why no rigid body has the tensor `m` (about its centre of mass, written at `span`), if
+/// none has.
+fn unphysical(m: &Mat3, what: &str, span: &Span) -> Option<Flaw> {
+    let flaw = |message, hint, amount| Flaw {
+        span: span.clone(),
+        message,
+        hint,
+        amount,
+    };
     let e = geom::symmetric_eigenvalues(*m);
     let size = e[0].abs() + e[1].abs() + e[2].abs();
     // A negative moment is refused unless it is the eigenvalue solver's own round-off: a
     // relative allowance would let 1e9-sized moments hide a negative one of -1.9.
     if e[0] < -64.0 * f64::EPSILON * size {
-        return Some((
+        return Some(flaw(
             format!(
                 "inertia tensor of {what} is not positive semi-definite: its principal moments (eigenvalues) are {} kg m^2",
                 fmt_moments(&e)
@@ -565,7 +563,7 @@ fn unphysical(m: &Mat3, what: &str) -> Option<(String, &'static str, f64)> {
     }
     // Printed tensors of rods and discs sit on the triangle's edge: allow the digits' error.
     if e[0] + e[1] < e[2] - 1e-9 * size {
-        return Some((
+        return Some(flaw(
             format!(
                 "inertia tensor of {what} breaks the triangle inequality: principal moments {} kg m^2, and {} + {} = {} < {}",
                 fmt_moments(&e),

@@ -338,43 +338,54 @@ impl Traced {
     /// ([`Traced::single`]) folded in single precision, the same bits as the f32 run-time
     /// function called with `values` rounded to f32.
     pub fn with_parameters(self, values: &[f64]) -> Traced {
-        let single = self.clone().fixed(values, true);
+        let single = self.fixed(values, true);
         Traced {
             single: Some(Box::new(single)),
             ..self.fixed(values, false)
         }
     }
 
-    fn fixed(self, values: &[f64], single: bool) -> Traced {
+    /// This function specialised to `values` of its first argument, in f32 with `single`.
+    fn fixed(&self, values: &[f64], single: bool) -> Traced {
         debug_assert_eq!(self.args.first().map(|a| a.slot), Some(Slot::P));
-        let roots: Vec<Id> = (self.outputs.iter().copied())
-            .chain(self.guards.iter().map(|g| g.value))
-            .collect();
         let by = |i| match Slot::of(i) {
             (Slot::P, k) => Some(values[k]),
             _ => None,
         };
-        let (graph, roots) = self.graph.specialised(&roots, by, single);
+        let (graph, roots) = self
+            .graph
+            .specialised(&self.roots(&self.outputs), by, single);
         let (outputs, guards) = roots.split_at(self.outputs.len());
         Traced {
+            name: self.name,
+            doc: self.doc,
             args: self.args[1..].to_vec(),
+            shape: self.shape,
+            select: self.select,
+            cases: self.cases.clone(),
+            graph,
             outputs: outputs.to_vec(),
+            columns: self.columns,
+            parts: self.parts.clone(),
             guards: (self.guards.iter().zip(guards))
                 .map(|(g, &value)| Guard { value, ..g.clone() })
                 .collect(),
-            graph,
-            ..self
+            single: None,
         }
     }
 }
 
 impl Traced {
+    /// `outputs` (some or all of the function's), then every guard's value.
+    fn roots(&self, outputs: &[Id]) -> Vec<Id> {
+        (outputs.iter().copied())
+            .chain(self.guards.iter().map(|g| g.value))
+            .collect()
+    }
+
     /// The nodes that `outputs` (some or all of the function's) or a guard depend on.
     pub fn live(&self, outputs: &[Id]) -> Vec<bool> {
-        let roots: Vec<Id> = (outputs.iter().copied())
-            .chain(self.guards.iter().map(|g| g.value))
-            .collect();
-        self.graph.live(&roots)
+        self.graph.live(&self.roots(outputs))
     }
 
     /// The outputs of case `case` (all outputs of a function without cases).

@@ -54,6 +54,23 @@ pub enum Op {
 }
 
 impl Op {
+    /// The same operation on other operands, `f` of each.
+    pub fn with_children(self, f: impl Fn(Id) -> Id) -> Op {
+        match self {
+            Op::Const(_) | Op::Input(_) => self,
+            Op::Add(a, b) => Op::Add(f(a), f(b)),
+            Op::Sub(a, b) => Op::Sub(f(a), f(b)),
+            Op::Mul(a, b) => Op::Mul(f(a), f(b)),
+            Op::Div(a, b) => Op::Div(f(a), f(b)),
+            Op::Atan2(a, b) => Op::Atan2(f(a), f(b)),
+            Op::Neg(a) => Op::Neg(f(a)),
+            Op::Sin(a) => Op::Sin(f(a)),
+            Op::Cos(a) => Op::Cos(f(a)),
+            Op::Sqrt(a) => Op::Sqrt(f(a)),
+            Op::Sign(a) => Op::Sign(f(a)),
+        }
+    }
+
     /// The operands of this node.
     pub fn children(&self) -> impl Iterator<Item = Id> {
         let (a, b) = match *self {
@@ -468,23 +485,30 @@ impl Graph {
             if !needed[id] {
                 continue;
             }
-            let n = |c: Id| new[c as usize];
             new[id] = match self.nodes[id] {
-                Op::Const(_) => id as Id,
                 Op::Input(i) => by(i).unwrap_or(id as Id),
-                Op::Add(a, b) => self.add(n(a), n(b)),
-                Op::Sub(a, b) => self.sub(n(a), n(b)),
-                Op::Mul(a, b) => self.mul(n(a), n(b)),
-                Op::Div(a, b) => self.div(n(a), n(b)),
-                Op::Neg(a) => self.neg(n(a)),
-                Op::Sin(a) => self.sin(n(a)),
-                Op::Cos(a) => self.cos(n(a)),
-                Op::Sqrt(a) => self.sqrt(n(a)),
-                Op::Sign(a) => self.sign(n(a)),
-                Op::Atan2(y, x) => self.atan2(n(y), n(x)),
+                op => self.build(op.with_children(|c| new[c as usize])),
             };
         }
         outputs.iter().map(|&o| new[o as usize]).collect()
+    }
+
+    /// `op` (its children nodes of this graph) through the folding constructors.
+    fn build(&mut self, op: Op) -> Id {
+        match op {
+            Op::Const(bits) => self.lit(f64::from_bits(bits)),
+            Op::Input(i) => self.input(i),
+            Op::Add(a, b) => self.add(a, b),
+            Op::Sub(a, b) => self.sub(a, b),
+            Op::Mul(a, b) => self.mul(a, b),
+            Op::Div(a, b) => self.div(a, b),
+            Op::Neg(a) => self.neg(a),
+            Op::Sin(a) => self.sin(a),
+            Op::Cos(a) => self.cos(a),
+            Op::Sqrt(a) => self.sqrt(a),
+            Op::Sign(a) => self.sign(a),
+            Op::Atan2(y, x) => self.atan2(y, x),
+        }
     }
 
     /// A new graph of `roots` with some inputs fixed to values (`value(input)`; `None` keeps
@@ -509,23 +533,13 @@ impl Graph {
             if !needed[id] {
                 continue;
             }
-            let n = |c: Id| new[c as usize];
-            new[id] = match *op {
-                Op::Const(bits) => g.lit(f64::from_bits(bits)),
-                Op::Input(i) => match value(i) {
-                    Some(v) => g.lit(v),
-                    None => g.input(i),
-                },
-                Op::Add(a, b) => g.add(n(a), n(b)),
-                Op::Sub(a, b) => g.sub(n(a), n(b)),
-                Op::Mul(a, b) => g.mul(n(a), n(b)),
-                Op::Div(a, b) => g.div(n(a), n(b)),
-                Op::Neg(a) => g.neg(n(a)),
-                Op::Sin(a) => g.sin(n(a)),
-                Op::Cos(a) => g.cos(n(a)),
-                Op::Sqrt(a) => g.sqrt(n(a)),
-                Op::Sign(a) => g.sign(n(a)),
-                Op::Atan2(y, x) => g.atan2(n(y), n(x)),
+            let fixed = match *op {
+                Op::Input(i) => value(i),
+                _ => None,
+            };
+            new[id] = match fixed {
+                Some(v) => g.lit(v),
+                None => g.build(op.with_children(|c| new[c as usize])),
             };
         }
         g.exact = false;
