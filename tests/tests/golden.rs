@@ -5,6 +5,7 @@
 //! compiled here and checked against the reference interpreter.
 
 use dyngen::generate::{Functions, Options, ScalarType};
+use quote::ToTokens;
 use std::path::Path;
 
 /// Compiled to prove the golden files build; only some of their functions are called.
@@ -164,4 +165,86 @@ fn generating_twice_gives_identical_bytes() {
     let again = dyngen::load_path(&path).unwrap();
     let b = dyngen::generate::generate(&again.system, &options).unwrap();
     assert_eq!(a.code, b.code);
+}
+
+/// The operators of a token stream (binary and unary `+ - * /`): about one per operation.
+fn operators(tokens: proc_macro2::TokenStream) -> usize {
+    tokens
+        .into_iter()
+        .map(|t| match t {
+            proc_macro2::TokenTree::Group(g) => operators(g.stream()),
+            proc_macro2::TokenTree::Punct(p) => usize::from("+-*/".contains(p.as_char())),
+            _ => 0,
+        })
+        .sum()
+}
+
+#[test]
+fn a_long_chains_large_functions_are_emitted_as_bounded_pieces() {
+    let mut toml = String::from("[robot]\nname = \"chain\"\n[[link]]\nname = \"base\"\n");
+    let n = 16;
+    for i in 1..=n {
+        toml.push_str(&format!(
+            "[[link]]\nname = \"l{i}\"\nmass = 1.5\ncom = [0.02, 0.01, 0.1]\n\
+             inertia = {{ ixx = 0.03, iyy = 0.025, izz = 0.015, ixy = 0.001, ixz = -0.0007, iyz = 0.0005 }}\n\
+             [[joint]]\nname = \"j{i}\"\ntype = \"revolute\"\nparent = \"{}\"\nchild = \"l{i}\"\n\
+             origin = {{ xyz = [0.01, 0.02, 0.2], rpy = [0.1, 0, 0] }}\naxis = {}\n",
+            if i == 1 { "base".to_owned() } else { format!("l{}", i - 1) },
+            ["[0, 0, 1]", "[0, 1, 0]", "[1, 0, 0]"][i % 3],
+        ));
+    }
+    let loaded = dyngen::load_str(Path::new("chain.toml"), &toml).expect("chain loads");
+    let options = Options {
+        functions: Functions::Only(vec!["coriolis_matrix".into(), "gravity".into()]),
+        ..Options::default()
+    };
+    let generated = dyngen::generate::generate(&loaded.system, &options).expect("generates");
+    let file: syn::File = syn::parse_str(&generated.code).expect("the module parses");
+    let syn::Item::Mod(module) = &file.items[0] else {
+        panic!("one module")
+    };
+    let items = &module.content.as_ref().expect("inline module").1;
+    let functions: Vec<&syn::ItemFn> = items
+        .iter()
+        .filter_map(|item| match item {
+            syn::Item::Fn(f) => Some(f),
+            _ => None,
+        })
+        .collect();
+    let named = |prefix: &str| {
+        functions
+            .iter()
+            .filter(|f| f.sig.ident.to_string().starts_with(prefix))
+            .collect::<Vec<_>>()
+    };
+    let pieces = named("coriolis_matrix_part");
+    let whole = operators(named("coriolis_matrix")[0].block.to_token_stream());
+    let split: usize = pieces
+        .iter()
+        .map(|f| operators(f.block.to_token_stream()))
+        .sum();
+    assert!(pieces.len() >= 3, "{} pieces", pieces.len());
+    assert!(
+        whole < 50,
+        "the public function only calls its pieces: {whole} operators"
+    );
+    let limit = dyngen::generate::PIECE_OPS;
+    for piece in &pieces {
+        let ops = operators(piece.block.to_token_stream());
+        assert!(ops <= limit * 6 / 5, "{}: {ops} operators", piece.sig.ident);
+        let never = piece
+            .attrs
+            .iter()
+            .any(|a| a.to_token_stream().to_string() == "# [inline (never)]");
+        assert!(never, "{} is #[inline(never)]", piece.sig.ident);
+        assert!(
+            matches!(piece.vis, syn::Visibility::Inherited),
+            "pieces are private"
+        );
+    }
+    assert!(split > limit * pieces.len() / 2, "{split} operators in all");
+    assert!(
+        named("gravity_part").is_empty(),
+        "a small function stays whole"
+    );
 }

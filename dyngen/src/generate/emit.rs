@@ -8,6 +8,7 @@
 //! what the graph computes.
 
 use super::counts::Counts;
+use super::split::{self, Plan};
 use super::trace::{Arg, Guard, Select, Shape, Slot, Traced};
 use crate::sym::{Graph, Id, Input, Op};
 use proc_macro2::{Ident, Literal, Span, TokenStream};
@@ -66,6 +67,9 @@ struct Emitter<'a> {
     /// Batch code: inputs are lane `l` of lane arrays, and trig is the branch-free kernel
     /// when the caller checked the angles' range before the lane loop.
     lanes: Option<Lanes>,
+    guards: &'a [Guard],
+    /// The function returns one scalar, whose last operation can be the result expression.
+    scalar: bool,
 }
 
 /// How a batch function's lane loop computes sine and cosine.
@@ -108,13 +112,29 @@ struct Body {
     counts: Counts,
     helpers: Helpers,
     live: Vec<bool>,
+    /// The `#[inline(never)]` pieces the statements call (a large function's).
+    pieces: Vec<TokenStream>,
 }
 
 /// `traced` as a function `depth` modules deep in the generated file (1 in its module).
 pub fn function(traced: &Traced, float: Float, math: Math, depth: usize) -> EmittedFunction {
     let cases = traced.cases.len().max(1);
     let bodies: Vec<Body> = (0..cases)
-        .map(|k| body(traced, traced.outputs_of(k), float, math, depth, None))
+        .map(|k| {
+            let prefix = match traced.select {
+                None => traced.name.to_string(),
+                Some(_) => format!("{}_case{}", traced.name, k + 1),
+            };
+            body(
+                traced,
+                traced.outputs_of(k),
+                float,
+                math,
+                depth,
+                None,
+                &prefix,
+            )
+        })
         .collect();
     let float_ty = float_type(float);
     let mut unused = Vec::new();
@@ -166,6 +186,7 @@ pub fn function(traced: &Traced, float: Float, math: Math, depth: usize) -> Emit
     for b in &bodies {
         helpers |= b.helpers;
     }
+    let mut cases_own = Vec::new();
     let code = match traced.select {
         None => {
             let Body {
@@ -179,11 +200,43 @@ pub fn function(traced: &Traced, float: Float, math: Math, depth: usize) -> Emit
                 format_ident!("{}", select.ty),
             );
             params.push(quote!(#arg: #ty));
-            let arms = traced.cases.iter().zip(&bodies).map(|(variant, b)| {
-                let variant = format_ident!("{}", variant);
-                let (statements, result) = (&b.statements, &b.result);
-                quote!(#ty::#variant => { #(#statements)* #result })
-            });
+            // Many cases together are one long function too: then each is its own.
+            let total: usize = bodies.iter().map(|b| b.counts.flops()).sum();
+            let own = total > split::PIECE_OPS;
+            let arms: Vec<TokenStream> = traced
+                .cases
+                .iter()
+                .zip(&bodies)
+                .enumerate()
+                .map(|(k, (variant, b))| {
+                    let variant = format_ident!("{}", variant);
+                    let (statements, result) = (&b.statements, &b.result);
+                    if !own {
+                        return quote!(#ty::#variant => { #(#statements)* #result });
+                    }
+                    let name = format_ident!("{}_case{}", traced.name, k + 1);
+                    let used: Vec<&Arg> = traced
+                        .args
+                        .iter()
+                        .filter(|a| uses_arg(&traced.graph, &b.live, **a))
+                        .collect();
+                    let params = used.iter().map(|a| {
+                        let (name, len) = (format_ident!("{}", a.name), a.len.tokens());
+                        quote!(#name: &[#float_ty; #len])
+                    });
+                    let passed = used.iter().map(|a| format_ident!("{}", a.name));
+                    let doc = format!(" `{}` of `{ty}::{variant}`.", traced.name);
+                    cases_own.push(quote! {
+                        #[doc = #doc]
+                        #[inline(never)]
+                        fn #name(#(#params),*) -> #ret {
+                            #(#statements)*
+                            #result
+                        }
+                    });
+                    quote!(#ty::#variant => #name(#(#passed),*),)
+                })
+                .collect();
             quote!(match #arg { #(#arms)* })
         }
     };
@@ -196,6 +249,7 @@ pub fn function(traced: &Traced, float: Float, math: Math, depth: usize) -> Emit
         ),
     });
     let name = format_ident!("{}", traced.name);
+    let pieces = bodies.iter().flat_map(|b| &b.pieces);
     EmittedFunction {
         tokens: quote! {
             #(#[doc = #doc])*
@@ -203,6 +257,8 @@ pub fn function(traced: &Traced, float: Float, math: Math, depth: usize) -> Emit
                 #(#unused)*
                 #code
             }
+            #(#cases_own)*
+            #(#pieces)*
         },
         counts,
         helpers,
@@ -288,7 +344,15 @@ pub fn batch_function(
     } else {
         Lanes::Checked
     };
-    let b = body(traced, &traced.outputs, float, math, depth, Some(mode));
+    let b = body(
+        traced,
+        &traced.outputs,
+        float,
+        math,
+        depth,
+        Some(mode),
+        traced.name,
+    );
     // The fallback passes every argument on, so none is unused then.
     let checked = all_args && !angles.is_empty();
     let mut batch = BatchHelpers::default();
@@ -390,7 +454,8 @@ fn math_path(depth: usize) -> TokenStream {
     quote!(#(#supers)* math)
 }
 
-/// The statements and result of `outputs`, one case of `traced`, `depth` modules deep.
+/// The statements and result of `outputs`, one case of `traced`, `depth` modules deep;
+/// a large function's pieces are named `prefix_partK`.
 fn body(
     traced: &Traced,
     outputs: &[Id],
@@ -398,79 +463,102 @@ fn body(
     math: Math,
     depth: usize,
     lanes: Option<Lanes>,
+    prefix: &str,
 ) -> Body {
     let graph = &traced.graph;
     let live = traced.live(outputs);
-    let mut uses = vec![0usize; graph.len()];
-    for (id, op) in graph.ops().iter().enumerate() {
-        if live[id] {
-            for c in op.children() {
-                uses[c as usize] += 1;
-            }
-        }
-    }
-    let scalar_tail = traced.shape == Shape::Scalar;
-    let mut is_output = vec![false; graph.len()];
-    for &o in outputs {
-        is_output[o as usize] = !scalar_tail;
-    }
-    for g in &traced.guards {
-        is_output[g.value as usize] = true;
-    }
-    let mut e = Emitter {
-        graph,
-        args: &traced.args,
-        float,
-        math,
-        math_path: math_path(depth),
-        names: vec![None; graph.len()],
-        slots: live.iter().filter(|&&l| l).count() > SLOT_THRESHOLD,
-        depth: vec![0; graph.len()],
-        statements: Vec::new(),
-        next: 0,
-        checked: Vec::new(),
-        lanes,
+    let plan = match lanes {
+        None => split::plan(graph, &live, outputs),
+        Some(_) => None,
     };
+    let mut e = Emitter::new(traced, float, math, depth, lanes);
     let mut helpers = Helpers::default();
+    let mut pieces = Vec::new();
     let fallible = !traced.guards.is_empty();
     for g in &traced.guards {
         if matches!(graph.op(g.value), Op::Const(_) | Op::Input(_)) {
             e.check(g);
         }
     }
-    for (id, op) in graph.ops().iter().enumerate() {
-        if !live[id] || e.names[id].is_some() {
-            if e.names[id].is_some() {
-                e.checks_of(id as Id, &traced.guards);
-            }
-            continue;
+    match &plan {
+        None => {
+            e.slots = live.iter().filter(|&&l| l).count() > SLOT_THRESHOLD;
+            helpers = e.nodes(&live, outputs, None);
         }
-        let id = id as Id;
-        match *op {
-            Op::Const(_) | Op::Input(_) => {}
-            Op::Sin(a) | Op::Cos(a) => {
-                helpers.trig |= lanes == Some(Lanes::Kernel);
-                e.trig(a, &live);
+        Some(plan) => {
+            let zero = e.literal(0.0).0;
+            let (ty, len) = (e.float_type(), Literal::usize_unsuffixed(plan.len));
+            e.statements
+                .push(quote!(let mut s: [#ty; #len] = [#zero; #len];));
+            for k in 0..plan.pieces {
+                let mut p = Emitter::new(traced, float, math, depth, None);
+                p.slots = (0..graph.len())
+                    .filter(|&id| {
+                        live[id]
+                            && plan.home[id] == k
+                            && !matches!(graph.op(id as Id), Op::Const(_) | Op::Input(_))
+                    })
+                    .count()
+                    > SLOT_THRESHOLD;
+                for (id, slot) in plan.shared.iter().enumerate() {
+                    if let Some(slot) = slot
+                        && plan.home[id] < k
+                    {
+                        let slot = Literal::usize_unsuffixed(*slot);
+                        p.names[id] = Some(quote!(s[#slot]));
+                    }
+                }
+                helpers |= p.nodes(&live, outputs, Some((plan, k)));
+                p.declare_slots();
+                let name = format_ident!("{}_part{}", prefix, k + 1);
+                let used: Vec<&Arg> = traced
+                    .args
+                    .iter()
+                    .filter(|arg| {
+                        graph.ops().iter().enumerate().any(|(id, op)| {
+                            live[id]
+                                && plan.home[id] == k
+                                && !matches!(op, Op::Const(_) | Op::Input(_))
+                                && op
+                                    .children()
+                                    .any(|c| matches!(graph.op(c), Op::Input(i) if arg.holds(i)))
+                        })
+                    })
+                    .collect();
+                let params = used.iter().map(|arg| {
+                    let (name, len) = (format_ident!("{}", arg.name), arg.len.tokens());
+                    quote!(#name: &[#ty; #len])
+                });
+                let passed = used.iter().map(|arg| format_ident!("{}", arg.name));
+                let doc = format!(
+                    " Part {} of {} of `{}`: one function this long would take the compiler minutes.",
+                    k + 1,
+                    plan.pieces,
+                    traced.name
+                );
+                let statements = &p.statements;
+                // A piece that checks a guard returns its error, which the caller passes on.
+                let (ret, ok, propagate) = match fallible {
+                    true => (quote!(-> Result<(), PoseError>), quote!(Ok(())), quote!(?)),
+                    false => (quote!(), quote!(), quote!()),
+                };
+                pieces.push(quote! {
+                    #[doc = #doc]
+                    #[inline(never)]
+                    fn #name(#(#params,)* s: &mut [#ty; #len]) #ret {
+                        #(#statements)*
+                        #ok
+                    }
+                });
+                e.statements
+                    .push(quote!(#name(#(#passed,)* &mut s)#propagate;));
             }
-            Op::Sqrt(_) | Op::Sign(_) | Op::Atan2(..) => {
-                helpers.sign |= matches!(op, Op::Sign(_));
-                e.bind(id);
-            }
-            _ => {
-                let deep = op.children().map(|c| e.inline_depth(c)).max().unwrap_or(0) + 1;
-                let tail = scalar_tail && outputs[0] == id;
-                if uses[id as usize] > 1
-                    || is_output[id as usize]
-                    || (deep > MAX_INLINE_DEPTH && !tail)
-                {
-                    e.bind(id);
-                } else {
-                    e.depth[id as usize] = deep;
+            for (id, slot) in plan.shared.iter().enumerate() {
+                if let Some(slot) = slot {
+                    let slot = Literal::usize_unsuffixed(*slot);
+                    e.names[id] = Some(quote!(s[#slot]));
                 }
             }
-        }
-        if e.names[id as usize].is_some() {
-            e.checks_of(id, &traced.guards);
         }
     }
     if lanes.is_some() {
@@ -482,6 +570,7 @@ fn body(
             counts: Counts::of(graph, outputs),
             helpers,
             live,
+            pieces,
         };
     }
     let row = |e: &Emitter<'_>, row: &[Id]| {
@@ -525,6 +614,7 @@ fn body(
         counts: Counts::of(graph, outputs),
         helpers,
         live,
+        pieces,
     }
 }
 
@@ -574,7 +664,110 @@ fn uses_arg(graph: &Graph, live: &[bool], arg: Arg) -> bool {
         .any(|(op, &l)| l && matches!(op, Op::Input(i) if arg.holds(*i)))
 }
 
-impl Emitter<'_> {
+impl<'a> Emitter<'a> {
+    fn new(
+        traced: &'a Traced,
+        float: Float,
+        math: Math,
+        depth: usize,
+        lanes: Option<Lanes>,
+    ) -> Self {
+        Emitter {
+            graph: &traced.graph,
+            args: &traced.args,
+            float,
+            math,
+            math_path: math_path(depth),
+            names: vec![None; traced.graph.len()],
+            slots: false,
+            depth: vec![0; traced.graph.len()],
+            statements: Vec::new(),
+            next: 0,
+            checked: Vec::new(),
+            lanes,
+            guards: &traced.guards,
+            scalar: traced.shape == Shape::Scalar,
+        }
+    }
+
+    /// Binds or inlines each `live` node in graph order (of a split function, those of
+    /// one piece, storing in the shared array `s` what later pieces and the result read).
+    fn nodes(&mut self, live: &[bool], outputs: &[Id], piece: Option<(&Plan, usize)>) -> Helpers {
+        let graph = self.graph;
+        let mut uses = vec![0usize; graph.len()];
+        for (id, op) in graph.ops().iter().enumerate() {
+            if live[id] {
+                for c in op.children() {
+                    uses[c as usize] += 1;
+                }
+            }
+        }
+        // A scalar's last operation is the returned expression itself, unless it is shared.
+        let scalar_tail = piece.is_none() && self.scalar;
+        let mut is_output = vec![false; graph.len()];
+        for &o in outputs {
+            is_output[o as usize] = !scalar_tail;
+        }
+        for g in self.guards {
+            is_output[g.value as usize] = true;
+        }
+        let shared = |id: usize| piece.and_then(|(plan, _)| plan.shared[id]);
+        let mut helpers = Helpers::default();
+        for (id, op) in graph.ops().iter().enumerate() {
+            if !live[id] || piece.is_some_and(|(plan, k)| plan.home[id] != k) {
+                continue;
+            }
+            if self.names[id].is_some() {
+                self.checks_of(id as Id);
+                self.share(id, shared(id));
+                continue;
+            }
+            let id = id as Id;
+            match *op {
+                Op::Const(_) | Op::Input(_) => {}
+                Op::Sin(a) | Op::Cos(a) => {
+                    helpers.trig |= self.lanes == Some(Lanes::Kernel);
+                    self.trig(a, live);
+                }
+                Op::Sqrt(_) | Op::Sign(_) | Op::Atan2(..) => {
+                    helpers.sign |= matches!(op, Op::Sign(_));
+                    self.bind(id);
+                }
+                _ => {
+                    let deep = op
+                        .children()
+                        .map(|c| self.inline_depth(c))
+                        .max()
+                        .unwrap_or(0)
+                        + 1;
+                    let tail = scalar_tail && outputs[0] == id;
+                    if uses[id as usize] > 1
+                        || is_output[id as usize]
+                        || shared(id as usize).is_some()
+                        || (deep > MAX_INLINE_DEPTH && !tail)
+                    {
+                        self.bind(id);
+                    } else {
+                        self.depth[id as usize] = deep;
+                    }
+                }
+            }
+            if self.names[id as usize].is_some() {
+                self.checks_of(id);
+                self.share(id as usize, shared(id as usize));
+            }
+        }
+        helpers
+    }
+
+    /// `s[slot] = name;` for a node a later piece or the result reads.
+    fn share(&mut self, id: usize, slot: Option<usize>) {
+        if let (Some(slot), Some(name)) = (slot, &self.names[id]) {
+            let slot = Literal::usize_unsuffixed(slot);
+            self.statements.push(quote!(s[#slot] = #name;));
+        }
+    }
+
     /// The batch loop's stores of lane `l`: `out[i][j][l] = ...` for each output.
     fn lane_stores(&self, shape: Shape, outputs: &[Id], columns: usize) -> TokenStream {
         let stores = outputs.iter().enumerate().map(|(k, &o)| {
@@ -624,7 +817,8 @@ impl Emitter<'_> {
     }
 
     /// The guards on a node that has just been bound.
-    fn checks_of(&mut self, id: Id, guards: &[Guard]) {
+    fn checks_of(&mut self, id: Id) {
+        let guards = self.guards;
         for g in guards.iter().filter(|g| g.value == id) {
             if !self.checked.contains(&id) {
                 self.check(g);

@@ -14,6 +14,7 @@ pub mod counts;
 pub mod emit;
 pub mod functions;
 pub mod robot;
+mod split;
 pub mod trace;
 pub mod trig;
 
@@ -24,6 +25,7 @@ pub use emit::{Float, Math};
 pub use functions::{DERIVATIVES_MAX_DOF, Functions, Parameters, UnknownFunction};
 use proc_macro2::TokenStream;
 use quote::{format_ident, quote};
+pub use split::PIECE_OPS;
 pub use trace::{Module, Traced};
 
 /// The scalar type(s) of the generated functions.
