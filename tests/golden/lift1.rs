@@ -43,7 +43,10 @@ pub mod lift1 {
     #[derive(Debug, Clone, Copy, PartialEq, Eq)]
     pub enum PoseError {
         /// Leg `leg` (0-based) cannot reach the pose: its length or slide is out of range, or its crank and link cannot close.
-        Unreachable { leg: usize },
+        Unreachable {
+            /// The leg, counted from 0 in the description's order.
+            leg: usize,
+        },
         /// The actuation Jacobian loses rank: the actuators cannot hold the platform.
         ActuationSingular,
         /// The mass matrix is not positive definite here.

@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Write an N-joint serial chain as a dyngen TOML description (stdout).
 
-The compile-time table of docs/PERFORMANCE.md measures chains of 6, 12, 24 and 48
+The compile-time table of docs/RELIABILITY.md measures chains of 6, 12, 24 and 48
 revolute joints. Each joint's axis cycles z, y, x and each link has an offset COM and
 a full (off-diagonal) inertia tensor, so no product folds away: the generated code is
 as large as a real robot's of that length.

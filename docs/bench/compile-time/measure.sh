@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Compile-time table of docs/PERFORMANCE.md: for each description, the time `dyngen
+# Compile-time table of docs/RELIABILITY.md: for each description, the time `dyngen
 # generate` takes (release CLI), the module's size, and the debug and release compile time
 # and peak memory of a crate holding only that module (libm prebuilt, so the numbers are
 # the module's own). Usage, from the workspace root:

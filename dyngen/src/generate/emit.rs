@@ -486,77 +486,16 @@ fn body(
             helpers = e.nodes(&live, outputs, None);
         }
         Some(plan) => {
-            let zero = e.literal(0.0).0;
-            let (ty, len) = (e.float_type(), Literal::usize_unsuffixed(plan.len));
-            e.statements
-                .push(quote!(let mut s: [#ty; #len] = [#zero; #len];));
-            for k in 0..plan.pieces {
-                let mut p = Emitter::new(traced, float, math, depth, None);
-                p.slots = (0..graph.len())
-                    .filter(|&id| {
-                        live[id]
-                            && plan.home[id] == k
-                            && !matches!(graph.op(id as Id), Op::Const(_) | Op::Input(_))
-                    })
-                    .count()
-                    > SLOT_THRESHOLD;
-                for (id, slot) in plan.shared.iter().enumerate() {
-                    if let Some(slot) = slot
-                        && plan.home[id] < k
-                    {
-                        let slot = Literal::usize_unsuffixed(*slot);
-                        p.names[id] = Some(quote!(s[#slot]));
-                    }
-                }
-                helpers |= p.nodes(&live, outputs, Some((plan, k)));
-                p.declare_slots();
-                let name = format_ident!("{}_part{}", prefix, k + 1);
-                let used: Vec<&Arg> = traced
-                    .args
-                    .iter()
-                    .filter(|arg| {
-                        graph.ops().iter().enumerate().any(|(id, op)| {
-                            live[id]
-                                && plan.home[id] == k
-                                && !matches!(op, Op::Const(_) | Op::Input(_))
-                                && op
-                                    .children()
-                                    .any(|c| matches!(graph.op(c), Op::Input(i) if arg.holds(i)))
-                        })
-                    })
-                    .collect();
-                let params = used.iter().map(|arg| {
-                    let (name, len) = (format_ident!("{}", arg.name), arg.len.tokens());
-                    quote!(#name: &[#ty; #len])
-                });
-                let passed = used.iter().map(|arg| format_ident!("{}", arg.name));
-                let doc = format!(
-                    " Part {} of {} of `{}`: one function this long would take the compiler minutes.",
-                    k + 1,
-                    plan.pieces,
-                    traced.name
-                );
-                let statements = &p.statements;
-                // A piece that checks a guard returns its error, which the caller passes on.
-                let (ret, ok, propagate) = match fallible {
-                    true => (quote!(-> Result<(), PoseError>), quote!(Ok(())), quote!(?)),
-                    false => (quote!(), quote!(), quote!()),
-                };
-                pieces.push(quote! {
-                    #[doc = #doc]
-                    #[inline(never)]
-                    fn #name(#(#params,)* s: &mut [#ty; #len]) #ret {
-                        #(#statements)*
-                        #ok
-                    }
-                });
-                e.statements
-                    .push(quote!(#name(#(#passed,)* &mut s)#propagate;));
+            for k in 0..plan.pieces() {
+                let p = Emitter::new(traced, float, math, depth, None);
+                let (piece, call, used) = e.piece(p, plan, k, &live, outputs, prefix);
+                helpers |= used;
+                pieces.push(piece);
+                e.statements.push(call);
             }
-            for (id, slot) in plan.shared.iter().enumerate() {
-                if let Some(slot) = slot {
-                    let slot = Literal::usize_unsuffixed(*slot);
-                    e.names[id] = Some(quote!(s[#slot]));
+            for (id, handed) in plan.handed.iter().enumerate() {
+                if let Some(i) = handed {
+                    e.names[id] = Some(handed_name(plan.home[id], *i));
                 }
             }
         }
@@ -616,6 +555,15 @@ fn body(
         live,
         pieces,
     }
+}
+
+/// Value `i` of the array piece `piece` of a split function returns: `p2[17]`.
+fn handed_name(piece: usize, i: usize) -> TokenStream {
+    let (array, i) = (
+        format_ident!("p{}", piece + 1),
+        Literal::usize_unsuffixed(i),
+    );
+    quote!(#array[#i])
 }
 
 /// The emitted float type, `f64` or `f32`.
@@ -691,7 +639,7 @@ impl<'a> Emitter<'a> {
     }
 
     /// Binds or inlines each `live` node in graph order (of a split function, those of
-    /// one piece, storing in the shared array `s` what later pieces and the result read).
+    /// one piece, binding each value that later pieces or the result read).
     fn nodes(&mut self, live: &[bool], outputs: &[Id], piece: Option<(&Plan, usize)>) -> Helpers {
         let graph = self.graph;
         let mut uses = vec![0usize; graph.len()];
@@ -702,7 +650,7 @@ impl<'a> Emitter<'a> {
                 }
             }
         }
-        // A scalar's last operation is the returned expression itself, unless it is shared.
+        // A scalar's last operation is the returned expression itself, unless it is handed on.
         let scalar_tail = piece.is_none() && self.scalar;
         let mut is_output = vec![false; graph.len()];
         for &o in outputs {
@@ -711,7 +659,7 @@ impl<'a> Emitter<'a> {
         for g in self.guards {
             is_output[g.value as usize] = true;
         }
-        let shared = |id: usize| piece.and_then(|(plan, _)| plan.shared[id]);
+        let handed = |id: usize| piece.is_some_and(|(plan, _)| plan.handed[id].is_some());
         let mut helpers = Helpers::default();
         for (id, op) in graph.ops().iter().enumerate() {
             if !live[id] || piece.is_some_and(|(plan, k)| plan.home[id] != k) {
@@ -719,7 +667,6 @@ impl<'a> Emitter<'a> {
             }
             if self.names[id].is_some() {
                 self.checks_of(id as Id);
-                self.share(id, shared(id));
                 continue;
             }
             let id = id as Id;
@@ -743,7 +690,7 @@ impl<'a> Emitter<'a> {
                     let tail = scalar_tail && outputs[0] == id;
                     if uses[id as usize] > 1
                         || is_output[id as usize]
-                        || shared(id as usize).is_some()
+                        || handed(id as usize)
                         || (deep > MAX_INLINE_DEPTH && !tail)
                     {
                         self.bind(id);
@@ -754,18 +701,108 @@ impl<'a> Emitter<'a> {
             }
             if self.names[id as usize].is_some() {
                 self.checks_of(id);
-                self.share(id as usize, shared(id as usize));
             }
         }
         helpers
     }
 
-    /// `s[slot] = name;` for a node a later piece or the result reads.
-    fn share(&mut self, id: usize, slot: Option<usize>) {
-        if let (Some(slot), Some(name)) = (slot, &self.names[id]) {
-            let slot = Literal::usize_unsuffixed(slot);
-            self.statements.push(quote!(s[#slot] = #name;));
+    /// Piece `k` of a split function, emitted by `p` (this emitter is the public
+    /// function's): the piece's item, the statement that calls it, and its helpers.
+    fn piece(
+        &self,
+        mut p: Emitter<'a>,
+        plan: &Plan,
+        k: usize,
+        live: &[bool],
+        outputs: &[Id],
+        prefix: &str,
+    ) -> (TokenStream, TokenStream, Helpers) {
+        let graph = self.graph;
+        let ty = self.float_type();
+        let own = |id: usize| {
+            live[id]
+                && plan.home[id] == k
+                && !matches!(graph.op(id as Id), Op::Const(_) | Op::Input(_))
+        };
+        p.slots = (0..graph.len()).filter(|&id| own(id)).count() > SLOT_THRESHOLD;
+        // What the piece reads: the arguments, and the arrays of earlier pieces.
+        let mut reads = vec![false; k];
+        let mut args = vec![false; self.args.len()];
+        for id in (0..graph.len()).filter(|&id| own(id)) {
+            for c in graph.op(id as Id).children() {
+                match graph.op(c) {
+                    Op::Input(i) => {
+                        for (a, arg) in self.args.iter().enumerate() {
+                            args[a] |= arg.holds(i);
+                        }
+                    }
+                    Op::Const(_) => {}
+                    _ if plan.home[c as usize] < k => {
+                        let (from, i) = (plan.home[c as usize], plan.handed[c as usize]);
+                        reads[from] = true;
+                        p.names[c as usize] = i.map(|i| handed_name(from, i));
+                    }
+                    _ => {}
+                }
+            }
         }
+        let helpers = p.nodes(live, outputs, Some((plan, k)));
+        p.declare_slots();
+        let mut handed: Vec<(usize, Id)> = (0..graph.len())
+            .filter(|&id| own(id))
+            .filter_map(|id| plan.handed[id].map(|i| (i, id as Id)))
+            .collect();
+        handed.sort_unstable();
+        let values = handed.iter().map(|&(_, id)| p.expr(id).0);
+        let len = Literal::usize_unsuffixed(plan.lens[k]);
+        let mut params = Vec::new();
+        let mut passed = Vec::new();
+        for (arg, _) in self.args.iter().zip(&args).filter(|(_, used)| **used) {
+            let (name, len) = (format_ident!("{}", arg.name), arg.len.tokens());
+            params.push(quote!(#name: &[#ty; #len]));
+            passed.push(quote!(#name));
+        }
+        for from in (0..k).filter(|&j| reads[j]) {
+            let name = format_ident!("p{}", from + 1);
+            let len = Literal::usize_unsuffixed(plan.lens[from]);
+            params.push(quote!(#name: &[#ty; #len]));
+            passed.push(quote!(&#name));
+        }
+        let name = format_ident!("{}_part{}", prefix, k + 1);
+        let doc = format!(
+            " Part {} of {} of `{}` (one function this long would take the compiler minutes), returning what the later parts read.",
+            k + 1,
+            plan.pieces(),
+            prefix
+        );
+        let statements = &p.statements;
+        let result = format_ident!("p{}", k + 1);
+        // A piece that checks a guard returns its error, which the caller passes on.
+        let (ret, value, call) = if self.guards.is_empty() {
+            (
+                quote!([#ty; #len]),
+                quote!([#(#values),*]),
+                quote!(let #result = #name(#(#passed),*);),
+            )
+        } else {
+            (
+                quote!(Result<[#ty; #len], PoseError>),
+                quote!(Ok([#(#values),*])),
+                quote!(let #result = #name(#(#passed),*)?;),
+            )
+        };
+        // A late piece can read the arrays of many earlier ones.
+        let many = (params.len() > 7).then(|| quote!(#[allow(clippy::too_many_arguments)]));
+        let item = quote! {
+            #[doc = #doc]
+            #[inline(never)]
+            #many
+            fn #name(#(#params),*) -> #ret {
+                #(#statements)*
+                #value
+            }
+        };
+        (item, call, helpers)
     }
 
     /// The batch loop's stores of lane `l`: `out[i][j][l] = ...` for each output.

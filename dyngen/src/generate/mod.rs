@@ -25,7 +25,7 @@ pub use emit::{Float, Math};
 pub use functions::{DERIVATIVES_MAX_DOF, Functions, Parameters, UnknownFunction};
 use proc_macro2::TokenStream;
 use quote::{format_ident, quote};
-pub use split::PIECE_OPS;
+pub use split::{PIECE_OPS, SPLIT_OPS};
 pub use trace::{Module, Traced};
 
 /// The scalar type(s) of the generated functions.

@@ -289,7 +289,10 @@ fn pose_errors(traced: &[Traced]) -> Vec<TokenStream> {
                 .iter()
                 .any(|e| e.name() == *name && e.leg().is_some())
             {
-                quote!(#[doc = #doc] #ident { leg: usize },)
+                quote!(#[doc = #doc] #ident {
+                    /// The leg, counted from 0 in the description's order.
+                    leg: usize
+                },)
             } else {
                 quote!(#[doc = #doc] #ident,)
             }
