@@ -10,6 +10,9 @@ use std::path::{Path, PathBuf};
 const RANDOM_ROBOTS: u64 = 200;
 const RANDOM_MAX_DOF: usize = 10;
 
+/// The joints of the long chain whose functions are emitted in pieces (`Source::Chain`).
+const LONG_CHAIN: usize = 16;
+
 /// The seed of random robot `k` (also used by the tests to rebuild its description).
 fn random_seed(k: u64) -> u64 {
     k.wrapping_mul(0x9E37_79B9_7F4A_7C15) ^ 0xD1CE
@@ -431,6 +434,38 @@ fn main() -> Result<(), dyngen::build::BuildError> {
             &mut f64s,
             &format!("adapt_{module}"),
             &format!("Source::Random({seed})"),
+            system.dof(),
+            false,
+        );
+    }
+    {
+        let text = dyngen::random::chain_toml(LONG_CHAIN);
+        let system = dyngen::load_str(Path::new("chain.toml"), &text)?.system;
+        let module = format!("chain{LONG_CHAIN}");
+        let options = Options {
+            module: Some(module.clone()),
+            functions: Functions::Only(
+                (system.function_names().iter())
+                    .filter(|n| !LEFT_OUT_OF_RANDOM.contains(n))
+                    .map(|n| n.to_string())
+                    .collect(),
+            ),
+            ..Options::default()
+        };
+        let text = generated(&system, Path::new("chain.toml"), &options);
+        let file = out.join(format!("{module}.rs"));
+        dyngen::build::write_if_changed(&file, &text)?;
+        writeln!(code, "include!({:?});", file.display().to_string()).unwrap();
+        adapters(
+            &mut adapt,
+            &format!("adapt_{module}"),
+            &format!("crate::{module}"),
+            false,
+        );
+        entry(
+            &mut f64s,
+            &format!("adapt_{module}"),
+            &format!("Source::Chain({LONG_CHAIN})"),
             system.dof(),
             false,
         );

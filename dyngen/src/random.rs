@@ -218,3 +218,28 @@ fn write_link(out: &mut String, rng: &mut Rng, name: &str) {
     )
     .unwrap();
 }
+
+/// A serial chain of `n` revolute joints named `j1..jn` (links `l1..ln` on a fixed `base`),
+/// axes cycling through y, x and z, with offset origins and full inertia tensors: the long robot whose
+/// functions pass [`crate::generate::SPLIT_OPS`], for the tests of code emitted in pieces and
+/// for compile-time measurements.
+pub fn chain_toml(n: usize) -> String {
+    let mut toml = format!("[robot]\nname = \"chain{n}\"\n[[link]]\nname = \"base\"\n");
+    for i in 1..=n {
+        let parent = if i == 1 {
+            "base".to_owned()
+        } else {
+            format!("l{}", i - 1)
+        };
+        write!(
+            toml,
+            "[[link]]\nname = \"l{i}\"\nmass = 1.5\ncom = [0.02, 0.01, 0.1]\n\
+             inertia = {{ ixx = 0.03, iyy = 0.025, izz = 0.015, ixy = 0.001, ixz = -0.0007, iyz = 0.0005 }}\n\
+             [[joint]]\nname = \"j{i}\"\ntype = \"revolute\"\nparent = \"{parent}\"\nchild = \"l{i}\"\n\
+             origin = {{ xyz = [0.01, 0.02, 0.2], rpy = [0.1, 0, 0] }}\naxis = {}\n",
+            ["[0, 0, 1]", "[0, 1, 0]", "[1, 0, 0]"][i % 3],
+        )
+        .unwrap();
+    }
+    toml
+}

@@ -467,7 +467,8 @@ fn analyze_writes_the_table_csv_and_plots() {
     assert!(o.status.success(), "{}", text(&o.stderr));
     let stdout = text(&o.stdout);
     for want in [
-        "peak torque/force",
+        "peak effort",
+        "N m, rad/s",
         "joint3",
         "DC motor",
         "copper (J)",
@@ -482,13 +483,19 @@ fn analyze_writes_the_table_csv_and_plots() {
         1 + 2001,
         "header and one row per sample"
     );
-    assert!(csv.starts_with("t,q[joint1],qd[joint1],qdd[joint1],tau[joint1],power[joint1],"));
+    assert!(csv.starts_with(
+        "t (s),q[joint1] (rad),qd[joint1] (rad/s),qdd[joint1] (rad/s^2),tau[joint1] (N m),power[joint1] (W),"
+    ));
+    // The prismatic joint's columns are in metres and newtons.
+    assert!(csv.lines().next().unwrap().ends_with(
+        ",q[joint3] (m),qd[joint3] (m/s),qdd[joint3] (m/s^2),tau[joint3] (N),power[joint3] (W)"
+    ));
     // Compact cells: an exponent for tiny values, never a negative zero, every cell a number.
     for cell in csv.lines().skip(1).flat_map(|l| l.split(',')) {
         assert!(cell != "-0" && cell.len() <= 24, "cell {cell:?}");
         assert!(cell.parse::<f64>().is_ok(), "cell {cell:?}");
     }
-    for plot in ["torque.svg", "velocity.svg", "power.svg"] {
+    for plot in ["torque.svg", "force.svg", "velocity.svg", "power.svg"] {
         let svg = std::fs::read_to_string(out.join(plot)).unwrap();
         assert!(
             svg.starts_with("<svg") && svg.contains("<polyline"),
@@ -726,13 +733,19 @@ fn analyze_and_simulate_run_the_papers_parallel_analyses() {
     }
     let csv = std::fs::read_to_string(out.join("analysis.csv")).unwrap();
     assert_eq!(csv.lines().count(), 1 + 2401);
-    assert!(csv.starts_with("t,x[x],xd[x],xdd[x],x[y],xd[y],xdd[y],x[z],xd[z],xdd[z],x[alpha],"));
-    assert!(
-        csv.lines().next().unwrap().contains(
-            ",xdd[gamma],f[leg1.length],rate[leg1.length],power[leg1.length],f[leg1.u1],"
-        )
-    );
-    for plot in ["actuator_forces.svg", "velocity.svg", "power.svg"] {
+    assert!(csv.starts_with(
+        "t (s),pose[x] (m),pose_rate[x] (m/s),pose_acceleration[x] (m/s^2),pose[y] (m),"
+    ));
+    assert!(csv.lines().next().unwrap().contains(
+        ",pose_acceleration[gamma] (rad/s^2),force[leg1.length] (N),rate[leg1.length] (m/s),\
+         power[leg1.length] (W),torque[leg1.u1] (N m),rate[leg1.u1] (rad/s),"
+    ));
+    for plot in [
+        "actuator_forces.svg",
+        "actuator_torques.svg",
+        "velocity.svg",
+        "power.svg",
+    ] {
         let svg = std::fs::read_to_string(out.join(plot)).unwrap();
         assert!(
             svg.starts_with("<svg") && svg.contains("<polyline"),

@@ -11,6 +11,8 @@ pub enum Source {
     Random(u64),
     /// A corpus file whose names were sanitised (tests/bad/sanitised).
     Sanitised(&'static str),
+    /// `dyngen::random::chain_toml(n)`: long enough that functions are emitted in pieces.
+    Chain(usize),
 }
 
 type F1 = fn(&[f64]) -> Vec<f64>;
@@ -96,6 +98,7 @@ fn robot_of(c: &Compiled) -> Robot {
                 .join("bad/sanitised")
                 .join(name),
         ),
+        Source::Chain(n) => load_text("chain.toml", &dyngen::random::chain_toml(n)),
     }
 }
 
@@ -280,6 +283,42 @@ fn two_hundred_random_trees_agree_with_the_reference() {
     for c in random {
         check(c, &robot_of(c), 22, 3, 1e-9);
     }
+}
+
+/// The code emitted as `#[inline(never)]` pieces (functions past `SPLIT_OPS`, frame
+/// functions with a function per case) computes what the reference does.
+#[test]
+fn a_long_chains_functions_emitted_in_pieces_agree_with_the_reference() {
+    let chain = COMPILED
+        .iter()
+        .find(|c| matches!(c.source, Source::Chain(_)))
+        .expect("tests/build.rs compiles a long chain");
+    let Source::Chain(n) = chain.source else {
+        unreachable!()
+    };
+    let text = dyngen::random::chain_toml(n);
+    let system = dyngen::load_str(std::path::Path::new("chain.toml"), &text)
+        .expect("the chain loads")
+        .system;
+    let options = dyngen::generate::Options::default();
+    let split: Vec<String> = dyngen::generate::generate(&system, &options)
+        .expect("the chain generates")
+        .code
+        .lines()
+        .filter_map(|l| {
+            l.trim()
+                .strip_prefix("fn ")?
+                .split_once("_part1(")
+                .map(|(f, _)| f.to_owned())
+        })
+        .collect();
+    for f in ["coriolis_matrix", "forward_dynamics"] {
+        assert!(
+            split.iter().any(|s| s == f),
+            "{f} is emitted in pieces: {split:?}"
+        );
+    }
+    check(chain, &robot_of(chain), 27, 5, 1e-9);
 }
 
 /// f32 code against the f64 reference. The bound is relative to the largest magnitude of the

@@ -181,18 +181,7 @@ fn operators(tokens: proc_macro2::TokenStream) -> usize {
 
 #[test]
 fn a_long_chains_large_functions_are_emitted_as_bounded_pieces() {
-    let mut toml = String::from("[robot]\nname = \"chain\"\n[[link]]\nname = \"base\"\n");
-    let n = 16;
-    for i in 1..=n {
-        toml.push_str(&format!(
-            "[[link]]\nname = \"l{i}\"\nmass = 1.5\ncom = [0.02, 0.01, 0.1]\n\
-             inertia = {{ ixx = 0.03, iyy = 0.025, izz = 0.015, ixy = 0.001, ixz = -0.0007, iyz = 0.0005 }}\n\
-             [[joint]]\nname = \"j{i}\"\ntype = \"revolute\"\nparent = \"{}\"\nchild = \"l{i}\"\n\
-             origin = {{ xyz = [0.01, 0.02, 0.2], rpy = [0.1, 0, 0] }}\naxis = {}\n",
-            if i == 1 { "base".to_owned() } else { format!("l{}", i - 1) },
-            ["[0, 0, 1]", "[0, 1, 0]", "[1, 0, 0]"][i % 3],
-        ));
-    }
+    let toml = dyngen::random::chain_toml(16);
     let loaded = dyngen::load_str(Path::new("chain.toml"), &toml).expect("chain loads");
     let options = Options {
         functions: Functions::Only(vec!["coriolis_matrix".into(), "gravity".into()]),

@@ -10,7 +10,7 @@ use dyngen::trajectory::Trajectory;
 use dyngen_tests::{Rng, load, standard, with_parameters};
 use serde_json::Value;
 use std::fmt::Write;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 const NOISE: f64 = 0.05;
 
@@ -361,4 +361,123 @@ fn identify_errors_are_located_and_say_what_to_do() {
     assert!(m.contains("is a parallel mechanism"), "{m}");
     let m = failure(&["identify", robot, bad.to_str().unwrap(), "--cutoff", "-1"]);
     assert!(m.contains("--cutoff is a low-pass frequency"), "{m}");
+}
+
+/// The header of a CSV file.
+fn header(path: &Path) -> Vec<String> {
+    let text = std::fs::read_to_string(path).expect("the CSV");
+    let first = text.lines().next().expect("a header");
+    first.split(',').map(str::to_owned).collect()
+}
+
+#[test]
+fn analysis_csvs_name_each_columns_unit_plots_split_by_unit_and_identify_reads_them() {
+    let robots = dyngen_examples::robots_dir();
+    let trajectories = robots.join("../trajectories");
+    // The SCARA: joints 1 and 2 revolute, joint 3 prismatic.
+    let out = temp("units-scara");
+    let robot = robots.join("scara_rrp.toml");
+    let motion = trajectories.join("scara_rrp_cycloidal.toml");
+    run(&[
+        "analyze",
+        robot.to_str().unwrap(),
+        motion.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ])
+    .unwrap_or_else(|e| panic!("{e}"));
+    let csv = out.join("analysis.csv");
+    let columns = header(&csv);
+    for want in [
+        "t (s)",
+        "q[joint1] (rad)",
+        "qd[joint1] (rad/s)",
+        "qdd[joint1] (rad/s^2)",
+        "tau[joint1] (N m)",
+        "power[joint1] (W)",
+        "q[joint3] (m)",
+        "qdd[joint3] (m/s^2)",
+        "tau[joint3] (N)",
+    ] {
+        assert!(
+            columns.iter().any(|c| c == want),
+            "no `{want}` in {columns:?}"
+        );
+    }
+    let svg = |name: &str| std::fs::read_to_string(out.join(name)).unwrap_or_default();
+    let (torque, force) = (svg("torque.svg"), svg("force.svg"));
+    assert!(torque.contains("joint1") && torque.contains("N m") && !torque.contains("joint3"));
+    assert!(force.contains("joint3") && !force.contains("joint1"));
+    assert!(svg("velocity.svg").contains("m/s") && svg("velocity.svg").contains("rad/s"));
+    // identify reads what analyze wrote, units and all.
+    let text = std::fs::read_to_string(&csv).unwrap();
+    let joints = ["joint1", "joint2", "joint3"];
+    let data = dyngen::identify::read_csv(&csv, &text, &joints, dyngen::identify::DEFAULT_CUTOFF)
+        .unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(data.len(), text.lines().count() - 1);
+    assert!(!data.derived, "qd and qdd come from their columns");
+    let row: Vec<f64> = text
+        .lines()
+        .nth(500)
+        .unwrap()
+        .split(',')
+        .map(|c| c.parse().unwrap())
+        .collect();
+    let tau3 = columns.iter().position(|c| c == "tau[joint3] (N)").unwrap();
+    assert_eq!(data.tau[499][2], row[tau3]);
+    // Its table gives each base parameter's unit and each joint's error in its effort unit.
+    let table = run(&["identify", robot.to_str().unwrap(), csv.to_str().unwrap()])
+        .unwrap_or_else(|e| panic!("{e}"));
+    let unit_of = |name: &str| -> String {
+        let line = (table.lines())
+            .find(|l| l.trim_start().starts_with(name))
+            .unwrap_or_else(|| panic!("no row `{name}` in\n{table}"));
+        line[line.find(name).unwrap() + name.len()..]
+            .split("  ")
+            .map(str::trim)
+            .find(|c| !c.is_empty())
+            .unwrap_or_default()
+            .to_owned()
+    };
+    assert!(table.contains("unit"), "{table}");
+    assert_eq!(unit_of("quill.m "), "kg");
+    assert_eq!(unit_of("joint1.fv "), "N m s/rad");
+    assert_eq!(unit_of("joint3.fv "), "N s/m");
+    assert_eq!(unit_of("joint3.fc "), "N");
+    assert!(unit_of("joint1 ").starts_with("N m"), "{table}");
+
+    // A mechanism: platform pose columns, forces of its prismatic legs, torques of its
+    // actuated universal joints, each in its own plot.
+    let out = temp("units-ups3");
+    let mechanism = robots.join("../mechanisms/ups3_bionic.toml");
+    let motion = trajectories.join("ups3_bionic_paper.toml");
+    run(&[
+        "analyze",
+        mechanism.to_str().unwrap(),
+        motion.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ])
+    .unwrap_or_else(|e| panic!("{e}"));
+    let columns = header(&out.join("analysis.csv"));
+    for want in [
+        "pose[x] (m)",
+        "pose_rate[x] (m/s)",
+        "pose[alpha] (rad)",
+        "pose_acceleration[alpha] (rad/s^2)",
+        "force[leg1.length] (N)",
+        "rate[leg1.length] (m/s)",
+        "torque[leg1.u1] (N m)",
+        "rate[leg1.u1] (rad/s)",
+        "power[leg1.u1] (W)",
+    ] {
+        assert!(
+            columns.iter().any(|c| c == want),
+            "no `{want}` in {columns:?}"
+        );
+    }
+    let svg = |name: &str| std::fs::read_to_string(out.join(name)).unwrap_or_default();
+    let (forces, torques) = (svg("actuator_forces.svg"), svg("actuator_torques.svg"));
+    assert!(forces.contains("leg1.length") && !forces.contains("leg1.u1"));
+    assert!(torques.contains("leg1.u1") && !torques.contains("leg1.length"));
 }

@@ -4,6 +4,7 @@
 //! actuators; a mechanism moves its platform coordinates with the actuators of its legs.
 
 use super::plot::{Series, chart};
+use super::units::{self, Motion};
 use super::{Failure, Inputs, write_out};
 use crate::analysis::ctc::{self, Gains};
 use crate::analysis::{self, Check, Dynamics, Instant, Peak, Report, RuntimeDynamics};
@@ -37,18 +38,18 @@ pub struct SimulateOptions {
 /// The names a study's tables, CSV columns and plots use for one kind of system.
 struct Words {
     kind: &'static str,
-    /// Symbol of a coordinate, of an actuator's effort and rate (a robot's rate is `qd`).
-    coordinate: &'static str,
+    /// Symbol of an actuator's effort in the tables, and of its rate in the CSV (a robot's
+    /// rate is `qd`).
     effort: &'static str,
     rate: Option<&'static str>,
     /// Header of the per-actuator and per-coordinate tables.
     actuator: &'static str,
     coordinate_title: &'static str,
-    /// The efforts' plot file and the units of the plots.
-    effort_plot: &'static str,
-    effort_unit: &'static str,
-    coordinate_unit: &'static str,
-    rate_unit: &'static str,
+    /// The CSV's symbols of a coordinate, its rate, acceleration and desired value (`q`,
+    /// `qd`, `qdd`, `q_desired`).
+    columns: [&'static str; 4],
+    /// The effort plots' files: of torques, of forces.
+    effort_plots: [&'static str; 2],
     /// The power sum as a formula.
     power: &'static str,
 }
@@ -58,28 +59,22 @@ impl Words {
         match system {
             System::Robot(_) => Words {
                 kind: "robot",
-                coordinate: "q",
                 effort: "tau",
                 rate: None,
                 actuator: "joint",
                 coordinate_title: "joint",
-                effort_plot: "torque.svg",
-                effort_unit: "N m | N",
-                coordinate_unit: "rad | m",
-                rate_unit: "rad/s | m/s",
+                columns: ["q", "qd", "qdd", "q_desired"],
+                effort_plots: ["torque.svg", "force.svg"],
                 power: "|tau_i qd_i|",
             },
             System::Mechanism(_) => Words {
                 kind: "mechanism",
-                coordinate: "x",
                 effort: "f",
                 rate: Some("rate"),
                 actuator: "actuator",
                 coordinate_title: "coordinate",
-                effort_plot: "actuator_forces.svg",
-                effort_unit: "N | N m",
-                coordinate_unit: "m | rad",
-                rate_unit: "m/s | rad/s",
+                columns: ["pose", "pose_rate", "pose_acceleration", "pose_desired"],
+                effort_plots: ["actuator_torques.svg", "actuator_forces.svg"],
                 power: "|f_a q_a'|",
             },
         }
@@ -131,32 +126,73 @@ struct Column {
     index: usize,
 }
 
-/// The CSV columns: `per_coordinate` fields for each coordinate and `per_actuator` fields for
-/// each actuator (each a symbol and its field), joint by joint for a robot, whose joints are
-/// both.
-fn columns(
-    system: &System,
-    per_coordinate: &[(&str, usize)],
-    per_actuator: &[(&str, usize)],
-) -> Vec<Column> {
-    let column = |(symbol, field): &(&str, usize), name: &str, index| Column {
-        header: crate::identify::column_name(symbol, name),
-        field: *field,
+/// One quantity of every coordinate or actuator: its CSV symbol and unit for what the
+/// coordinate or actuator moves, and the row's field that holds it.
+struct Quantity {
+    symbol: Symbol,
+    unit: fn(Motion) -> &'static str,
+    field: usize,
+}
+
+enum Symbol {
+    Is(&'static str),
+    /// A robot's efforts are `tau` (as `identify` reads them), a mechanism's `force` or
+    /// `torque`.
+    Effort,
+}
+
+impl Quantity {
+    fn new(symbol: &'static str, unit: fn(Motion) -> &'static str, field: usize) -> Self {
+        Quantity {
+            symbol: Symbol::Is(symbol),
+            unit,
+            field,
+        }
+    }
+
+    fn effort(field: usize) -> Self {
+        Quantity {
+            symbol: Symbol::Effort,
+            unit: Motion::effort,
+            field,
+        }
+    }
+
+    /// `symbol[name] (unit)`.
+    fn header(&self, system: &System, name: &str, motion: Motion) -> String {
+        let symbol = match (&self.symbol, system) {
+            (Symbol::Is(s), _) => s,
+            (Symbol::Effort, System::Robot(_)) => "tau",
+            (Symbol::Effort, System::Mechanism(_)) => motion.effort_name(),
+        };
+        let unit = (self.unit)(motion);
+        format!("{} ({unit})", crate::identify::column_name(symbol, name))
+    }
+}
+
+/// The CSV columns: `per_coordinate` quantities of each coordinate and `per_actuator`
+/// quantities of each actuator, joint by joint for a robot, whose joints are both.
+fn columns(system: &System, per_coordinate: &[Quantity], per_actuator: &[Quantity]) -> Vec<Column> {
+    let column = |q: &Quantity, name: &str, motion: Motion, index| Column {
+        header: q.header(system, name, motion),
+        field: q.field,
         index,
     };
-    let coordinates = system.coordinate_names();
+    let names = system.coordinate_names();
+    let motions = units::coordinates(system);
+    let coordinates = names.iter().zip(&motions).enumerate();
     match system {
-        System::Robot(_) => (coordinates.iter().enumerate())
-            .flat_map(|(i, n)| {
-                (per_coordinate.iter().chain(per_actuator)).map(move |f| column(f, n, i))
+        System::Robot(_) => coordinates
+            .flat_map(|(i, (n, &m))| {
+                (per_coordinate.iter().chain(per_actuator)).map(move |q| column(q, n, m, i))
             })
             .collect(),
-        System::Mechanism(m) => {
-            let actuators = m.actuator_names();
-            let coordinate_columns = (coordinates.iter().enumerate())
-                .flat_map(|(i, n)| per_coordinate.iter().map(move |f| column(f, n, i)));
-            let actuator_columns = (actuators.iter().enumerate())
-                .flat_map(|(a, n)| per_actuator.iter().map(move |f| column(f, n, a)));
+        System::Mechanism(mech) => {
+            let (names, motions) = (mech.actuator_names(), units::actuators(system));
+            let coordinate_columns = coordinates
+                .flat_map(|(i, (n, &m))| per_coordinate.iter().map(move |q| column(q, n, m, i)));
+            let actuator_columns = (names.iter().zip(&motions).enumerate())
+                .flat_map(|(a, (n, &m))| per_actuator.iter().map(move |q| column(q, n, m, a)));
             coordinate_columns.chain(actuator_columns).collect()
         }
     }
@@ -166,22 +202,29 @@ fn columns(
 /// effort, rate (a mechanism's; a robot's is `qd`) and power.
 fn analysis_columns(system: &System) -> Vec<Column> {
     let w = Words::of(system);
-    let (rate, acceleration) = (format!("{}d", w.coordinate), format!("{}dd", w.coordinate));
-    let coordinate_fields = [(w.coordinate, 0), (&*rate, 1), (&*acceleration, 2)];
-    let mut actuator_fields = vec![(w.effort, 3)];
-    actuator_fields.extend(w.rate.map(|r| (r, 4)));
-    actuator_fields.push(("power", 5));
-    columns(system, &coordinate_fields, &actuator_fields)
+    let [q, qd, qdd, _] = w.columns;
+    let coordinate = [
+        Quantity::new(q, Motion::position, 0),
+        Quantity::new(qd, Motion::rate, 1),
+        Quantity::new(qdd, Motion::acceleration, 2),
+    ];
+    let mut actuator = vec![Quantity::effort(3)];
+    actuator.extend(w.rate.map(|r| Quantity::new(r, Motion::rate, 4)));
+    actuator.push(Quantity::new("power", |_| "W", 5));
+    columns(system, &coordinate, &actuator)
 }
 
 /// The simulation CSV's columns: position, desired position and error, then each effort.
 fn simulation_columns(system: &System) -> Vec<Column> {
-    let w = Words::of(system);
-    let desired = format!("{}_desired", w.coordinate);
+    let [q, _, _, desired] = Words::of(system).columns;
     columns(
         system,
-        &[(w.coordinate, 0), (&desired, 1), ("error", 2)],
-        &[(w.effort, 3)],
+        &[
+            Quantity::new(q, Motion::position, 0),
+            Quantity::new(desired, Motion::position, 1),
+            Quantity::new("error", Motion::position, 2),
+        ],
+        &[Quantity::effort(3)],
     )
 }
 
@@ -213,7 +256,7 @@ impl Csv {
             path,
             file,
             columns,
-            line: String::from("t"),
+            line: String::from("t (s)"),
             error: None,
         };
         for c in &csv.columns {
@@ -322,26 +365,83 @@ impl Plots {
         }
     }
 
-    /// Draws each kind, `(file, title, unit, names)`, into `dir`; returns the files.
-    fn draw(
-        &self,
-        dir: &Path,
-        system: &str,
-        plots: &[(&str, &str, &str, &[String])],
-    ) -> Result<Vec<PathBuf>, Failure> {
+    /// Draws each plot into `dir`; returns the files.
+    fn draw(&self, dir: &Path, system: &str, plots: &[Plot<'_>]) -> Result<Vec<PathBuf>, Failure> {
         let mut files = Vec::new();
-        for (kind, (file, title, unit, names)) in plots.iter().enumerate() {
-            let series: Vec<Series<'_>> = names
+        for plot in plots {
+            let points = self.series.get(plot.kind);
+            let series: Vec<Series<'_>> = plot
+                .panels
                 .iter()
-                .zip(self.series.get(kind).into_iter().flatten())
-                .map(|(label, points)| Series { label, points })
+                .filter_map(|&(i, label, unit)| {
+                    let points = points?.get(i)?;
+                    Some(Series {
+                        label,
+                        unit,
+                        points,
+                    })
+                })
                 .collect();
-            let path = dir.join(file);
-            chart(&path, &format!("{system} — {title}"), unit, &series)
+            let path = dir.join(plot.file);
+            chart(&path, &format!("{system} — {}", plot.title), &series)
                 .map_err(Failure::invalid)?;
             files.push(path);
         }
         Ok(files)
+    }
+}
+
+/// One SVG of plot series of kind `kind`: for each panel, the series' index, name and unit.
+struct Plot<'a> {
+    file: &'a str,
+    title: String,
+    kind: usize,
+    panels: Vec<(usize, &'a str, &'static str)>,
+}
+
+impl<'a> Plot<'a> {
+    /// A panel for each of `names`, in the unit `unit` gives for what it moves.
+    fn each(
+        file: &'a str,
+        title: &str,
+        kind: usize,
+        names: &'a [String],
+        motions: &[Motion],
+        unit: fn(Motion) -> &'static str,
+    ) -> Self {
+        Plot {
+            file,
+            title: title.to_owned(),
+            kind,
+            panels: (names.iter().zip(motions).enumerate())
+                .map(|(i, (n, &m))| (i, n.as_str(), unit(m)))
+                .collect(),
+        }
+    }
+
+    /// The actuator efforts of kind `kind`, one SVG per unit: torques (N m) in `files[0]`,
+    /// forces (N) in `files[1]`; a unit no actuator has gets no file.
+    fn efforts(
+        files: [&'a str; 2],
+        title: &str,
+        kind: usize,
+        names: &'a [String],
+        motions: &[Motion],
+    ) -> Vec<Self> {
+        let torque = |m: Motion| m.effort() == Motion::Angle.effort();
+        [(files[0], true, "torques"), (files[1], false, "forces")]
+            .into_iter()
+            .map(|(file, torques, what)| Plot {
+                file,
+                title: format!("{title} {what}"),
+                kind,
+                panels: (names.iter().zip(motions).enumerate())
+                    .filter(|(_, (_, m))| torque(**m) == torques)
+                    .map(|(i, (n, &m))| (i, n.as_str(), m.effort()))
+                    .collect(),
+            })
+            .filter(|p| !p.panels.is_empty())
+            .collect()
     }
 }
 
@@ -390,20 +490,25 @@ pub fn analyze(inputs: &Inputs, out: &mut dyn Write) -> Result<(), Failure> {
         }
     };
     let mut files = vec![csv.finish()?];
-    files.extend(plots.draw(
-        out_dir,
-        system.name(),
-        &[
-            (
-                w.effort_plot,
-                "actuator torques and forces",
-                w.effort_unit,
-                &names,
-            ),
-            ("velocity.svg", "actuator velocities", w.rate_unit, &names),
-            ("power.svg", "actuator power", "W", &names),
-        ],
-    )?);
+    let motions = units::actuators(system);
+    let mut charts = Plot::efforts(w.effort_plots, "actuator", 0, &names, &motions);
+    charts.push(Plot::each(
+        "velocity.svg",
+        "actuator velocities",
+        1,
+        &names,
+        &motions,
+        Motion::rate,
+    ));
+    charts.push(Plot::each(
+        "power.svg",
+        "actuator power",
+        2,
+        &names,
+        &motions,
+        |_| "W",
+    ));
+    files.extend(plots.draw(out_dir, system.name(), &charts)?);
     let mut text = summary(system, &w, trajectory.sample_rate, &report);
     writeln!(text, "\n{}", wrote(&files)).expect("writing to a String");
     write_out(out, text.trim_end())
@@ -424,15 +529,16 @@ fn peak_text(p: &Peak) -> String {
 fn summary(system: &System, w: &Words, sample_rate: f64, report: &Report) -> String {
     let bound = |b: Option<f64>| b.map_or(String::new(), |b| format!(" {b:>16.6}"));
     let mut s = format!(
-        "{} `{}`: {} samples over {} s at {} Hz\n\n{:<14} {:>24} {:>10} {:>24} {:>24} {:>11}  {:<18} {:<18}{}\n",
+        "{} `{}`: {} samples over {} s at {} Hz\n\n{:<14} {:<13} {:>24} {:>12} {:>24} {:>24} {:>11}  {:<18} {:<18}{}\n",
         w.kind,
         system.name(),
         report.samples,
         report.duration,
         sample_rate,
         w.actuator,
-        "peak torque/force",
-        "rms",
+        "units",
+        "peak effort",
+        "rms effort",
         "peak speed",
         "peak power (W)",
         "energy (J)",
@@ -444,11 +550,12 @@ fn summary(system: &System, w: &Words, sample_rate: f64, report: &Report) -> Str
             String::new()
         },
     );
-    for j in &report.joints {
+    for (j, m) in report.joints.iter().zip(units::actuators(system)) {
         writeln!(
             s,
-            "{:<14} {:>24} {:>10.4} {:>24} {:>24} {:>11.4}  {:<18} {:<18}{}",
+            "{:<14} {:<13} {:>24} {:>12.4} {:>24} {:>24} {:>11.4}  {:<18} {:<18}{}",
             j.name,
+            format!("{}, {}", m.effort(), m.rate()),
             peak_text(&j.peak_torque),
             j.rms_torque,
             peak_text(&j.peak_speed),
@@ -604,24 +711,23 @@ pub fn simulate(inputs: &Inputs, o: &SimulateOptions, out: &mut dyn Write) -> Re
     if let (System::Mechanism(m), false) = (system, tracking.finite) {
         pa::analyze(&Runtime::new(m), trajectory, |_| {}).map_err(|s| stopped(&s))?;
     }
-    files.extend(plots.draw(
-        out_dir,
-        system.name(),
-        &[
-            (
-                "tracking_error.svg",
-                "computed-torque tracking error",
-                w.coordinate_unit,
-                &coordinates,
-            ),
-            (
-                w.effort_plot,
-                "computed-torque actuator efforts",
-                w.effort_unit,
-                &names,
-            ),
-        ],
-    )?);
+    let mut charts = vec![Plot::each(
+        "tracking_error.svg",
+        "computed-torque tracking error",
+        0,
+        &coordinates,
+        &units::coordinates(system),
+        Motion::position,
+    )];
+    let motions = units::actuators(system);
+    charts.extend(Plot::efforts(
+        w.effort_plots,
+        "computed-torque actuator",
+        1,
+        &names,
+        &motions,
+    ));
+    files.extend(plots.draw(out_dir, system.name(), &charts)?);
     let mut s = tracking_table(system, &w, o, &tracking, &names, &peak);
     writeln!(s, "\n{}", wrote(&files)).expect("writing to a String");
     write_out(out, s.trim_end())?;
@@ -642,7 +748,7 @@ fn tracking_table(
     peak: &[f64],
 ) -> String {
     let mut s = format!(
-        "{} `{}`: computed-torque control{}, {} RK4 steps of {} s, mismatch {}, friction {}\n\n{:<14} {:>8} {:>8} {:>14} {:>14} {:>14}\n",
+        "{} `{}`: computed-torque control{}, {} RK4 steps of {} s, mismatch {}, friction {}\n\n{:<14} {:<8} {:>8} {:>8} {:>14} {:>14} {:>14}\n",
         w.kind,
         system.name(),
         if system.mechanism().is_some() {
@@ -659,17 +765,20 @@ fn tracking_table(
             "modelled"
         },
         w.coordinate_title,
+        "unit",
         "K_P",
         "K_D",
         "max |e|",
         "rms e",
         "final e"
     );
-    for (i, c) in system.coordinate_names().iter().enumerate() {
+    let motions = units::coordinates(system);
+    for (i, (c, m)) in system.coordinate_names().iter().zip(motions).enumerate() {
         writeln!(
             s,
-            "{:<14} {:>8} {:>8} {:>14.6e} {:>14.6e} {:>14.6e}",
+            "{:<14} {:<8} {:>8} {:>8} {:>14.6e} {:>14.6e} {:>14.6e}",
             c,
+            m.position(),
             o.kp[i],
             o.kd[i],
             tracking.max_error[i],
@@ -680,13 +789,14 @@ fn tracking_table(
     }
     writeln!(
         s,
-        "\n{:<14} {:>14}",
+        "\n{:<14} {:<8} {:>14}",
         w.actuator,
+        "unit",
         format!("peak |{}|", w.effort)
     )
     .expect("writing to a String");
-    for (a, p) in names.iter().zip(peak) {
-        writeln!(s, "{a:<14} {p:>14.6}").expect("writing to a String");
+    for ((a, p), m) in names.iter().zip(peak).zip(units::actuators(system)) {
+        writeln!(s, "{a:<14} {:<8} {p:>14.6}", m.effort()).expect("writing to a String");
     }
     if !tracking.finite {
         writeln!(

@@ -3,7 +3,7 @@
 //! deviations, the condition number, residuals per joint, held-out validation, and standard
 //! parameters that reproduce them with a physical-consistency check.
 
-use super::{Failure, load, write_out};
+use super::{Failure, load, units, write_out};
 use crate::algo::prepare::Model;
 use crate::identify::{self, Data, Estimate, Standard};
 use serde::Serialize;
@@ -147,6 +147,7 @@ pub fn identify(
         out,
         &table(
             robot,
+            &model,
             &estimate,
             &data,
             &nominal_train,
@@ -169,6 +170,7 @@ fn base_parameters(e: &Estimate) -> Vec<Parameter<'_>> {
 /// The human-readable report.
 fn table(
     robot: &crate::Robot,
+    model: &Model,
     e: &Estimate,
     data: &Data,
     nominal_train: &[f64],
@@ -192,33 +194,37 @@ fn table(
     let width = e.names.iter().map(|n| n.len().min(60)).max().unwrap_or(4);
     let _ = writeln!(
         s,
-        "\n  {:<width$}  {:>14}  {:>12}  {:>8}",
-        "base parameter", "value", "std", "std %"
+        "\n  {:<width$}  {:<9}  {:>14}  {:>12}  {:>8}",
+        "base parameter", "unit", "value", "std", "std %"
     );
-    for k in 0..e.values.len() {
-        // Relative to a value that is round-off of zero, a deviation says nothing.
-        let largest = e.values.iter().fold(0.0f64, |m, v| m.max(v.abs()));
-        let relative = if e.values[k].abs() > 1e-9 * largest {
-            format!("{:.2}", 100.0 * e.std[k] / e.values[k].abs())
+    // Relative to a value that is round-off of zero, a deviation says nothing.
+    let largest = e.values.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    let rows = e.names.iter().zip(&e.values).zip(&e.std);
+    for (((name, &value), &std), &column) in rows.zip(&model.base().columns) {
+        let relative = if value.abs() > 1e-9 * largest {
+            format!("{:.2}", 100.0 * std / value.abs())
         } else {
             "-".to_owned()
         };
-        let name = &e.names[k];
         let _ = writeln!(
             s,
-            "  {name:<width$}  {:>14.6e}  {:>12.4e}  {relative:>8}",
-            e.values[k], e.std[k]
+            "  {name:<width$}  {:<9}  {value:>14.6e}  {std:>12.4e}  {relative:>8}",
+            units::parameter(model, column),
         );
     }
     let _ = writeln!(
         s,
-        "\n  torque RMS error per joint (identified | description)"
+        "\n  effort RMS error per joint (identified | description)"
     );
+    let motions = units::joints(robot);
     for (j, joint) in robot.joints.iter().enumerate() {
         let _ = write!(
             s,
-            "  {:<24} train {:>11.4e} | {:>11.4e}",
-            joint.name, e.train_rms[j], nominal_train[j]
+            "  {:<24} {:<4} train {:>11.4e} | {:>11.4e}",
+            joint.name,
+            motions[j].effort(),
+            e.train_rms[j],
+            nominal_train[j]
         );
         if let Some((ours, nominal)) = validation {
             let _ = write!(s, "   held out {:>11.4e} | {:>11.4e}", ours[j], nominal[j]);

@@ -7,6 +7,7 @@ mod analyze;
 mod eval;
 mod identify;
 mod plot;
+mod units;
 
 use crate::generate::{Functions, MAX_LANES, Options, Parameters, ScalarType};
 use crate::limits;
@@ -44,8 +45,9 @@ usage:
                                          base parameters from measured torques (weighted least
                                          squares): DATA.csv has t, q[J], tau[J] and optionally
                                          qd[J], qdd[J] (else derived from q, low-passed at HZ,
-                                         default 10); -o writes them and standard parameters
-                                         that give them (JSON)
+                                         default 10), each header may end in a unit
+                                         (`tau[J] (N m)`, as simulate writes them); -o writes
+                                         them and standard parameters that give them (JSON)
   dyngen excite PATH [--duration S] [--harmonics K] [--sample-rate HZ] [--iterations N] [-o FILE]
                                          an exciting trajectory for identification: a Fourier
                                          series per joint (K harmonics of 1/S Hz; defaults 10 s,
@@ -53,8 +55,10 @@ usage:
                                          condition number of the base regressor
   dyngen analyze PATH TRAJECTORY [--out DIR] [--max-samples N] [--max-csv N]
                                          peak, RMS, power, energy and limit check per actuator;
-                                         writes DIR/analysis.csv and torque, velocity and
-                                         power plots (.svg); DIR defaults to target/dyngen/ROBOT;
+                                         writes DIR/analysis.csv (headers like
+                                         `tau[joint1] (N m)`) and torque (force, for prismatic
+                                         joints), velocity and power plots (.svg, a panel per
+                                         joint); DIR defaults to target/dyngen/ROBOT;
                                          runs of more than N samples (default 1e7), or whose
                                          CSV would hold more than --max-csv numbers (5e8),
                                          are refused
@@ -65,10 +69,12 @@ usage:
                                          number or one per joint (comma-separated); defaults
                                          K_P 50, K_D 100 (paper 003), dt 0.001 s, offset 0;
                                          writes DIR/simulation.csv, tracking_error.svg, torque.svg
+                                         (and force.svg for prismatic joints)
 
   On a parallel mechanism, TRAJECTORY moves its platform coordinates ([[coordinate]]
   tables); analyze reports its actuators' forces with paper 000's peak model, and simulate
-  tracks in platform coordinates; their effort plot is actuator_forces.svg.
+  tracks in platform coordinates; their effort plots are actuator_forces.svg (N) and
+  actuator_torques.svg (N m), and their CSV columns pose[C], pose_rate[C], force[A], ...
 
   Every command that reads a description also takes
         [--repair-inertia]               replace each inertia tensor no rigid body has by

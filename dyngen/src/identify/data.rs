@@ -45,6 +45,15 @@ pub fn column_name(symbol: &str, name: &str) -> String {
     format!("{symbol}[{clean}]")
 }
 
+/// A header cell without the unit `dyngen analyze` and `simulate` write after it:
+/// `tau[joint1] (N m)` is `tau[joint1]`, `t (s)` is `t`.
+fn without_unit(cell: &str) -> &str {
+    match cell.rsplit_once(" (") {
+        Some((name, unit)) if unit.ends_with(')') && (name == "t" || name.ends_with(']')) => name,
+        _ => cell,
+    }
+}
+
 /// Reads a samples file for a robot with joints `joints`; `cutoff` (Hz) is the low-pass for
 /// derived rates.
 pub fn read_csv(
@@ -73,7 +82,7 @@ pub fn read_csv(
             "write a header `t,q[J],tau[J],...` and one row per sample".into(),
         ));
     };
-    let names: Vec<&str> = header.split(',').map(str::trim).collect();
+    let names: Vec<&str> = header.split(',').map(str::trim).map(without_unit).collect();
     let find = |name: &str| names.iter().position(|n| *n == name);
     let require = |name: &str| {
         find(name).ok_or_else(|| {

@@ -79,6 +79,19 @@ impl LegKind {
         }
     }
 
+    /// What each of [`LegKind::joints`] moves: a length for the prismatic joint or slide,
+    /// an angle for the others.
+    pub fn joint_kinds(self) -> &'static [JointKind] {
+        use JointKind::{Prismatic as P, Revolute as R};
+        match self {
+            LegKind::Ups => &[R, R, P],
+            LegKind::Sps => &[P],
+            LegKind::Rrs => &[R, R],
+            LegKind::Rus => &[R, R, R],
+            LegKind::Pus => &[P, R, R],
+        }
+    }
+
     /// The moving segments that carry the leg's bodies, proximal first.
     pub fn segments(self) -> [&'static str; 2] {
         match self {

@@ -1,0 +1,116 @@
+//! What each coordinate and actuator of a study moves, and so the units of its columns and
+//! plots: radians and newton metres for an angle, metres and newtons for a length.
+
+use crate::algo::prepare::{Kind, Model};
+use crate::model::{JointKind, Robot};
+use crate::parallel::model::Mechanism;
+use crate::system::System;
+
+/// What one coordinate or actuator moves.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Motion {
+    Angle,
+    Length,
+    /// A mechanism coordinate that both the platform's position and its angles use.
+    Either,
+}
+
+impl Motion {
+    fn of(kind: Option<JointKind>) -> Motion {
+        match kind {
+            Some(JointKind::Revolute) => Motion::Angle,
+            Some(JointKind::Prismatic) => Motion::Length,
+            None => Motion::Either,
+        }
+    }
+
+    pub fn position(self) -> &'static str {
+        self.pick("rad", "m", "m or rad")
+    }
+
+    pub fn rate(self) -> &'static str {
+        self.pick("rad/s", "m/s", "m/s or rad/s")
+    }
+
+    pub fn acceleration(self) -> &'static str {
+        self.pick("rad/s^2", "m/s^2", "m/s^2 or rad/s^2")
+    }
+
+    pub fn effort(self) -> &'static str {
+        self.pick("N m", "N", "N or N m")
+    }
+
+    /// What the effort is called: `torque` about an axis, `force` along one.
+    pub fn effort_name(self) -> &'static str {
+        self.pick("torque", "force", "effort")
+    }
+
+    fn pick(self, angle: &'static str, length: &'static str, either: &'static str) -> &'static str {
+        match self {
+            Motion::Angle => angle,
+            Motion::Length => length,
+            Motion::Either => either,
+        }
+    }
+}
+
+/// What each coordinate moves: a robot's joints, a mechanism's platform coordinates.
+pub fn coordinates(system: &System) -> Vec<Motion> {
+    match system {
+        System::Robot(r) => joints(r),
+        System::Mechanism(m) => m.coordinate_kinds().into_iter().map(Motion::of).collect(),
+    }
+}
+
+/// What each joint of a robot moves.
+pub fn joints(robot: &Robot) -> Vec<Motion> {
+    (robot.joints.iter())
+        .map(|j| Motion::of(Some(j.kind)))
+        .collect()
+}
+
+/// What each actuator moves: a robot's joints, a mechanism's actuated leg joints.
+pub fn actuators(system: &System) -> Vec<Motion> {
+    match system {
+        System::Robot(_) => coordinates(system),
+        System::Mechanism(m) => actuated(m),
+    }
+}
+
+fn actuated(m: &Mechanism) -> Vec<Motion> {
+    m.legs
+        .iter()
+        .flat_map(|l| {
+            l.actuated
+                .iter()
+                .map(move |a| Motion::of(Some(l.kind.joint_kinds()[a.joint])))
+        })
+        .collect()
+}
+
+/// The unit of standard parameter `k` of `model` (`algo::parameters` order): a body's mass,
+/// first moments and inertias, then the drives' viscous and Coulomb friction and reflected
+/// inertia, in the units of their joint.
+pub fn parameter(model: &Model, k: usize) -> &'static str {
+    if k < 10 * model.dof() {
+        return match k % 10 {
+            0 => "kg",
+            1..=3 => "kg m",
+            _ => "kg m^2",
+        };
+    }
+    let drive = model.joints.iter().find_map(|j| {
+        let angle = j.kind == Kind::Revolute;
+        let pick = |a, l| if angle { a } else { l };
+        if j.viscous_parameter == Some(k) {
+            Some(pick("N m s/rad", "N s/m"))
+        } else if j.coulomb_parameter == Some(k) {
+            Some(pick("N m", "N"))
+        } else if j.reflected_parameter == Some(k) {
+            Some(pick("kg m^2", "kg"))
+        } else {
+            None
+        }
+    });
+    drive.unwrap_or("")
+}
