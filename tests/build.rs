@@ -27,6 +27,7 @@ const FUNCTIONS: &[(&str, &str)] = &[
     ("forward_dynamics", "q, qd, tau"),
     ("kinetic_energy", "q, qd"),
     ("potential_energy", "q"),
+    ("joint_wrenches", "q, qd, qdd"),
 ];
 
 /// The derivatives and regressors, which random robots leave out (the largest code; the

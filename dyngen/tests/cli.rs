@@ -385,8 +385,9 @@ fn stats_prints_a_row_per_function() {
 
 #[test]
 fn eval_graph_backend_agrees_with_the_reference_backend() {
-    // Frames and derivatives included: the graphs' forward recursions and forward-mode
-    // derivatives against the reference's geometric Jacobians and dual numbers.
+    // Frames, derivatives and wrenches included: the graphs' forward recursions,
+    // forward-mode derivatives and backward pass of forces against the reference's geometric
+    // Jacobians, dual numbers and world-frame Newton-Euler sums.
     let states = "examples/states/puma560.json";
     let r = dyngen(&[
         "eval",
@@ -395,6 +396,7 @@ fn eval_graph_backend_agrees_with_the_reference_backend() {
         states,
         "--frames",
         "--derivatives",
+        "--wrenches",
     ]);
     let g = dyngen(&[
         "eval",
@@ -405,6 +407,7 @@ fn eval_graph_backend_agrees_with_the_reference_backend() {
         "graph",
         "--frames",
         "--derivatives",
+        "--wrenches",
     ]);
     assert!(
         r.status.success() && g.status.success(),
@@ -440,6 +443,9 @@ fn eval_graph_backend_agrees_with_the_reference_backend() {
         assert!(frames["link6"].get(key).is_some(), "{key}");
     }
     assert_eq!(frames["link6"]["jacobian"].as_array().unwrap().len(), 6);
+    let wrenches = r["states"][1]["wrenches"].as_array().unwrap();
+    assert_eq!(wrenches.len(), 6);
+    assert!(wrenches.iter().all(|w| w.as_array().unwrap().len() == 6));
     let derivatives = &r["states"][1]["derivatives"];
     for key in ["dtau_dq", "dtau_dqd", "dqdd_dq", "dqdd_dqd", "Minv"] {
         assert_eq!(derivatives[key].as_array().map(Vec::len), Some(6), "{key}");
@@ -472,6 +478,9 @@ fn analyze_writes_the_table_csv_and_plots() {
         "joint3",
         "DC motor",
         "copper (J)",
+        "peak bending moment (N m)",
+        "most positive",
+        "pose at each extreme (joint1 (rad), joint2 (rad), joint3 (m))",
         "mechanical energy E",
         "analysis.csv",
     ] {
@@ -486,16 +495,24 @@ fn analyze_writes_the_table_csv_and_plots() {
     assert!(csv.starts_with(
         "t (s),q[joint1] (rad),qd[joint1] (rad/s),qdd[joint1] (rad/s^2),tau[joint1] (N m),power[joint1] (W),"
     ));
-    // The prismatic joint's columns are in metres and newtons.
+    // The prismatic joint's columns are in metres and newtons; each joint's loads follow.
     assert!(csv.lines().next().unwrap().ends_with(
-        ",q[joint3] (m),qd[joint3] (m/s),qdd[joint3] (m/s^2),tau[joint3] (N),power[joint3] (W)"
+        ",q[joint3] (m),qd[joint3] (m/s),qdd[joint3] (m/s^2),tau[joint3] (N),power[joint3] (W),\
+         bending[joint3] (N m),axial[joint3] (N)"
     ));
     // Compact cells: an exponent for tiny values, never a negative zero, every cell a number.
     for cell in csv.lines().skip(1).flat_map(|l| l.split(',')) {
         assert!(cell != "-0" && cell.len() <= 24, "cell {cell:?}");
         assert!(cell.parse::<f64>().is_ok(), "cell {cell:?}");
     }
-    for plot in ["torque.svg", "force.svg", "velocity.svg", "power.svg"] {
+    for plot in [
+        "torque.svg",
+        "force.svg",
+        "velocity.svg",
+        "power.svg",
+        "bending.svg",
+        "axial.svg",
+    ] {
         let svg = std::fs::read_to_string(out.join(plot)).unwrap();
         assert!(
             svg.starts_with("<svg") && svg.contains("<polyline"),
@@ -668,6 +685,17 @@ fn eval_works_on_every_bundled_mechanism_with_both_backends() {
         };
         close("C xd", &times(&cr), &times(&cg), 1e-6);
         close("C + C^T", &sym(&cr), &sym(&cg), 1e-6);
+        // A robot's options that a mechanism has no answer for are refused, saying why.
+        for flag in ["--frames", "--derivatives", "--wrenches"] {
+            let states = states.to_str().unwrap();
+            let o = dyngen(&["eval", &path, "--states", states, flag]);
+            assert_eq!(o.status.code(), Some(1), "{name} {flag}");
+            assert!(
+                text(&o.stderr).contains(&format!("{flag} is for robots")),
+                "{name} {flag}: {}",
+                text(&o.stderr)
+            );
+        }
     }
     std::fs::remove_dir_all(&dir).ok();
 }

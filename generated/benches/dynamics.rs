@@ -117,6 +117,13 @@ macro_rules! bench_robot {
         );
         time(
             $c,
+            &group("joint_wrenches"),
+            "generated",
+            &s,
+            |q, qd, qdd, _| g::joint_wrenches(q, qd, qdd),
+        );
+        time(
+            $c,
             &group("forward_dynamics"),
             "generated",
             &s,
@@ -177,6 +184,13 @@ macro_rules! bench_robot {
             "reference",
             &s,
             |q, qd, qdd, _| r::inverse_dynamics(&robot, q, qd, qdd),
+        );
+        time(
+            $c,
+            &group("joint_wrenches"),
+            "reference",
+            &s,
+            |q, qd, qdd, _| r::joint_wrenches(&robot, q, qd, qdd),
         );
         time(
             $c,

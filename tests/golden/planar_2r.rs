@@ -12,6 +12,7 @@
 //   forward_dynamics           30    20     0     1     4     0
 //   kinetic_energy             17     8     0     0     2     0
 //   potential_energy            6     3     1     0     4     0
+//   joint_wrenches             42    29     0     0     4     0
 //   inverse_dynamics_derivatives    45    28     0     0     4     0
 //   forward_dynamics_derivatives    76    53     2     1     4     0
 //   regressor                  19    15     1     0     4     0
@@ -282,6 +283,42 @@ pub mod planar_2r {
         let (s1, c1) = math::sincos(q[1]);
         let x1 = -9.81 * s0;
         -(x1 - 14.715 * s0 + 0.6000000000000001 * (c1 * x1 + s1 * (-9.81 * c0)))
+    }
+    /// The wrench each joint transmits from its parent to its child body, one row per joint: `[force xyz, moment xyz]` in root axes, the moment about the joint's origin (the child frame's origin, moved by a prismatic joint's travel). Newton-Euler's joint forces: inertia, gravity and constant forces included; rotor inertia and friction, which act at the drive, not.
+    ///
+    /// Operations: 42 mul, 29 add, 0 neg, 0 div, 4 trig, 0 sqrt.
+    pub fn joint_wrenches(
+        q: &[f64; DOF],
+        qd: &[f64; DOF],
+        qdd: &[f64; DOF],
+    ) -> [[f64; 6]; DOF] {
+        let (s0, c0) = math::sincos(q[0]);
+        let (s1, c1) = math::sincos(q[1]);
+        let x1 = 9.81 * s0;
+        let x2 = 9.81 * c0;
+        let x3 = qd[0] * s1;
+        let x4 = qd[0] * c1;
+        let x5 = qd[0] + qd[1];
+        let x6 = qdd[0] + x2;
+        let x7 = qdd[0] + qdd[1];
+        let x8 = c1 * x6 - s1 * x1 - qd[1] * x3;
+        let x9 = 1.5 * x3;
+        let x10 = 1.5 * x4 + 0.6000000000000001 * x5;
+        let x11 = 0.32000000000000006 * x7 + 0.6000000000000001 * x8
+            + (x3 * x10 - x4 * x9);
+        let x12 = 1.5 * (c1 * x1 + s1 * x6 + qd[1] * x4) - x5 * x10;
+        let x13 = 1.5 * x8 + 0.6000000000000001 * x7 + x5 * x9;
+        let x14 = s1 * x12 + c1 * x13;
+        let x15 = x2 + 0.6666666666666666 * qdd[0] + (x11 + x14);
+        let x16 = 19.62 * s0 - qd[0] * qd[0] + (c1 * x12 - s1 * x13);
+        let x17 = qdd[0] + 19.62 * c0 + x14;
+        let x18 = c0 * c1 - s0 * s1;
+        let x19 = s0 * c1 + c0 * s1;
+        let x20 = c0 * x16 - s0 * x17;
+        let x21 = s0 * x16 + c0 * x17;
+        let x22 = x12 * x18 - x13 * x19;
+        let x23 = x12 * x19 + x13 * x18;
+        [[x20, x21, 0.0, 0.0, 0.0, x15], [x22, x23, 0.0, 0.0, 0.0, x11]]
     }
     /// The partial derivatives of inverse dynamics at (q, qd, qdd): (d tau / d q, d tau / d qd), rows the torques, columns the joints; d tau / d qdd is M(q). Friction is included (viscous, and Coulomb where smoothed; the sign law contributes nothing away from rest).
     ///
@@ -737,6 +774,41 @@ pub mod planar_2r {
             let (s1, c1) = super::math::sincosf(q[1]);
             let x1 = -9.81 * s0;
             -(x1 - 14.715 * s0 + 0.6 * (c1 * x1 + s1 * (-9.81 * c0)))
+        }
+        /// The wrench each joint transmits from its parent to its child body, one row per joint: `[force xyz, moment xyz]` in root axes, the moment about the joint's origin (the child frame's origin, moved by a prismatic joint's travel). Newton-Euler's joint forces: inertia, gravity and constant forces included; rotor inertia and friction, which act at the drive, not.
+        ///
+        /// Operations: 42 mul, 29 add, 0 neg, 0 div, 4 trig, 0 sqrt.
+        pub fn joint_wrenches(
+            q: &[f32; DOF],
+            qd: &[f32; DOF],
+            qdd: &[f32; DOF],
+        ) -> [[f32; 6]; DOF] {
+            let (s0, c0) = super::math::sincosf(q[0]);
+            let (s1, c1) = super::math::sincosf(q[1]);
+            let x1 = 9.81 * s0;
+            let x2 = 9.81 * c0;
+            let x3 = qd[0] * s1;
+            let x4 = qd[0] * c1;
+            let x5 = qd[0] + qd[1];
+            let x6 = qdd[0] + x2;
+            let x7 = qdd[0] + qdd[1];
+            let x8 = c1 * x6 - s1 * x1 - qd[1] * x3;
+            let x9 = 1.5 * x3;
+            let x10 = 1.5 * x4 + 0.6 * x5;
+            let x11 = 0.32 * x7 + 0.6 * x8 + (x3 * x10 - x4 * x9);
+            let x12 = 1.5 * (c1 * x1 + s1 * x6 + qd[1] * x4) - x5 * x10;
+            let x13 = 1.5 * x8 + 0.6 * x7 + x5 * x9;
+            let x14 = s1 * x12 + c1 * x13;
+            let x15 = x2 + 0.6666667 * qdd[0] + (x11 + x14);
+            let x16 = 19.62 * s0 - qd[0] * qd[0] + (c1 * x12 - s1 * x13);
+            let x17 = qdd[0] + 19.62 * c0 + x14;
+            let x18 = c0 * c1 - s0 * s1;
+            let x19 = s0 * c1 + c0 * s1;
+            let x20 = c0 * x16 - s0 * x17;
+            let x21 = s0 * x16 + c0 * x17;
+            let x22 = x12 * x18 - x13 * x19;
+            let x23 = x12 * x19 + x13 * x18;
+            [[x20, x21, 0.0, 0.0, 0.0, x15], [x22, x23, 0.0, 0.0, 0.0, x11]]
         }
         /// The partial derivatives of inverse dynamics at (q, qd, qdd): (d tau / d q, d tau / d qd), rows the torques, columns the joints; d tau / d qdd is M(q). Friction is included (viscous, and Coulomb where smoothed; the sign law contributes nothing away from rest).
         ///

@@ -12,6 +12,7 @@
 //   forward_dynamics           44    30     0     1     2     0
 //   kinetic_energy             27    13     0     0     2     0
 //   potential_energy            1     0     0     0     0     0
+//   joint_wrenches             83    54     0     0     4     0
 //   inverse_dynamics_derivatives    59    45     0     0     2     0
 //   forward_dynamics_derivatives    99    76     1     1     2     0
 //   regressor                  28    24     0     0     2     0
@@ -364,6 +365,70 @@ pub mod scara_rrp {
     /// Operations: 1 mul, 0 add, 0 neg, 0 div, 0 trig, 0 sqrt.
     pub fn potential_energy(q: &[f64; DOF]) -> f64 {
         11.2815 * q[2]
+    }
+    /// The wrench each joint transmits from its parent to its child body, one row per joint: `[force xyz, moment xyz]` in root axes, the moment about the joint's origin (the child frame's origin, moved by a prismatic joint's travel). Newton-Euler's joint forces: inertia, gravity and constant forces included; rotor inertia and friction, which act at the drive, not.
+    ///
+    /// Operations: 83 mul, 54 add, 0 neg, 0 div, 4 trig, 0 sqrt.
+    pub fn joint_wrenches(
+        q: &[f64; DOF],
+        qd: &[f64; DOF],
+        qdd: &[f64; DOF],
+    ) -> [[f64; 6]; DOF] {
+        let (s0, c0) = math::sincos(q[0]);
+        let (s1, c1) = math::sincos(q[1]);
+        let x1 = 0.4 * qd[0];
+        let x2 = s1 * x1;
+        let x3 = c1 * x1;
+        let x4 = qd[0] + qd[1];
+        let x5 = 0.4 * qdd[0];
+        let x6 = qdd[0] + qdd[1];
+        let x7 = s1 * x5 + qd[1] * x3;
+        let x8 = c1 * x5 - qd[1] * x2;
+        let x9 = 11.0 * x2;
+        let x10 = 11.0 * x3 + 2.65 * x4;
+        let x11 = x3 + 0.4 * x4;
+        let x12 = qdd[2] + 9.81;
+        let x13 = 1.15 * x12;
+        let x14 = 1.15 * x2;
+        let x15 = 1.15 * x11;
+        let x16 = 1.15 * qd[2];
+        let x17 = x11 * x16 - qd[2] * x15;
+        let x18 = qd[2] * x14 - x2 * x16;
+        let x19 = 0.76 * x6 + (x2 * x15 - x11 * x14);
+        let x20 = 1.15 * x7 - x4 * x15;
+        let x21 = 1.15 * (x8 + 0.4 * x6) + x4 * x14;
+        let x22 = x17 - q[2] * x21;
+        let x23 = -25.9965 + (x18 + q[2] * x20 - 0.45999999999999996 * x12);
+        let x24 = 0.96625 * x6 + 2.65 * x8 + (x2 * x10 - x3 * x9) + (x19 + 0.4 * x21);
+        let x25 = 11.0 * x7 - x4 * x10 + x20;
+        let x26 = 11.0 * x8 + 2.65 * x6 + x4 * x9 + x21;
+        let x27 = 107.91000000000001 + x13;
+        let x28 = s1 * x25 + c1 * x26;
+        let x29 = c1 * x22 - s1 * x23;
+        let x30 = -13.734 + (s1 * x22 + c1 * x23 - 0.4 * x27);
+        let x31 = 1.26 * qdd[0] + (x24 + 0.4 * x28);
+        let x32 = c1 * x25 - s1 * x26 - qd[0] * (1.4 * qd[0]);
+        let x33 = 1.4 * qdd[0] + x28;
+        let x34 = x13 + 166.77;
+        let x35 = c0 * c1 - s0 * s1;
+        let x36 = s0 * c1 + c0 * s1;
+        let x37 = c0 * x32 - s0 * x33;
+        let x38 = s0 * x32 + c0 * x33;
+        let x39 = c0 * x29 - s0 * x30;
+        let x40 = s0 * x29 + c0 * x30;
+        let x41 = x25 * x35 - x26 * x36;
+        let x42 = x25 * x36 + x26 * x35;
+        let x43 = x22 * x35 - x23 * x36;
+        let x44 = x22 * x36 + x23 * x35;
+        let x45 = x20 * x35 - x21 * x36;
+        let x46 = x20 * x36 + x21 * x35;
+        let x47 = x17 * x35 - x18 * x36;
+        let x48 = x17 * x36 + x18 * x35;
+        [
+            [x37, x38, x34, x39, x40, x31],
+            [x41, x42, x27, x43, x44, x24],
+            [x45, x46, x13, x47, x48, x19],
+        ]
     }
     /// The partial derivatives of inverse dynamics at (q, qd, qdd): (d tau / d q, d tau / d qd), rows the torques, columns the joints; d tau / d qdd is M(q). Friction is included (viscous, and Coulomb where smoothed; the sign law contributes nothing away from rest).
     ///
@@ -1081,6 +1146,71 @@ pub mod scara_rrp {
         /// Operations: 1 mul, 0 add, 0 neg, 0 div, 0 trig, 0 sqrt.
         pub fn potential_energy(q: &[f32; DOF]) -> f32 {
             11.2815 * q[2]
+        }
+        /// The wrench each joint transmits from its parent to its child body, one row per joint: `[force xyz, moment xyz]` in root axes, the moment about the joint's origin (the child frame's origin, moved by a prismatic joint's travel). Newton-Euler's joint forces: inertia, gravity and constant forces included; rotor inertia and friction, which act at the drive, not.
+        ///
+        /// Operations: 83 mul, 54 add, 0 neg, 0 div, 4 trig, 0 sqrt.
+        pub fn joint_wrenches(
+            q: &[f32; DOF],
+            qd: &[f32; DOF],
+            qdd: &[f32; DOF],
+        ) -> [[f32; 6]; DOF] {
+            let (s0, c0) = super::math::sincosf(q[0]);
+            let (s1, c1) = super::math::sincosf(q[1]);
+            let x1 = 0.4 * qd[0];
+            let x2 = s1 * x1;
+            let x3 = c1 * x1;
+            let x4 = qd[0] + qd[1];
+            let x5 = 0.4 * qdd[0];
+            let x6 = qdd[0] + qdd[1];
+            let x7 = s1 * x5 + qd[1] * x3;
+            let x8 = c1 * x5 - qd[1] * x2;
+            let x9 = 11.0 * x2;
+            let x10 = 11.0 * x3 + 2.65 * x4;
+            let x11 = x3 + 0.4 * x4;
+            let x12 = qdd[2] + 9.81;
+            let x13 = 1.15 * x12;
+            let x14 = 1.15 * x2;
+            let x15 = 1.15 * x11;
+            let x16 = 1.15 * qd[2];
+            let x17 = x11 * x16 - qd[2] * x15;
+            let x18 = qd[2] * x14 - x2 * x16;
+            let x19 = 0.76 * x6 + (x2 * x15 - x11 * x14);
+            let x20 = 1.15 * x7 - x4 * x15;
+            let x21 = 1.15 * (x8 + 0.4 * x6) + x4 * x14;
+            let x22 = x17 - q[2] * x21;
+            let x23 = -25.996502 + (x18 + q[2] * x20 - 0.46 * x12);
+            let x24 = 0.96625 * x6 + 2.65 * x8 + (x2 * x10 - x3 * x9)
+                + (x19 + 0.4 * x21);
+            let x25 = 11.0 * x7 - x4 * x10 + x20;
+            let x26 = 11.0 * x8 + 2.65 * x6 + x4 * x9 + x21;
+            let x27 = 107.91 + x13;
+            let x28 = s1 * x25 + c1 * x26;
+            let x29 = c1 * x22 - s1 * x23;
+            let x30 = -13.734 + (s1 * x22 + c1 * x23 - 0.4 * x27);
+            let x31 = 1.26 * qdd[0] + (x24 + 0.4 * x28);
+            let x32 = c1 * x25 - s1 * x26 - qd[0] * (1.4 * qd[0]);
+            let x33 = 1.4 * qdd[0] + x28;
+            let x34 = x13 + 166.77;
+            let x35 = c0 * c1 - s0 * s1;
+            let x36 = s0 * c1 + c0 * s1;
+            let x37 = c0 * x32 - s0 * x33;
+            let x38 = s0 * x32 + c0 * x33;
+            let x39 = c0 * x29 - s0 * x30;
+            let x40 = s0 * x29 + c0 * x30;
+            let x41 = x25 * x35 - x26 * x36;
+            let x42 = x25 * x36 + x26 * x35;
+            let x43 = x22 * x35 - x23 * x36;
+            let x44 = x22 * x36 + x23 * x35;
+            let x45 = x20 * x35 - x21 * x36;
+            let x46 = x20 * x36 + x21 * x35;
+            let x47 = x17 * x35 - x18 * x36;
+            let x48 = x17 * x36 + x18 * x35;
+            [
+                [x37, x38, x34, x39, x40, x31],
+                [x41, x42, x27, x43, x44, x24],
+                [x45, x46, x13, x47, x48, x19],
+            ]
         }
         /// The partial derivatives of inverse dynamics at (q, qd, qdd): (d tau / d q, d tau / d qd), rows the torques, columns the joints; d tau / d qdd is M(q). Friction is included (viscous, and Coulomb where smoothed; the sign law contributes nothing away from rest).
         ///

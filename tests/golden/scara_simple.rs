@@ -12,6 +12,7 @@
 //   forward_dynamics           27    15     0     1     2     0
 //   kinetic_energy             18     8     0     0     2     0
 //   potential_energy            0     0     0     0     0     0
+//   joint_wrenches             49    27     0     0     4     0
 //   inverse_dynamics_derivatives    34    20     0     0     2     0
 //   forward_dynamics_derivatives    63    38     2     1     2     0
 //   regressor                  20    12     0     0     2     0
@@ -272,6 +273,46 @@ pub mod scara_simple {
     pub fn potential_energy(q: &[f64; DOF]) -> f64 {
         let _ = q;
         0.0
+    }
+    /// The wrench each joint transmits from its parent to its child body, one row per joint: `[force xyz, moment xyz]` in root axes, the moment about the joint's origin (the child frame's origin, moved by a prismatic joint's travel). Newton-Euler's joint forces: inertia, gravity and constant forces included; rotor inertia and friction, which act at the drive, not.
+    ///
+    /// Operations: 49 mul, 27 add, 0 neg, 0 div, 4 trig, 0 sqrt.
+    pub fn joint_wrenches(
+        q: &[f64; DOF],
+        qd: &[f64; DOF],
+        qdd: &[f64; DOF],
+    ) -> [[f64; 6]; DOF] {
+        let (s0, c0) = math::sincos(q[0]);
+        let (s1, c1) = math::sincos(q[1]);
+        let x1 = 0.4 * qd[0];
+        let x2 = s1 * x1;
+        let x3 = c1 * x1;
+        let x4 = qd[0] + qd[1];
+        let x5 = 0.4 * qdd[0];
+        let x6 = qdd[0] + qdd[1];
+        let x7 = c1 * x5 - qd[1] * x2;
+        let x8 = 12.15 * x2;
+        let x9 = 12.15 * x3 + 2.73375 * x4;
+        let x10 = 1.0150937500000001 * x6 + 2.73375 * x7 + (x2 * x9 - x3 * x8);
+        let x11 = 12.15 * (s1 * x5 + qd[1] * x3) - x4 * x9;
+        let x12 = 12.15 * x7 + 2.73375 * x6 + x4 * x8;
+        let x13 = s1 * x11 + c1 * x12;
+        let x14 = 26.818087500000004 * s1;
+        let x15 = -13.734 + (-26.818087500000004 * c1 - 47.67660000000001);
+        let x16 = 1.26 * qdd[0] + (x10 + 0.4 * x13);
+        let x17 = c1 * x11 - s1 * x12 - qd[0] * (1.4 * qd[0]);
+        let x18 = 1.4 * qdd[0] + x13;
+        let x19 = c0 * c1 - s0 * s1;
+        let x20 = s0 * c1 + c0 * s1;
+        let x21 = c0 * x17 - s0 * x18;
+        let x22 = s0 * x17 + c0 * x18;
+        let x23 = c0 * x14 - s0 * x15;
+        let x24 = s0 * x14 + c0 * x15;
+        let x25 = x11 * x19 - x12 * x20;
+        let x26 = x11 * x20 + x12 * x19;
+        let x27 = 26.818087500000004 * x20;
+        let x28 = -26.818087500000004 * x19;
+        [[x21, x22, 178.0515, x23, x24, x16], [x25, x26, 119.1915, x27, x28, x10]]
     }
     /// The partial derivatives of inverse dynamics at (q, qd, qdd): (d tau / d q, d tau / d qd), rows the torques, columns the joints; d tau / d qdd is M(q). Friction is included (viscous, and Coulomb where smoothed; the sign law contributes nothing away from rest).
     ///
@@ -691,6 +732,46 @@ pub mod scara_simple {
         pub fn potential_energy(q: &[f32; DOF]) -> f32 {
             let _ = q;
             0.0
+        }
+        /// The wrench each joint transmits from its parent to its child body, one row per joint: `[force xyz, moment xyz]` in root axes, the moment about the joint's origin (the child frame's origin, moved by a prismatic joint's travel). Newton-Euler's joint forces: inertia, gravity and constant forces included; rotor inertia and friction, which act at the drive, not.
+        ///
+        /// Operations: 49 mul, 27 add, 0 neg, 0 div, 4 trig, 0 sqrt.
+        pub fn joint_wrenches(
+            q: &[f32; DOF],
+            qd: &[f32; DOF],
+            qdd: &[f32; DOF],
+        ) -> [[f32; 6]; DOF] {
+            let (s0, c0) = super::math::sincosf(q[0]);
+            let (s1, c1) = super::math::sincosf(q[1]);
+            let x1 = 0.4 * qd[0];
+            let x2 = s1 * x1;
+            let x3 = c1 * x1;
+            let x4 = qd[0] + qd[1];
+            let x5 = 0.4 * qdd[0];
+            let x6 = qdd[0] + qdd[1];
+            let x7 = c1 * x5 - qd[1] * x2;
+            let x8 = 12.15 * x2;
+            let x9 = 12.15 * x3 + 2.73375 * x4;
+            let x10 = 1.0150938 * x6 + 2.73375 * x7 + (x2 * x9 - x3 * x8);
+            let x11 = 12.15 * (s1 * x5 + qd[1] * x3) - x4 * x9;
+            let x12 = 12.15 * x7 + 2.73375 * x6 + x4 * x8;
+            let x13 = s1 * x11 + c1 * x12;
+            let x14 = 26.81809 * s1;
+            let x15 = -13.734 + (-26.81809 * c1 - 47.6766);
+            let x16 = 1.26 * qdd[0] + (x10 + 0.4 * x13);
+            let x17 = c1 * x11 - s1 * x12 - qd[0] * (1.4 * qd[0]);
+            let x18 = 1.4 * qdd[0] + x13;
+            let x19 = c0 * c1 - s0 * s1;
+            let x20 = s0 * c1 + c0 * s1;
+            let x21 = c0 * x17 - s0 * x18;
+            let x22 = s0 * x17 + c0 * x18;
+            let x23 = c0 * x14 - s0 * x15;
+            let x24 = s0 * x14 + c0 * x15;
+            let x25 = x11 * x19 - x12 * x20;
+            let x26 = x11 * x20 + x12 * x19;
+            let x27 = 26.81809 * x20;
+            let x28 = -26.81809 * x19;
+            [[x21, x22, 178.0515, x23, x24, x16], [x25, x26, 119.1915, x27, x28, x10]]
         }
         /// The partial derivatives of inverse dynamics at (q, qd, qdd): (d tau / d q, d tau / d qd), rows the torques, columns the joints; d tau / d qdd is M(q). Friction is included (viscous, and Coulomb where smoothed; the sign law contributes nothing away from rest).
         ///

@@ -83,6 +83,25 @@ fn pendulum_peaks_rms_and_energy_match_the_closed_form() {
         "rms {} vs {rms}",
         j.rms_torque
     );
+    // The extremes of each sign, with their times and poses, and the mean.
+    let extreme = |better: fn(f64, f64) -> bool| {
+        (times.iter().copied())
+            .reduce(|x, y| if better(tau(y), tau(x)) { y } else { x })
+            .unwrap()
+    };
+    let (highest, lowest) = (extreme(|a, b| a > b), extreme(|a, b| a < b));
+    assert_eq!(j.max_effort.time, highest);
+    assert_eq!(j.min_effort.time, lowest);
+    assert!((j.max_effort.value - tau(highest)).abs() < 1e-9);
+    assert!((j.min_effort.value - tau(lowest)).abs() < 1e-9);
+    assert!((j.min_effort.q[0] - q(lowest)).abs() < 1e-12);
+    assert!(j.max_effort.value > 0.0 && j.min_effort.value < 0.0);
+    let mean = simpson(tau, 0.0, 3.0, 200_000) / 3.0;
+    assert!(
+        (j.mean_effort - mean).abs() < 1e-5 * mean.abs().max(1.0),
+        "mean {} vs {mean}",
+        j.mean_effort
+    );
     let energy = simpson(|t| (tau(t) * qd(t)).abs(), 0.0, 3.0, 600_000);
     assert!(
         (report.energy - energy).abs() < 1e-5 * energy,

@@ -136,7 +136,7 @@ fn derivatives_of_two_hundred_random_trees_agree_with_the_reference() {
 /// are matched to joints by name.
 #[test]
 fn derivatives_agree_with_pinocchio() {
-    for fixture in pinocchio_frames::fixtures() {
+    for fixture in pinocchio_frames::fixtures("frames") {
         let (json, theirs) = (&fixture.json, &fixture.theirs);
         let mut robot = fixture.robot.clone();
         for j in &mut robot.joints {

@@ -141,7 +141,7 @@ fn the_frame_functions_agree_with_each_other() {
 /// accelerations, every BODY frame by name, columns matched to joints by name.
 #[test]
 fn frames_agree_with_pinocchio() {
-    let fixtures = pinocchio_frames::fixtures();
+    let fixtures = pinocchio_frames::fixtures("frames");
     assert_eq!(fixtures.len(), 8);
     for fixture in &fixtures {
         let (json, robot, theirs) = (&fixture.json, &fixture.robot, &fixture.theirs);

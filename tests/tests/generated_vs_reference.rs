@@ -1,5 +1,5 @@
 //! The generated, compiled code (built by tests/build.rs) against the reference interpreter:
-//! every bundled robot and 200 random trees, every function of the contract, 1e-9 relative in
+//! every bundled robot, 200 random trees and a long chain, every function of the contract, 1e-9 relative in
 //! f64; the f32 code against f64 within its documented bound.
 
 use dyngen::Robot;
@@ -32,6 +32,7 @@ pub struct Compiled {
     forward_dynamics: F3,
     kinetic_energy: F2,
     potential_energy: F1,
+    joint_wrenches: F3,
     /// Frame function 0 (pose), 1 (Jacobian), 2 (velocity) or 3 (bias acceleration) of
     /// frame `k`.
     frame: fn(usize, usize, &[f64], &[f64]) -> Vec<f64>,
@@ -165,6 +166,12 @@ fn check(c: &Compiled, robot: &Robot, seed: u64, samples: usize, tol: f64) {
             &w("potential_energy"),
             &(c.potential_energy)(&q),
             &[r::potential_energy(robot, &q)],
+            tol,
+        );
+        assert_close(
+            &w("joint_wrenches"),
+            &(c.joint_wrenches)(&q, &qd, &qdd),
+            &r::joint_wrenches(robot, &q, &qd, &qdd).concat(),
             tol,
         );
         check_frames(c, robot, &q, &qd, tol);
@@ -378,6 +385,12 @@ fn f32_code_is_within_its_documented_bound() {
                 &w("potential_energy"),
                 &(c.potential_energy)(&q),
                 &[r::potential_energy(&robot, &q)],
+                tol,
+            );
+            assert_close(
+                &w("joint_wrenches"),
+                &(c.joint_wrenches)(&q, &qd, &qdd),
+                &r::joint_wrenches(&robot, &q, &qd, &qdd).concat(),
                 tol,
             );
             check_frames(c, &robot, &q, &qd, tol);

@@ -52,41 +52,64 @@ fn column<S: Copy>(m: &Mat3<S>, k: usize) -> Vec3<S> {
 
 /// The chain's bodies placed at configuration `q`.
 fn place<C: Context>(cx: &C, m: &Model, q: &[C::S], chain: &[usize]) -> Vec<Placed<C::S>> {
-    let (zero, one) = (cx.lit(0.0), cx.lit(1.0));
     let mut placed: Vec<Placed<C::S>> = Vec::with_capacity(chain.len());
     for &j in chain {
-        let joint = &m.joints[j];
-        let (parent_rot, parent_origin) = match placed.last() {
-            Some(p) => (p.rot, p.origin),
-            None => (
-                [[one, zero, zero], [zero, one, zero], [zero, zero, one]],
-                [zero; 3],
-            ),
-        };
-        let turned = mat_mul_lit(cx, &parent_rot, &joint.rot);
-        let joint_origin = add(parent_origin, mat_vec(parent_rot, lit3(cx, joint.trans)));
-        let axis = column(&turned, 2);
-        let (rot, origin) = match joint.kind {
-            Kind::Revolute => {
-                let (c, s) = (q[j].cos(), q[j].sin());
-                let (x, y) = (column(&turned, 0), column(&turned, 1));
-                // turned * Rz(q): the x and y columns turn, z stays.
-                let cx_ = add(scale(x, c), scale(y, s));
-                let cy = sub(scale(y, c), scale(x, s));
-                let rot = std::array::from_fn(|i| [cx_[i], cy[i], axis[i]]);
-                (rot, joint_origin)
-            }
-            Kind::Prismatic => (turned, add(joint_origin, scale(axis, q[j]))),
-        };
-        placed.push(Placed {
-            joint: j,
-            rot,
-            origin,
-            axis,
-            joint_origin,
-        });
+        let body = place_body(cx, m, q, j, placed.last());
+        placed.push(body);
     }
     placed
+}
+
+/// Every body's axes in the root frame (its columns), the whole tree from the root.
+pub(crate) fn body_axes<C: Context>(cx: &C, m: &Model, q: &[C::S]) -> Vec<Mat3<C::S>> {
+    let mut placed: Vec<Placed<C::S>> = Vec::with_capacity(m.dof());
+    for j in 0..m.dof() {
+        let parent = m.joints[j].parent.map(|p| &placed[p]);
+        let body = place_body(cx, m, q, j, parent);
+        placed.push(body);
+    }
+    placed.into_iter().map(|b| b.rot).collect()
+}
+
+/// Body `j` placed at configuration `q`, on its parent's body (`None`: the root).
+fn place_body<C: Context>(
+    cx: &C,
+    m: &Model,
+    q: &[C::S],
+    j: usize,
+    parent: Option<&Placed<C::S>>,
+) -> Placed<C::S> {
+    let (zero, one) = (cx.lit(0.0), cx.lit(1.0));
+    let joint = &m.joints[j];
+    let (parent_rot, parent_origin) = match parent {
+        Some(p) => (p.rot, p.origin),
+        None => (
+            [[one, zero, zero], [zero, one, zero], [zero, zero, one]],
+            [zero; 3],
+        ),
+    };
+    let turned = mat_mul_lit(cx, &parent_rot, &joint.rot);
+    let joint_origin = add(parent_origin, mat_vec(parent_rot, lit3(cx, joint.trans)));
+    let axis = column(&turned, 2);
+    let (rot, origin) = match joint.kind {
+        Kind::Revolute => {
+            let (c, s) = (q[j].cos(), q[j].sin());
+            let (x, y) = (column(&turned, 0), column(&turned, 1));
+            // turned * Rz(q): the x and y columns turn, z stays.
+            let cx_ = add(scale(x, c), scale(y, s));
+            let cy = sub(scale(y, c), scale(x, s));
+            let rot = std::array::from_fn(|i| [cx_[i], cy[i], axis[i]]);
+            (rot, joint_origin)
+        }
+        Kind::Prismatic => (turned, add(joint_origin, scale(axis, q[j]))),
+    };
+    Placed {
+        joint: j,
+        rot,
+        origin,
+        axis,
+        joint_origin,
+    }
 }
 
 /// The frame's axes and origin in the root frame, given its body's.

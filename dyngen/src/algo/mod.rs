@@ -9,6 +9,7 @@
 //! | [`coriolis_vector`] | Newton-Euler (RNEA), qdd = 0, no gravity | links |
 //! | [`gravity`] | RNEA, q' = q'' = 0 | gravity, constant forces |
 //! | [`inverse_dynamics`] | RNEA + rotor + friction | everything |
+//! | [`joint_wrenches`] | RNEA's joint forces, turned to root axes | links, gravity, constant forces |
 //! | [`forward_dynamics`] | CRBA, RNEA bias, tree-sparse `L^T D L` | everything |
 //! | [`kinetic_energy`], [`potential_energy`] | body velocities, heights | rotors; gravity and forces |
 //! | [`drive::state_derivative`] | drive laws + forward dynamics | paper 004's actuator models |
@@ -106,6 +107,28 @@ pub fn rnea<C: Context>(
     qdd: &[C::S],
     loads: bool,
 ) -> Vec<C::S> {
+    let (x, f) = joint_forces(cx, m, q, qd, qdd, loads);
+    x.iter()
+        .zip(f)
+        .map(|(x, f)| x.subspace(cx).dot(f))
+        .collect()
+}
+
+/// Each joint's transform and the spatial force it transmits (see [`joint_forces`]).
+pub(crate) type JointForces<'m, S> = (Vec<JointTransform<'m, S>>, Vec<Force<S>>);
+
+/// The spatial force each joint transmits from its parent to its child body, in the child's
+/// body frame (the joint axis is its z axis) about its origin, with the joints' transforms:
+/// Newton-Euler's forward pass of velocities and accelerations, then its backward pass of
+/// forces, with or without gravity and the constant forces.
+pub(crate) fn joint_forces<'m, C: Context>(
+    cx: &C,
+    m: &'m Model,
+    q: &[C::S],
+    qd: &[C::S],
+    qdd: &[C::S],
+    loads: bool,
+) -> JointForces<'m, C::S> {
     let x = transforms(cx, m, q);
     let n = m.dof();
     let z = cx.lit(0.0);
@@ -137,14 +160,37 @@ pub fn rnea<C: Context>(
             f[body] = f[body].minus(force);
         }
     }
-    let mut tau = vec![z; n];
     for i in (0..n).rev() {
-        tau[i] = x[i].subspace(cx).dot(f[i]);
         if let Some(p) = m.joints[i].parent {
             f[p] = f[p].plus(x[i].force_to_parent(cx, f[i]));
         }
     }
-    tau
+    (x, f)
+}
+
+/// The wrench each joint transmits from its parent to its child, `[force xyz, moment xyz]`
+/// in root axes with the moment about the child body's origin (the joint origin, moved by a
+/// prismatic joint's travel): Newton-Euler's joint forces turned to root axes. Gravity and
+/// the constant forces are included; rotor inertia and friction, which act at the drive,
+/// are not.
+pub fn joint_wrenches<C: Context>(
+    cx: &C,
+    m: &Model,
+    q: &[C::S],
+    qd: &[C::S],
+    qdd: &[C::S],
+) -> Vec<[C::S; 6]> {
+    let (_, f) = joint_forces(cx, m, q, qd, qdd, true);
+    let axes = kinematics::body_axes(cx, m, q);
+    f.iter()
+        .zip(&axes)
+        .map(|(f, r)| {
+            let (force, moment) = (geom::mat_vec(*r, f.f), geom::mat_vec(*r, f.n));
+            [
+                force[0], force[1], force[2], moment[0], moment[1], moment[2],
+            ]
+        })
+        .collect()
 }
 
 /// The description's constant world-frame forces as body-frame spatial forces.

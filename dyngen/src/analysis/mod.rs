@@ -1,6 +1,7 @@
 //! The analyses the source papers run on a dynamics model, over a [`Trajectory`]: actuator
 //! peak torque and force, RMS, power and energy (papers 000, 001, 002), a torque-speed check
-//! for motor selection, and computed-torque control simulation ([`ctc`], paper 003).
+//! for motor selection, the joints' structural loads ([`Structure`]: bending moment and
+//! axial force, paper 002), and computed-torque control simulation ([`ctc`], paper 003).
 //!
 //! Everything runs on a [`Dynamics`]: [`RuntimeDynamics`] evaluates dyngen's algorithms
 //! directly on `f64` (what the CLI uses), and generated code implements it in a few lines
@@ -75,8 +76,14 @@ pub struct Peak {
 }
 
 impl Peak {
+    /// Keeps the sample of the largest magnitude.
     fn update(&mut self, value: f64, t: f64, q: &[f64]) {
-        if value.abs() > self.value.abs() || self.q.is_empty() {
+        self.keep(value, t, q, |v, kept| v.abs() > kept.abs());
+    }
+
+    /// Keeps `value` where it `beats` the kept one (and the first sample).
+    fn keep(&mut self, value: f64, t: f64, q: &[f64], beats: impl Fn(f64, f64) -> bool) {
+        if beats(value, self.value) || self.q.is_empty() {
             self.value = value;
             self.time = t;
             self.q = q.to_vec();
@@ -132,6 +139,12 @@ pub struct JointReport {
     pub peak_torque: Peak,
     /// RMS effort over the run (trapezoidal rule).
     pub rms_torque: f64,
+    /// The most positive and the most negative effort, each with when and where (paper
+    /// 002 sizes by both).
+    pub max_effort: Peak,
+    pub min_effort: Peak,
+    /// The mean effort over the run (trapezoidal rule).
+    pub mean_effort: f64,
     pub peak_speed: Peak,
     /// Largest `|effort rate|`, W.
     pub peak_power: Peak,
@@ -231,6 +244,7 @@ impl Actuator {
 pub(crate) struct Reduction {
     actuators: Vec<Actuator>,
     joints: Vec<JointReport>,
+    sums: Vec<f64>,
     square_sums: Vec<f64>,
     samples: usize,
     dt: f64,
@@ -246,6 +260,9 @@ impl Reduction {
                 name: a.name.clone(),
                 peak_torque: Peak::default(),
                 rms_torque: 0.0,
+                max_effort: Peak::default(),
+                min_effort: Peak::default(),
+                mean_effort: 0.0,
                 peak_speed: Peak::default(),
                 peak_power: Peak::default(),
                 energy: 0.0,
@@ -256,6 +273,7 @@ impl Reduction {
             })
             .collect();
         Reduction {
+            sums: vec![0.0; actuators.len()],
             square_sums: vec![0.0; actuators.len()],
             actuators,
             joints,
@@ -282,6 +300,9 @@ impl Reduction {
             power += p;
             j.energy += w * p;
             j.peak_torque.update(tau, t, q);
+            j.max_effort.keep(tau, t, q, |v, kept| v > kept);
+            j.min_effort.keep(tau, t, q, |v, kept| v < kept);
+            self.sums[i] += w * tau;
             j.peak_speed.update(rate, t, q);
             j.peak_power.update(p, t, q);
             self.square_sums[i] += w * tau * tau;
@@ -309,13 +330,10 @@ impl Reduction {
 
     pub(crate) fn finish(mut self, trajectory: &Trajectory) -> Report {
         let span = (self.dt * (self.samples.max(2) - 1) as f64).max(f64::MIN_POSITIVE);
-        for ((j, a), sum) in self
-            .joints
-            .iter_mut()
-            .zip(&self.actuators)
-            .zip(&self.square_sums)
-        {
-            j.rms_torque = (sum / span).sqrt();
+        let sums = self.sums.iter().zip(&self.square_sums);
+        for ((j, a), (sum, square_sum)) in self.joints.iter_mut().zip(&self.actuators).zip(sums) {
+            j.mean_effort = sum / span;
+            j.rms_torque = (square_sum / span).sqrt();
             j.effort = Check::of(j.peak_torque.value, a.effort_limit);
             j.velocity = Check::of(j.peak_speed.value, a.velocity_limit);
         }
@@ -358,4 +376,60 @@ pub fn analyze(
         reduction.add(k, &instant);
     }
     reduction.finish(trajectory)
+}
+
+/// What one joint's structure carries over a run: the largest bending moment (the reaction
+/// moment's component perpendicular to the joint axis, about the joint origin) and the
+/// largest axial force (the reaction force along the axis, signed), each with when and where.
+#[derive(Debug, Clone, PartialEq)]
+pub struct JointLoads {
+    pub name: String,
+    /// N m, never negative.
+    pub bending: Peak,
+    /// N.
+    pub axial: Peak,
+}
+
+/// The joint reaction loads of a robot, sample by sample: Newton-Euler's joint forces in
+/// each child body's frame, whose z axis is the joint axis.
+#[derive(Debug, Clone)]
+pub struct Structure {
+    model: Model,
+    loads: Vec<JointLoads>,
+    bending: Vec<f64>,
+    axial: Vec<f64>,
+}
+
+impl Structure {
+    pub fn new(robot: &Robot) -> Structure {
+        let n = robot.dof();
+        Structure {
+            model: Model::new(robot),
+            loads: (robot.joints.iter())
+                .map(|j| JointLoads {
+                    name: j.name.clone(),
+                    bending: Peak::default(),
+                    axial: Peak::default(),
+                })
+                .collect(),
+            bending: vec![0.0; n],
+            axial: vec![0.0; n],
+        }
+    }
+
+    /// The loads at one instant, kept in the peaks: `(bending, axial)` per joint.
+    pub fn add(&mut self, s: &Instant<'_>) -> (&[f64], &[f64]) {
+        let (_, forces) = algo::joint_forces(&Numeric, &self.model, s.q, s.qd, s.qdd, true);
+        for (i, f) in forces.iter().enumerate() {
+            self.bending[i] = f.n[0].hypot(f.n[1]);
+            self.axial[i] = f.f[2];
+            self.loads[i].bending.update(self.bending[i], s.t, s.q);
+            self.loads[i].axial.update(self.axial[i], s.t, s.q);
+        }
+        (&self.bending, &self.axial)
+    }
+
+    pub fn finish(self) -> Vec<JointLoads> {
+        self.loads
+    }
 }

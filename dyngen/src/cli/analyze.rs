@@ -7,7 +7,9 @@ use super::plot::{Series, chart};
 use super::units::{self, Motion};
 use super::{Failure, Inputs, write_out};
 use crate::analysis::ctc::{self, Gains};
-use crate::analysis::{self, Check, Dynamics, Instant, Peak, Report, RuntimeDynamics};
+use crate::analysis::{
+    self, Check, Dynamics, Instant, JointLoads, Peak, Report, RuntimeDynamics, Structure,
+};
 use crate::parallel::PoseError;
 use crate::parallel::analysis::{self as pa, Stopped};
 use crate::parallel::runtime::Runtime;
@@ -199,7 +201,8 @@ fn columns(system: &System, per_coordinate: &[Quantity], per_actuator: &[Quantit
 }
 
 /// The analysis CSV's columns: positions, rates and accelerations, then each actuator's
-/// effort, rate (a mechanism's; a robot's is `qd`) and power.
+/// effort, rate (a mechanism's; a robot's is `qd`) and power, and a robot's joint loads:
+/// bending moment and axial force.
 fn analysis_columns(system: &System) -> Vec<Column> {
     let w = Words::of(system);
     let [q, qd, qdd, _] = w.columns;
@@ -211,6 +214,10 @@ fn analysis_columns(system: &System) -> Vec<Column> {
     let mut actuator = vec![Quantity::effort(3)];
     actuator.extend(w.rate.map(|r| Quantity::new(r, Motion::rate, 4)));
     actuator.push(Quantity::new("power", |_| "W", 5));
+    if system.robot().is_some() {
+        actuator.push(Quantity::new("bending", |_| "N m", 6));
+        actuator.push(Quantity::new("axial", |_| "N", 7));
+    }
     columns(system, &coordinate, &actuator)
 }
 
@@ -474,10 +481,18 @@ pub fn analyze(inputs: &Inputs, out: &mut dyn Write) -> Result<(), Failure> {
     let mut plots = Plots::new(trajectory.samples());
     let mut progress = Progress::new(trajectory.samples(), "analyze");
     let mut k = 0;
+    let mut structure = system.robot().map(Structure::new);
     let mut observe = |s: &Instant<'_>| {
         let power: Vec<f64> = s.effort.iter().zip(s.rate).map(|(f, r)| f * r).collect();
-        csv.row(s.t, &[s.q, s.qd, s.qdd, s.effort, s.rate, &power]);
-        plots.push(k, s.t, &[s.effort, s.rate, &power]);
+        let (bending, axial) = match structure.as_mut() {
+            Some(structure) => structure.add(s),
+            None => (&[][..], &[][..]),
+        };
+        csv.row(
+            s.t,
+            &[s.q, s.qd, s.qdd, s.effort, s.rate, &power, bending, axial],
+        );
+        plots.push(k, s.t, &[s.effort, s.rate, &power, bending, axial]);
         k += 1;
         progress.tick(k);
     };
@@ -508,8 +523,30 @@ pub fn analyze(inputs: &Inputs, out: &mut dyn Write) -> Result<(), Failure> {
         &motions,
         |_| "W",
     ));
+    let loads = structure.map(Structure::finish);
+    if loads.is_some() {
+        charts.push(Plot::each(
+            "bending.svg",
+            "joint bending moments",
+            3,
+            &names,
+            &motions,
+            |_| "N m",
+        ));
+        charts.push(Plot::each(
+            "axial.svg",
+            "joint axial forces",
+            4,
+            &names,
+            &motions,
+            |_| "N",
+        ));
+    }
     files.extend(plots.draw(out_dir, system.name(), &charts)?);
     let mut text = summary(system, &w, trajectory.sample_rate, &report);
+    if let Some(loads) = &loads {
+        structural(&mut text, loads);
+    }
     writeln!(text, "\n{}", wrote(&files)).expect("writing to a String");
     write_out(out, text.trim_end())
 }
@@ -519,6 +556,26 @@ fn check_text(c: Check) -> String {
         Check::NoLimit => "no limit".into(),
         Check::Pass { limit } => format!("ok (<= {limit})"),
         Check::Fail { limit } => format!("FAIL (> {limit})"),
+    }
+}
+
+/// The joints' structural loads: peak bending moment and axial force.
+fn structural(s: &mut String, loads: &[JointLoads]) {
+    writeln!(
+        s,
+        "\n{:<14} {:>30} {:>26}",
+        "joint loads", "peak bending moment (N m)", "peak axial force (N)"
+    )
+    .expect("writing to a String");
+    for l in loads {
+        writeln!(
+            s,
+            "{:<14} {:>30} {:>26}",
+            l.name,
+            peak_text(&l.bending),
+            peak_text(&l.axial)
+        )
+        .expect("writing to a String");
     }
 }
 
@@ -567,6 +624,7 @@ fn summary(system: &System, w: &Words, sample_rate: f64, report: &Report) -> Str
         )
         .expect("writing to a String");
     }
+    extremes(&mut s, system, report);
     electrical(&mut s, report);
     if let Some(m) = &report.peak_model {
         let overall = report
@@ -615,6 +673,49 @@ fn summary(system: &System, w: &Words, sample_rate: f64, report: &Report) -> Str
 }
 
 /// The DC motors' table, when there are any.
+/// Each actuator's most positive and most negative effort with their times, its mean, and
+/// the pose at each extreme.
+fn extremes(s: &mut String, system: &System, report: &Report) {
+    writeln!(
+        s,
+        "\n{:<14} {:<5} {:>24} {:>24} {:>12}",
+        "effort", "unit", "most positive", "most negative", "mean"
+    )
+    .expect("writing to a String");
+    let motions = units::actuators(system);
+    for (j, m) in report.joints.iter().zip(&motions) {
+        writeln!(
+            s,
+            "{:<14} {:<5} {:>24} {:>24} {:>12.4}",
+            j.name,
+            m.effort(),
+            peak_text(&j.max_effort),
+            peak_text(&j.min_effort),
+            j.mean_effort
+        )
+        .expect("writing to a String");
+    }
+    let coordinates: Vec<String> = (system.coordinate_names().iter())
+        .zip(units::coordinates(system))
+        .map(|(n, m)| format!("{n} ({})", m.position()))
+        .collect();
+    let coordinates = coordinates.join(", ");
+    writeln!(s, "\npose at each extreme ({coordinates})").expect("writing to a String");
+    for j in &report.joints {
+        for (which, p) in [("+", &j.max_effort), ("-", &j.min_effort)] {
+            let pose: Vec<String> = p.q.iter().map(|x| format!("{x:.4}")).collect();
+            writeln!(
+                s,
+                "{:<14} {which} @ {:>8.3} s  [{}]",
+                j.name,
+                p.time,
+                pose.join(", ")
+            )
+            .expect("writing to a String");
+        }
+    }
+}
+
 fn electrical(s: &mut String, report: &Report) {
     let motors: Vec<_> = report
         .joints

@@ -60,6 +60,10 @@ pub struct StateOutput {
     /// With `--derivatives`: a robot's first derivatives of the dynamics at this state.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub derivatives: Option<DerivativesOutput>,
+    /// With `--wrenches`: per joint of a robot, `[force xyz, moment xyz]` that it transmits
+    /// from its parent to its child, root axes, the moment about the joint's origin.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub wrenches: Option<Matrix>,
 }
 
 /// A matrix as JSON rows.
@@ -104,6 +108,8 @@ pub struct EvalOptions {
     pub frames: bool,
     /// A robot's derivatives of the dynamics too.
     pub derivatives: bool,
+    /// A robot's joint reaction wrenches too.
+    pub wrenches: bool,
 }
 
 /// Which implementation computes the numbers.
@@ -128,6 +134,12 @@ pub fn eval(
             path.display()
         )));
     }
+    if options.wrenches && system.mechanism().is_some() {
+        return Err(Failure::invalid(format!(
+            "{}: error: --wrenches is for robots; a mechanism's legs close loops that its generated module does not resolve into joint reactions",
+            path.display()
+        )));
+    }
     if options.derivatives && system.mechanism().is_some() {
         return Err(Failure::invalid(format!(
             "{}: error: --derivatives is for robots; a mechanism's generated module has `inverse_dynamics_derivatives`, but eval has no independent reference for it to print",
@@ -149,6 +161,9 @@ pub fn eval(
                 let mut result = evaluator.state(q, qd, qdd, state.tau.as_deref())?;
                 if options.frames {
                     result.frames = Some(evaluator.frames(q, qd));
+                }
+                if options.wrenches {
+                    result.wrenches = Some(evaluator.wrenches(q, qd, qdd));
                 }
                 if options.derivatives {
                     result.derivatives =
@@ -328,6 +343,29 @@ impl<'a> Evaluator<'a> {
             .collect()
     }
 
+    /// A robot's joint reaction wrenches at one state (empty `qd`, `qdd` are zeros), by the
+    /// evaluator's route: the reference's world-frame Newton-Euler sums, or the traced graph.
+    fn wrenches(&self, q: &[f64], qd: &[f64], qdd: &[f64]) -> Matrix {
+        let zeros = vec![0.0; q.len()];
+        let qd = if qd.is_empty() { &zeros[..] } else { qd };
+        let qdd = if qdd.is_empty() { &zeros[..] } else { qdd };
+        match self {
+            Evaluator::Robot(robot) => reference::joint_wrenches(robot, q, qd, qdd)
+                .iter()
+                .map(|w| w.to_vec())
+                .collect(),
+            Evaluator::Graph(traced, _) => find(traced, "joint_wrenches")
+                .call(&[q, qd, qdd])
+                .expect("a robot's functions have no guards")
+                .chunks(6)
+                .map(<[f64]>::to_vec)
+                .collect(),
+            Evaluator::Mechanism(..) | Evaluator::MechanismGraph(_) => {
+                unreachable!("eval refuses --wrenches for mechanisms")
+            }
+        }
+    }
+
     /// A robot's derivatives of the dynamics at one state (empty `qd`, `qdd` are zeros), by
     /// the evaluator's route: dual numbers through the reference, or the traced functions.
     fn derivatives(
@@ -443,6 +481,7 @@ fn robot_reference(
         actuator_forces: None,
         frames: None,
         derivatives: None,
+        wrenches: None,
     })
 }
 
@@ -522,6 +561,7 @@ fn mechanism_reference(
         actuator_forces: Some(force_map(&state.generalized)?.as_slice().to_vec()),
         frames: None,
         derivatives: None,
+        wrenches: None,
     })
 }
 
@@ -565,6 +605,7 @@ fn graph(
         },
         frames: None,
         derivatives: None,
+        wrenches: None,
     })
 }
 

@@ -31,6 +31,9 @@ usage:
                                          J'qd (a robot's links and [[frame]]s)
         [--derivatives]                  also d tau/d q, d tau/d qd and, for states with
                                          tau, d qdd/d q, d qdd/d qd and M^-1 (robots)
+        [--wrenches]                     also what each joint transmits from parent to
+                                         child: [force xyz, moment xyz], root axes, about
+                                         the joint origin (robots)
   dyngen generate PATH [--scalar f64|f32|both] [--module NAME] [-o FILE | --check FILE]
         [--functions default|all|NAME,..] write the generated Rust module; default: every
                                          function, the derivatives only up to 12 DOF
@@ -54,11 +57,14 @@ usage:
                                          5) within the joint limits, chosen to lower the
                                          condition number of the base regressor
   dyngen analyze PATH TRAJECTORY [--out DIR] [--max-samples N] [--max-csv N]
-                                         peak, RMS, power, energy and limit check per actuator;
-                                         writes DIR/analysis.csv (headers like
+                                         peak, extremes of each sign (time, pose), mean, RMS,
+                                         power, energy and limit check per actuator,
+                                         a robot's peak bending moment and axial force per
+                                         joint; writes DIR/analysis.csv (headers like
                                          `tau[joint1] (N m)`) and torque (force, for prismatic
-                                         joints), velocity and power plots (.svg, a panel per
-                                         joint); DIR defaults to target/dyngen/ROBOT;
+                                         joints), velocity, power, bending and axial plots
+                                         (.svg, a panel per joint); DIR defaults to
+                                         target/dyngen/ROBOT;
                                          runs of more than N samples (default 1e7), or whose
                                          CSV would hold more than --max-csv numbers (5e8),
                                          are refused
@@ -216,6 +222,7 @@ fn dispatch(command: &str, rest: &[String], out: &mut dyn Write) -> Result<(), F
             let friction = !args.flag("--no-friction");
             let frames = args.flag("--frames");
             let derivatives = args.flag("--derivatives");
+            let wrenches = args.flag("--wrenches");
             let backend = match args.value("--backend")?.as_deref() {
                 None | Some("reference") => eval::Backend::Reference,
                 Some("graph") => eval::Backend::Graph,
@@ -233,6 +240,7 @@ fn dispatch(command: &str, rest: &[String], out: &mut dyn Write) -> Result<(), F
                 backend,
                 frames,
                 derivatives,
+                wrenches,
             };
             eval::eval(&path, Path::new(&states), &options, out)
         }

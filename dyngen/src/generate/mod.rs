@@ -5,7 +5,8 @@
 //! The emitted file holds items only, so it can be `include!`d. A robot's module has `DOF`,
 //! `JOINT_NAMES`, `joint::<NAME>` index constants, and `mass_matrix`, `coriolis_matrix`,
 //! `coriolis_vector`, `gravity`, `inverse_dynamics`, `forward_dynamics`, `kinetic_energy`,
-//! `potential_energy` over `[T; DOF]` arrays; a mechanism's module is described in
+//! `potential_energy`, `joint_wrenches` over `[T; DOF]` arrays, with the frame functions,
+//! derivatives, regressors and drive state model of [`robot::ROWS`]; a mechanism's module is described in
 //! `parallel::generate`. With [`ScalarType::Both`] the f64 functions sit in the module and
 //! the f32 ones in its `f32` submodule.
 

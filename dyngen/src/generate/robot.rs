@@ -182,6 +182,20 @@ pub const ROWS: &[Row<Run<Model>>] = &[
         run: |t, m, a| vec![algo::potential_energy(&t, m, &a[0])].into(),
     },
     Row {
+        name: "joint_wrenches",
+        doc: "The wrench each joint transmits from its parent to its child body, one row per joint: `[force xyz, moment xyz]` in root axes, the moment about the joint's origin (the child frame's origin, moved by a prismatic joint's travel). Newton-Euler's joint forces: inertia, gravity and constant forces included; rotor inertia and friction, which act at the drive, not.",
+        args: &[Q, QD, QDD],
+        shape: Shape::Matrix(DOF, SIX),
+        select: None,
+        run: |t, m, a| {
+            algo::joint_wrenches(&t, m, &a[0], &a[1], &a[2])
+                .into_iter()
+                .flatten()
+                .collect::<Vec<_>>()
+                .into()
+        },
+    },
+    Row {
         name: "inverse_dynamics_derivatives",
         doc: "The partial derivatives of inverse dynamics at (q, qd, qdd): (d tau / d q, d tau / d qd), rows the torques, columns the joints; d tau / d qdd is M(q). Friction is included (viscous, and Coulomb where smoothed; the sign law contributes nothing away from rest).",
         args: &[Q, QD, QDD],

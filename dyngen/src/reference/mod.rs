@@ -18,6 +18,8 @@
 //! - [`friction`]: viscous and Coulomb friction at the joints.
 //! - [`inverse_dynamics`]: `M qdd + C qd + G + friction`.
 //! - [`forward_dynamics`]: its inverse by a Cholesky solve.
+//! - [`joint_wrenches`]: what each joint transmits, from every body's Newton-Euler equations
+//!   in world axes summed over the bodies it carries.
 //! - [`state_derivative`]: the robot with paper 004's DC-motor and hydraulic drives.
 //!
 //! Every function is generic over its scalar ([`Real`]): on `f64` it computes the quantity, on
@@ -28,10 +30,12 @@
 mod derivatives;
 mod dual;
 mod frames;
+mod wrenches;
 
 pub use derivatives::{forward_dynamics_derivatives, inverse_dynamics_derivatives, state_jacobian};
 pub use dual::{Dual, Real};
 pub use frames::{frame_bias_acceleration, frame_jacobian, frame_pose, frame_velocity};
+pub use wrenches::joint_wrenches;
 
 use crate::model::{Drive, JointKind, Robot};
 use nalgebra::{DMatrix, DVector, Matrix3, Vector3};

@@ -1,5 +1,6 @@
-//! The Pinocchio frame-and-derivative fixtures (tests/fixtures/pinocchio/frames), shared by
-//! `frames.rs` and `derivatives.rs`: each file's JSON, its robot, and the joint matching.
+//! The Pinocchio fixtures that reuse the dynamics fixtures' states (tests/fixtures/pinocchio/
+//! frames and wrenches), shared by `frames.rs`, `derivatives.rs` and `wrenches.rs`: each
+//! file's JSON, its robot, and the joint matching.
 
 use dyngen::Robot;
 use dyngen_tests::load;
@@ -22,11 +23,11 @@ impl Fixture {
     }
 }
 
-/// Every fixture, sorted by file name.
-pub fn fixtures() -> Vec<Fixture> {
+/// Every fixture of `tests/fixtures/pinocchio/<folder>`, sorted by file name.
+pub fn fixtures(folder: &str) -> Vec<Fixture> {
     let workspace = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("..");
     let mut files: Vec<PathBuf> =
-        std::fs::read_dir(workspace.join("tests/fixtures/pinocchio/frames"))
+        std::fs::read_dir(workspace.join("tests/fixtures/pinocchio").join(folder))
             .unwrap()
             .map(|e| e.unwrap().path())
             .collect();
