@@ -306,6 +306,88 @@ fn generated(system: &dyngen::System, path: &Path, options: &Options) -> String 
         .code
 }
 
+/// The compiled modules and the test binary's tables of them: `include!`s, adapters, and
+/// the `COMPILED` (f64) and `COMPILED_F32` entries.
+struct Registry {
+    out: PathBuf,
+    code: String,
+    adapt: String,
+    f64s: String,
+    f32s: String,
+}
+
+impl Registry {
+    fn new(out: PathBuf) -> Registry {
+        Registry {
+            out,
+            code: String::new(),
+            adapt: String::new(),
+            f64s: String::from("pub static COMPILED: &[Compiled] = &[\n"),
+            f32s: String::from("pub static COMPILED_F32: &[Compiled] = &[\n"),
+        }
+    }
+
+    /// Writes `text` as `<module>.rs`, includes it and lists its f64 functions (and, with
+    /// `f32`, those of its `f32` submodule) as `source`, with or without the derivatives.
+    fn add(
+        &mut self,
+        module: &str,
+        text: &str,
+        (source, dof): (&str, usize),
+        derivatives: bool,
+        f32: bool,
+    ) -> Result<(), dyngen::build::BuildError> {
+        let file = self.out.join(format!("{module}.rs"));
+        dyngen::build::write_if_changed(&file, text)?;
+        writeln!(self.code, "include!({:?});", file.display().to_string()).unwrap();
+        let adapter = format!("adapt_{module}");
+        adapters(
+            &mut self.adapt,
+            &adapter,
+            &format!("crate::{module}"),
+            derivatives,
+        );
+        entry(&mut self.f64s, &adapter, source, dof, derivatives);
+        if f32 {
+            let adapter = format!("adapt_{module}_f32");
+            adapters(
+                &mut self.adapt,
+                &adapter,
+                &format!("crate::{module}::f32"),
+                derivatives,
+            );
+            entry(&mut self.f32s, &adapter, source, dof, derivatives);
+        }
+        Ok(())
+    }
+
+    fn finish(mut self) -> Result<(), dyngen::build::BuildError> {
+        self.f64s.push_str("];\n");
+        self.f32s.push_str("];\n");
+        let code = [self.code, self.adapt, self.f64s, self.f32s].concat();
+        dyngen::build::write_if_changed(&self.out.join("compiled.rs"), &code)
+    }
+}
+
+/// Every function but the derivatives and regressors (random robots and the long chain).
+fn lean(system: &dyngen::System, module: &str) -> Options {
+    Options {
+        module: Some(module.to_owned()),
+        functions: Functions::Only(
+            (system.function_names().iter())
+                .filter(|n| !LEFT_OUT_OF_RANDOM.contains(n))
+                .map(|n| n.to_string())
+                .collect(),
+        ),
+        ..Options::default()
+    }
+}
+
+/// The file name of `path`, for a `Source`.
+fn file_name(path: &Path) -> &str {
+    path.file_name().unwrap().to_str().unwrap()
+}
+
 fn main() -> Result<(), dyngen::build::BuildError> {
     let out = PathBuf::from(std::env::var("OUT_DIR").expect("cargo sets OUT_DIR"));
     let robots = Path::new("../examples/robots");
@@ -321,10 +403,7 @@ fn main() -> Result<(), dyngen::build::BuildError> {
         })
         .collect();
     bundled.sort();
-    let mut code = String::new();
-    let mut adapt = String::new();
-    let mut f64s = String::from("pub static COMPILED: &[Compiled] = &[\n");
-    let mut f32s = String::from("pub static COMPILED_F32: &[Compiled] = &[\n");
+    let mut registry = Registry::new(out.clone());
     for path in &bundled {
         let options = Options {
             scalar: ScalarType::Both,
@@ -332,40 +411,8 @@ fn main() -> Result<(), dyngen::build::BuildError> {
         };
         let system = load(path)?;
         let text = generated(&system, path, &options);
-        let name = system.name().to_owned();
-        let file = out.join(format!("{name}.rs"));
-        dyngen::build::write_if_changed(&file, &text)?;
-        writeln!(code, "include!({:?});", file.display().to_string()).unwrap();
-        let source = format!(
-            "Source::File({:?})",
-            path.file_name().unwrap().to_str().unwrap()
-        );
-        adapters(
-            &mut adapt,
-            &format!("adapt_{name}"),
-            &format!("crate::{name}"),
-            true,
-        );
-        adapters(
-            &mut adapt,
-            &format!("adapt_{name}_f32"),
-            &format!("crate::{name}::f32"),
-            true,
-        );
-        entry(
-            &mut f64s,
-            &format!("adapt_{name}"),
-            &source,
-            system.dof(),
-            true,
-        );
-        entry(
-            &mut f32s,
-            &format!("adapt_{name}_f32"),
-            &source,
-            system.dof(),
-            true,
-        );
+        let source = format!("Source::File({:?})", file_name(path));
+        registry.add(system.name(), &text, (&source, system.dof()), true, true)?;
     }
     let sanitised_dir = Path::new("bad/sanitised");
     println!("cargo:rerun-if-changed={}", sanitised_dir.display());
@@ -382,103 +429,34 @@ fn main() -> Result<(), dyngen::build::BuildError> {
         };
         let system = load(path)?;
         let text = generated(&system, path, &options);
-        let file = out.join(format!("{module}.rs"));
-        dyngen::build::write_if_changed(&file, &text)?;
-        writeln!(code, "include!({:?});", file.display().to_string()).unwrap();
-        adapters(
-            &mut adapt,
-            &format!("adapt_{module}"),
-            &format!("crate::{module}"),
-            true,
-        );
-        let source = format!(
-            "Source::Sanitised({:?})",
-            path.file_name().unwrap().to_str().unwrap()
-        );
-        entry(
-            &mut f64s,
-            &format!("adapt_{module}"),
-            &source,
-            system.dof(),
-            true,
-        );
+        let source = format!("Source::Sanitised({:?})", file_name(path));
+        registry.add(&module, &text, (&source, system.dof()), true, false)?;
     }
     for k in 0..RANDOM_ROBOTS {
         let seed = random_seed(k);
         let text = dyngen::random::random_robot_toml(seed, RANDOM_MAX_DOF);
         let system = dyngen::load_str(Path::new("random.toml"), &text)?.system;
         let module = format!("random_{k}");
-        let names = system.function_names();
-        let options = Options {
-            module: Some(module.clone()),
-            functions: Functions::Only(
-                names
-                    .iter()
-                    .filter(|n| !LEFT_OUT_OF_RANDOM.contains(n))
-                    .map(|n| n.to_string())
-                    .collect(),
-            ),
-            ..Options::default()
-        };
-        let (tokens, _) =
-            dyngen::generate::tokens(&system, &options).expect("random robots generate");
-        let file = out.join(format!("{module}.rs"));
-        dyngen::build::write_if_changed(&file, &tokens.to_string())?;
-        writeln!(code, "include!({:?});", file.display().to_string()).unwrap();
-        adapters(
-            &mut adapt,
-            &format!("adapt_{module}"),
-            &format!("crate::{module}"),
+        let (tokens, _) = dyngen::generate::tokens(&system, &lean(&system, &module))
+            .expect("random robots generate");
+        let source = format!("Source::Random({seed})");
+        registry.add(
+            &module,
+            &tokens.to_string(),
+            (&source, system.dof()),
             false,
-        );
-        entry(
-            &mut f64s,
-            &format!("adapt_{module}"),
-            &format!("Source::Random({seed})"),
-            system.dof(),
             false,
-        );
+        )?;
     }
-    {
-        let text = dyngen::random::chain_toml(LONG_CHAIN);
-        let system = dyngen::load_str(Path::new("chain.toml"), &text)?.system;
-        let module = format!("chain{LONG_CHAIN}");
-        let options = Options {
-            module: Some(module.clone()),
-            functions: Functions::Only(
-                (system.function_names().iter())
-                    .filter(|n| !LEFT_OUT_OF_RANDOM.contains(n))
-                    .map(|n| n.to_string())
-                    .collect(),
-            ),
-            ..Options::default()
-        };
-        let text = generated(&system, Path::new("chain.toml"), &options);
-        let file = out.join(format!("{module}.rs"));
-        dyngen::build::write_if_changed(&file, &text)?;
-        writeln!(code, "include!({:?});", file.display().to_string()).unwrap();
-        adapters(
-            &mut adapt,
-            &format!("adapt_{module}"),
-            &format!("crate::{module}"),
-            false,
-        );
-        entry(
-            &mut f64s,
-            &format!("adapt_{module}"),
-            &format!("Source::Chain({LONG_CHAIN})"),
-            system.dof(),
-            false,
-        );
-    }
+    let text = dyngen::random::chain_toml(LONG_CHAIN);
+    let system = dyngen::load_str(Path::new("chain.toml"), &text)?.system;
+    let module = format!("chain{LONG_CHAIN}");
+    let text = generated(&system, Path::new("chain.toml"), &lean(&system, &module));
+    let source = format!("Source::Chain({LONG_CHAIN})");
+    registry.add(&module, &text, (&source, system.dof()), false, false)?;
     mechanisms(&out)?;
     trig(&out)?;
     batches(&out, &bundled)?;
     runtime(&out, &bundled)?;
-    f64s.push_str("];\n");
-    f32s.push_str("];\n");
-    code.push_str(&adapt);
-    code.push_str(&f64s);
-    code.push_str(&f32s);
-    dyngen::build::write_if_changed(&out.join("compiled.rs"), &code)
+    registry.finish()
 }
