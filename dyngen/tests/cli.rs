@@ -908,7 +908,7 @@ fn a_simulation_whose_path_leaves_the_workspace_says_where() {
     let stderr = text(&o.stderr);
     assert!(
         stderr.contains(
-            "has no solution (Unreachable { leg: 0 }); the trajectory leaves the workspace"
+            "has no solution (Unreachable { leg: 1 }); the trajectory leaves the workspace"
         ),
         "{stderr}"
     );

@@ -58,264 +58,335 @@ pub mod lift1 {
     mod math {
         pub(super) use ::libm::sqrt;
     }
-    /// Every leg's joint values at pose `x` (closed-form inverse kinematics; names in `LEG_JOINT_NAMES`).
-    ///
-    /// Operations: 1 mul, 0 add, 0 neg, 0 div, 0 trig, 1 sqrt.
-    pub fn leg_joints(x: &[f64; DOF]) -> Result<[f64; LEG_JOINTS], PoseError> {
-        let x1 = math::sqrt(x[0] * x[0]);
-        if !(0.3..=0.7).contains(&x1) {
-            return Err(PoseError::Unreachable { leg: 0 });
+    pub use self::leg_joints_impl::leg_joints;
+    mod leg_joints_impl {
+        #[allow(unused_imports)]
+        use super::*;
+        /// Every leg's joint values at pose `x` (closed-form inverse kinematics; names in `LEG_JOINT_NAMES`).
+        ///
+        /// Operations: 1 mul, 0 add, 0 neg, 0 div, 0 trig, 1 sqrt.
+        pub fn leg_joints(x: &[f64; DOF]) -> Result<[f64; LEG_JOINTS], PoseError> {
+            let x1 = super::math::sqrt(x[0] * x[0]);
+            if !(0.3..=0.7).contains(&x1) {
+                return Err(PoseError::Unreachable { leg: 0 });
+            }
+            Ok([x1])
         }
-        Ok([x1])
     }
-    /// The actuated joints' values at pose `x` (names in `ACTUATOR_NAMES`).
-    ///
-    /// Operations: 1 mul, 0 add, 0 neg, 0 div, 0 trig, 1 sqrt.
-    pub fn actuator_positions(x: &[f64; DOF]) -> Result<[f64; ACTUATORS], PoseError> {
-        let x1 = math::sqrt(x[0] * x[0]);
-        if !(0.3..=0.7).contains(&x1) {
-            return Err(PoseError::Unreachable { leg: 0 });
+    pub use self::actuator_positions_impl::actuator_positions;
+    mod actuator_positions_impl {
+        #[allow(unused_imports)]
+        use super::*;
+        /// The actuated joints' values at pose `x` (names in `ACTUATOR_NAMES`).
+        ///
+        /// Operations: 1 mul, 0 add, 0 neg, 0 div, 0 trig, 1 sqrt.
+        pub fn actuator_positions(
+            x: &[f64; DOF],
+        ) -> Result<[f64; ACTUATORS], PoseError> {
+            let x1 = super::math::sqrt(x[0] * x[0]);
+            if !(0.3..=0.7).contains(&x1) {
+                return Err(PoseError::Unreachable { leg: 0 });
+            }
+            Ok([x1])
         }
-        Ok([x1])
     }
-    /// J(x): actuator rates = J xd, one row per actuator.
-    ///
-    /// Operations: 3 mul, 0 add, 0 neg, 1 div, 0 trig, 1 sqrt.
-    pub fn actuation_jacobian(
-        x: &[f64; DOF],
-    ) -> Result<[[f64; DOF]; ACTUATORS], PoseError> {
-        let x1 = math::sqrt(x[0] * x[0]);
-        if !(0.3..=0.7).contains(&x1) {
-            return Err(PoseError::Unreachable { leg: 0 });
+    pub use self::actuation_jacobian_impl::actuation_jacobian;
+    mod actuation_jacobian_impl {
+        #[allow(unused_imports)]
+        use super::*;
+        /// J(x): actuator rates = J xd, one row per actuator.
+        ///
+        /// Operations: 3 mul, 0 add, 0 neg, 1 div, 0 trig, 1 sqrt.
+        pub fn actuation_jacobian(
+            x: &[f64; DOF],
+        ) -> Result<[[f64; DOF]; ACTUATORS], PoseError> {
+            let x1 = super::math::sqrt(x[0] * x[0]);
+            if !(0.3..=0.7).contains(&x1) {
+                return Err(PoseError::Unreachable { leg: 0 });
+            }
+            let x2 = 2.0 * x[0] / (2.0 * x1);
+            Ok([[x2]])
         }
-        let x2 = 2.0 * x[0] / (2.0 * x1);
-        Ok([[x2]])
     }
-    /// M(x): the inertia matrix in platform coordinates, platform, leg bodies and reflected rotor inertia.
-    ///
-    /// Operations: 8 mul, 3 add, 1 neg, 3 div, 0 trig, 1 sqrt.
-    pub fn mass_matrix(x: &[f64; DOF]) -> Result<[[f64; DOF]; DOF], PoseError> {
-        let x1 = math::sqrt(x[0] * x[0]);
-        if !(0.3..=0.7).contains(&x1) {
-            return Err(PoseError::Unreachable { leg: 0 });
+    pub use self::mass_matrix_impl::mass_matrix;
+    mod mass_matrix_impl {
+        #[allow(unused_imports)]
+        use super::*;
+        /// M(x): the inertia matrix in platform coordinates, platform, leg bodies and reflected rotor inertia.
+        ///
+        /// Operations: 8 mul, 3 add, 1 neg, 3 div, 0 trig, 1 sqrt.
+        pub fn mass_matrix(x: &[f64; DOF]) -> Result<[[f64; DOF]; DOF], PoseError> {
+            let x1 = super::math::sqrt(x[0] * x[0]);
+            if !(0.3..=0.7).contains(&x1) {
+                return Err(PoseError::Unreachable { leg: 0 });
+            }
+            let x2 = 1.0 / x1;
+            let x3 = x2 + x[0] * (-(x2 * (2.0 * x[0] / (2.0 * x1))) / x1);
+            let x4 = 1.0 - 0.1 * x3;
+            let x5 = 2.0 + 0.5 * (x4 * x4);
+            Ok([[x5]])
         }
-        let x2 = 1.0 / x1;
-        let x3 = x2 + x[0] * (-(x2 * (2.0 * x[0] / (2.0 * x1))) / x1);
-        let x4 = 1.0 - 0.1 * x3;
-        let x5 = 2.0 + 0.5 * (x4 * x4);
-        Ok([[x5]])
     }
-    /// C(x, xd), with dM/dt = C + C^T.
-    ///
-    /// Operations: 20 mul, 7 add, 3 neg, 7 div, 0 trig, 1 sqrt.
-    pub fn coriolis_matrix(
-        x: &[f64; DOF],
-        xd: &[f64; DOF],
-    ) -> Result<[[f64; DOF]; DOF], PoseError> {
-        let x1 = math::sqrt(x[0] * x[0]);
-        if !(0.3..=0.7).contains(&x1) {
-            return Err(PoseError::Unreachable { leg: 0 });
+    pub use self::coriolis_matrix_impl::coriolis_matrix;
+    mod coriolis_matrix_impl {
+        #[allow(unused_imports)]
+        use super::*;
+        /// C(x, xd), with dM/dt = C + C^T.
+        ///
+        /// Operations: 20 mul, 7 add, 3 neg, 7 div, 0 trig, 1 sqrt.
+        pub fn coriolis_matrix(
+            x: &[f64; DOF],
+            xd: &[f64; DOF],
+        ) -> Result<[[f64; DOF]; DOF], PoseError> {
+            let x1 = super::math::sqrt(x[0] * x[0]);
+            if !(0.3..=0.7).contains(&x1) {
+                return Err(PoseError::Unreachable { leg: 0 });
+            }
+            let x2 = 1.0 / x1;
+            let x3 = 2.0 * x1;
+            let x4 = 2.0 * x[0] / x3;
+            let x5 = -(x2 * x4) / x1;
+            let x6 = 2.0 * (x[0] * xd[0]) / x3;
+            let x7 = -(x2 * x6) / x1;
+            let x8 = x4 * x7 + x2 * ((2.0 * xd[0] - x4 * (2.0 * x6)) / x3) + x5 * x6;
+            let x9 = (1.0 - 0.1 * (x2 + x[0] * x5))
+                * (0.1 * (x7 + (xd[0] * x5 + x[0] * (-x8 / x1))));
+            let x10 = -0.5 * x9;
+            Ok([[x10]])
         }
-        let x2 = 1.0 / x1;
-        let x3 = 2.0 * x1;
-        let x4 = 2.0 * x[0] / x3;
-        let x5 = -(x2 * x4) / x1;
-        let x6 = 2.0 * (x[0] * xd[0]) / x3;
-        let x7 = -(x2 * x6) / x1;
-        let x8 = x4 * x7 + x2 * ((2.0 * xd[0] - x4 * (2.0 * x6)) / x3) + x5 * x6;
-        let x9 = (1.0 - 0.1 * (x2 + x[0] * x5))
-            * (0.1 * (x7 + (xd[0] * x5 + x[0] * (-x8 / x1))));
-        let x10 = -0.5 * x9;
-        Ok([[x10]])
     }
-    /// G(x) = dV/dx of gravity, legs included.
-    ///
-    /// Operations: 6 mul, 3 add, 1 neg, 3 div, 0 trig, 1 sqrt.
-    pub fn gravity(x: &[f64; DOF]) -> Result<[f64; DOF], PoseError> {
-        let x1 = math::sqrt(x[0] * x[0]);
-        if !(0.3..=0.7).contains(&x1) {
-            return Err(PoseError::Unreachable { leg: 0 });
+    pub use self::gravity_impl::gravity;
+    mod gravity_impl {
+        #[allow(unused_imports)]
+        use super::*;
+        /// G(x) = dV/dx of gravity, legs included.
+        ///
+        /// Operations: 6 mul, 3 add, 1 neg, 3 div, 0 trig, 1 sqrt.
+        pub fn gravity(x: &[f64; DOF]) -> Result<[f64; DOF], PoseError> {
+            let x1 = super::math::sqrt(x[0] * x[0]);
+            if !(0.3..=0.7).contains(&x1) {
+                return Err(PoseError::Unreachable { leg: 0 });
+            }
+            let x2 = 1.0 / x1;
+            let x3 = x[0] * (-(x2 * (-0.49050000000000005 * x[0] / x1)) / (2.0 * x1));
+            let x4 = x3 + (24.525000000000002 - 0.49050000000000005 * x2 + x3);
+            Ok([x4])
         }
-        let x2 = 1.0 / x1;
-        let x3 = x[0] * (-(x2 * (-0.49050000000000005 * x[0] / x1)) / (2.0 * x1));
-        let x4 = x3 + (24.525000000000002 - 0.49050000000000005 * x2 + x3);
-        Ok([x4])
     }
-    /// F_ext(x): the description's constant platform wrench as generalised forces.
-    ///
-    /// Operations: 0 mul, 0 add, 0 neg, 0 div, 0 trig, 0 sqrt.
-    pub fn external_force(x: &[f64; DOF]) -> Result<[f64; DOF], PoseError> {
-        let x1 = math::sqrt(x[0] * x[0]);
-        if !(0.3..=0.7).contains(&x1) {
-            return Err(PoseError::Unreachable { leg: 0 });
+    pub use self::external_force_impl::external_force;
+    mod external_force_impl {
+        #[allow(unused_imports)]
+        use super::*;
+        /// F_ext(x): the description's constant platform wrench as generalised forces.
+        ///
+        /// Operations: 0 mul, 0 add, 0 neg, 0 div, 0 trig, 0 sqrt.
+        pub fn external_force(x: &[f64; DOF]) -> Result<[f64; DOF], PoseError> {
+            let x1 = super::math::sqrt(x[0] * x[0]);
+            if !(0.3..=0.7).contains(&x1) {
+                return Err(PoseError::Unreachable { leg: 0 });
+            }
+            Ok([0.0])
         }
-        Ok([0.0])
     }
-    /// The generalised forces M xdd + C xd + G - F_ext that the actuators must supply (J^T f).
-    ///
-    /// Operations: 23 mul, 14 add, 3 neg, 7 div, 0 trig, 1 sqrt.
-    pub fn inverse_dynamics(
-        x: &[f64; DOF],
-        xd: &[f64; DOF],
-        xdd: &[f64; DOF],
-    ) -> Result<[f64; DOF], PoseError> {
-        let x1 = math::sqrt(x[0] * x[0]);
-        if !(0.3..=0.7).contains(&x1) {
-            return Err(PoseError::Unreachable { leg: 0 });
+    pub use self::inverse_dynamics_impl::inverse_dynamics;
+    mod inverse_dynamics_impl {
+        #[allow(unused_imports)]
+        use super::*;
+        /// The generalised forces M xdd + C xd + G - F_ext that the actuators must supply (J^T f).
+        ///
+        /// Operations: 23 mul, 14 add, 3 neg, 7 div, 0 trig, 1 sqrt.
+        pub fn inverse_dynamics(
+            x: &[f64; DOF],
+            xd: &[f64; DOF],
+            xdd: &[f64; DOF],
+        ) -> Result<[f64; DOF], PoseError> {
+            let x1 = super::math::sqrt(x[0] * x[0]);
+            if !(0.3..=0.7).contains(&x1) {
+                return Err(PoseError::Unreachable { leg: 0 });
+            }
+            let x2 = 1.0 / x1;
+            let x3 = 2.0 * x1;
+            let x4 = 2.0 * (x[0] * xd[0]) / x3;
+            let x5 = -(x2 * x4) / x1;
+            let x6 = x4 * x5;
+            let x7 = x6
+                + x2 * ((2.0 * (xd[0] * xd[0] + x[0] * xdd[0]) - x4 * (2.0 * x4)) / x3);
+            let x8 = xd[0] * x5;
+            let x9 = 0.1 * (xdd[0] * x2 + x8 + (x8 + x[0] * (-(x6 + x7) / x1)));
+            let x10 = xdd[0] - x9 + 9.81;
+            let x11 = -0.05 * x10;
+            let x12 = x[0] * (-(x2 * (x[0] * x11 / x1)) / x3);
+            let x13 = x12 + (2.0 * (xdd[0] + 9.81) + 0.5 * x10 + x2 * x11 + x12);
+            Ok([x13])
         }
-        let x2 = 1.0 / x1;
-        let x3 = 2.0 * x1;
-        let x4 = 2.0 * (x[0] * xd[0]) / x3;
-        let x5 = -(x2 * x4) / x1;
-        let x6 = x4 * x5;
-        let x7 = x6
-            + x2 * ((2.0 * (xd[0] * xd[0] + x[0] * xdd[0]) - x4 * (2.0 * x4)) / x3);
-        let x8 = xd[0] * x5;
-        let x9 = 0.1 * (xdd[0] * x2 + x8 + (x8 + x[0] * (-(x6 + x7) / x1)));
-        let x10 = xdd[0] - x9 + 9.81;
-        let x11 = -0.05 * x10;
-        let x12 = x[0] * (-(x2 * (x[0] * x11 / x1)) / x3);
-        let x13 = x12 + (2.0 * (xdd[0] + 9.81) + 0.5 * x10 + x2 * x11 + x12);
-        Ok([x13])
     }
-    /// The partial derivatives of `inverse_dynamics` at (x, xd, xdd): (d tau / d x, d tau / d xd), rows the generalised forces, columns the platform coordinates, through the legs' closed-form inverse kinematics; d tau / d xdd is M(x).
-    ///
-    /// Operations: 62 mul, 44 add, 9 neg, 19 div, 0 trig, 1 sqrt.
-    pub fn inverse_dynamics_derivatives(
-        x: &[f64; DOF],
-        xd: &[f64; DOF],
-        xdd: &[f64; DOF],
-    ) -> Result<([[f64; DOF]; DOF], [[f64; DOF]; DOF]), PoseError> {
-        let x1 = math::sqrt(x[0] * x[0]);
-        if !(0.3..=0.7).contains(&x1) {
-            return Err(PoseError::Unreachable { leg: 0 });
+    pub use self::inverse_dynamics_derivatives_impl::inverse_dynamics_derivatives;
+    mod inverse_dynamics_derivatives_impl {
+        #[allow(unused_imports)]
+        use super::*;
+        /// The partial derivatives of `inverse_dynamics` at (x, xd, xdd): (d tau / d x, d tau / d xd), rows the generalised forces, columns the platform coordinates, through the legs' closed-form inverse kinematics; d tau / d xdd is M(x).
+        ///
+        /// Operations: 62 mul, 44 add, 9 neg, 19 div, 0 trig, 1 sqrt.
+        pub fn inverse_dynamics_derivatives(
+            x: &[f64; DOF],
+            xd: &[f64; DOF],
+            xdd: &[f64; DOF],
+        ) -> Result<([[f64; DOF]; DOF], [[f64; DOF]; DOF]), PoseError> {
+            let x1 = super::math::sqrt(x[0] * x[0]);
+            if !(0.3..=0.7).contains(&x1) {
+                return Err(PoseError::Unreachable { leg: 0 });
+            }
+            let x2 = 1.0 / x1;
+            let x3 = 2.0 * x1;
+            let x4 = 2.0 * x[0] / x3;
+            let x5 = -(x2 * x4) / x1;
+            let x6 = 2.0 * (x[0] * xd[0]) / x3;
+            let x7 = -(x2 * x6) / x1;
+            let x8 = 2.0 * x6;
+            let x9 = (2.0 * (xd[0] * xd[0] + x[0] * xdd[0]) - x6 * x8) / x3;
+            let x10 = x6 * x7;
+            let x11 = -(x10 + (x10 + x2 * x9)) / x1;
+            let x12 = xd[0] * x7;
+            let x13 = xdd[0] - 0.1 * (xdd[0] * x2 + x12 + (x12 + x[0] * x11)) + 9.81;
+            let x14 = -0.05 * x13;
+            let x15 = x[0] * x14 / x1;
+            let x16 = -(x2 * x15) / x3;
+            let x17 = 2.0 * x4;
+            let x18 = x6 * x17;
+            let x19 = (2.0 * xd[0] - x18) / x3;
+            let x20 = x5 * x6;
+            let x21 = x4 * x7;
+            let x22 = -(x20 + x2 * x19 + x21) / x1;
+            let x23 = x7 * x19 + x6 * x22;
+            let x24 = x2
+                * ((2.0 * xdd[0] - (x8 * x19 + x6 * (2.0 * x19)) - x9 * x17) / x3);
+            let x25 = -(x23 + (x23 + (x5 * x9 + x24)) + x4 * x11) / x1;
+            let x26 = xd[0] * x22;
+            let x27 = xdd[0] * x5 + x26 + (x26 + (x11 + x[0] * x25));
+            let x28 = 0.005000000000000001 * x27;
+            let x29 = x5 * x15 + x2 * ((x[0] * x28 - 0.05 * x13 - x4 * x15) / x1)
+                + x16 * x17;
+            let x30 = x16 + x[0] * (-x29 / x3);
+            let x31 = x30 + (x5 * x14 + x2 * x28 - 0.05 * x27 + x30);
+            let x32 = x20 + x21;
+            let x33 = x32 + (x32 + x2 * ((4.0 * xd[0] - (x18 + x4 * x8)) / x3));
+            let x34 = x7 + xd[0] * x5;
+            let x35 = x34 + (x34 + x[0] * (-x33 / x1));
+            let x36 = 0.005000000000000001 * x35;
+            let x37 = x[0] * (-(x2 * (x[0] * x36 / x1)) / x3);
+            let x38 = x37 + (x2 * x36 - 0.05 * x35 + x37);
+            Ok(([[x31]], [[x38]]))
         }
-        let x2 = 1.0 / x1;
-        let x3 = 2.0 * x1;
-        let x4 = 2.0 * x[0] / x3;
-        let x5 = -(x2 * x4) / x1;
-        let x6 = 2.0 * (x[0] * xd[0]) / x3;
-        let x7 = -(x2 * x6) / x1;
-        let x8 = 2.0 * x6;
-        let x9 = (2.0 * (xd[0] * xd[0] + x[0] * xdd[0]) - x6 * x8) / x3;
-        let x10 = x6 * x7;
-        let x11 = -(x10 + (x10 + x2 * x9)) / x1;
-        let x12 = xd[0] * x7;
-        let x13 = xdd[0] - 0.1 * (xdd[0] * x2 + x12 + (x12 + x[0] * x11)) + 9.81;
-        let x14 = -0.05 * x13;
-        let x15 = x[0] * x14 / x1;
-        let x16 = -(x2 * x15) / x3;
-        let x17 = 2.0 * x4;
-        let x18 = x6 * x17;
-        let x19 = (2.0 * xd[0] - x18) / x3;
-        let x20 = x5 * x6;
-        let x21 = x4 * x7;
-        let x22 = -(x20 + x2 * x19 + x21) / x1;
-        let x23 = x7 * x19 + x6 * x22;
-        let x24 = x2 * ((2.0 * xdd[0] - (x8 * x19 + x6 * (2.0 * x19)) - x9 * x17) / x3);
-        let x25 = -(x23 + (x23 + (x5 * x9 + x24)) + x4 * x11) / x1;
-        let x26 = xd[0] * x22;
-        let x27 = xdd[0] * x5 + x26 + (x26 + (x11 + x[0] * x25));
-        let x28 = 0.005000000000000001 * x27;
-        let x29 = x5 * x15 + x2 * ((x[0] * x28 - 0.05 * x13 - x4 * x15) / x1)
-            + x16 * x17;
-        let x30 = x16 + x[0] * (-x29 / x3);
-        let x31 = x30 + (x5 * x14 + x2 * x28 - 0.05 * x27 + x30);
-        let x32 = x20 + x21;
-        let x33 = x32 + (x32 + x2 * ((4.0 * xd[0] - (x18 + x4 * x8)) / x3));
-        let x34 = x7 + xd[0] * x5;
-        let x35 = x34 + (x34 + x[0] * (-x33 / x1));
-        let x36 = 0.005000000000000001 * x35;
-        let x37 = x[0] * (-(x2 * (x[0] * x36 / x1)) / x3);
-        let x38 = x37 + (x2 * x36 - 0.05 * x35 + x37);
-        Ok(([[x31]], [[x38]]))
     }
-    /// The actuator forces and torques f with J^T f = M xdd + C xd + G - F_ext (the least-norm solution when actuation is redundant). `Err(ActuationSingular)` where J loses rank.
-    ///
-    /// Operations: 26 mul, 14 add, 3 neg, 9 div, 0 trig, 1 sqrt.
-    pub fn actuator_forces(
-        x: &[f64; DOF],
-        xd: &[f64; DOF],
-        xdd: &[f64; DOF],
-    ) -> Result<[f64; ACTUATORS], PoseError> {
-        let x1 = math::sqrt(x[0] * x[0]);
-        if !(0.3..=0.7).contains(&x1) {
-            return Err(PoseError::Unreachable { leg: 0 });
+    pub use self::actuator_forces_impl::actuator_forces;
+    mod actuator_forces_impl {
+        #[allow(unused_imports)]
+        use super::*;
+        /// The actuator forces and torques f with J^T f = M xdd + C xd + G - F_ext (the least-norm solution when actuation is redundant). `Err(ActuationSingular)` where J loses rank.
+        ///
+        /// Operations: 26 mul, 14 add, 3 neg, 9 div, 0 trig, 1 sqrt.
+        pub fn actuator_forces(
+            x: &[f64; DOF],
+            xd: &[f64; DOF],
+            xdd: &[f64; DOF],
+        ) -> Result<[f64; ACTUATORS], PoseError> {
+            let x1 = super::math::sqrt(x[0] * x[0]);
+            if !(0.3..=0.7).contains(&x1) {
+                return Err(PoseError::Unreachable { leg: 0 });
+            }
+            let x2 = 1.0 / x1;
+            let x3 = 2.0 * x1;
+            let x4 = 2.0 * x[0] / x3;
+            let x5 = 2.0 * (x[0] * xd[0]) / x3;
+            let x6 = -(x2 * x5) / x1;
+            let x7 = x5 * x6;
+            let x8 = x7
+                + x2 * ((2.0 * (xd[0] * xd[0] + x[0] * xdd[0]) - x5 * (2.0 * x5)) / x3);
+            let x9 = xd[0] * x6;
+            let x10 = 0.1 * (xdd[0] * x2 + x9 + (x9 + x[0] * (-(x7 + x8) / x1)));
+            let x11 = xdd[0] - x10 + 9.81;
+            let x12 = -0.05 * x11;
+            let x13 = x[0] * (-(x2 * (x[0] * x12 / x1)) / x3);
+            let x14 = x4 * x4;
+            if !(0.000000000000000000000000000001..).contains(&x14) {
+                return Err(PoseError::ActuationSingular);
+            }
+            let x15 = (x13 + (2.0 * (xdd[0] + 9.81) + 0.5 * x11 + x2 * x12 + x13)) / x14;
+            let x16 = x4 * x15;
+            Ok([x16])
         }
-        let x2 = 1.0 / x1;
-        let x3 = 2.0 * x1;
-        let x4 = 2.0 * x[0] / x3;
-        let x5 = 2.0 * (x[0] * xd[0]) / x3;
-        let x6 = -(x2 * x5) / x1;
-        let x7 = x5 * x6;
-        let x8 = x7
-            + x2 * ((2.0 * (xd[0] * xd[0] + x[0] * xdd[0]) - x5 * (2.0 * x5)) / x3);
-        let x9 = xd[0] * x6;
-        let x10 = 0.1 * (xdd[0] * x2 + x9 + (x9 + x[0] * (-(x7 + x8) / x1)));
-        let x11 = xdd[0] - x10 + 9.81;
-        let x12 = -0.05 * x11;
-        let x13 = x[0] * (-(x2 * (x[0] * x12 / x1)) / x3);
-        let x14 = x4 * x4;
-        if !(0.000000000000000000000000000001..).contains(&x14) {
-            return Err(PoseError::ActuationSingular);
-        }
-        let x15 = (x13 + (2.0 * (xdd[0] + 9.81) + 0.5 * x11 + x2 * x12 + x13)) / x14;
-        let x16 = x4 * x15;
-        Ok([x16])
     }
-    /// xdd = M^-1 (J^T f + F_ext - C xd - G) under actuator forces `f`, by a dense L D L^T factorisation of M.
-    ///
-    /// Operations: 27 mul, 14 add, 4 neg, 10 div, 0 trig, 1 sqrt.
-    pub fn forward_dynamics(
-        x: &[f64; DOF],
-        xd: &[f64; DOF],
-        f: &[f64; ACTUATORS],
-    ) -> Result<[f64; DOF], PoseError> {
-        let x1 = math::sqrt(x[0] * x[0]);
-        if !(0.3..=0.7).contains(&x1) {
-            return Err(PoseError::Unreachable { leg: 0 });
+    pub use self::forward_dynamics_impl::forward_dynamics;
+    mod forward_dynamics_impl {
+        #[allow(unused_imports)]
+        use super::*;
+        /// xdd = M^-1 (J^T f + F_ext - C xd - G) under actuator forces `f`, by a dense L D L^T factorisation of M.
+        ///
+        /// Operations: 27 mul, 14 add, 4 neg, 10 div, 0 trig, 1 sqrt.
+        pub fn forward_dynamics(
+            x: &[f64; DOF],
+            xd: &[f64; DOF],
+            f: &[f64; ACTUATORS],
+        ) -> Result<[f64; DOF], PoseError> {
+            let x1 = super::math::sqrt(x[0] * x[0]);
+            if !(0.3..=0.7).contains(&x1) {
+                return Err(PoseError::Unreachable { leg: 0 });
+            }
+            let x2 = 1.0 / x1;
+            let x3 = 2.0 * x1;
+            let x4 = 2.0 * x[0] / x3;
+            let x5 = 1.0 - 0.1 * (x2 + x[0] * (-(x2 * x4) / x1));
+            let x6 = 2.0 * (x[0] * xd[0]) / x3;
+            let x7 = -(x2 * x6) / x1;
+            let x8 = x6 * x7;
+            let x9 = x8 + (x8 + x2 * ((2.0 * (xd[0] * xd[0]) - x6 * (2.0 * x6)) / x3));
+            let x10 = xd[0] * x7;
+            let x11 = -9.81 + 0.1 * (x10 + (x10 + x[0] * (-x9 / x1)));
+            let x12 = 0.05 * x11;
+            let x13 = x[0] * (-(x2 * (x[0] * x12 / x1)) / x3);
+            let x14 = 2.0 + 0.5 * (x5 * x5);
+            if !(0.000000000000000000000000000001..).contains(&x14) {
+                return Err(PoseError::MassSingular);
+            }
+            let x15 = (f[0] * x4 - (x13 + (19.62 - 0.5 * x11 + x2 * x12 + x13))) / x14;
+            Ok([x15])
         }
-        let x2 = 1.0 / x1;
-        let x3 = 2.0 * x1;
-        let x4 = 2.0 * x[0] / x3;
-        let x5 = 1.0 - 0.1 * (x2 + x[0] * (-(x2 * x4) / x1));
-        let x6 = 2.0 * (x[0] * xd[0]) / x3;
-        let x7 = -(x2 * x6) / x1;
-        let x8 = x6 * x7;
-        let x9 = x8 + (x8 + x2 * ((2.0 * (xd[0] * xd[0]) - x6 * (2.0 * x6)) / x3));
-        let x10 = xd[0] * x7;
-        let x11 = -9.81 + 0.1 * (x10 + (x10 + x[0] * (-x9 / x1)));
-        let x12 = 0.05 * x11;
-        let x13 = x[0] * (-(x2 * (x[0] * x12 / x1)) / x3);
-        let x14 = 2.0 + 0.5 * (x5 * x5);
-        if !(0.000000000000000000000000000001..).contains(&x14) {
-            return Err(PoseError::MassSingular);
-        }
-        let x15 = (f[0] * x4 - (x13 + (19.62 - 0.5 * x11 + x2 * x12 + x13))) / x14;
-        Ok([x15])
     }
-    /// Kinetic energy 1/2 xd^T M(x) xd.
-    ///
-    /// Operations: 14 mul, 4 add, 1 neg, 3 div, 0 trig, 1 sqrt.
-    pub fn kinetic_energy(x: &[f64; DOF], xd: &[f64; DOF]) -> Result<f64, PoseError> {
-        let x1 = math::sqrt(x[0] * x[0]);
-        if !(0.3..=0.7).contains(&x1) {
-            return Err(PoseError::Unreachable { leg: 0 });
+    pub use self::kinetic_energy_impl::kinetic_energy;
+    mod kinetic_energy_impl {
+        #[allow(unused_imports)]
+        use super::*;
+        /// Kinetic energy 1/2 xd^T M(x) xd.
+        ///
+        /// Operations: 14 mul, 4 add, 1 neg, 3 div, 0 trig, 1 sqrt.
+        pub fn kinetic_energy(
+            x: &[f64; DOF],
+            xd: &[f64; DOF],
+        ) -> Result<f64, PoseError> {
+            let x1 = super::math::sqrt(x[0] * x[0]);
+            if !(0.3..=0.7).contains(&x1) {
+                return Err(PoseError::Unreachable { leg: 0 });
+            }
+            let x2 = 1.0 / x1;
+            let x3 = x[0] * (-(x2 * (2.0 * (x[0] * xd[0]) / (2.0 * x1))) / x1);
+            let x4 = xd[0] * x2 + x3;
+            let x5 = xd[0] - 0.1 * x4;
+            Ok(xd[0] * xd[0] + 0.5 * (0.001 * (x4 * x4) + 0.5 * (x5 * x5)))
         }
-        let x2 = 1.0 / x1;
-        let x3 = x[0] * (-(x2 * (2.0 * (x[0] * xd[0]) / (2.0 * x1))) / x1);
-        let x4 = xd[0] * x2 + x3;
-        let x5 = xd[0] - 0.1 * x4;
-        Ok(xd[0] * xd[0] + 0.5 * (0.001 * (x4 * x4) + 0.5 * (x5 * x5)))
     }
-    /// Potential energy of gravity and of the load's force (-F . p), zero with every body at the base origin.
-    ///
-    /// Operations: 5 mul, 2 add, 0 neg, 1 div, 0 trig, 1 sqrt.
-    pub fn potential_energy(x: &[f64; DOF]) -> Result<f64, PoseError> {
-        let x1 = math::sqrt(x[0] * x[0]);
-        if !(0.3..=0.7).contains(&x1) {
-            return Err(PoseError::Unreachable { leg: 0 });
+    pub use self::potential_energy_impl::potential_energy;
+    mod potential_energy_impl {
+        #[allow(unused_imports)]
+        use super::*;
+        /// Potential energy of gravity and of the load's force (-F . p), zero with every body at the base origin.
+        ///
+        /// Operations: 5 mul, 2 add, 0 neg, 1 div, 0 trig, 1 sqrt.
+        pub fn potential_energy(x: &[f64; DOF]) -> Result<f64, PoseError> {
+            let x1 = super::math::sqrt(x[0] * x[0]);
+            if !(0.3..=0.7).contains(&x1) {
+                return Err(PoseError::Unreachable { leg: 0 });
+            }
+            Ok(19.62 * x[0] + 4.905 * (x[0] - 0.1 * (x[0] * (1.0 / x1))))
         }
-        Ok(19.62 * x[0] + 4.905 * (x[0] - 0.1 * (x[0] * (1.0 / x1))))
     }
 }

@@ -153,558 +153,91 @@ pub mod planar_2r {
     mod math {
         pub(super) use ::libm::{sincos, sin, cos, sincosf, sinf, cosf};
     }
-    /// The joint-space inertia matrix M(q), full and symmetric: links, payloads and reflected rotor inertia `n^2 I_r` (composite-rigid-body algorithm).
-    ///
-    /// Operations: 2 mul, 2 add, 0 neg, 0 div, 1 trig, 0 sqrt.
-    pub fn mass_matrix(q: &[f64; DOF]) -> [[f64; DOF]; DOF] {
-        let c1 = math::cos(q[1]);
-        let x1 = 0.6000000000000001 * c1;
-        let x2 = 2.0 * x1 + 2.736666666666667;
-        let x3 = 0.32000000000000006 + x1;
-        [[x2, x3], [x3, 0.44500000000000006]]
-    }
-    /// The Christoffel-consistent Coriolis matrix C(q, qd), so that dM/dt = C + C^T (Echeandia-Wensing recursion).
-    ///
-    /// Operations: 9 mul, 4 add, 1 neg, 0 div, 2 trig, 0 sqrt.
-    pub fn coriolis_matrix(q: &[f64; DOF], qd: &[f64; DOF]) -> [[f64; DOF]; DOF] {
-        let (s1, c1) = math::sincos(q[1]);
-        let x1 = 1.5 * (qd[0] * c1);
-        let x2 = 0.6000000000000001 * (qd[0] + qd[1]);
-        let x3 = 0.6000000000000001 * (qd[0] * s1);
-        let x4 = s1 * (0.5 * (x1 - x2 - (x1 + x2)));
-        let x5 = -(s1 * (0.6000000000000001 * qd[1]));
-        [[x5, x4], [x3, 0.0]]
-    }
-    /// C(q, qd) qd, the velocity-product torques (Newton-Euler with qdd = 0 and no gravity).
-    ///
-    /// Operations: 16 mul, 8 add, 0 neg, 0 div, 2 trig, 0 sqrt.
-    pub fn coriolis_vector(q: &[f64; DOF], qd: &[f64; DOF]) -> [f64; DOF] {
-        let (s1, c1) = math::sincos(q[1]);
-        let x1 = qd[0] * s1;
-        let x2 = qd[0] * c1;
-        let x3 = qd[0] + qd[1];
-        let x4 = qd[1] * x1;
-        let x5 = 1.5 * x1;
-        let x6 = 1.5 * x2 + 0.6000000000000001 * x3;
-        let x7 = x1 * x6 - x2 * x5 - 0.6000000000000001 * x4;
-        let x8 = x7 + (s1 * (1.5 * (qd[1] * x2) - x3 * x6) + c1 * (x3 * x5 - 1.5 * x4));
-        [x8, x7]
-    }
-    /// G(q) = dV/dq: the torques that hold the robot still against gravity and the description's constant forces.
-    ///
-    /// Operations: 11 mul, 5 add, 0 neg, 0 div, 4 trig, 0 sqrt.
-    pub fn gravity(q: &[f64; DOF]) -> [f64; DOF] {
-        let (s0, c0) = math::sincos(q[0]);
-        let (s1, c1) = math::sincos(q[1]);
-        let x1 = 9.81 * s0;
-        let x2 = 9.81 * c0;
-        let x3 = c1 * x2 - s1 * x1;
-        let x4 = 0.6000000000000001 * x3;
-        let x5 = x2 + (x4 + (s1 * (1.5 * (c1 * x1 + s1 * x2)) + c1 * (1.5 * x3)));
-        [x5, x4]
-    }
-    /// tau = M(q) qdd + C(q, qd) qd + G(q) + friction(qd), rotor inertia included.
-    ///
-    /// Operations: 27 mul, 20 add, 0 neg, 0 div, 4 trig, 0 sqrt.
-    pub fn inverse_dynamics(
-        q: &[f64; DOF],
-        qd: &[f64; DOF],
-        qdd: &[f64; DOF],
-    ) -> [f64; DOF] {
-        let (s0, c0) = math::sincos(q[0]);
-        let (s1, c1) = math::sincos(q[1]);
-        let x1 = 9.81 * s0;
-        let x2 = 9.81 * c0;
-        let x3 = qd[0] * s1;
-        let x4 = qd[0] * c1;
-        let x5 = qd[0] + qd[1];
-        let x6 = qdd[0] + x2;
-        let x7 = qdd[0] + qdd[1];
-        let x8 = c1 * x6 - s1 * x1 - qd[1] * x3;
-        let x9 = 1.5 * x3;
-        let x10 = 1.5 * x4 + 0.6000000000000001 * x5;
-        let x11 = 0.32000000000000006 * x7 + 0.6000000000000001 * x8
-            + (x3 * x10 - x4 * x9);
-        let x12 = s1 * (1.5 * (c1 * x1 + s1 * x6 + qd[1] * x4) - x5 * x10)
-            + c1 * (1.5 * x8 + 0.6000000000000001 * x7 + x5 * x9);
-        let x13 = x2 + 0.6666666666666666 * qdd[0] + (x11 + x12) + 0.25 * qdd[0];
-        let x14 = x11 + 0.125 * qdd[1];
-        [x13, x14]
-    }
-    /// qdd = M(q)^-1 (tau - C(q, qd) qd - G(q) - friction(qd)), by a tree-sparse L^T D L factorisation of M. Where M is singular (a chain that moves no mass or rotor) the result is not finite.
-    ///
-    /// Operations: 30 mul, 20 add, 0 neg, 1 div, 4 trig, 0 sqrt.
-    pub fn forward_dynamics(
-        q: &[f64; DOF],
-        qd: &[f64; DOF],
-        tau: &[f64; DOF],
-    ) -> [f64; DOF] {
-        let (s0, c0) = math::sincos(q[0]);
-        let (s1, c1) = math::sincos(q[1]);
-        let x1 = 0.6000000000000001 * c1;
-        let x2 = 0.32000000000000006 + x1;
-        let x3 = 9.81 * s0;
-        let x4 = 9.81 * c0;
-        let x5 = qd[0] * s1;
-        let x6 = qd[0] * c1;
-        let x7 = qd[0] + qd[1];
-        let x8 = c1 * x4 - s1 * x3 - qd[1] * x5;
-        let x9 = 1.5 * x5;
-        let x10 = 1.5 * x6 + 0.6000000000000001 * x7;
-        let x11 = 0.6000000000000001 * x8 + (x5 * x10 - x6 * x9);
-        let x12 = s1 * (1.5 * (c1 * x3 + s1 * x4 + qd[1] * x6) - x7 * x10)
-            + c1 * (1.5 * x8 + x7 * x9);
-        let x13 = tau[1] - x11;
-        let x14 = 2.2471910112359548 * x2;
-        let x15 = 1.0 / (2.0 * x1 + 2.736666666666667 - x2 * x14)
-            * (tau[0] - (x4 + (x11 + x12)) - x13 * x14);
-        let x16 = 2.2471910112359548 * x13 - x14 * x15;
-        [x15, x16]
-    }
-    /// Kinetic energy 1/2 qd^T M(q) qd, rotors included.
-    ///
-    /// Operations: 17 mul, 8 add, 0 neg, 0 div, 2 trig, 0 sqrt.
-    pub fn kinetic_energy(q: &[f64; DOF], qd: &[f64; DOF]) -> f64 {
-        let (s1, c1) = math::sincos(q[1]);
-        let x1 = qd[0] * s1;
-        let x2 = qd[0] * c1;
-        let x3 = qd[0] + qd[1];
-        let x4 = qd[0] * (0.6666666666666666 * qd[0]) + qd[0] * (0.25 * qd[0])
-            + (x3 * (0.32000000000000006 * x3 + 0.6000000000000001 * x2)
-                + (x1 * (1.5 * x1) + x2 * (1.5 * x2 + 0.6000000000000001 * x3)))
-            + qd[1] * (0.125 * qd[1]);
-        0.5 * x4
-    }
-    /// Potential energy of gravity and the constant forces, zero with every body at the base origin.
-    ///
-    /// Operations: 6 mul, 3 add, 1 neg, 0 div, 4 trig, 0 sqrt.
-    pub fn potential_energy(q: &[f64; DOF]) -> f64 {
-        let (s0, c0) = math::sincos(q[0]);
-        let (s1, c1) = math::sincos(q[1]);
-        let x1 = -9.81 * s0;
-        -(x1 - 14.715 * s0 + 0.6000000000000001 * (c1 * x1 + s1 * (-9.81 * c0)))
-    }
-    /// The wrench each joint transmits from its parent to its child body, one row per joint: `[force xyz, moment xyz]` in root axes, the moment about the joint's origin (the child frame's origin, moved by a prismatic joint's travel). Newton-Euler's joint forces: inertia, gravity and constant forces included; rotor inertia and friction, which act at the drive, not.
-    ///
-    /// Operations: 42 mul, 29 add, 0 neg, 0 div, 4 trig, 0 sqrt.
-    pub fn joint_wrenches(
-        q: &[f64; DOF],
-        qd: &[f64; DOF],
-        qdd: &[f64; DOF],
-    ) -> [[f64; 6]; DOF] {
-        let (s0, c0) = math::sincos(q[0]);
-        let (s1, c1) = math::sincos(q[1]);
-        let x1 = 9.81 * s0;
-        let x2 = 9.81 * c0;
-        let x3 = qd[0] * s1;
-        let x4 = qd[0] * c1;
-        let x5 = qd[0] + qd[1];
-        let x6 = qdd[0] + x2;
-        let x7 = qdd[0] + qdd[1];
-        let x8 = c1 * x6 - s1 * x1 - qd[1] * x3;
-        let x9 = 1.5 * x3;
-        let x10 = 1.5 * x4 + 0.6000000000000001 * x5;
-        let x11 = 0.32000000000000006 * x7 + 0.6000000000000001 * x8
-            + (x3 * x10 - x4 * x9);
-        let x12 = 1.5 * (c1 * x1 + s1 * x6 + qd[1] * x4) - x5 * x10;
-        let x13 = 1.5 * x8 + 0.6000000000000001 * x7 + x5 * x9;
-        let x14 = s1 * x12 + c1 * x13;
-        let x15 = x2 + 0.6666666666666666 * qdd[0] + (x11 + x14);
-        let x16 = 19.62 * s0 - qd[0] * qd[0] + (c1 * x12 - s1 * x13);
-        let x17 = qdd[0] + 19.62 * c0 + x14;
-        let x18 = c0 * c1 - s0 * s1;
-        let x19 = s0 * c1 + c0 * s1;
-        let x20 = c0 * x16 - s0 * x17;
-        let x21 = s0 * x16 + c0 * x17;
-        let x22 = x12 * x18 - x13 * x19;
-        let x23 = x12 * x19 + x13 * x18;
-        [[x20, x21, 0.0, 0.0, 0.0, x15], [x22, x23, 0.0, 0.0, 0.0, x11]]
-    }
-    /// The partial derivatives of inverse dynamics at (q, qd, qdd): (d tau / d q, d tau / d qd), rows the torques, columns the joints; d tau / d qdd is M(q). Friction is included (viscous, and Coulomb where smoothed; the sign law contributes nothing away from rest).
-    ///
-    /// Operations: 45 mul, 28 add, 0 neg, 0 div, 4 trig, 0 sqrt.
-    pub fn inverse_dynamics_derivatives(
-        q: &[f64; DOF],
-        qd: &[f64; DOF],
-        qdd: &[f64; DOF],
-    ) -> ([[f64; DOF]; DOF], [[f64; DOF]; DOF]) {
-        let (s0, c0) = math::sincos(q[0]);
-        let (s1, c1) = math::sincos(q[1]);
-        let x1 = 9.81 * s0;
-        let x2 = 9.81 * c0;
-        let x3 = qd[0] * s1;
-        let x4 = qd[0] * c1;
-        let x5 = qd[0] + qd[1];
-        let x6 = qdd[0] + x2;
-        let x7 = c1 * x1 + s1 * x6 + qd[1] * x4;
-        let x8 = 1.5 * x7;
-        let x9 = 1.5 * (c1 * x6 - s1 * x1 - qd[1] * x3);
-        let x10 = 1.5 * x3;
-        let x11 = 1.5 * x4;
-        let x12 = 0.6000000000000001 * x5;
-        let x13 = x11 + x12;
-        let x14 = x5 * x10;
-        let x15 = -9.81 * s0;
-        let x16 = c1 * x15 - s1 * x2;
-        let x17 = 0.6000000000000001 * x16;
-        let x18 = x17 + (s1 * (1.5 * (c1 * x2 + s1 * x15)) + c1 * (1.5 * x16)) - x1;
-        let x19 = x3 * x10;
-        let x20 = x4 * x13 - x19 - (x4 * x11 - x19) - 0.6000000000000001 * x7;
-        let x21 = c1 * (x8 - x5 * x13) + s1 * (x9 + x14)
-            + (c1 * (x5 * x11 - x8)
-                - s1 * (x9 + 0.6000000000000001 * (qdd[0] + qdd[1]) + x14));
-        let x22 = x20 + x21;
-        let x23 = 2.0 * (0.6000000000000001 * x3);
-        let x24 = -2.0 * (s1 * (0.6000000000000001 * qd[1]));
-        let x25 = 2.0 * (s1 * (0.5 * (x11 - x12 - x13)));
-        ([[x18, x22], [x17, x20]], [[x24, x25], [x23, 0.0]])
-    }
-    /// The partial derivatives of forward dynamics at (q, qd, tau): (d qdd / d q, d qdd / d qd, d qdd / d tau = M(q)^-1), rows the accelerations, columns the joints.
-    ///
-    /// Operations: 76 mul, 53 add, 2 neg, 1 div, 4 trig, 0 sqrt.
-    pub fn forward_dynamics_derivatives(
-        q: &[f64; DOF],
-        qd: &[f64; DOF],
-        tau: &[f64; DOF],
-    ) -> ([[f64; DOF]; DOF], [[f64; DOF]; DOF], [[f64; DOF]; DOF]) {
-        let (s0, c0) = math::sincos(q[0]);
-        let (s1, c1) = math::sincos(q[1]);
-        let x1 = 0.6000000000000001 * c1;
-        let x2 = 0.32000000000000006 + x1;
-        let x3 = 9.81 * s0;
-        let x4 = 9.81 * c0;
-        let x5 = qd[0] * s1;
-        let x6 = qd[0] * c1;
-        let x7 = qd[0] + qd[1];
-        let x8 = c1 * x3;
-        let x9 = s1 * x4;
-        let x10 = c1 * x4;
-        let x11 = s1 * x3;
-        let x12 = qd[1] * x6;
-        let x13 = qd[1] * x5;
-        let x14 = x10 - x11 - x13;
-        let x15 = 1.5 * x5;
-        let x16 = 1.5 * x6;
-        let x17 = 0.6000000000000001 * x7;
-        let x18 = x16 + x17;
-        let x19 = x7 * x18;
-        let x20 = x7 * x15;
-        let x21 = 0.6000000000000001 * x14 + (x5 * x18 - x6 * x15);
-        let x22 = x21 + (s1 * (1.5 * (x8 + x9 + x12) - x19) + c1 * (1.5 * x14 + x20));
-        let x23 = tau[1] - x21;
-        let x24 = 2.2471910112359548 * x2;
-        let x25 = 1.0 / (2.0 * x1 + 2.736666666666667 - x2 * x24);
-        let x26 = x25 * (tau[0] - (x4 + x22) - x23 * x24);
-        let x27 = x24 * x25;
-        let x28 = -x27;
-        let x29 = 2.2471910112359548 + x24 * x27;
-        let x30 = -9.81 * s0;
-        let x31 = c1 * x30 - x9;
-        let x32 = 0.6000000000000001 * x31;
-        let x33 = x32 + (s1 * (1.5 * (x10 + s1 * x30)) + c1 * (1.5 * x31)) - x3;
-        let x34 = x5 * x15;
-        let x35 = x4 + x26;
-        let x36 = x12 + (x8 + s1 * x35);
-        let x37 = 1.5 * x36;
-        let x38 = 1.5 * (c1 * x35 - x11 - x13);
-        let x39 = s1
-            * (x20
-                + (x38
-                    + 0.6000000000000001
-                        * (x26 + (2.2471910112359548 * x23 - x24 * x26))));
-        let x40 = x6 * x18 - x34 - (x6 * x16 - x34) - 0.6000000000000001 * x36;
-        let x41 = x40
-            + (c1 * (x37 - x19) + s1 * (x20 + x38) + (c1 * (x7 * x16 - x37) - x39));
-        let x42 = 2.0 * (0.6000000000000001 * x5);
-        let x43 = -2.0 * (s1 * (0.6000000000000001 * qd[1]));
-        let x44 = 2.0 * (s1 * (0.5 * (x16 - x17 - x18)));
-        let x45 = x27 * x32 - x25 * x33;
-        let x46 = x27 * x40 - x25 * x41;
-        let x47 = x27 * x33 - x29 * x32;
-        let x48 = x27 * x41 - x29 * x40;
-        let x49 = x27 * x42 - x25 * x43;
-        let x50 = -(x25 * x44);
-        let x51 = x27 * x43 - x29 * x42;
-        let x52 = x27 * x44;
-        ([[x45, x46], [x47, x48]], [[x49, x50], [x51, x52]], [[x25, x28], [x28, x29]])
-    }
-    /// The joint-torque regressor Y(q, qd, qdd): `inverse_dynamics(q, qd, qdd) = Y * PARAMS`, one column per standard parameter of `PARAM_NAMES`.
-    ///
-    /// Operations: 19 mul, 15 add, 1 neg, 0 div, 4 trig, 0 sqrt.
-    pub fn regressor(
-        q: &[f64; DOF],
-        qd: &[f64; DOF],
-        qdd: &[f64; DOF],
-    ) -> [[f64; NPARAMS]; DOF] {
-        let (s0, c0) = math::sincos(q[0]);
-        let (s1, c1) = math::sincos(q[1]);
-        let x1 = 9.81 * s0;
-        let x2 = 9.81 * c0;
-        let x3 = qd[0] * s1;
-        let x4 = qd[0] * c1;
-        let x5 = qd[0] + qd[1];
-        let x6 = qdd[0] + x2;
-        let x7 = qdd[0] + qdd[1];
-        let x8 = c1 * x1 + s1 * x6 + qd[1] * x4;
-        let x9 = -x1;
-        let x10 = x4 * x5;
-        let x11 = c1 * x6 - s1 * x1 - qd[1] * x3 + x3 * x5;
-        let x12 = s1 * (x8 - x10) + c1 * x11;
-        let x13 = x5 * x5;
-        let x14 = x11 + (c1 * x7 - s1 * x13);
-        let x15 = x10 - x8;
-        let x16 = x15 - (s1 * x7 + c1 * x13);
-        [
-            [
-                0.0,
-                x2,
-                x9,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                qdd[0],
-                x12,
-                x14,
-                x16,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                x7,
-                qdd[0],
-                0.0,
-            ],
-            [
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                x11,
-                x15,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                x7,
-                0.0,
-                qdd[1],
-            ],
-        ]
-    }
-    /// The base regressor Y_b(q, qd, qdd): the columns of `regressor` that are independent over all states, so that `inverse_dynamics(q, qd, qdd) = Y_b * BASE_PARAMS`; `BASE_PARAM_NAMES` says which standard parameters each base parameter combines.
-    ///
-    /// Operations: 17 mul, 13 add, 1 neg, 0 div, 4 trig, 0 sqrt.
-    pub fn base_regressor(
-        q: &[f64; DOF],
-        qd: &[f64; DOF],
-        qdd: &[f64; DOF],
-    ) -> [[f64; NBASE]; DOF] {
-        let (s0, c0) = math::sincos(q[0]);
-        let (s1, c1) = math::sincos(q[1]);
-        let x1 = 9.81 * s0;
-        let x2 = 9.81 * c0;
-        let x3 = qd[0] * s1;
-        let x4 = qd[0] * c1;
-        let x5 = qd[0] + qd[1];
-        let x6 = qdd[0] + x2;
-        let x7 = qdd[0] + qdd[1];
-        let x8 = -x1;
-        let x9 = x5 * x5;
-        let x10 = c1 * x6 - s1 * x1 - qd[1] * x3 + x3 * x5;
-        let x11 = x10 + (c1 * x7 - s1 * x9);
-        let x12 = x4 * x5 - (c1 * x1 + s1 * x6 + qd[1] * x4);
-        let x13 = x12 - (s1 * x7 + c1 * x9);
-        [[qdd[0], x2, x8, x7, x11, x13, 0.0], [0.0, 0.0, 0.0, x7, x10, x12, qdd[1]]]
-    }
-    /// The pose of frame `f` in the root frame: its axes as the rows of a rotation matrix (root coordinates of the frame's x, y, z in columns), then its origin.
-    ///
-    /// Operations, for the costliest case (`Link2`): 4 mul, 2 add, 1 neg, 0 div, 4 trig, 0 sqrt.
-    pub fn frame_pose(q: &[f64; DOF], f: Frame) -> ([[f64; 3]; 3], [f64; 3]) {
-        match f {
-            Frame::Base => {
-                ([[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]], [0.0, 0.0, 0.0])
-            }
-            Frame::Link1 => {
-                let (s0, c0) = math::sincos(q[0]);
-                let x1 = -s0;
-                ([[c0, x1, 0.0], [s0, c0, 0.0], [0.0, 0.0, 1.0]], [0.0, 0.0, 0.0])
-            }
-            Frame::Link2 => {
-                let (s0, c0) = math::sincos(q[0]);
-                let (s1, c1) = math::sincos(q[1]);
-                let x1 = c0 * c1 - s0 * s1;
-                let x2 = s0 * c1 + c0 * s1;
-                let x3 = -x2;
-                ([[x1, x3, 0.0], [x2, x1, 0.0], [0.0, 0.0, 1.0]], [c0, s0, 0.0])
-            }
-        }
-    }
-    /// The Jacobian of frame `f`: rows are the linear velocity of its origin (x, y, z), then its angular velocity, in root axes (Pinocchio's LOCAL_WORLD_ALIGNED), per unit joint rate.
-    ///
-    /// Operations, for the costliest case (`Link2`): 0 mul, 0 add, 1 neg, 0 div, 2 trig, 0 sqrt.
-    pub fn frame_jacobian(q: &[f64; DOF], f: Frame) -> [[f64; DOF]; 6] {
-        match f {
-            Frame::Base => {
-                [[0.0, 0.0], [0.0, 0.0], [0.0, 0.0], [0.0, 0.0], [0.0, 0.0], [0.0, 0.0]]
-            }
-            Frame::Link1 => {
-                [[0.0, 0.0], [0.0, 0.0], [0.0, 0.0], [0.0, 0.0], [0.0, 0.0], [1.0, 0.0]]
-            }
-            Frame::Link2 => {
-                let (s0, c0) = math::sincos(q[0]);
-                let x1 = -s0;
-                [[x1, 0.0], [c0, 0.0], [0.0, 0.0], [0.0, 0.0], [0.0, 0.0], [1.0, 1.0]]
-            }
-        }
-    }
-    /// The velocity of frame `f`, J(q) qd: its origin's linear velocity, then its angular velocity, in root axes (by the forward recursion, not through J).
-    ///
-    /// Operations, for the costliest case (`Link2`): 2 mul, 1 add, 1 neg, 0 div, 2 trig, 0 sqrt.
-    pub fn frame_velocity(q: &[f64; DOF], qd: &[f64; DOF], f: Frame) -> [f64; 6] {
-        match f {
-            Frame::Base => [0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
-            Frame::Link1 => [0.0, 0.0, 0.0, 0.0, 0.0, qd[0]],
-            Frame::Link2 => {
-                let (s0, c0) = math::sincos(q[0]);
-                let x1 = -(qd[0] * s0);
-                let x2 = qd[0] * c0;
-                let x3 = qd[0] + qd[1];
-                [x1, x2, 0.0, 0.0, 0.0, x3]
-            }
-        }
-    }
-    /// J'(q, qd) qd for frame `f`: the classical acceleration of its origin and its angular acceleration at qdd = 0, in root axes (Pinocchio's getFrameClassicalAcceleration), so that the frame accelerates by J qdd plus this.
-    ///
-    /// Operations, for the costliest case (`Link2`): 4 mul, 0 add, 2 neg, 0 div, 2 trig, 0 sqrt.
-    pub fn frame_bias_acceleration(
-        q: &[f64; DOF],
-        qd: &[f64; DOF],
-        f: Frame,
-    ) -> [f64; 6] {
-        match f {
-            Frame::Base => [0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
-            Frame::Link1 => [0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
-            Frame::Link2 => {
-                let (s0, c0) = math::sincos(q[0]);
-                let x1 = -(qd[0] * (qd[0] * c0));
-                let x2 = -(qd[0] * (qd[0] * s0));
-                [x1, x2, 0.0, 0.0, 0.0, 0.0]
-            }
-        }
-    }
-    /// The same functions in single precision.
-    pub mod f32 {
-        pub use super::{DOF, Frame, NPARAMS, NBASE};
-        /// The description's standard parameters, in the order of `PARAM_NAMES`.
-        pub const PARAMS: [f32; NPARAMS] = [
-            2.0,
-            1.0,
-            0.0,
-            0.0,
-            0.0004,
-            0.0,
-            0.6666667,
-            0.0,
-            0.0,
-            0.6666667,
-            1.5,
-            0.6,
-            0.0,
-            0.0,
-            0.0003,
-            0.0,
-            0.32,
-            0.0,
-            0.0,
-            0.32,
-            0.25,
-            0.125,
-        ];
-        /// The description's base parameters, in the order of `BASE_PARAM_NAMES`.
-        pub const BASE_PARAMS: [f32; NBASE] = [
-            2.4166667,
-            2.5,
-            0.0,
-            0.32,
-            0.6,
-            0.0,
-            0.125,
-        ];
+    pub use self::mass_matrix_impl::mass_matrix;
+    mod mass_matrix_impl {
+        #[allow(unused_imports)]
+        use super::*;
         /// The joint-space inertia matrix M(q), full and symmetric: links, payloads and reflected rotor inertia `n^2 I_r` (composite-rigid-body algorithm).
         ///
         /// Operations: 2 mul, 2 add, 0 neg, 0 div, 1 trig, 0 sqrt.
-        pub fn mass_matrix(q: &[f32; DOF]) -> [[f32; DOF]; DOF] {
-            let c1 = super::math::cosf(q[1]);
-            let x1 = 0.6 * c1;
-            let x2 = 2.0 * x1 + 2.7366667;
-            let x3 = 0.32 + x1;
-            [[x2, x3], [x3, 0.445]]
+        pub fn mass_matrix(q: &[f64; DOF]) -> [[f64; DOF]; DOF] {
+            let c1 = super::math::cos(q[1]);
+            let x1 = 0.6000000000000001 * c1;
+            let x2 = 2.0 * x1 + 2.736666666666667;
+            let x3 = 0.32000000000000006 + x1;
+            [[x2, x3], [x3, 0.44500000000000006]]
         }
+    }
+    pub use self::coriolis_matrix_impl::coriolis_matrix;
+    mod coriolis_matrix_impl {
+        #[allow(unused_imports)]
+        use super::*;
         /// The Christoffel-consistent Coriolis matrix C(q, qd), so that dM/dt = C + C^T (Echeandia-Wensing recursion).
         ///
         /// Operations: 9 mul, 4 add, 1 neg, 0 div, 2 trig, 0 sqrt.
-        pub fn coriolis_matrix(q: &[f32; DOF], qd: &[f32; DOF]) -> [[f32; DOF]; DOF] {
-            let (s1, c1) = super::math::sincosf(q[1]);
+        pub fn coriolis_matrix(q: &[f64; DOF], qd: &[f64; DOF]) -> [[f64; DOF]; DOF] {
+            let (s1, c1) = super::math::sincos(q[1]);
             let x1 = 1.5 * (qd[0] * c1);
-            let x2 = 0.6 * (qd[0] + qd[1]);
-            let x3 = 0.6 * (qd[0] * s1);
+            let x2 = 0.6000000000000001 * (qd[0] + qd[1]);
+            let x3 = 0.6000000000000001 * (qd[0] * s1);
             let x4 = s1 * (0.5 * (x1 - x2 - (x1 + x2)));
-            let x5 = -(s1 * (0.6 * qd[1]));
+            let x5 = -(s1 * (0.6000000000000001 * qd[1]));
             [[x5, x4], [x3, 0.0]]
         }
+    }
+    pub use self::coriolis_vector_impl::coriolis_vector;
+    mod coriolis_vector_impl {
+        #[allow(unused_imports)]
+        use super::*;
         /// C(q, qd) qd, the velocity-product torques (Newton-Euler with qdd = 0 and no gravity).
         ///
         /// Operations: 16 mul, 8 add, 0 neg, 0 div, 2 trig, 0 sqrt.
-        pub fn coriolis_vector(q: &[f32; DOF], qd: &[f32; DOF]) -> [f32; DOF] {
-            let (s1, c1) = super::math::sincosf(q[1]);
+        pub fn coriolis_vector(q: &[f64; DOF], qd: &[f64; DOF]) -> [f64; DOF] {
+            let (s1, c1) = super::math::sincos(q[1]);
             let x1 = qd[0] * s1;
             let x2 = qd[0] * c1;
             let x3 = qd[0] + qd[1];
             let x4 = qd[1] * x1;
             let x5 = 1.5 * x1;
-            let x6 = 1.5 * x2 + 0.6 * x3;
-            let x7 = x1 * x6 - x2 * x5 - 0.6 * x4;
+            let x6 = 1.5 * x2 + 0.6000000000000001 * x3;
+            let x7 = x1 * x6 - x2 * x5 - 0.6000000000000001 * x4;
             let x8 = x7
                 + (s1 * (1.5 * (qd[1] * x2) - x3 * x6) + c1 * (x3 * x5 - 1.5 * x4));
             [x8, x7]
         }
+    }
+    pub use self::gravity_impl::gravity;
+    mod gravity_impl {
+        #[allow(unused_imports)]
+        use super::*;
         /// G(q) = dV/dq: the torques that hold the robot still against gravity and the description's constant forces.
         ///
         /// Operations: 11 mul, 5 add, 0 neg, 0 div, 4 trig, 0 sqrt.
-        pub fn gravity(q: &[f32; DOF]) -> [f32; DOF] {
-            let (s0, c0) = super::math::sincosf(q[0]);
-            let (s1, c1) = super::math::sincosf(q[1]);
+        pub fn gravity(q: &[f64; DOF]) -> [f64; DOF] {
+            let (s0, c0) = super::math::sincos(q[0]);
+            let (s1, c1) = super::math::sincos(q[1]);
             let x1 = 9.81 * s0;
             let x2 = 9.81 * c0;
             let x3 = c1 * x2 - s1 * x1;
-            let x4 = 0.6 * x3;
+            let x4 = 0.6000000000000001 * x3;
             let x5 = x2 + (x4 + (s1 * (1.5 * (c1 * x1 + s1 * x2)) + c1 * (1.5 * x3)));
             [x5, x4]
         }
+    }
+    pub use self::inverse_dynamics_impl::inverse_dynamics;
+    mod inverse_dynamics_impl {
+        #[allow(unused_imports)]
+        use super::*;
         /// tau = M(q) qdd + C(q, qd) qd + G(q) + friction(qd), rotor inertia included.
         ///
         /// Operations: 27 mul, 20 add, 0 neg, 0 div, 4 trig, 0 sqrt.
         pub fn inverse_dynamics(
-            q: &[f32; DOF],
-            qd: &[f32; DOF],
-            qdd: &[f32; DOF],
-        ) -> [f32; DOF] {
-            let (s0, c0) = super::math::sincosf(q[0]);
-            let (s1, c1) = super::math::sincosf(q[1]);
+            q: &[f64; DOF],
+            qd: &[f64; DOF],
+            qdd: &[f64; DOF],
+        ) -> [f64; DOF] {
+            let (s0, c0) = super::math::sincos(q[0]);
+            let (s1, c1) = super::math::sincos(q[1]);
             let x1 = 9.81 * s0;
             let x2 = 9.81 * c0;
             let x3 = qd[0] * s1;
@@ -714,26 +247,32 @@ pub mod planar_2r {
             let x7 = qdd[0] + qdd[1];
             let x8 = c1 * x6 - s1 * x1 - qd[1] * x3;
             let x9 = 1.5 * x3;
-            let x10 = 1.5 * x4 + 0.6 * x5;
-            let x11 = 0.32 * x7 + 0.6 * x8 + (x3 * x10 - x4 * x9);
+            let x10 = 1.5 * x4 + 0.6000000000000001 * x5;
+            let x11 = 0.32000000000000006 * x7 + 0.6000000000000001 * x8
+                + (x3 * x10 - x4 * x9);
             let x12 = s1 * (1.5 * (c1 * x1 + s1 * x6 + qd[1] * x4) - x5 * x10)
-                + c1 * (1.5 * x8 + 0.6 * x7 + x5 * x9);
-            let x13 = x2 + 0.6666667 * qdd[0] + (x11 + x12) + 0.25 * qdd[0];
+                + c1 * (1.5 * x8 + 0.6000000000000001 * x7 + x5 * x9);
+            let x13 = x2 + 0.6666666666666666 * qdd[0] + (x11 + x12) + 0.25 * qdd[0];
             let x14 = x11 + 0.125 * qdd[1];
             [x13, x14]
         }
+    }
+    pub use self::forward_dynamics_impl::forward_dynamics;
+    mod forward_dynamics_impl {
+        #[allow(unused_imports)]
+        use super::*;
         /// qdd = M(q)^-1 (tau - C(q, qd) qd - G(q) - friction(qd)), by a tree-sparse L^T D L factorisation of M. Where M is singular (a chain that moves no mass or rotor) the result is not finite.
         ///
         /// Operations: 30 mul, 20 add, 0 neg, 1 div, 4 trig, 0 sqrt.
         pub fn forward_dynamics(
-            q: &[f32; DOF],
-            qd: &[f32; DOF],
-            tau: &[f32; DOF],
-        ) -> [f32; DOF] {
-            let (s0, c0) = super::math::sincosf(q[0]);
-            let (s1, c1) = super::math::sincosf(q[1]);
-            let x1 = 0.6 * c1;
-            let x2 = 0.32 + x1;
+            q: &[f64; DOF],
+            qd: &[f64; DOF],
+            tau: &[f64; DOF],
+        ) -> [f64; DOF] {
+            let (s0, c0) = super::math::sincos(q[0]);
+            let (s1, c1) = super::math::sincos(q[1]);
+            let x1 = 0.6000000000000001 * c1;
+            let x2 = 0.32000000000000006 + x1;
             let x3 = 9.81 * s0;
             let x4 = 9.81 * c0;
             let x5 = qd[0] * s1;
@@ -741,50 +280,65 @@ pub mod planar_2r {
             let x7 = qd[0] + qd[1];
             let x8 = c1 * x4 - s1 * x3 - qd[1] * x5;
             let x9 = 1.5 * x5;
-            let x10 = 1.5 * x6 + 0.6 * x7;
-            let x11 = 0.6 * x8 + (x5 * x10 - x6 * x9);
+            let x10 = 1.5 * x6 + 0.6000000000000001 * x7;
+            let x11 = 0.6000000000000001 * x8 + (x5 * x10 - x6 * x9);
             let x12 = s1 * (1.5 * (c1 * x3 + s1 * x4 + qd[1] * x6) - x7 * x10)
                 + c1 * (1.5 * x8 + x7 * x9);
             let x13 = tau[1] - x11;
-            let x14 = 2.247191 * x2;
-            let x15 = 1.0 / (2.0 * x1 + 2.7366667 - x2 * x14)
+            let x14 = 2.2471910112359548 * x2;
+            let x15 = 1.0 / (2.0 * x1 + 2.736666666666667 - x2 * x14)
                 * (tau[0] - (x4 + (x11 + x12)) - x13 * x14);
-            let x16 = 2.247191 * x13 - x14 * x15;
+            let x16 = 2.2471910112359548 * x13 - x14 * x15;
             [x15, x16]
         }
+    }
+    pub use self::kinetic_energy_impl::kinetic_energy;
+    mod kinetic_energy_impl {
+        #[allow(unused_imports)]
+        use super::*;
         /// Kinetic energy 1/2 qd^T M(q) qd, rotors included.
         ///
         /// Operations: 17 mul, 8 add, 0 neg, 0 div, 2 trig, 0 sqrt.
-        pub fn kinetic_energy(q: &[f32; DOF], qd: &[f32; DOF]) -> f32 {
-            let (s1, c1) = super::math::sincosf(q[1]);
+        pub fn kinetic_energy(q: &[f64; DOF], qd: &[f64; DOF]) -> f64 {
+            let (s1, c1) = super::math::sincos(q[1]);
             let x1 = qd[0] * s1;
             let x2 = qd[0] * c1;
             let x3 = qd[0] + qd[1];
-            let x4 = qd[0] * (0.6666667 * qd[0]) + qd[0] * (0.25 * qd[0])
-                + (x3 * (0.32 * x3 + 0.6 * x2)
-                    + (x1 * (1.5 * x1) + x2 * (1.5 * x2 + 0.6 * x3)))
+            let x4 = qd[0] * (0.6666666666666666 * qd[0]) + qd[0] * (0.25 * qd[0])
+                + (x3 * (0.32000000000000006 * x3 + 0.6000000000000001 * x2)
+                    + (x1 * (1.5 * x1) + x2 * (1.5 * x2 + 0.6000000000000001 * x3)))
                 + qd[1] * (0.125 * qd[1]);
             0.5 * x4
         }
+    }
+    pub use self::potential_energy_impl::potential_energy;
+    mod potential_energy_impl {
+        #[allow(unused_imports)]
+        use super::*;
         /// Potential energy of gravity and the constant forces, zero with every body at the base origin.
         ///
         /// Operations: 6 mul, 3 add, 1 neg, 0 div, 4 trig, 0 sqrt.
-        pub fn potential_energy(q: &[f32; DOF]) -> f32 {
-            let (s0, c0) = super::math::sincosf(q[0]);
-            let (s1, c1) = super::math::sincosf(q[1]);
+        pub fn potential_energy(q: &[f64; DOF]) -> f64 {
+            let (s0, c0) = super::math::sincos(q[0]);
+            let (s1, c1) = super::math::sincos(q[1]);
             let x1 = -9.81 * s0;
-            -(x1 - 14.715 * s0 + 0.6 * (c1 * x1 + s1 * (-9.81 * c0)))
+            -(x1 - 14.715 * s0 + 0.6000000000000001 * (c1 * x1 + s1 * (-9.81 * c0)))
         }
+    }
+    pub use self::joint_wrenches_impl::joint_wrenches;
+    mod joint_wrenches_impl {
+        #[allow(unused_imports)]
+        use super::*;
         /// The wrench each joint transmits from its parent to its child body, one row per joint: `[force xyz, moment xyz]` in root axes, the moment about the joint's origin (the child frame's origin, moved by a prismatic joint's travel). Newton-Euler's joint forces: inertia, gravity and constant forces included; rotor inertia and friction, which act at the drive, not.
         ///
         /// Operations: 42 mul, 29 add, 0 neg, 0 div, 4 trig, 0 sqrt.
         pub fn joint_wrenches(
-            q: &[f32; DOF],
-            qd: &[f32; DOF],
-            qdd: &[f32; DOF],
-        ) -> [[f32; 6]; DOF] {
-            let (s0, c0) = super::math::sincosf(q[0]);
-            let (s1, c1) = super::math::sincosf(q[1]);
+            q: &[f64; DOF],
+            qd: &[f64; DOF],
+            qdd: &[f64; DOF],
+        ) -> [[f64; 6]; DOF] {
+            let (s0, c0) = super::math::sincos(q[0]);
+            let (s1, c1) = super::math::sincos(q[1]);
             let x1 = 9.81 * s0;
             let x2 = 9.81 * c0;
             let x3 = qd[0] * s1;
@@ -794,12 +348,13 @@ pub mod planar_2r {
             let x7 = qdd[0] + qdd[1];
             let x8 = c1 * x6 - s1 * x1 - qd[1] * x3;
             let x9 = 1.5 * x3;
-            let x10 = 1.5 * x4 + 0.6 * x5;
-            let x11 = 0.32 * x7 + 0.6 * x8 + (x3 * x10 - x4 * x9);
+            let x10 = 1.5 * x4 + 0.6000000000000001 * x5;
+            let x11 = 0.32000000000000006 * x7 + 0.6000000000000001 * x8
+                + (x3 * x10 - x4 * x9);
             let x12 = 1.5 * (c1 * x1 + s1 * x6 + qd[1] * x4) - x5 * x10;
-            let x13 = 1.5 * x8 + 0.6 * x7 + x5 * x9;
+            let x13 = 1.5 * x8 + 0.6000000000000001 * x7 + x5 * x9;
             let x14 = s1 * x12 + c1 * x13;
-            let x15 = x2 + 0.6666667 * qdd[0] + (x11 + x14);
+            let x15 = x2 + 0.6666666666666666 * qdd[0] + (x11 + x14);
             let x16 = 19.62 * s0 - qd[0] * qd[0] + (c1 * x12 - s1 * x13);
             let x17 = qdd[0] + 19.62 * c0 + x14;
             let x18 = c0 * c1 - s0 * s1;
@@ -810,16 +365,21 @@ pub mod planar_2r {
             let x23 = x12 * x19 + x13 * x18;
             [[x20, x21, 0.0, 0.0, 0.0, x15], [x22, x23, 0.0, 0.0, 0.0, x11]]
         }
+    }
+    pub use self::inverse_dynamics_derivatives_impl::inverse_dynamics_derivatives;
+    mod inverse_dynamics_derivatives_impl {
+        #[allow(unused_imports)]
+        use super::*;
         /// The partial derivatives of inverse dynamics at (q, qd, qdd): (d tau / d q, d tau / d qd), rows the torques, columns the joints; d tau / d qdd is M(q). Friction is included (viscous, and Coulomb where smoothed; the sign law contributes nothing away from rest).
         ///
         /// Operations: 45 mul, 28 add, 0 neg, 0 div, 4 trig, 0 sqrt.
         pub fn inverse_dynamics_derivatives(
-            q: &[f32; DOF],
-            qd: &[f32; DOF],
-            qdd: &[f32; DOF],
-        ) -> ([[f32; DOF]; DOF], [[f32; DOF]; DOF]) {
-            let (s0, c0) = super::math::sincosf(q[0]);
-            let (s1, c1) = super::math::sincosf(q[1]);
+            q: &[f64; DOF],
+            qd: &[f64; DOF],
+            qdd: &[f64; DOF],
+        ) -> ([[f64; DOF]; DOF], [[f64; DOF]; DOF]) {
+            let (s0, c0) = super::math::sincos(q[0]);
+            let (s1, c1) = super::math::sincos(q[1]);
             let x1 = 9.81 * s0;
             let x2 = 9.81 * c0;
             let x3 = qd[0] * s1;
@@ -831,35 +391,41 @@ pub mod planar_2r {
             let x9 = 1.5 * (c1 * x6 - s1 * x1 - qd[1] * x3);
             let x10 = 1.5 * x3;
             let x11 = 1.5 * x4;
-            let x12 = 0.6 * x5;
+            let x12 = 0.6000000000000001 * x5;
             let x13 = x11 + x12;
             let x14 = x5 * x10;
             let x15 = -9.81 * s0;
             let x16 = c1 * x15 - s1 * x2;
-            let x17 = 0.6 * x16;
+            let x17 = 0.6000000000000001 * x16;
             let x18 = x17 + (s1 * (1.5 * (c1 * x2 + s1 * x15)) + c1 * (1.5 * x16)) - x1;
             let x19 = x3 * x10;
-            let x20 = x4 * x13 - x19 - (x4 * x11 - x19) - 0.6 * x7;
+            let x20 = x4 * x13 - x19 - (x4 * x11 - x19) - 0.6000000000000001 * x7;
             let x21 = c1 * (x8 - x5 * x13) + s1 * (x9 + x14)
-                + (c1 * (x5 * x11 - x8) - s1 * (x9 + 0.6 * (qdd[0] + qdd[1]) + x14));
+                + (c1 * (x5 * x11 - x8)
+                    - s1 * (x9 + 0.6000000000000001 * (qdd[0] + qdd[1]) + x14));
             let x22 = x20 + x21;
-            let x23 = 2.0 * (0.6 * x3);
-            let x24 = -2.0 * (s1 * (0.6 * qd[1]));
+            let x23 = 2.0 * (0.6000000000000001 * x3);
+            let x24 = -2.0 * (s1 * (0.6000000000000001 * qd[1]));
             let x25 = 2.0 * (s1 * (0.5 * (x11 - x12 - x13)));
             ([[x18, x22], [x17, x20]], [[x24, x25], [x23, 0.0]])
         }
+    }
+    pub use self::forward_dynamics_derivatives_impl::forward_dynamics_derivatives;
+    mod forward_dynamics_derivatives_impl {
+        #[allow(unused_imports)]
+        use super::*;
         /// The partial derivatives of forward dynamics at (q, qd, tau): (d qdd / d q, d qdd / d qd, d qdd / d tau = M(q)^-1), rows the accelerations, columns the joints.
         ///
         /// Operations: 76 mul, 53 add, 2 neg, 1 div, 4 trig, 0 sqrt.
         pub fn forward_dynamics_derivatives(
-            q: &[f32; DOF],
-            qd: &[f32; DOF],
-            tau: &[f32; DOF],
-        ) -> ([[f32; DOF]; DOF], [[f32; DOF]; DOF], [[f32; DOF]; DOF]) {
-            let (s0, c0) = super::math::sincosf(q[0]);
-            let (s1, c1) = super::math::sincosf(q[1]);
-            let x1 = 0.6 * c1;
-            let x2 = 0.32 + x1;
+            q: &[f64; DOF],
+            qd: &[f64; DOF],
+            tau: &[f64; DOF],
+        ) -> ([[f64; DOF]; DOF], [[f64; DOF]; DOF], [[f64; DOF]; DOF]) {
+            let (s0, c0) = super::math::sincos(q[0]);
+            let (s1, c1) = super::math::sincos(q[1]);
+            let x1 = 0.6000000000000001 * c1;
+            let x2 = 0.32000000000000006 + x1;
             let x3 = 9.81 * s0;
             let x4 = 9.81 * c0;
             let x5 = qd[0] * s1;
@@ -874,35 +440,39 @@ pub mod planar_2r {
             let x14 = x10 - x11 - x13;
             let x15 = 1.5 * x5;
             let x16 = 1.5 * x6;
-            let x17 = 0.6 * x7;
+            let x17 = 0.6000000000000001 * x7;
             let x18 = x16 + x17;
             let x19 = x7 * x18;
             let x20 = x7 * x15;
-            let x21 = 0.6 * x14 + (x5 * x18 - x6 * x15);
+            let x21 = 0.6000000000000001 * x14 + (x5 * x18 - x6 * x15);
             let x22 = x21
                 + (s1 * (1.5 * (x8 + x9 + x12) - x19) + c1 * (1.5 * x14 + x20));
             let x23 = tau[1] - x21;
-            let x24 = 2.247191 * x2;
-            let x25 = 1.0 / (2.0 * x1 + 2.7366667 - x2 * x24);
+            let x24 = 2.2471910112359548 * x2;
+            let x25 = 1.0 / (2.0 * x1 + 2.736666666666667 - x2 * x24);
             let x26 = x25 * (tau[0] - (x4 + x22) - x23 * x24);
             let x27 = x24 * x25;
             let x28 = -x27;
-            let x29 = 2.247191 + x24 * x27;
+            let x29 = 2.2471910112359548 + x24 * x27;
             let x30 = -9.81 * s0;
             let x31 = c1 * x30 - x9;
-            let x32 = 0.6 * x31;
+            let x32 = 0.6000000000000001 * x31;
             let x33 = x32 + (s1 * (1.5 * (x10 + s1 * x30)) + c1 * (1.5 * x31)) - x3;
             let x34 = x5 * x15;
             let x35 = x4 + x26;
             let x36 = x12 + (x8 + s1 * x35);
             let x37 = 1.5 * x36;
             let x38 = 1.5 * (c1 * x35 - x11 - x13);
-            let x39 = s1 * (x20 + (x38 + 0.6 * (x26 + (2.247191 * x23 - x24 * x26))));
-            let x40 = x6 * x18 - x34 - (x6 * x16 - x34) - 0.6 * x36;
+            let x39 = s1
+                * (x20
+                    + (x38
+                        + 0.6000000000000001
+                            * (x26 + (2.2471910112359548 * x23 - x24 * x26))));
+            let x40 = x6 * x18 - x34 - (x6 * x16 - x34) - 0.6000000000000001 * x36;
             let x41 = x40
                 + (c1 * (x37 - x19) + s1 * (x20 + x38) + (c1 * (x7 * x16 - x37) - x39));
-            let x42 = 2.0 * (0.6 * x5);
-            let x43 = -2.0 * (s1 * (0.6 * qd[1]));
+            let x42 = 2.0 * (0.6000000000000001 * x5);
+            let x43 = -2.0 * (s1 * (0.6000000000000001 * qd[1]));
             let x44 = 2.0 * (s1 * (0.5 * (x16 - x17 - x18)));
             let x45 = x27 * x32 - x25 * x33;
             let x46 = x27 * x40 - x25 * x41;
@@ -918,16 +488,21 @@ pub mod planar_2r {
                 [[x25, x28], [x28, x29]],
             )
         }
+    }
+    pub use self::regressor_impl::regressor;
+    mod regressor_impl {
+        #[allow(unused_imports)]
+        use super::*;
         /// The joint-torque regressor Y(q, qd, qdd): `inverse_dynamics(q, qd, qdd) = Y * PARAMS`, one column per standard parameter of `PARAM_NAMES`.
         ///
         /// Operations: 19 mul, 15 add, 1 neg, 0 div, 4 trig, 0 sqrt.
         pub fn regressor(
-            q: &[f32; DOF],
-            qd: &[f32; DOF],
-            qdd: &[f32; DOF],
-        ) -> [[f32; NPARAMS]; DOF] {
-            let (s0, c0) = super::math::sincosf(q[0]);
-            let (s1, c1) = super::math::sincosf(q[1]);
+            q: &[f64; DOF],
+            qd: &[f64; DOF],
+            qdd: &[f64; DOF],
+        ) -> [[f64; NPARAMS]; DOF] {
+            let (s0, c0) = super::math::sincos(q[0]);
+            let (s1, c1) = super::math::sincos(q[1]);
             let x1 = 9.81 * s0;
             let x2 = 9.81 * c0;
             let x3 = qd[0] * s1;
@@ -995,16 +570,21 @@ pub mod planar_2r {
                 ],
             ]
         }
+    }
+    pub use self::base_regressor_impl::base_regressor;
+    mod base_regressor_impl {
+        #[allow(unused_imports)]
+        use super::*;
         /// The base regressor Y_b(q, qd, qdd): the columns of `regressor` that are independent over all states, so that `inverse_dynamics(q, qd, qdd) = Y_b * BASE_PARAMS`; `BASE_PARAM_NAMES` says which standard parameters each base parameter combines.
         ///
         /// Operations: 17 mul, 13 add, 1 neg, 0 div, 4 trig, 0 sqrt.
         pub fn base_regressor(
-            q: &[f32; DOF],
-            qd: &[f32; DOF],
-            qdd: &[f32; DOF],
-        ) -> [[f32; NBASE]; DOF] {
-            let (s0, c0) = super::math::sincosf(q[0]);
-            let (s1, c1) = super::math::sincosf(q[1]);
+            q: &[f64; DOF],
+            qd: &[f64; DOF],
+            qdd: &[f64; DOF],
+        ) -> [[f64; NBASE]; DOF] {
+            let (s0, c0) = super::math::sincos(q[0]);
+            let (s1, c1) = super::math::sincos(q[1]);
             let x1 = 9.81 * s0;
             let x2 = 9.81 * c0;
             let x3 = qd[0] * s1;
@@ -1020,10 +600,15 @@ pub mod planar_2r {
             let x13 = x12 - (s1 * x7 + c1 * x9);
             [[qdd[0], x2, x8, x7, x11, x13, 0.0], [0.0, 0.0, 0.0, x7, x10, x12, qdd[1]]]
         }
+    }
+    pub use self::frame_pose_impl::frame_pose;
+    mod frame_pose_impl {
+        #[allow(unused_imports)]
+        use super::*;
         /// The pose of frame `f` in the root frame: its axes as the rows of a rotation matrix (root coordinates of the frame's x, y, z in columns), then its origin.
         ///
         /// Operations, for the costliest case (`Link2`): 4 mul, 2 add, 1 neg, 0 div, 4 trig, 0 sqrt.
-        pub fn frame_pose(q: &[f32; DOF], f: Frame) -> ([[f32; 3]; 3], [f32; 3]) {
+        pub fn frame_pose(q: &[f64; DOF], f: Frame) -> ([[f64; 3]; 3], [f64; 3]) {
             match f {
                 Frame::Base => {
                     (
@@ -1032,13 +617,13 @@ pub mod planar_2r {
                     )
                 }
                 Frame::Link1 => {
-                    let (s0, c0) = super::math::sincosf(q[0]);
+                    let (s0, c0) = super::math::sincos(q[0]);
                     let x1 = -s0;
                     ([[c0, x1, 0.0], [s0, c0, 0.0], [0.0, 0.0, 1.0]], [0.0, 0.0, 0.0])
                 }
                 Frame::Link2 => {
-                    let (s0, c0) = super::math::sincosf(q[0]);
-                    let (s1, c1) = super::math::sincosf(q[1]);
+                    let (s0, c0) = super::math::sincos(q[0]);
+                    let (s1, c1) = super::math::sincos(q[1]);
                     let x1 = c0 * c1 - s0 * s1;
                     let x2 = s0 * c1 + c0 * s1;
                     let x3 = -x2;
@@ -1046,10 +631,15 @@ pub mod planar_2r {
                 }
             }
         }
+    }
+    pub use self::frame_jacobian_impl::frame_jacobian;
+    mod frame_jacobian_impl {
+        #[allow(unused_imports)]
+        use super::*;
         /// The Jacobian of frame `f`: rows are the linear velocity of its origin (x, y, z), then its angular velocity, in root axes (Pinocchio's LOCAL_WORLD_ALIGNED), per unit joint rate.
         ///
         /// Operations, for the costliest case (`Link2`): 0 mul, 0 add, 1 neg, 0 div, 2 trig, 0 sqrt.
-        pub fn frame_jacobian(q: &[f32; DOF], f: Frame) -> [[f32; DOF]; 6] {
+        pub fn frame_jacobian(q: &[f64; DOF], f: Frame) -> [[f64; DOF]; 6] {
             match f {
                 Frame::Base => {
                     [
@@ -1072,7 +662,7 @@ pub mod planar_2r {
                     ]
                 }
                 Frame::Link2 => {
-                    let (s0, c0) = super::math::sincosf(q[0]);
+                    let (s0, c0) = super::math::sincos(q[0]);
                     let x1 = -s0;
                     [
                         [x1, 0.0],
@@ -1085,15 +675,20 @@ pub mod planar_2r {
                 }
             }
         }
+    }
+    pub use self::frame_velocity_impl::frame_velocity;
+    mod frame_velocity_impl {
+        #[allow(unused_imports)]
+        use super::*;
         /// The velocity of frame `f`, J(q) qd: its origin's linear velocity, then its angular velocity, in root axes (by the forward recursion, not through J).
         ///
         /// Operations, for the costliest case (`Link2`): 2 mul, 1 add, 1 neg, 0 div, 2 trig, 0 sqrt.
-        pub fn frame_velocity(q: &[f32; DOF], qd: &[f32; DOF], f: Frame) -> [f32; 6] {
+        pub fn frame_velocity(q: &[f64; DOF], qd: &[f64; DOF], f: Frame) -> [f64; 6] {
             match f {
                 Frame::Base => [0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
                 Frame::Link1 => [0.0, 0.0, 0.0, 0.0, 0.0, qd[0]],
                 Frame::Link2 => {
-                    let (s0, c0) = super::math::sincosf(q[0]);
+                    let (s0, c0) = super::math::sincos(q[0]);
                     let x1 = -(qd[0] * s0);
                     let x2 = qd[0] * c0;
                     let x3 = qd[0] + qd[1];
@@ -1101,22 +696,644 @@ pub mod planar_2r {
                 }
             }
         }
+    }
+    pub use self::frame_bias_acceleration_impl::frame_bias_acceleration;
+    mod frame_bias_acceleration_impl {
+        #[allow(unused_imports)]
+        use super::*;
         /// J'(q, qd) qd for frame `f`: the classical acceleration of its origin and its angular acceleration at qdd = 0, in root axes (Pinocchio's getFrameClassicalAcceleration), so that the frame accelerates by J qdd plus this.
         ///
         /// Operations, for the costliest case (`Link2`): 4 mul, 0 add, 2 neg, 0 div, 2 trig, 0 sqrt.
         pub fn frame_bias_acceleration(
-            q: &[f32; DOF],
-            qd: &[f32; DOF],
+            q: &[f64; DOF],
+            qd: &[f64; DOF],
             f: Frame,
-        ) -> [f32; 6] {
+        ) -> [f64; 6] {
             match f {
                 Frame::Base => [0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
                 Frame::Link1 => [0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
                 Frame::Link2 => {
-                    let (s0, c0) = super::math::sincosf(q[0]);
+                    let (s0, c0) = super::math::sincos(q[0]);
                     let x1 = -(qd[0] * (qd[0] * c0));
                     let x2 = -(qd[0] * (qd[0] * s0));
                     [x1, x2, 0.0, 0.0, 0.0, 0.0]
+                }
+            }
+        }
+    }
+    /// The same functions in single precision.
+    pub mod f32 {
+        pub use super::{DOF, Frame, NPARAMS, NBASE};
+        /// The description's standard parameters, in the order of `PARAM_NAMES`.
+        pub const PARAMS: [f32; NPARAMS] = [
+            2.0,
+            1.0,
+            0.0,
+            0.0,
+            0.0004,
+            0.0,
+            0.6666667,
+            0.0,
+            0.0,
+            0.6666667,
+            1.5,
+            0.6,
+            0.0,
+            0.0,
+            0.0003,
+            0.0,
+            0.32,
+            0.0,
+            0.0,
+            0.32,
+            0.25,
+            0.125,
+        ];
+        /// The description's base parameters, in the order of `BASE_PARAM_NAMES`.
+        pub const BASE_PARAMS: [f32; NBASE] = [
+            2.4166667,
+            2.5,
+            0.0,
+            0.32,
+            0.6,
+            0.0,
+            0.125,
+        ];
+        pub use self::mass_matrix_impl::mass_matrix;
+        mod mass_matrix_impl {
+            #[allow(unused_imports)]
+            use super::*;
+            /// The joint-space inertia matrix M(q), full and symmetric: links, payloads and reflected rotor inertia `n^2 I_r` (composite-rigid-body algorithm).
+            ///
+            /// Operations: 2 mul, 2 add, 0 neg, 0 div, 1 trig, 0 sqrt.
+            pub fn mass_matrix(q: &[f32; DOF]) -> [[f32; DOF]; DOF] {
+                let c1 = super::super::math::cosf(q[1]);
+                let x1 = 0.6 * c1;
+                let x2 = 2.0 * x1 + 2.7366667;
+                let x3 = 0.32 + x1;
+                [[x2, x3], [x3, 0.445]]
+            }
+        }
+        pub use self::coriolis_matrix_impl::coriolis_matrix;
+        mod coriolis_matrix_impl {
+            #[allow(unused_imports)]
+            use super::*;
+            /// The Christoffel-consistent Coriolis matrix C(q, qd), so that dM/dt = C + C^T (Echeandia-Wensing recursion).
+            ///
+            /// Operations: 9 mul, 4 add, 1 neg, 0 div, 2 trig, 0 sqrt.
+            pub fn coriolis_matrix(
+                q: &[f32; DOF],
+                qd: &[f32; DOF],
+            ) -> [[f32; DOF]; DOF] {
+                let (s1, c1) = super::super::math::sincosf(q[1]);
+                let x1 = 1.5 * (qd[0] * c1);
+                let x2 = 0.6 * (qd[0] + qd[1]);
+                let x3 = 0.6 * (qd[0] * s1);
+                let x4 = s1 * (0.5 * (x1 - x2 - (x1 + x2)));
+                let x5 = -(s1 * (0.6 * qd[1]));
+                [[x5, x4], [x3, 0.0]]
+            }
+        }
+        pub use self::coriolis_vector_impl::coriolis_vector;
+        mod coriolis_vector_impl {
+            #[allow(unused_imports)]
+            use super::*;
+            /// C(q, qd) qd, the velocity-product torques (Newton-Euler with qdd = 0 and no gravity).
+            ///
+            /// Operations: 16 mul, 8 add, 0 neg, 0 div, 2 trig, 0 sqrt.
+            pub fn coriolis_vector(q: &[f32; DOF], qd: &[f32; DOF]) -> [f32; DOF] {
+                let (s1, c1) = super::super::math::sincosf(q[1]);
+                let x1 = qd[0] * s1;
+                let x2 = qd[0] * c1;
+                let x3 = qd[0] + qd[1];
+                let x4 = qd[1] * x1;
+                let x5 = 1.5 * x1;
+                let x6 = 1.5 * x2 + 0.6 * x3;
+                let x7 = x1 * x6 - x2 * x5 - 0.6 * x4;
+                let x8 = x7
+                    + (s1 * (1.5 * (qd[1] * x2) - x3 * x6) + c1 * (x3 * x5 - 1.5 * x4));
+                [x8, x7]
+            }
+        }
+        pub use self::gravity_impl::gravity;
+        mod gravity_impl {
+            #[allow(unused_imports)]
+            use super::*;
+            /// G(q) = dV/dq: the torques that hold the robot still against gravity and the description's constant forces.
+            ///
+            /// Operations: 11 mul, 5 add, 0 neg, 0 div, 4 trig, 0 sqrt.
+            pub fn gravity(q: &[f32; DOF]) -> [f32; DOF] {
+                let (s0, c0) = super::super::math::sincosf(q[0]);
+                let (s1, c1) = super::super::math::sincosf(q[1]);
+                let x1 = 9.81 * s0;
+                let x2 = 9.81 * c0;
+                let x3 = c1 * x2 - s1 * x1;
+                let x4 = 0.6 * x3;
+                let x5 = x2
+                    + (x4 + (s1 * (1.5 * (c1 * x1 + s1 * x2)) + c1 * (1.5 * x3)));
+                [x5, x4]
+            }
+        }
+        pub use self::inverse_dynamics_impl::inverse_dynamics;
+        mod inverse_dynamics_impl {
+            #[allow(unused_imports)]
+            use super::*;
+            /// tau = M(q) qdd + C(q, qd) qd + G(q) + friction(qd), rotor inertia included.
+            ///
+            /// Operations: 27 mul, 20 add, 0 neg, 0 div, 4 trig, 0 sqrt.
+            pub fn inverse_dynamics(
+                q: &[f32; DOF],
+                qd: &[f32; DOF],
+                qdd: &[f32; DOF],
+            ) -> [f32; DOF] {
+                let (s0, c0) = super::super::math::sincosf(q[0]);
+                let (s1, c1) = super::super::math::sincosf(q[1]);
+                let x1 = 9.81 * s0;
+                let x2 = 9.81 * c0;
+                let x3 = qd[0] * s1;
+                let x4 = qd[0] * c1;
+                let x5 = qd[0] + qd[1];
+                let x6 = qdd[0] + x2;
+                let x7 = qdd[0] + qdd[1];
+                let x8 = c1 * x6 - s1 * x1 - qd[1] * x3;
+                let x9 = 1.5 * x3;
+                let x10 = 1.5 * x4 + 0.6 * x5;
+                let x11 = 0.32 * x7 + 0.6 * x8 + (x3 * x10 - x4 * x9);
+                let x12 = s1 * (1.5 * (c1 * x1 + s1 * x6 + qd[1] * x4) - x5 * x10)
+                    + c1 * (1.5 * x8 + 0.6 * x7 + x5 * x9);
+                let x13 = x2 + 0.6666667 * qdd[0] + (x11 + x12) + 0.25 * qdd[0];
+                let x14 = x11 + 0.125 * qdd[1];
+                [x13, x14]
+            }
+        }
+        pub use self::forward_dynamics_impl::forward_dynamics;
+        mod forward_dynamics_impl {
+            #[allow(unused_imports)]
+            use super::*;
+            /// qdd = M(q)^-1 (tau - C(q, qd) qd - G(q) - friction(qd)), by a tree-sparse L^T D L factorisation of M. Where M is singular (a chain that moves no mass or rotor) the result is not finite.
+            ///
+            /// Operations: 30 mul, 20 add, 0 neg, 1 div, 4 trig, 0 sqrt.
+            pub fn forward_dynamics(
+                q: &[f32; DOF],
+                qd: &[f32; DOF],
+                tau: &[f32; DOF],
+            ) -> [f32; DOF] {
+                let (s0, c0) = super::super::math::sincosf(q[0]);
+                let (s1, c1) = super::super::math::sincosf(q[1]);
+                let x1 = 0.6 * c1;
+                let x2 = 0.32 + x1;
+                let x3 = 9.81 * s0;
+                let x4 = 9.81 * c0;
+                let x5 = qd[0] * s1;
+                let x6 = qd[0] * c1;
+                let x7 = qd[0] + qd[1];
+                let x8 = c1 * x4 - s1 * x3 - qd[1] * x5;
+                let x9 = 1.5 * x5;
+                let x10 = 1.5 * x6 + 0.6 * x7;
+                let x11 = 0.6 * x8 + (x5 * x10 - x6 * x9);
+                let x12 = s1 * (1.5 * (c1 * x3 + s1 * x4 + qd[1] * x6) - x7 * x10)
+                    + c1 * (1.5 * x8 + x7 * x9);
+                let x13 = tau[1] - x11;
+                let x14 = 2.247191 * x2;
+                let x15 = 1.0 / (2.0 * x1 + 2.7366667 - x2 * x14)
+                    * (tau[0] - (x4 + (x11 + x12)) - x13 * x14);
+                let x16 = 2.247191 * x13 - x14 * x15;
+                [x15, x16]
+            }
+        }
+        pub use self::kinetic_energy_impl::kinetic_energy;
+        mod kinetic_energy_impl {
+            #[allow(unused_imports)]
+            use super::*;
+            /// Kinetic energy 1/2 qd^T M(q) qd, rotors included.
+            ///
+            /// Operations: 17 mul, 8 add, 0 neg, 0 div, 2 trig, 0 sqrt.
+            pub fn kinetic_energy(q: &[f32; DOF], qd: &[f32; DOF]) -> f32 {
+                let (s1, c1) = super::super::math::sincosf(q[1]);
+                let x1 = qd[0] * s1;
+                let x2 = qd[0] * c1;
+                let x3 = qd[0] + qd[1];
+                let x4 = qd[0] * (0.6666667 * qd[0]) + qd[0] * (0.25 * qd[0])
+                    + (x3 * (0.32 * x3 + 0.6 * x2)
+                        + (x1 * (1.5 * x1) + x2 * (1.5 * x2 + 0.6 * x3)))
+                    + qd[1] * (0.125 * qd[1]);
+                0.5 * x4
+            }
+        }
+        pub use self::potential_energy_impl::potential_energy;
+        mod potential_energy_impl {
+            #[allow(unused_imports)]
+            use super::*;
+            /// Potential energy of gravity and the constant forces, zero with every body at the base origin.
+            ///
+            /// Operations: 6 mul, 3 add, 1 neg, 0 div, 4 trig, 0 sqrt.
+            pub fn potential_energy(q: &[f32; DOF]) -> f32 {
+                let (s0, c0) = super::super::math::sincosf(q[0]);
+                let (s1, c1) = super::super::math::sincosf(q[1]);
+                let x1 = -9.81 * s0;
+                -(x1 - 14.715 * s0 + 0.6 * (c1 * x1 + s1 * (-9.81 * c0)))
+            }
+        }
+        pub use self::joint_wrenches_impl::joint_wrenches;
+        mod joint_wrenches_impl {
+            #[allow(unused_imports)]
+            use super::*;
+            /// The wrench each joint transmits from its parent to its child body, one row per joint: `[force xyz, moment xyz]` in root axes, the moment about the joint's origin (the child frame's origin, moved by a prismatic joint's travel). Newton-Euler's joint forces: inertia, gravity and constant forces included; rotor inertia and friction, which act at the drive, not.
+            ///
+            /// Operations: 42 mul, 29 add, 0 neg, 0 div, 4 trig, 0 sqrt.
+            pub fn joint_wrenches(
+                q: &[f32; DOF],
+                qd: &[f32; DOF],
+                qdd: &[f32; DOF],
+            ) -> [[f32; 6]; DOF] {
+                let (s0, c0) = super::super::math::sincosf(q[0]);
+                let (s1, c1) = super::super::math::sincosf(q[1]);
+                let x1 = 9.81 * s0;
+                let x2 = 9.81 * c0;
+                let x3 = qd[0] * s1;
+                let x4 = qd[0] * c1;
+                let x5 = qd[0] + qd[1];
+                let x6 = qdd[0] + x2;
+                let x7 = qdd[0] + qdd[1];
+                let x8 = c1 * x6 - s1 * x1 - qd[1] * x3;
+                let x9 = 1.5 * x3;
+                let x10 = 1.5 * x4 + 0.6 * x5;
+                let x11 = 0.32 * x7 + 0.6 * x8 + (x3 * x10 - x4 * x9);
+                let x12 = 1.5 * (c1 * x1 + s1 * x6 + qd[1] * x4) - x5 * x10;
+                let x13 = 1.5 * x8 + 0.6 * x7 + x5 * x9;
+                let x14 = s1 * x12 + c1 * x13;
+                let x15 = x2 + 0.6666667 * qdd[0] + (x11 + x14);
+                let x16 = 19.62 * s0 - qd[0] * qd[0] + (c1 * x12 - s1 * x13);
+                let x17 = qdd[0] + 19.62 * c0 + x14;
+                let x18 = c0 * c1 - s0 * s1;
+                let x19 = s0 * c1 + c0 * s1;
+                let x20 = c0 * x16 - s0 * x17;
+                let x21 = s0 * x16 + c0 * x17;
+                let x22 = x12 * x18 - x13 * x19;
+                let x23 = x12 * x19 + x13 * x18;
+                [[x20, x21, 0.0, 0.0, 0.0, x15], [x22, x23, 0.0, 0.0, 0.0, x11]]
+            }
+        }
+        pub use self::inverse_dynamics_derivatives_impl::inverse_dynamics_derivatives;
+        mod inverse_dynamics_derivatives_impl {
+            #[allow(unused_imports)]
+            use super::*;
+            /// The partial derivatives of inverse dynamics at (q, qd, qdd): (d tau / d q, d tau / d qd), rows the torques, columns the joints; d tau / d qdd is M(q). Friction is included (viscous, and Coulomb where smoothed; the sign law contributes nothing away from rest).
+            ///
+            /// Operations: 45 mul, 28 add, 0 neg, 0 div, 4 trig, 0 sqrt.
+            pub fn inverse_dynamics_derivatives(
+                q: &[f32; DOF],
+                qd: &[f32; DOF],
+                qdd: &[f32; DOF],
+            ) -> ([[f32; DOF]; DOF], [[f32; DOF]; DOF]) {
+                let (s0, c0) = super::super::math::sincosf(q[0]);
+                let (s1, c1) = super::super::math::sincosf(q[1]);
+                let x1 = 9.81 * s0;
+                let x2 = 9.81 * c0;
+                let x3 = qd[0] * s1;
+                let x4 = qd[0] * c1;
+                let x5 = qd[0] + qd[1];
+                let x6 = qdd[0] + x2;
+                let x7 = c1 * x1 + s1 * x6 + qd[1] * x4;
+                let x8 = 1.5 * x7;
+                let x9 = 1.5 * (c1 * x6 - s1 * x1 - qd[1] * x3);
+                let x10 = 1.5 * x3;
+                let x11 = 1.5 * x4;
+                let x12 = 0.6 * x5;
+                let x13 = x11 + x12;
+                let x14 = x5 * x10;
+                let x15 = -9.81 * s0;
+                let x16 = c1 * x15 - s1 * x2;
+                let x17 = 0.6 * x16;
+                let x18 = x17 + (s1 * (1.5 * (c1 * x2 + s1 * x15)) + c1 * (1.5 * x16))
+                    - x1;
+                let x19 = x3 * x10;
+                let x20 = x4 * x13 - x19 - (x4 * x11 - x19) - 0.6 * x7;
+                let x21 = c1 * (x8 - x5 * x13) + s1 * (x9 + x14)
+                    + (c1 * (x5 * x11 - x8) - s1 * (x9 + 0.6 * (qdd[0] + qdd[1]) + x14));
+                let x22 = x20 + x21;
+                let x23 = 2.0 * (0.6 * x3);
+                let x24 = -2.0 * (s1 * (0.6 * qd[1]));
+                let x25 = 2.0 * (s1 * (0.5 * (x11 - x12 - x13)));
+                ([[x18, x22], [x17, x20]], [[x24, x25], [x23, 0.0]])
+            }
+        }
+        pub use self::forward_dynamics_derivatives_impl::forward_dynamics_derivatives;
+        mod forward_dynamics_derivatives_impl {
+            #[allow(unused_imports)]
+            use super::*;
+            /// The partial derivatives of forward dynamics at (q, qd, tau): (d qdd / d q, d qdd / d qd, d qdd / d tau = M(q)^-1), rows the accelerations, columns the joints.
+            ///
+            /// Operations: 76 mul, 53 add, 2 neg, 1 div, 4 trig, 0 sqrt.
+            pub fn forward_dynamics_derivatives(
+                q: &[f32; DOF],
+                qd: &[f32; DOF],
+                tau: &[f32; DOF],
+            ) -> ([[f32; DOF]; DOF], [[f32; DOF]; DOF], [[f32; DOF]; DOF]) {
+                let (s0, c0) = super::super::math::sincosf(q[0]);
+                let (s1, c1) = super::super::math::sincosf(q[1]);
+                let x1 = 0.6 * c1;
+                let x2 = 0.32 + x1;
+                let x3 = 9.81 * s0;
+                let x4 = 9.81 * c0;
+                let x5 = qd[0] * s1;
+                let x6 = qd[0] * c1;
+                let x7 = qd[0] + qd[1];
+                let x8 = c1 * x3;
+                let x9 = s1 * x4;
+                let x10 = c1 * x4;
+                let x11 = s1 * x3;
+                let x12 = qd[1] * x6;
+                let x13 = qd[1] * x5;
+                let x14 = x10 - x11 - x13;
+                let x15 = 1.5 * x5;
+                let x16 = 1.5 * x6;
+                let x17 = 0.6 * x7;
+                let x18 = x16 + x17;
+                let x19 = x7 * x18;
+                let x20 = x7 * x15;
+                let x21 = 0.6 * x14 + (x5 * x18 - x6 * x15);
+                let x22 = x21
+                    + (s1 * (1.5 * (x8 + x9 + x12) - x19) + c1 * (1.5 * x14 + x20));
+                let x23 = tau[1] - x21;
+                let x24 = 2.247191 * x2;
+                let x25 = 1.0 / (2.0 * x1 + 2.7366667 - x2 * x24);
+                let x26 = x25 * (tau[0] - (x4 + x22) - x23 * x24);
+                let x27 = x24 * x25;
+                let x28 = -x27;
+                let x29 = 2.247191 + x24 * x27;
+                let x30 = -9.81 * s0;
+                let x31 = c1 * x30 - x9;
+                let x32 = 0.6 * x31;
+                let x33 = x32 + (s1 * (1.5 * (x10 + s1 * x30)) + c1 * (1.5 * x31)) - x3;
+                let x34 = x5 * x15;
+                let x35 = x4 + x26;
+                let x36 = x12 + (x8 + s1 * x35);
+                let x37 = 1.5 * x36;
+                let x38 = 1.5 * (c1 * x35 - x11 - x13);
+                let x39 = s1
+                    * (x20 + (x38 + 0.6 * (x26 + (2.247191 * x23 - x24 * x26))));
+                let x40 = x6 * x18 - x34 - (x6 * x16 - x34) - 0.6 * x36;
+                let x41 = x40
+                    + (c1 * (x37 - x19) + s1 * (x20 + x38)
+                        + (c1 * (x7 * x16 - x37) - x39));
+                let x42 = 2.0 * (0.6 * x5);
+                let x43 = -2.0 * (s1 * (0.6 * qd[1]));
+                let x44 = 2.0 * (s1 * (0.5 * (x16 - x17 - x18)));
+                let x45 = x27 * x32 - x25 * x33;
+                let x46 = x27 * x40 - x25 * x41;
+                let x47 = x27 * x33 - x29 * x32;
+                let x48 = x27 * x41 - x29 * x40;
+                let x49 = x27 * x42 - x25 * x43;
+                let x50 = -(x25 * x44);
+                let x51 = x27 * x43 - x29 * x42;
+                let x52 = x27 * x44;
+                (
+                    [[x45, x46], [x47, x48]],
+                    [[x49, x50], [x51, x52]],
+                    [[x25, x28], [x28, x29]],
+                )
+            }
+        }
+        pub use self::regressor_impl::regressor;
+        mod regressor_impl {
+            #[allow(unused_imports)]
+            use super::*;
+            /// The joint-torque regressor Y(q, qd, qdd): `inverse_dynamics(q, qd, qdd) = Y * PARAMS`, one column per standard parameter of `PARAM_NAMES`.
+            ///
+            /// Operations: 19 mul, 15 add, 1 neg, 0 div, 4 trig, 0 sqrt.
+            pub fn regressor(
+                q: &[f32; DOF],
+                qd: &[f32; DOF],
+                qdd: &[f32; DOF],
+            ) -> [[f32; NPARAMS]; DOF] {
+                let (s0, c0) = super::super::math::sincosf(q[0]);
+                let (s1, c1) = super::super::math::sincosf(q[1]);
+                let x1 = 9.81 * s0;
+                let x2 = 9.81 * c0;
+                let x3 = qd[0] * s1;
+                let x4 = qd[0] * c1;
+                let x5 = qd[0] + qd[1];
+                let x6 = qdd[0] + x2;
+                let x7 = qdd[0] + qdd[1];
+                let x8 = c1 * x1 + s1 * x6 + qd[1] * x4;
+                let x9 = -x1;
+                let x10 = x4 * x5;
+                let x11 = c1 * x6 - s1 * x1 - qd[1] * x3 + x3 * x5;
+                let x12 = s1 * (x8 - x10) + c1 * x11;
+                let x13 = x5 * x5;
+                let x14 = x11 + (c1 * x7 - s1 * x13);
+                let x15 = x10 - x8;
+                let x16 = x15 - (s1 * x7 + c1 * x13);
+                [
+                    [
+                        0.0,
+                        x2,
+                        x9,
+                        0.0,
+                        0.0,
+                        0.0,
+                        0.0,
+                        0.0,
+                        0.0,
+                        qdd[0],
+                        x12,
+                        x14,
+                        x16,
+                        0.0,
+                        0.0,
+                        0.0,
+                        0.0,
+                        0.0,
+                        0.0,
+                        x7,
+                        qdd[0],
+                        0.0,
+                    ],
+                    [
+                        0.0,
+                        0.0,
+                        0.0,
+                        0.0,
+                        0.0,
+                        0.0,
+                        0.0,
+                        0.0,
+                        0.0,
+                        0.0,
+                        0.0,
+                        x11,
+                        x15,
+                        0.0,
+                        0.0,
+                        0.0,
+                        0.0,
+                        0.0,
+                        0.0,
+                        x7,
+                        0.0,
+                        qdd[1],
+                    ],
+                ]
+            }
+        }
+        pub use self::base_regressor_impl::base_regressor;
+        mod base_regressor_impl {
+            #[allow(unused_imports)]
+            use super::*;
+            /// The base regressor Y_b(q, qd, qdd): the columns of `regressor` that are independent over all states, so that `inverse_dynamics(q, qd, qdd) = Y_b * BASE_PARAMS`; `BASE_PARAM_NAMES` says which standard parameters each base parameter combines.
+            ///
+            /// Operations: 17 mul, 13 add, 1 neg, 0 div, 4 trig, 0 sqrt.
+            pub fn base_regressor(
+                q: &[f32; DOF],
+                qd: &[f32; DOF],
+                qdd: &[f32; DOF],
+            ) -> [[f32; NBASE]; DOF] {
+                let (s0, c0) = super::super::math::sincosf(q[0]);
+                let (s1, c1) = super::super::math::sincosf(q[1]);
+                let x1 = 9.81 * s0;
+                let x2 = 9.81 * c0;
+                let x3 = qd[0] * s1;
+                let x4 = qd[0] * c1;
+                let x5 = qd[0] + qd[1];
+                let x6 = qdd[0] + x2;
+                let x7 = qdd[0] + qdd[1];
+                let x8 = -x1;
+                let x9 = x5 * x5;
+                let x10 = c1 * x6 - s1 * x1 - qd[1] * x3 + x3 * x5;
+                let x11 = x10 + (c1 * x7 - s1 * x9);
+                let x12 = x4 * x5 - (c1 * x1 + s1 * x6 + qd[1] * x4);
+                let x13 = x12 - (s1 * x7 + c1 * x9);
+                [
+                    [qdd[0], x2, x8, x7, x11, x13, 0.0],
+                    [0.0, 0.0, 0.0, x7, x10, x12, qdd[1]],
+                ]
+            }
+        }
+        pub use self::frame_pose_impl::frame_pose;
+        mod frame_pose_impl {
+            #[allow(unused_imports)]
+            use super::*;
+            /// The pose of frame `f` in the root frame: its axes as the rows of a rotation matrix (root coordinates of the frame's x, y, z in columns), then its origin.
+            ///
+            /// Operations, for the costliest case (`Link2`): 4 mul, 2 add, 1 neg, 0 div, 4 trig, 0 sqrt.
+            pub fn frame_pose(q: &[f32; DOF], f: Frame) -> ([[f32; 3]; 3], [f32; 3]) {
+                match f {
+                    Frame::Base => {
+                        (
+                            [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]],
+                            [0.0, 0.0, 0.0],
+                        )
+                    }
+                    Frame::Link1 => {
+                        let (s0, c0) = super::super::math::sincosf(q[0]);
+                        let x1 = -s0;
+                        (
+                            [[c0, x1, 0.0], [s0, c0, 0.0], [0.0, 0.0, 1.0]],
+                            [0.0, 0.0, 0.0],
+                        )
+                    }
+                    Frame::Link2 => {
+                        let (s0, c0) = super::super::math::sincosf(q[0]);
+                        let (s1, c1) = super::super::math::sincosf(q[1]);
+                        let x1 = c0 * c1 - s0 * s1;
+                        let x2 = s0 * c1 + c0 * s1;
+                        let x3 = -x2;
+                        ([[x1, x3, 0.0], [x2, x1, 0.0], [0.0, 0.0, 1.0]], [c0, s0, 0.0])
+                    }
+                }
+            }
+        }
+        pub use self::frame_jacobian_impl::frame_jacobian;
+        mod frame_jacobian_impl {
+            #[allow(unused_imports)]
+            use super::*;
+            /// The Jacobian of frame `f`: rows are the linear velocity of its origin (x, y, z), then its angular velocity, in root axes (Pinocchio's LOCAL_WORLD_ALIGNED), per unit joint rate.
+            ///
+            /// Operations, for the costliest case (`Link2`): 0 mul, 0 add, 1 neg, 0 div, 2 trig, 0 sqrt.
+            pub fn frame_jacobian(q: &[f32; DOF], f: Frame) -> [[f32; DOF]; 6] {
+                match f {
+                    Frame::Base => {
+                        [
+                            [0.0, 0.0],
+                            [0.0, 0.0],
+                            [0.0, 0.0],
+                            [0.0, 0.0],
+                            [0.0, 0.0],
+                            [0.0, 0.0],
+                        ]
+                    }
+                    Frame::Link1 => {
+                        [
+                            [0.0, 0.0],
+                            [0.0, 0.0],
+                            [0.0, 0.0],
+                            [0.0, 0.0],
+                            [0.0, 0.0],
+                            [1.0, 0.0],
+                        ]
+                    }
+                    Frame::Link2 => {
+                        let (s0, c0) = super::super::math::sincosf(q[0]);
+                        let x1 = -s0;
+                        [
+                            [x1, 0.0],
+                            [c0, 0.0],
+                            [0.0, 0.0],
+                            [0.0, 0.0],
+                            [0.0, 0.0],
+                            [1.0, 1.0],
+                        ]
+                    }
+                }
+            }
+        }
+        pub use self::frame_velocity_impl::frame_velocity;
+        mod frame_velocity_impl {
+            #[allow(unused_imports)]
+            use super::*;
+            /// The velocity of frame `f`, J(q) qd: its origin's linear velocity, then its angular velocity, in root axes (by the forward recursion, not through J).
+            ///
+            /// Operations, for the costliest case (`Link2`): 2 mul, 1 add, 1 neg, 0 div, 2 trig, 0 sqrt.
+            pub fn frame_velocity(
+                q: &[f32; DOF],
+                qd: &[f32; DOF],
+                f: Frame,
+            ) -> [f32; 6] {
+                match f {
+                    Frame::Base => [0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+                    Frame::Link1 => [0.0, 0.0, 0.0, 0.0, 0.0, qd[0]],
+                    Frame::Link2 => {
+                        let (s0, c0) = super::super::math::sincosf(q[0]);
+                        let x1 = -(qd[0] * s0);
+                        let x2 = qd[0] * c0;
+                        let x3 = qd[0] + qd[1];
+                        [x1, x2, 0.0, 0.0, 0.0, x3]
+                    }
+                }
+            }
+        }
+        pub use self::frame_bias_acceleration_impl::frame_bias_acceleration;
+        mod frame_bias_acceleration_impl {
+            #[allow(unused_imports)]
+            use super::*;
+            /// J'(q, qd) qd for frame `f`: the classical acceleration of its origin and its angular acceleration at qdd = 0, in root axes (Pinocchio's getFrameClassicalAcceleration), so that the frame accelerates by J qdd plus this.
+            ///
+            /// Operations, for the costliest case (`Link2`): 4 mul, 0 add, 2 neg, 0 div, 2 trig, 0 sqrt.
+            pub fn frame_bias_acceleration(
+                q: &[f32; DOF],
+                qd: &[f32; DOF],
+                f: Frame,
+            ) -> [f32; 6] {
+                match f {
+                    Frame::Base => [0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+                    Frame::Link1 => [0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+                    Frame::Link2 => {
+                        let (s0, c0) = super::super::math::sincosf(q[0]);
+                        let x1 = -(qd[0] * (qd[0] * c0));
+                        let x2 = -(qd[0] * (qd[0] * s0));
+                        [x1, x2, 0.0, 0.0, 0.0, 0.0]
+                    }
                 }
             }
         }

@@ -115,58 +115,73 @@ pub mod planar_2r_batch {
     mod math {
         pub(super) use ::libm::{sincos, sin, cos};
     }
-    /// The joint-space inertia matrix M(q), full and symmetric: links, payloads and reflected rotor inertia `n^2 I_r` (composite-rigid-body algorithm).
-    ///
-    /// Operations: 2 mul, 2 add, 0 neg, 0 div, 1 trig, 0 sqrt.
-    pub fn mass_matrix(q: &[f64; DOF]) -> [[f64; DOF]; DOF] {
-        let c1 = math::cos(q[1]);
-        let x1 = 0.6000000000000001 * c1;
-        let x2 = 2.0 * x1 + 2.736666666666667;
-        let x3 = 0.32000000000000006 + x1;
-        [[x2, x3], [x3, 0.44500000000000006]]
+    pub use self::mass_matrix_impl::mass_matrix;
+    mod mass_matrix_impl {
+        #[allow(unused_imports)]
+        use super::*;
+        /// The joint-space inertia matrix M(q), full and symmetric: links, payloads and reflected rotor inertia `n^2 I_r` (composite-rigid-body algorithm).
+        ///
+        /// Operations: 2 mul, 2 add, 0 neg, 0 div, 1 trig, 0 sqrt.
+        pub fn mass_matrix(q: &[f64; DOF]) -> [[f64; DOF]; DOF] {
+            let c1 = super::math::cos(q[1]);
+            let x1 = 0.6000000000000001 * c1;
+            let x2 = 2.0 * x1 + 2.736666666666667;
+            let x3 = 0.32000000000000006 + x1;
+            [[x2, x3], [x3, 0.44500000000000006]]
+        }
     }
-    /// G(q) = dV/dq: the torques that hold the robot still against gravity and the description's constant forces.
-    ///
-    /// Operations: 11 mul, 5 add, 0 neg, 0 div, 4 trig, 0 sqrt.
-    pub fn gravity(q: &[f64; DOF]) -> [f64; DOF] {
-        let (s0, c0) = math::sincos(q[0]);
-        let (s1, c1) = math::sincos(q[1]);
-        let x1 = 9.81 * s0;
-        let x2 = 9.81 * c0;
-        let x3 = c1 * x2 - s1 * x1;
-        let x4 = 0.6000000000000001 * x3;
-        let x5 = x2 + (x4 + (s1 * (1.5 * (c1 * x1 + s1 * x2)) + c1 * (1.5 * x3)));
-        [x5, x4]
+    pub use self::gravity_impl::gravity;
+    mod gravity_impl {
+        #[allow(unused_imports)]
+        use super::*;
+        /// G(q) = dV/dq: the torques that hold the robot still against gravity and the description's constant forces.
+        ///
+        /// Operations: 11 mul, 5 add, 0 neg, 0 div, 4 trig, 0 sqrt.
+        pub fn gravity(q: &[f64; DOF]) -> [f64; DOF] {
+            let (s0, c0) = super::math::sincos(q[0]);
+            let (s1, c1) = super::math::sincos(q[1]);
+            let x1 = 9.81 * s0;
+            let x2 = 9.81 * c0;
+            let x3 = c1 * x2 - s1 * x1;
+            let x4 = 0.6000000000000001 * x3;
+            let x5 = x2 + (x4 + (s1 * (1.5 * (c1 * x1 + s1 * x2)) + c1 * (1.5 * x3)));
+            [x5, x4]
+        }
     }
-    /// qdd = M(q)^-1 (tau - C(q, qd) qd - G(q) - friction(qd)), by a tree-sparse L^T D L factorisation of M. Where M is singular (a chain that moves no mass or rotor) the result is not finite.
-    ///
-    /// Operations: 30 mul, 20 add, 0 neg, 1 div, 4 trig, 0 sqrt.
-    pub fn forward_dynamics(
-        q: &[f64; DOF],
-        qd: &[f64; DOF],
-        tau: &[f64; DOF],
-    ) -> [f64; DOF] {
-        let (s0, c0) = math::sincos(q[0]);
-        let (s1, c1) = math::sincos(q[1]);
-        let x1 = 0.6000000000000001 * c1;
-        let x2 = 0.32000000000000006 + x1;
-        let x3 = 9.81 * s0;
-        let x4 = 9.81 * c0;
-        let x5 = qd[0] * s1;
-        let x6 = qd[0] * c1;
-        let x7 = qd[0] + qd[1];
-        let x8 = c1 * x4 - s1 * x3 - qd[1] * x5;
-        let x9 = 1.5 * x5;
-        let x10 = 1.5 * x6 + 0.6000000000000001 * x7;
-        let x11 = 0.6000000000000001 * x8 + (x5 * x10 - x6 * x9);
-        let x12 = s1 * (1.5 * (c1 * x3 + s1 * x4 + qd[1] * x6) - x7 * x10)
-            + c1 * (1.5 * x8 + x7 * x9);
-        let x13 = tau[1] - x11;
-        let x14 = 2.2471910112359548 * x2;
-        let x15 = 1.0 / (2.0 * x1 + 2.736666666666667 - x2 * x14)
-            * (tau[0] - (x4 + (x11 + x12)) - x13 * x14);
-        let x16 = 2.2471910112359548 * x13 - x14 * x15;
-        [x15, x16]
+    pub use self::forward_dynamics_impl::forward_dynamics;
+    mod forward_dynamics_impl {
+        #[allow(unused_imports)]
+        use super::*;
+        /// qdd = M(q)^-1 (tau - C(q, qd) qd - G(q) - friction(qd)), by a tree-sparse L^T D L factorisation of M. Where M is singular (a chain that moves no mass or rotor) the result is not finite.
+        ///
+        /// Operations: 30 mul, 20 add, 0 neg, 1 div, 4 trig, 0 sqrt.
+        pub fn forward_dynamics(
+            q: &[f64; DOF],
+            qd: &[f64; DOF],
+            tau: &[f64; DOF],
+        ) -> [f64; DOF] {
+            let (s0, c0) = super::math::sincos(q[0]);
+            let (s1, c1) = super::math::sincos(q[1]);
+            let x1 = 0.6000000000000001 * c1;
+            let x2 = 0.32000000000000006 + x1;
+            let x3 = 9.81 * s0;
+            let x4 = 9.81 * c0;
+            let x5 = qd[0] * s1;
+            let x6 = qd[0] * c1;
+            let x7 = qd[0] + qd[1];
+            let x8 = c1 * x4 - s1 * x3 - qd[1] * x5;
+            let x9 = 1.5 * x5;
+            let x10 = 1.5 * x6 + 0.6000000000000001 * x7;
+            let x11 = 0.6000000000000001 * x8 + (x5 * x10 - x6 * x9);
+            let x12 = s1 * (1.5 * (c1 * x3 + s1 * x4 + qd[1] * x6) - x7 * x10)
+                + c1 * (1.5 * x8 + x7 * x9);
+            let x13 = tau[1] - x11;
+            let x14 = 2.2471910112359548 * x2;
+            let x15 = 1.0 / (2.0 * x1 + 2.736666666666667 - x2 * x14)
+                * (tau[0] - (x4 + (x11 + x12)) - x13 * x14);
+            let x16 = 2.2471910112359548 * x13 - x14 * x15;
+            [x15, x16]
+        }
     }
     /// The functions over 4 states per call, structure of arrays with the lane innermost (`q[joint][lane]`), `no_std` and without intrinsics: each loops over the lanes around the single-state body, which LLVM vectorises. A batch with an angle beyond the sine polynomial's range is computed state by state instead.
     #[allow(clippy::needless_range_loop)]

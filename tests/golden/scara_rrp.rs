@@ -205,799 +205,30 @@ pub mod scara_rrp {
     mod math {
         pub(super) use ::libm::{sincos, sin, cos, sincosf, sinf, cosf};
     }
-    /// The joint-space inertia matrix M(q), full and symmetric: links, payloads and reflected rotor inertia `n^2 I_r` (composite-rigid-body algorithm).
-    ///
-    /// Operations: 3 mul, 2 add, 0 neg, 0 div, 1 trig, 0 sqrt.
-    pub fn mass_matrix(q: &[f64; DOF]) -> [[f64; DOF]; DOF] {
-        let c1 = math::cos(q[1]);
-        let x1 = 3.11 * c1;
-        let x2 = 0.8 * x1 + 9.61425;
-        let x3 = 1.91025 + 0.4 * x1;
-        [[x2, x3, 0.0], [x3, 7.35525, 0.0], [0.0, 0.0, 1.15]]
-    }
-    /// The Christoffel-consistent Coriolis matrix C(q, qd), so that dM/dt = C + C^T (Echeandia-Wensing recursion).
-    ///
-    /// Operations: 26 mul, 14 add, 0 neg, 0 div, 2 trig, 0 sqrt.
-    pub fn coriolis_matrix(q: &[f64; DOF], qd: &[f64; DOF]) -> [[f64; DOF]; DOF] {
-        let (s1, c1) = math::sincos(q[1]);
-        let x1 = 0.4 * qd[0];
-        let x2 = s1 * x1;
-        let x3 = c1 * x1;
-        let x4 = qd[0] + qd[1];
-        let x5 = 11.0 * x2 + 1.15 * x2;
-        let x6 = 11.0 * x3 + 2.65 * x4 + 1.15 * (x3 + 0.4 * x4);
-        let x7 = 12.15 * x3;
-        let x8 = 12.15 * x2;
-        let x9 = 3.11 * x4;
-        let x10 = 0.4 * (s1 * (0.5 * (x7 - x9 - x6)) + c1 * (0.5 * (x5 - x8)));
-        let x11 = 3.11 * x2
-            + 0.4 * (s1 * (0.5 * (x6 - (x7 + x9))) + c1 * (0.5 * (x8 - x5)));
-        let x12 = -0.4 * (s1 * (3.11 * qd[1]));
-        [[x12, x10, 0.0], [x11, 0.0, 0.0], [0.0, 0.0, 0.0]]
-    }
-    /// C(q, qd) qd, the velocity-product torques (Newton-Euler with qdd = 0 and no gravity).
-    ///
-    /// Operations: 28 mul, 16 add, 0 neg, 0 div, 2 trig, 0 sqrt.
-    pub fn coriolis_vector(q: &[f64; DOF], qd: &[f64; DOF]) -> [f64; DOF] {
-        let (s1, c1) = math::sincos(q[1]);
-        let x1 = 0.4 * qd[0];
-        let x2 = s1 * x1;
-        let x3 = c1 * x1;
-        let x4 = qd[0] + qd[1];
-        let x5 = qd[1] * x3;
-        let x6 = qd[1] * x2;
-        let x7 = 11.0 * x2;
-        let x8 = 11.0 * x3 + 2.65 * x4;
-        let x9 = x3 + 0.4 * x4;
-        let x10 = 1.15 * x2;
-        let x11 = 1.15 * x9;
-        let x12 = x4 * x10 - 1.15 * x6;
-        let x13 = x2 * x8 - x3 * x7 - 2.65 * x6 + (x2 * x11 - x9 * x10 + 0.4 * x12);
-        let x14 = x13
-            + 0.4
-                * (s1 * (11.0 * x5 - x4 * x8 + (1.15 * x5 - x4 * x11))
-                    + c1 * (x4 * x7 - 11.0 * x6 + x12));
-        [x14, x13, 0.0]
-    }
-    /// G(q) = dV/dq: the torques that hold the robot still against gravity and the description's constant forces.
-    ///
-    /// Operations: 0 mul, 0 add, 0 neg, 0 div, 0 trig, 0 sqrt.
-    pub fn gravity(q: &[f64; DOF]) -> [f64; DOF] {
-        let _ = q;
-        [0.0, 0.0, 11.2815]
-    }
-    /// tau = M(q) qdd + C(q, qd) qd + G(q) + friction(qd), rotor inertia included.
-    ///
-    /// Operations: 45 mul, 33 add, 0 neg, 0 div, 2 trig, 0 sqrt, 3 sign.
-    pub fn inverse_dynamics(
-        q: &[f64; DOF],
-        qd: &[f64; DOF],
-        qdd: &[f64; DOF],
-    ) -> [f64; DOF] {
-        let (s1, c1) = math::sincos(q[1]);
-        let x1 = 0.4 * qd[0];
-        let x2 = s1 * x1;
-        let x3 = c1 * x1;
-        let x4 = qd[0] + qd[1];
-        let x5 = 0.4 * qdd[0];
-        let x6 = qdd[0] + qdd[1];
-        let x7 = s1 * x5 + qd[1] * x3;
-        let x8 = c1 * x5 - qd[1] * x2;
-        let x9 = 11.0 * x2;
-        let x10 = 11.0 * x3 + 2.65 * x4;
-        let x11 = x3 + 0.4 * x4;
-        let x12 = 1.15 * x2;
-        let x13 = 1.15 * x11;
-        let x14 = 1.15 * (x8 + 0.4 * x6) + x4 * x12;
-        let x15 = 0.96625 * x6 + 2.65 * x8 + (x2 * x10 - x3 * x9)
-            + (0.76 * x6 + (x2 * x13 - x11 * x12) + 0.4 * x14);
-        let x16 = 0.4
-            * (s1 * (11.0 * x7 - x4 * x10 + (1.15 * x7 - x4 * x13))
-                + c1 * (11.0 * x8 + 2.65 * x6 + x4 * x9 + x14));
-        let x17 = sign(qd[0]);
-        let x18 = sign(qd[1]);
-        let x19 = sign(qd[2]);
-        let x20 = 2.0 * qd[0] + 3.0 * x17 + (1.26 * qdd[0] + (x15 + x16) + 4.5 * qdd[0]);
-        let x21 = 1.5 * qd[1] + 2.0 * x18 + (x15 + 5.445 * qdd[1]);
-        let x22 = 1.15 * (qdd[2] + 9.81) + (60.0 * qd[2] + 10.0 * x19);
-        [x20, x21, x22]
-    }
-    /// qdd = M(q)^-1 (tau - C(q, qd) qd - G(q) - friction(qd)), by a tree-sparse L^T D L factorisation of M. Where M is singular (a chain that moves no mass or rotor) the result is not finite.
-    ///
-    /// Operations: 44 mul, 30 add, 0 neg, 1 div, 2 trig, 0 sqrt, 3 sign.
-    pub fn forward_dynamics(
-        q: &[f64; DOF],
-        qd: &[f64; DOF],
-        tau: &[f64; DOF],
-    ) -> [f64; DOF] {
-        let (s1, c1) = math::sincos(q[1]);
-        let x1 = 3.11 * c1;
-        let x2 = 1.91025 + 0.4 * x1;
-        let x3 = 0.4 * qd[0];
-        let x4 = s1 * x3;
-        let x5 = c1 * x3;
-        let x6 = qd[0] + qd[1];
-        let x7 = qd[1] * x5;
-        let x8 = qd[1] * x4;
-        let x9 = 11.0 * x4;
-        let x10 = 11.0 * x5 + 2.65 * x6;
-        let x11 = x5 + 0.4 * x6;
-        let x12 = 1.15 * x4;
-        let x13 = 1.15 * x11;
-        let x14 = x6 * x12 - 1.15 * x8;
-        let x15 = x4 * x10 - x5 * x9 - 2.65 * x8 + (x4 * x13 - x11 * x12 + 0.4 * x14);
-        let x16 = x15
-            + 0.4
-                * (s1 * (11.0 * x7 - x6 * x10 + (1.15 * x7 - x6 * x13))
-                    + c1 * (x6 * x9 - 11.0 * x8 + x14));
-        let x17 = sign(qd[0]);
-        let x18 = sign(qd[1]);
-        let x19 = sign(qd[2]);
-        let x20 = tau[1] - x15 - (1.5 * qd[1] + 2.0 * x18);
-        let x21 = 0.13595730940484688 * x2;
-        let x22 = 1.0 / (0.8 * x1 + 9.61425 - x2 * x21)
-            * (tau[0] - x16 - (2.0 * qd[0] + 3.0 * x17) - x20 * x21);
-        let x23 = 0.8695652173913044 * (tau[2] - 11.2815 - (60.0 * qd[2] + 10.0 * x19));
-        let x24 = 0.13595730940484688 * x20 - x21 * x22;
-        [x22, x24, x23]
-    }
-    /// Kinetic energy 1/2 qd^T M(q) qd, rotors included.
-    ///
-    /// Operations: 27 mul, 13 add, 0 neg, 0 div, 2 trig, 0 sqrt.
-    pub fn kinetic_energy(q: &[f64; DOF], qd: &[f64; DOF]) -> f64 {
-        let (s1, c1) = math::sincos(q[1]);
-        let x1 = 0.4 * qd[0];
-        let x2 = s1 * x1;
-        let x3 = c1 * x1;
-        let x4 = qd[0] + qd[1];
-        let x5 = qd[0] * (1.26 * qd[0]) + qd[0] * (4.5 * qd[0])
-            + (x4 * (0.96625 * x4 + 2.65 * x3)
-                + (x2 * (11.0 * x2) + x3 * (11.0 * x3 + 2.65 * x4)))
-            + qd[1] * (5.445 * qd[1]);
-        let x6 = x3 + 0.4 * x4;
-        0.5
-            * (x5
-                + (x4 * (0.76 * x4)
-                    + (x2 * (1.15 * x2) + x6 * (1.15 * x6) + qd[2] * (1.15 * qd[2]))))
-    }
-    /// Potential energy of gravity and the constant forces, zero with every body at the base origin.
-    ///
-    /// Operations: 1 mul, 0 add, 0 neg, 0 div, 0 trig, 0 sqrt.
-    pub fn potential_energy(q: &[f64; DOF]) -> f64 {
-        11.2815 * q[2]
-    }
-    /// The wrench each joint transmits from its parent to its child body, one row per joint: `[force xyz, moment xyz]` in root axes, the moment about the joint's origin (the child frame's origin, moved by a prismatic joint's travel). Newton-Euler's joint forces: inertia, gravity and constant forces included; rotor inertia and friction, which act at the drive, not.
-    ///
-    /// Operations: 83 mul, 54 add, 0 neg, 0 div, 4 trig, 0 sqrt.
-    pub fn joint_wrenches(
-        q: &[f64; DOF],
-        qd: &[f64; DOF],
-        qdd: &[f64; DOF],
-    ) -> [[f64; 6]; DOF] {
-        let (s0, c0) = math::sincos(q[0]);
-        let (s1, c1) = math::sincos(q[1]);
-        let x1 = 0.4 * qd[0];
-        let x2 = s1 * x1;
-        let x3 = c1 * x1;
-        let x4 = qd[0] + qd[1];
-        let x5 = 0.4 * qdd[0];
-        let x6 = qdd[0] + qdd[1];
-        let x7 = s1 * x5 + qd[1] * x3;
-        let x8 = c1 * x5 - qd[1] * x2;
-        let x9 = 11.0 * x2;
-        let x10 = 11.0 * x3 + 2.65 * x4;
-        let x11 = x3 + 0.4 * x4;
-        let x12 = qdd[2] + 9.81;
-        let x13 = 1.15 * x12;
-        let x14 = 1.15 * x2;
-        let x15 = 1.15 * x11;
-        let x16 = 1.15 * qd[2];
-        let x17 = x11 * x16 - qd[2] * x15;
-        let x18 = qd[2] * x14 - x2 * x16;
-        let x19 = 0.76 * x6 + (x2 * x15 - x11 * x14);
-        let x20 = 1.15 * x7 - x4 * x15;
-        let x21 = 1.15 * (x8 + 0.4 * x6) + x4 * x14;
-        let x22 = x17 - q[2] * x21;
-        let x23 = -25.9965 + (x18 + q[2] * x20 - 0.45999999999999996 * x12);
-        let x24 = 0.96625 * x6 + 2.65 * x8 + (x2 * x10 - x3 * x9) + (x19 + 0.4 * x21);
-        let x25 = 11.0 * x7 - x4 * x10 + x20;
-        let x26 = 11.0 * x8 + 2.65 * x6 + x4 * x9 + x21;
-        let x27 = 107.91000000000001 + x13;
-        let x28 = s1 * x25 + c1 * x26;
-        let x29 = c1 * x22 - s1 * x23;
-        let x30 = -13.734 + (s1 * x22 + c1 * x23 - 0.4 * x27);
-        let x31 = 1.26 * qdd[0] + (x24 + 0.4 * x28);
-        let x32 = c1 * x25 - s1 * x26 - qd[0] * (1.4 * qd[0]);
-        let x33 = 1.4 * qdd[0] + x28;
-        let x34 = x13 + 166.77;
-        let x35 = c0 * c1 - s0 * s1;
-        let x36 = s0 * c1 + c0 * s1;
-        let x37 = c0 * x32 - s0 * x33;
-        let x38 = s0 * x32 + c0 * x33;
-        let x39 = c0 * x29 - s0 * x30;
-        let x40 = s0 * x29 + c0 * x30;
-        let x41 = x25 * x35 - x26 * x36;
-        let x42 = x25 * x36 + x26 * x35;
-        let x43 = x22 * x35 - x23 * x36;
-        let x44 = x22 * x36 + x23 * x35;
-        let x45 = x20 * x35 - x21 * x36;
-        let x46 = x20 * x36 + x21 * x35;
-        let x47 = x17 * x35 - x18 * x36;
-        let x48 = x17 * x36 + x18 * x35;
-        [
-            [x37, x38, x34, x39, x40, x31],
-            [x41, x42, x27, x43, x44, x24],
-            [x45, x46, x13, x47, x48, x19],
-        ]
-    }
-    /// The partial derivatives of inverse dynamics at (q, qd, qdd): (d tau / d q, d tau / d qd), rows the torques, columns the joints; d tau / d qdd is M(q). Friction is included (viscous, and Coulomb where smoothed; the sign law contributes nothing away from rest).
-    ///
-    /// Operations: 59 mul, 45 add, 0 neg, 0 div, 2 trig, 0 sqrt.
-    pub fn inverse_dynamics_derivatives(
-        q: &[f64; DOF],
-        qd: &[f64; DOF],
-        qdd: &[f64; DOF],
-    ) -> ([[f64; DOF]; DOF], [[f64; DOF]; DOF]) {
-        let (s1, c1) = math::sincos(q[1]);
-        let x1 = 0.4 * qd[0];
-        let x2 = s1 * x1;
-        let x3 = c1 * x1;
-        let x4 = qd[0] + qd[1];
-        let x5 = 0.4 * qdd[0];
-        let x6 = qdd[0] + qdd[1];
-        let x7 = s1 * x5 + qd[1] * x3;
-        let x8 = c1 * x5 - qd[1] * x2;
-        let x9 = 11.0 * x7;
-        let x10 = 11.0 * x8;
-        let x11 = 11.0 * x2;
-        let x12 = 11.0 * x3;
-        let x13 = x12 + 2.65 * x4;
-        let x14 = x4 * x11;
-        let x15 = x3 + 0.4 * x4;
-        let x16 = 1.15 * x7;
-        let x17 = 1.15 * x2;
-        let x18 = 1.15 * x15;
-        let x19 = x4 * x17;
-        let x20 = x2 * x11;
-        let x21 = 1.15 * x3;
-        let x22 = x2 * x17;
-        let x23 = x4 * x21 - x16;
-        let x24 = x3 * x13 - x20 - (x3 * x12 - x20) - 2.65 * x7
-            + (x3 * x18 - x22 - (x15 * x21 - x22) + 0.4 * x23);
-        let x25 = c1 * (x4 * x12 - x9 + x23)
-            - s1 * (x10 + 2.65 * x6 + x14 + (1.15 * (x8 + 0.4 * x6) + x19));
-        let x26 = 0.4
-            * (c1 * (x9 - x4 * x13 + (x16 - x4 * x18))
-                + s1 * (x10 + x14 + (x19 + 1.15 * x8)) + x25);
-        let x27 = x24 + x26;
-        let x28 = x11 + x17;
-        let x29 = x13 + x18;
-        let x30 = 12.15 * x3;
-        let x31 = 12.15 * x2;
-        let x32 = 3.11 * x4;
-        let x33 = 3.11 * x2
-            + 0.4 * (s1 * (0.5 * (x29 - (x30 + x32))) + c1 * (0.5 * (x31 - x28)));
-        let x34 = 2.0 - 0.8 * (s1 * (3.11 * qd[1]));
-        let x35 = 0.8 * (s1 * (0.5 * (x30 - x32 - x29)) + c1 * (0.5 * (x28 - x31)));
-        let x36 = 2.0 * x33;
-        (
-            [[0.0, x27, 0.0], [0.0, x24, 0.0], [0.0, 0.0, 0.0]],
-            [[x34, x35, 0.0], [x36, 1.5, 0.0], [0.0, 0.0, 60.0]],
-        )
-    }
-    /// The partial derivatives of forward dynamics at (q, qd, tau): (d qdd / d q, d qdd / d qd, d qdd / d tau = M(q)^-1), rows the accelerations, columns the joints.
-    ///
-    /// Operations: 99 mul, 76 add, 1 neg, 1 div, 2 trig, 0 sqrt, 2 sign.
-    pub fn forward_dynamics_derivatives(
-        q: &[f64; DOF],
-        qd: &[f64; DOF],
-        tau: &[f64; DOF],
-    ) -> ([[f64; DOF]; DOF], [[f64; DOF]; DOF], [[f64; DOF]; DOF]) {
-        let (s1, c1) = math::sincos(q[1]);
-        let x1 = 3.11 * c1;
-        let x2 = 1.91025 + 0.4 * x1;
-        let x3 = 0.4 * qd[0];
-        let x4 = s1 * x3;
-        let x5 = c1 * x3;
-        let x6 = qd[0] + qd[1];
-        let x7 = qd[1] * x5;
-        let x8 = qd[1] * x4;
-        let x9 = 11.0 * x4;
-        let x10 = 11.0 * x5;
-        let x11 = x10 + 2.65 * x6;
-        let x12 = x6 * x11;
-        let x13 = x6 * x9;
-        let x14 = x5 + 0.4 * x6;
-        let x15 = 1.15 * x4;
-        let x16 = 1.15 * x14;
-        let x17 = x6 * x16;
-        let x18 = x6 * x15;
-        let x19 = x18 - 1.15 * x8;
-        let x20 = x4 * x11 - x5 * x9 - 2.65 * x8 + (x4 * x16 - x14 * x15 + 0.4 * x19);
-        let x21 = x20
-            + 0.4
-                * (s1 * (11.0 * x7 - x12 + (1.15 * x7 - x17))
-                    + c1 * (x13 - 11.0 * x8 + x19));
-        let x22 = sign(qd[0]);
-        let x23 = sign(qd[1]);
-        let x24 = tau[1] - x20 - (1.5 * qd[1] + 2.0 * x23);
-        let x25 = 0.13595730940484688 * x2;
-        let x26 = 1.0 / (0.8 * x1 + 9.61425 - x2 * x25);
-        let x27 = x26 * (tau[0] - x21 - (2.0 * qd[0] + 3.0 * x22) - x24 * x25);
-        let x28 = x25 * x26;
-        let x29 = -x28;
-        let x30 = 0.13595730940484688 + x25 * x28;
-        let x31 = x4 * x9;
-        let x32 = 1.15 * x5;
-        let x33 = x4 * x15;
-        let x34 = 0.4 * x27;
-        let x35 = x27 + (0.13595730940484688 * x24 - x25 * x27);
-        let x36 = x7 + s1 * x34;
-        let x37 = c1 * x34 - x8;
-        let x38 = 11.0 * x36;
-        let x39 = 11.0 * x37;
-        let x40 = 1.15 * x36;
-        let x41 = x6 * x32 - x40;
-        let x42 = x5 * x11 - x31 - (x5 * x10 - x31) - 2.65 * x36
-            + (x5 * x16 - x33 - (x14 * x32 - x33) + 0.4 * x41);
-        let x43 = c1 * (x6 * x10 - x38 + x41)
-            - s1 * (x13 + (x39 + 2.65 * x35) + (x18 + 1.15 * (x37 + 0.4 * x35)));
-        let x44 = 0.4
-            * (c1 * (x38 - x12 + (x40 - x17)) + s1 * (x13 + x39 + (x18 + 1.15 * x37))
-                + x43);
-        let x45 = x42 + x44;
-        let x46 = x9 + x15;
-        let x47 = x11 + x16;
-        let x48 = 12.15 * x5;
-        let x49 = 12.15 * x4;
-        let x50 = 3.11 * x6;
-        let x51 = 3.11 * x4
-            + 0.4 * (s1 * (0.5 * (x47 - (x48 + x50))) + c1 * (0.5 * (x49 - x46)));
-        let x52 = 2.0 - 0.8 * (s1 * (3.11 * qd[1]));
-        let x53 = 0.8 * (s1 * (0.5 * (x48 - x50 - x47)) + c1 * (0.5 * (x46 - x49)));
-        let x54 = 2.0 * x51;
-        let x55 = x28 * x42 - x26 * x45;
-        let x56 = x28 * x45 - x30 * x42;
-        let x57 = x28 * x54 - x26 * x52;
-        let x58 = 1.5 * x28 - x26 * x53;
-        let x59 = x28 * x52 - x30 * x54;
-        let x60 = x28 * x53 - 1.5 * x30;
-        (
-            [[0.0, x55, 0.0], [0.0, x56, 0.0], [0.0, 0.0, 0.0]],
-            [[x57, x58, 0.0], [x59, x60, 0.0], [0.0, 0.0, -52.173913043478265]],
-            [[x26, x29, 0.0], [x29, x30, 0.0], [0.0, 0.0, 0.8695652173913044]],
-        )
-    }
-    /// The joint-torque regressor Y(q, qd, qdd): `inverse_dynamics(q, qd, qdd) = Y * PARAMS`, one column per standard parameter of `PARAM_NAMES`.
-    ///
-    /// Operations: 28 mul, 24 add, 0 neg, 0 div, 2 trig, 0 sqrt, 3 sign.
-    pub fn regressor(
-        q: &[f64; DOF],
-        qd: &[f64; DOF],
-        qdd: &[f64; DOF],
-    ) -> [[f64; NPARAMS]; DOF] {
-        let (s1, c1) = math::sincos(q[1]);
-        let x1 = 0.4 * qd[0];
-        let x2 = s1 * x1;
-        let x3 = c1 * x1;
-        let x4 = qd[0] + qd[1];
-        let x5 = 0.4 * qdd[0];
-        let x6 = qdd[0] + qdd[1];
-        let x7 = s1 * x5 + qd[1] * x3;
-        let x8 = c1 * x5 - qd[1] * x2;
-        let x9 = 0.4 * x6;
-        let x10 = qdd[2] + 9.81;
-        let x11 = sign(qd[0]);
-        let x12 = sign(qd[1]);
-        let x13 = sign(qd[2]);
-        let x14 = x3 * x4;
-        let x15 = x2 * x4;
-        let x16 = x8 + x15;
-        let x17 = 0.4 * (s1 * (x7 - x14) + c1 * x16);
-        let x18 = x4 * x4;
-        let x19 = 0.4 * (c1 * x6 - s1 * x18);
-        let x20 = x16 + x19;
-        let x21 = x14 - x7;
-        let x22 = 0.4 * (s1 * x6 + c1 * x18);
-        let x23 = x21 - x22;
-        let x24 = x4 * (x3 + 0.4 * x4);
-        let x25 = x8 + x9 + x15;
-        let x26 = 0.4 * x25;
-        let x27 = x26 + 0.4 * (s1 * (x7 - x24) + c1 * x25);
-        let x28 = x9 + x25;
-        let x29 = x19 + x28;
-        let x30 = x24 - x7 - 0.4 * x18;
-        let x31 = x30 - x22;
-        [
-            [
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                qdd[0],
-                x17,
-                x20,
-                x23,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                x6,
-                x27,
-                x29,
-                x31,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                x6,
-                qd[0],
-                x11,
-                qdd[0],
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-            ],
-            [
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                x16,
-                x21,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                x6,
-                x26,
-                x28,
-                x30,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                x6,
-                0.0,
-                0.0,
-                0.0,
-                qd[1],
-                x12,
-                qdd[1],
-                0.0,
-                0.0,
-            ],
-            [
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                x10,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                qd[2],
-                x13,
-            ],
-        ]
-    }
-    /// The base regressor Y_b(q, qd, qdd): the columns of `regressor` that are independent over all states, so that `inverse_dynamics(q, qd, qdd) = Y_b * BASE_PARAMS`; `BASE_PARAM_NAMES` says which standard parameters each base parameter combines.
-    ///
-    /// Operations: 24 mul, 17 add, 0 neg, 0 div, 2 trig, 0 sqrt, 3 sign.
-    pub fn base_regressor(
-        q: &[f64; DOF],
-        qd: &[f64; DOF],
-        qdd: &[f64; DOF],
-    ) -> [[f64; NBASE]; DOF] {
-        let (s1, c1) = math::sincos(q[1]);
-        let x1 = 0.4 * qd[0];
-        let x2 = s1 * x1;
-        let x3 = c1 * x1;
-        let x4 = qd[0] + qd[1];
-        let x5 = 0.4 * qdd[0];
-        let x6 = qdd[0] + qdd[1];
-        let x7 = s1 * x5 + qd[1] * x3;
-        let x8 = c1 * x5 - qd[1] * x2;
-        let x9 = qdd[2] + 9.81;
-        let x10 = sign(qd[0]);
-        let x11 = sign(qd[1]);
-        let x12 = sign(qd[2]);
-        let x13 = x2 * x4;
-        let x14 = x4 * x4;
-        let x15 = x8 + x13;
-        let x16 = x15 + 0.4 * (c1 * x6 - s1 * x14);
-        let x17 = x3 * x4 - x7;
-        let x18 = x17 - 0.4 * (s1 * x6 + c1 * x14);
-        let x19 = x8 + 0.4 * x6 + x13;
-        let x20 = 0.4 * x19;
-        let x21 = 0.4 * (s1 * (x7 - x4 * (x3 + 0.4 * x4)) + c1 * x19);
-        let x22 = x20 + x21;
-        [
-            [qdd[0], x6, x16, x18, x22, qd[0], x10, 0.0, 0.0, 0.0, 0.0, 0.0],
-            [0.0, x6, x15, x17, x20, 0.0, 0.0, qd[1], x11, qdd[1], 0.0, 0.0],
-            [0.0, 0.0, 0.0, 0.0, x9, 0.0, 0.0, 0.0, 0.0, 0.0, qd[2], x12],
-        ]
-    }
-    /// The pose of frame `f` in the root frame: its axes as the rows of a rotation matrix (root coordinates of the frame's x, y, z in columns), then its origin.
-    ///
-    /// Operations, for the costliest case (`Quill`): 8 mul, 4 add, 1 neg, 0 div, 4 trig, 0 sqrt.
-    pub fn frame_pose(q: &[f64; DOF], f: Frame) -> ([[f64; 3]; 3], [f64; 3]) {
-        match f {
-            Frame::Base => {
-                ([[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]], [0.0, 0.0, 0.0])
-            }
-            Frame::Bar1 => {
-                let (s0, c0) = math::sincos(q[0]);
-                let x1 = -s0;
-                ([[c0, x1, 0.0], [s0, c0, 0.0], [0.0, 0.0, 1.0]], [0.0, 0.0, 0.0])
-            }
-            Frame::Bar2 => {
-                let (s0, c0) = math::sincos(q[0]);
-                let x1 = 0.4 * c0;
-                let x2 = 0.4 * s0;
-                let (s1, c1) = math::sincos(q[1]);
-                let x3 = c0 * c1 - s0 * s1;
-                let x4 = s0 * c1 + c0 * s1;
-                let x5 = -x4;
-                ([[x3, x5, 0.0], [x4, x3, 0.0], [0.0, 0.0, 1.0]], [x1, x2, 0.0])
-            }
-            Frame::Quill => {
-                let (s0, c0) = math::sincos(q[0]);
-                let (s1, c1) = math::sincos(q[1]);
-                let x1 = c0 * c1 - s0 * s1;
-                let x2 = s0 * c1 + c0 * s1;
-                let x3 = -x2;
-                let x4 = 0.4 * c0 + 0.4 * x1;
-                let x5 = 0.4 * s0 + 0.4 * x2;
-                ([[x1, x3, 0.0], [x2, x1, 0.0], [0.0, 0.0, 1.0]], [x4, x5, q[2]])
-            }
-        }
-    }
-    /// The Jacobian of frame `f`: rows are the linear velocity of its origin (x, y, z), then its angular velocity, in root axes (Pinocchio's LOCAL_WORLD_ALIGNED), per unit joint rate.
-    ///
-    /// Operations, for the costliest case (`Quill`): 8 mul, 6 add, 1 neg, 0 div, 4 trig, 0 sqrt.
-    pub fn frame_jacobian(q: &[f64; DOF], f: Frame) -> [[f64; DOF]; 6] {
-        match f {
-            Frame::Base => {
-                [
-                    [0.0, 0.0, 0.0],
-                    [0.0, 0.0, 0.0],
-                    [0.0, 0.0, 0.0],
-                    [0.0, 0.0, 0.0],
-                    [0.0, 0.0, 0.0],
-                    [0.0, 0.0, 0.0],
-                ]
-            }
-            Frame::Bar1 => {
-                [
-                    [0.0, 0.0, 0.0],
-                    [0.0, 0.0, 0.0],
-                    [0.0, 0.0, 0.0],
-                    [0.0, 0.0, 0.0],
-                    [0.0, 0.0, 0.0],
-                    [1.0, 0.0, 0.0],
-                ]
-            }
-            Frame::Bar2 => {
-                let (s0, c0) = math::sincos(q[0]);
-                let x1 = 0.4 * c0;
-                let x2 = -(0.4 * s0);
-                [
-                    [x2, 0.0, 0.0],
-                    [x1, 0.0, 0.0],
-                    [0.0, 0.0, 0.0],
-                    [0.0, 0.0, 0.0],
-                    [0.0, 0.0, 0.0],
-                    [1.0, 1.0, 0.0],
-                ]
-            }
-            Frame::Quill => {
-                let (s0, c0) = math::sincos(q[0]);
-                let x1 = 0.4 * c0;
-                let x2 = 0.4 * s0;
-                let (s1, c1) = math::sincos(q[1]);
-                let x3 = x1 + 0.4 * (c0 * c1 - s0 * s1);
-                let x4 = x2 + 0.4 * (s0 * c1 + c0 * s1);
-                let x5 = -x4;
-                let x6 = x3 - x1;
-                let x7 = x2 - x4;
-                [
-                    [x5, x7, 0.0],
-                    [x3, x6, 0.0],
-                    [0.0, 0.0, 1.0],
-                    [0.0, 0.0, 0.0],
-                    [0.0, 0.0, 0.0],
-                    [1.0, 1.0, 0.0],
-                ]
-            }
-        }
-    }
-    /// The velocity of frame `f`, J(q) qd: its origin's linear velocity, then its angular velocity, in root axes (by the forward recursion, not through J).
-    ///
-    /// Operations, for the costliest case (`Quill`): 12 mul, 9 add, 1 neg, 0 div, 4 trig, 0 sqrt.
-    pub fn frame_velocity(q: &[f64; DOF], qd: &[f64; DOF], f: Frame) -> [f64; 6] {
-        match f {
-            Frame::Base => [0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
-            Frame::Bar1 => [0.0, 0.0, 0.0, 0.0, 0.0, qd[0]],
-            Frame::Bar2 => {
-                let (s0, c0) = math::sincos(q[0]);
-                let x1 = -(qd[0] * (0.4 * s0));
-                let x2 = qd[0] * (0.4 * c0);
-                let x3 = qd[0] + qd[1];
-                [x1, x2, 0.0, 0.0, 0.0, x3]
-            }
-            Frame::Quill => {
-                let (s0, c0) = math::sincos(q[0]);
-                let x1 = 0.4 * c0;
-                let x2 = 0.4 * s0;
-                let (s1, c1) = math::sincos(q[1]);
-                let x3 = qd[0] + qd[1];
-                let x4 = qd[0] * x2 + x3 * (x2 + 0.4 * (s0 * c1 + c0 * s1) - x2);
-                let x5 = -x4;
-                let x6 = qd[0] * x1 + x3 * (x1 + 0.4 * (c0 * c1 - s0 * s1) - x1);
-                [x5, x6, qd[2], 0.0, 0.0, x3]
-            }
-        }
-    }
-    /// J'(q, qd) qd for frame `f`: the classical acceleration of its origin and its angular acceleration at qdd = 0, in root axes (Pinocchio's getFrameClassicalAcceleration), so that the frame accelerates by J qdd plus this.
-    ///
-    /// Operations, for the costliest case (`Quill`): 16 mul, 9 add, 2 neg, 0 div, 4 trig, 0 sqrt.
-    pub fn frame_bias_acceleration(
-        q: &[f64; DOF],
-        qd: &[f64; DOF],
-        f: Frame,
-    ) -> [f64; 6] {
-        match f {
-            Frame::Base => [0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
-            Frame::Bar1 => [0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
-            Frame::Bar2 => {
-                let (s0, c0) = math::sincos(q[0]);
-                let x1 = -(qd[0] * (qd[0] * (0.4 * c0)));
-                let x2 = -(qd[0] * (qd[0] * (0.4 * s0)));
-                [x1, x2, 0.0, 0.0, 0.0, 0.0]
-            }
-            Frame::Quill => {
-                let (s0, c0) = math::sincos(q[0]);
-                let x1 = 0.4 * c0;
-                let x2 = 0.4 * s0;
-                let (s1, c1) = math::sincos(q[1]);
-                let x3 = qd[0] + qd[1];
-                let x4 = x3 * (x3 * (x1 + 0.4 * (c0 * c1 - s0 * s1) - x1));
-                let x5 = x3 * (x3 * (x2 + 0.4 * (s0 * c1 + c0 * s1) - x2));
-                let x6 = -(qd[0] * (qd[0] * x1) + x4);
-                let x7 = -(qd[0] * (qd[0] * x2) + x5);
-                [x6, x7, 0.0, 0.0, 0.0, 0.0]
-            }
-        }
-    }
-    /// -1, 0 or 1: the direction of Coulomb friction.
-    fn sign(x: f64) -> f64 {
-        if x > 0.0 { 1.0 } else if x < 0.0 { -1.0 } else { 0.0 }
-    }
-    /// The same functions in single precision.
-    pub mod f32 {
-        pub use super::{DOF, Frame, NPARAMS, NBASE};
-        /// The description's standard parameters, in the order of `PARAM_NAMES`.
-        pub const PARAMS: [f32; NPARAMS] = [
-            6.0,
-            1.4,
-            0.0,
-            0.0,
-            0.02,
-            0.0,
-            1.26,
-            0.0,
-            0.0,
-            1.26,
-            11.0,
-            2.65,
-            0.0,
-            0.0,
-            0.04,
-            0.0,
-            0.96625,
-            0.0,
-            0.0,
-            0.96625,
-            1.15,
-            0.0,
-            0.0,
-            0.0,
-            0.4,
-            0.0,
-            0.4,
-            0.0,
-            0.0,
-            0.76,
-            2.0,
-            3.0,
-            4.5,
-            1.5,
-            2.0,
-            5.445,
-            60.0,
-            10.0,
-        ];
-        /// The description's base parameters, in the order of `BASE_PARAM_NAMES`.
-        pub const BASE_PARAMS: [f32; NBASE] = [
-            7.52,
-            1.72625,
-            2.65,
-            0.0,
-            1.15,
-            2.0,
-            3.0,
-            1.5,
-            2.0,
-            5.445,
-            60.0,
-            10.0,
-        ];
+    pub use self::mass_matrix_impl::mass_matrix;
+    mod mass_matrix_impl {
+        #[allow(unused_imports)]
+        use super::*;
         /// The joint-space inertia matrix M(q), full and symmetric: links, payloads and reflected rotor inertia `n^2 I_r` (composite-rigid-body algorithm).
         ///
         /// Operations: 3 mul, 2 add, 0 neg, 0 div, 1 trig, 0 sqrt.
-        pub fn mass_matrix(q: &[f32; DOF]) -> [[f32; DOF]; DOF] {
-            let c1 = super::math::cosf(q[1]);
-            let x1 = 3.1100001 * c1;
+        pub fn mass_matrix(q: &[f64; DOF]) -> [[f64; DOF]; DOF] {
+            let c1 = super::math::cos(q[1]);
+            let x1 = 3.11 * c1;
             let x2 = 0.8 * x1 + 9.61425;
             let x3 = 1.91025 + 0.4 * x1;
-            [[x2, x3, 0.0], [x3, 7.3552504, 0.0], [0.0, 0.0, 1.15]]
+            [[x2, x3, 0.0], [x3, 7.35525, 0.0], [0.0, 0.0, 1.15]]
         }
+    }
+    pub use self::coriolis_matrix_impl::coriolis_matrix;
+    mod coriolis_matrix_impl {
+        #[allow(unused_imports)]
+        use super::*;
         /// The Christoffel-consistent Coriolis matrix C(q, qd), so that dM/dt = C + C^T (Echeandia-Wensing recursion).
         ///
         /// Operations: 26 mul, 14 add, 0 neg, 0 div, 2 trig, 0 sqrt.
-        pub fn coriolis_matrix(q: &[f32; DOF], qd: &[f32; DOF]) -> [[f32; DOF]; DOF] {
-            let (s1, c1) = super::math::sincosf(q[1]);
+        pub fn coriolis_matrix(q: &[f64; DOF], qd: &[f64; DOF]) -> [[f64; DOF]; DOF] {
+            let (s1, c1) = super::math::sincos(q[1]);
             let x1 = 0.4 * qd[0];
             let x2 = s1 * x1;
             let x3 = c1 * x1;
@@ -1006,18 +237,23 @@ pub mod scara_rrp {
             let x6 = 11.0 * x3 + 2.65 * x4 + 1.15 * (x3 + 0.4 * x4);
             let x7 = 12.15 * x3;
             let x8 = 12.15 * x2;
-            let x9 = 3.1100001 * x4;
+            let x9 = 3.11 * x4;
             let x10 = 0.4 * (s1 * (0.5 * (x7 - x9 - x6)) + c1 * (0.5 * (x5 - x8)));
-            let x11 = 3.1100001 * x2
+            let x11 = 3.11 * x2
                 + 0.4 * (s1 * (0.5 * (x6 - (x7 + x9))) + c1 * (0.5 * (x8 - x5)));
-            let x12 = -0.4 * (s1 * (3.1100001 * qd[1]));
+            let x12 = -0.4 * (s1 * (3.11 * qd[1]));
             [[x12, x10, 0.0], [x11, 0.0, 0.0], [0.0, 0.0, 0.0]]
         }
+    }
+    pub use self::coriolis_vector_impl::coriolis_vector;
+    mod coriolis_vector_impl {
+        #[allow(unused_imports)]
+        use super::*;
         /// C(q, qd) qd, the velocity-product torques (Newton-Euler with qdd = 0 and no gravity).
         ///
         /// Operations: 28 mul, 16 add, 0 neg, 0 div, 2 trig, 0 sqrt.
-        pub fn coriolis_vector(q: &[f32; DOF], qd: &[f32; DOF]) -> [f32; DOF] {
-            let (s1, c1) = super::math::sincosf(q[1]);
+        pub fn coriolis_vector(q: &[f64; DOF], qd: &[f64; DOF]) -> [f64; DOF] {
+            let (s1, c1) = super::math::sincos(q[1]);
             let x1 = 0.4 * qd[0];
             let x2 = s1 * x1;
             let x3 = c1 * x1;
@@ -1037,22 +273,32 @@ pub mod scara_rrp {
                         + c1 * (x4 * x7 - 11.0 * x6 + x12));
             [x14, x13, 0.0]
         }
+    }
+    pub use self::gravity_impl::gravity;
+    mod gravity_impl {
+        #[allow(unused_imports)]
+        use super::*;
         /// G(q) = dV/dq: the torques that hold the robot still against gravity and the description's constant forces.
         ///
         /// Operations: 0 mul, 0 add, 0 neg, 0 div, 0 trig, 0 sqrt.
-        pub fn gravity(q: &[f32; DOF]) -> [f32; DOF] {
+        pub fn gravity(q: &[f64; DOF]) -> [f64; DOF] {
             let _ = q;
             [0.0, 0.0, 11.2815]
         }
+    }
+    pub use self::inverse_dynamics_impl::inverse_dynamics;
+    mod inverse_dynamics_impl {
+        #[allow(unused_imports)]
+        use super::*;
         /// tau = M(q) qdd + C(q, qd) qd + G(q) + friction(qd), rotor inertia included.
         ///
         /// Operations: 45 mul, 33 add, 0 neg, 0 div, 2 trig, 0 sqrt, 3 sign.
         pub fn inverse_dynamics(
-            q: &[f32; DOF],
-            qd: &[f32; DOF],
-            qdd: &[f32; DOF],
-        ) -> [f32; DOF] {
-            let (s1, c1) = super::math::sincosf(q[1]);
+            q: &[f64; DOF],
+            qd: &[f64; DOF],
+            qdd: &[f64; DOF],
+        ) -> [f64; DOF] {
+            let (s1, c1) = super::math::sincos(q[1]);
             let x1 = 0.4 * qd[0];
             let x2 = s1 * x1;
             let x3 = c1 * x1;
@@ -1081,16 +327,21 @@ pub mod scara_rrp {
             let x22 = 1.15 * (qdd[2] + 9.81) + (60.0 * qd[2] + 10.0 * x19);
             [x20, x21, x22]
         }
+    }
+    pub use self::forward_dynamics_impl::forward_dynamics;
+    mod forward_dynamics_impl {
+        #[allow(unused_imports)]
+        use super::*;
         /// qdd = M(q)^-1 (tau - C(q, qd) qd - G(q) - friction(qd)), by a tree-sparse L^T D L factorisation of M. Where M is singular (a chain that moves no mass or rotor) the result is not finite.
         ///
         /// Operations: 44 mul, 30 add, 0 neg, 1 div, 2 trig, 0 sqrt, 3 sign.
         pub fn forward_dynamics(
-            q: &[f32; DOF],
-            qd: &[f32; DOF],
-            tau: &[f32; DOF],
-        ) -> [f32; DOF] {
-            let (s1, c1) = super::math::sincosf(q[1]);
-            let x1 = 3.1100001 * c1;
+            q: &[f64; DOF],
+            qd: &[f64; DOF],
+            tau: &[f64; DOF],
+        ) -> [f64; DOF] {
+            let (s1, c1) = super::math::sincos(q[1]);
+            let x1 = 3.11 * c1;
             let x2 = 1.91025 + 0.4 * x1;
             let x3 = 0.4 * qd[0];
             let x4 = s1 * x3;
@@ -1114,18 +365,24 @@ pub mod scara_rrp {
             let x18 = sign(qd[1]);
             let x19 = sign(qd[2]);
             let x20 = tau[1] - x15 - (1.5 * qd[1] + 2.0 * x18);
-            let x21 = 0.1359573 * x2;
+            let x21 = 0.13595730940484688 * x2;
             let x22 = 1.0 / (0.8 * x1 + 9.61425 - x2 * x21)
                 * (tau[0] - x16 - (2.0 * qd[0] + 3.0 * x17) - x20 * x21);
-            let x23 = 0.86956525 * (tau[2] - 11.2815 - (60.0 * qd[2] + 10.0 * x19));
-            let x24 = 0.1359573 * x20 - x21 * x22;
+            let x23 = 0.8695652173913044
+                * (tau[2] - 11.2815 - (60.0 * qd[2] + 10.0 * x19));
+            let x24 = 0.13595730940484688 * x20 - x21 * x22;
             [x22, x24, x23]
         }
+    }
+    pub use self::kinetic_energy_impl::kinetic_energy;
+    mod kinetic_energy_impl {
+        #[allow(unused_imports)]
+        use super::*;
         /// Kinetic energy 1/2 qd^T M(q) qd, rotors included.
         ///
         /// Operations: 27 mul, 13 add, 0 neg, 0 div, 2 trig, 0 sqrt.
-        pub fn kinetic_energy(q: &[f32; DOF], qd: &[f32; DOF]) -> f32 {
-            let (s1, c1) = super::math::sincosf(q[1]);
+        pub fn kinetic_energy(q: &[f64; DOF], qd: &[f64; DOF]) -> f64 {
+            let (s1, c1) = super::math::sincos(q[1]);
             let x1 = 0.4 * qd[0];
             let x2 = s1 * x1;
             let x3 = c1 * x1;
@@ -1141,22 +398,32 @@ pub mod scara_rrp {
                         + (x2 * (1.15 * x2) + x6 * (1.15 * x6)
                             + qd[2] * (1.15 * qd[2]))))
         }
+    }
+    pub use self::potential_energy_impl::potential_energy;
+    mod potential_energy_impl {
+        #[allow(unused_imports)]
+        use super::*;
         /// Potential energy of gravity and the constant forces, zero with every body at the base origin.
         ///
         /// Operations: 1 mul, 0 add, 0 neg, 0 div, 0 trig, 0 sqrt.
-        pub fn potential_energy(q: &[f32; DOF]) -> f32 {
+        pub fn potential_energy(q: &[f64; DOF]) -> f64 {
             11.2815 * q[2]
         }
+    }
+    pub use self::joint_wrenches_impl::joint_wrenches;
+    mod joint_wrenches_impl {
+        #[allow(unused_imports)]
+        use super::*;
         /// The wrench each joint transmits from its parent to its child body, one row per joint: `[force xyz, moment xyz]` in root axes, the moment about the joint's origin (the child frame's origin, moved by a prismatic joint's travel). Newton-Euler's joint forces: inertia, gravity and constant forces included; rotor inertia and friction, which act at the drive, not.
         ///
         /// Operations: 83 mul, 54 add, 0 neg, 0 div, 4 trig, 0 sqrt.
         pub fn joint_wrenches(
-            q: &[f32; DOF],
-            qd: &[f32; DOF],
-            qdd: &[f32; DOF],
-        ) -> [[f32; 6]; DOF] {
-            let (s0, c0) = super::math::sincosf(q[0]);
-            let (s1, c1) = super::math::sincosf(q[1]);
+            q: &[f64; DOF],
+            qd: &[f64; DOF],
+            qdd: &[f64; DOF],
+        ) -> [[f64; 6]; DOF] {
+            let (s0, c0) = super::math::sincos(q[0]);
+            let (s1, c1) = super::math::sincos(q[1]);
             let x1 = 0.4 * qd[0];
             let x2 = s1 * x1;
             let x3 = c1 * x1;
@@ -1179,12 +446,12 @@ pub mod scara_rrp {
             let x20 = 1.15 * x7 - x4 * x15;
             let x21 = 1.15 * (x8 + 0.4 * x6) + x4 * x14;
             let x22 = x17 - q[2] * x21;
-            let x23 = -25.996502 + (x18 + q[2] * x20 - 0.46 * x12);
+            let x23 = -25.9965 + (x18 + q[2] * x20 - 0.45999999999999996 * x12);
             let x24 = 0.96625 * x6 + 2.65 * x8 + (x2 * x10 - x3 * x9)
                 + (x19 + 0.4 * x21);
             let x25 = 11.0 * x7 - x4 * x10 + x20;
             let x26 = 11.0 * x8 + 2.65 * x6 + x4 * x9 + x21;
-            let x27 = 107.91 + x13;
+            let x27 = 107.91000000000001 + x13;
             let x28 = s1 * x25 + c1 * x26;
             let x29 = c1 * x22 - s1 * x23;
             let x30 = -13.734 + (s1 * x22 + c1 * x23 - 0.4 * x27);
@@ -1212,15 +479,20 @@ pub mod scara_rrp {
                 [x45, x46, x13, x47, x48, x19],
             ]
         }
+    }
+    pub use self::inverse_dynamics_derivatives_impl::inverse_dynamics_derivatives;
+    mod inverse_dynamics_derivatives_impl {
+        #[allow(unused_imports)]
+        use super::*;
         /// The partial derivatives of inverse dynamics at (q, qd, qdd): (d tau / d q, d tau / d qd), rows the torques, columns the joints; d tau / d qdd is M(q). Friction is included (viscous, and Coulomb where smoothed; the sign law contributes nothing away from rest).
         ///
         /// Operations: 59 mul, 45 add, 0 neg, 0 div, 2 trig, 0 sqrt.
         pub fn inverse_dynamics_derivatives(
-            q: &[f32; DOF],
-            qd: &[f32; DOF],
-            qdd: &[f32; DOF],
-        ) -> ([[f32; DOF]; DOF], [[f32; DOF]; DOF]) {
-            let (s1, c1) = super::math::sincosf(q[1]);
+            q: &[f64; DOF],
+            qd: &[f64; DOF],
+            qdd: &[f64; DOF],
+        ) -> ([[f64; DOF]; DOF], [[f64; DOF]; DOF]) {
+            let (s1, c1) = super::math::sincos(q[1]);
             let x1 = 0.4 * qd[0];
             let x2 = s1 * x1;
             let x3 = c1 * x1;
@@ -1256,10 +528,10 @@ pub mod scara_rrp {
             let x29 = x13 + x18;
             let x30 = 12.15 * x3;
             let x31 = 12.15 * x2;
-            let x32 = 3.1100001 * x4;
-            let x33 = 3.1100001 * x2
+            let x32 = 3.11 * x4;
+            let x33 = 3.11 * x2
                 + 0.4 * (s1 * (0.5 * (x29 - (x30 + x32))) + c1 * (0.5 * (x31 - x28)));
-            let x34 = 2.0 - 0.8 * (s1 * (3.1100001 * qd[1]));
+            let x34 = 2.0 - 0.8 * (s1 * (3.11 * qd[1]));
             let x35 = 0.8 * (s1 * (0.5 * (x30 - x32 - x29)) + c1 * (0.5 * (x28 - x31)));
             let x36 = 2.0 * x33;
             (
@@ -1267,16 +539,21 @@ pub mod scara_rrp {
                 [[x34, x35, 0.0], [x36, 1.5, 0.0], [0.0, 0.0, 60.0]],
             )
         }
+    }
+    pub use self::forward_dynamics_derivatives_impl::forward_dynamics_derivatives;
+    mod forward_dynamics_derivatives_impl {
+        #[allow(unused_imports)]
+        use super::*;
         /// The partial derivatives of forward dynamics at (q, qd, tau): (d qdd / d q, d qdd / d qd, d qdd / d tau = M(q)^-1), rows the accelerations, columns the joints.
         ///
         /// Operations: 99 mul, 76 add, 1 neg, 1 div, 2 trig, 0 sqrt, 2 sign.
         pub fn forward_dynamics_derivatives(
-            q: &[f32; DOF],
-            qd: &[f32; DOF],
-            tau: &[f32; DOF],
-        ) -> ([[f32; DOF]; DOF], [[f32; DOF]; DOF], [[f32; DOF]; DOF]) {
-            let (s1, c1) = super::math::sincosf(q[1]);
-            let x1 = 3.1100001 * c1;
+            q: &[f64; DOF],
+            qd: &[f64; DOF],
+            tau: &[f64; DOF],
+        ) -> ([[f64; DOF]; DOF], [[f64; DOF]; DOF], [[f64; DOF]; DOF]) {
+            let (s1, c1) = super::math::sincos(q[1]);
+            let x1 = 3.11 * c1;
             let x2 = 1.91025 + 0.4 * x1;
             let x3 = 0.4 * qd[0];
             let x4 = s1 * x3;
@@ -1304,17 +581,17 @@ pub mod scara_rrp {
             let x22 = sign(qd[0]);
             let x23 = sign(qd[1]);
             let x24 = tau[1] - x20 - (1.5 * qd[1] + 2.0 * x23);
-            let x25 = 0.1359573 * x2;
+            let x25 = 0.13595730940484688 * x2;
             let x26 = 1.0 / (0.8 * x1 + 9.61425 - x2 * x25);
             let x27 = x26 * (tau[0] - x21 - (2.0 * qd[0] + 3.0 * x22) - x24 * x25);
             let x28 = x25 * x26;
             let x29 = -x28;
-            let x30 = 0.1359573 + x25 * x28;
+            let x30 = 0.13595730940484688 + x25 * x28;
             let x31 = x4 * x9;
             let x32 = 1.15 * x5;
             let x33 = x4 * x15;
             let x34 = 0.4 * x27;
-            let x35 = x27 + (0.1359573 * x24 - x25 * x27);
+            let x35 = x27 + (0.13595730940484688 * x24 - x25 * x27);
             let x36 = x7 + s1 * x34;
             let x37 = c1 * x34 - x8;
             let x38 = 11.0 * x36;
@@ -1333,10 +610,10 @@ pub mod scara_rrp {
             let x47 = x11 + x16;
             let x48 = 12.15 * x5;
             let x49 = 12.15 * x4;
-            let x50 = 3.1100001 * x6;
-            let x51 = 3.1100001 * x4
+            let x50 = 3.11 * x6;
+            let x51 = 3.11 * x4
                 + 0.4 * (s1 * (0.5 * (x47 - (x48 + x50))) + c1 * (0.5 * (x49 - x46)));
-            let x52 = 2.0 - 0.8 * (s1 * (3.1100001 * qd[1]));
+            let x52 = 2.0 - 0.8 * (s1 * (3.11 * qd[1]));
             let x53 = 0.8 * (s1 * (0.5 * (x48 - x50 - x47)) + c1 * (0.5 * (x46 - x49)));
             let x54 = 2.0 * x51;
             let x55 = x28 * x42 - x26 * x45;
@@ -1347,19 +624,24 @@ pub mod scara_rrp {
             let x60 = x28 * x53 - 1.5 * x30;
             (
                 [[0.0, x55, 0.0], [0.0, x56, 0.0], [0.0, 0.0, 0.0]],
-                [[x57, x58, 0.0], [x59, x60, 0.0], [0.0, 0.0, -52.173916]],
-                [[x26, x29, 0.0], [x29, x30, 0.0], [0.0, 0.0, 0.86956525]],
+                [[x57, x58, 0.0], [x59, x60, 0.0], [0.0, 0.0, -52.173913043478265]],
+                [[x26, x29, 0.0], [x29, x30, 0.0], [0.0, 0.0, 0.8695652173913044]],
             )
         }
+    }
+    pub use self::regressor_impl::regressor;
+    mod regressor_impl {
+        #[allow(unused_imports)]
+        use super::*;
         /// The joint-torque regressor Y(q, qd, qdd): `inverse_dynamics(q, qd, qdd) = Y * PARAMS`, one column per standard parameter of `PARAM_NAMES`.
         ///
         /// Operations: 28 mul, 24 add, 0 neg, 0 div, 2 trig, 0 sqrt, 3 sign.
         pub fn regressor(
-            q: &[f32; DOF],
-            qd: &[f32; DOF],
-            qdd: &[f32; DOF],
-        ) -> [[f32; NPARAMS]; DOF] {
-            let (s1, c1) = super::math::sincosf(q[1]);
+            q: &[f64; DOF],
+            qd: &[f64; DOF],
+            qdd: &[f64; DOF],
+        ) -> [[f64; NPARAMS]; DOF] {
+            let (s1, c1) = super::math::sincos(q[1]);
             let x1 = 0.4 * qd[0];
             let x2 = s1 * x1;
             let x3 = c1 * x1;
@@ -1514,15 +796,20 @@ pub mod scara_rrp {
                 ],
             ]
         }
+    }
+    pub use self::base_regressor_impl::base_regressor;
+    mod base_regressor_impl {
+        #[allow(unused_imports)]
+        use super::*;
         /// The base regressor Y_b(q, qd, qdd): the columns of `regressor` that are independent over all states, so that `inverse_dynamics(q, qd, qdd) = Y_b * BASE_PARAMS`; `BASE_PARAM_NAMES` says which standard parameters each base parameter combines.
         ///
         /// Operations: 24 mul, 17 add, 0 neg, 0 div, 2 trig, 0 sqrt, 3 sign.
         pub fn base_regressor(
-            q: &[f32; DOF],
-            qd: &[f32; DOF],
-            qdd: &[f32; DOF],
-        ) -> [[f32; NBASE]; DOF] {
-            let (s1, c1) = super::math::sincosf(q[1]);
+            q: &[f64; DOF],
+            qd: &[f64; DOF],
+            qdd: &[f64; DOF],
+        ) -> [[f64; NBASE]; DOF] {
+            let (s1, c1) = super::math::sincos(q[1]);
             let x1 = 0.4 * qd[0];
             let x2 = s1 * x1;
             let x3 = c1 * x1;
@@ -1551,10 +838,15 @@ pub mod scara_rrp {
                 [0.0, 0.0, 0.0, 0.0, x9, 0.0, 0.0, 0.0, 0.0, 0.0, qd[2], x12],
             ]
         }
+    }
+    pub use self::frame_pose_impl::frame_pose;
+    mod frame_pose_impl {
+        #[allow(unused_imports)]
+        use super::*;
         /// The pose of frame `f` in the root frame: its axes as the rows of a rotation matrix (root coordinates of the frame's x, y, z in columns), then its origin.
         ///
         /// Operations, for the costliest case (`Quill`): 8 mul, 4 add, 1 neg, 0 div, 4 trig, 0 sqrt.
-        pub fn frame_pose(q: &[f32; DOF], f: Frame) -> ([[f32; 3]; 3], [f32; 3]) {
+        pub fn frame_pose(q: &[f64; DOF], f: Frame) -> ([[f64; 3]; 3], [f64; 3]) {
             match f {
                 Frame::Base => {
                     (
@@ -1563,23 +855,23 @@ pub mod scara_rrp {
                     )
                 }
                 Frame::Bar1 => {
-                    let (s0, c0) = super::math::sincosf(q[0]);
+                    let (s0, c0) = super::math::sincos(q[0]);
                     let x1 = -s0;
                     ([[c0, x1, 0.0], [s0, c0, 0.0], [0.0, 0.0, 1.0]], [0.0, 0.0, 0.0])
                 }
                 Frame::Bar2 => {
-                    let (s0, c0) = super::math::sincosf(q[0]);
+                    let (s0, c0) = super::math::sincos(q[0]);
                     let x1 = 0.4 * c0;
                     let x2 = 0.4 * s0;
-                    let (s1, c1) = super::math::sincosf(q[1]);
+                    let (s1, c1) = super::math::sincos(q[1]);
                     let x3 = c0 * c1 - s0 * s1;
                     let x4 = s0 * c1 + c0 * s1;
                     let x5 = -x4;
                     ([[x3, x5, 0.0], [x4, x3, 0.0], [0.0, 0.0, 1.0]], [x1, x2, 0.0])
                 }
                 Frame::Quill => {
-                    let (s0, c0) = super::math::sincosf(q[0]);
-                    let (s1, c1) = super::math::sincosf(q[1]);
+                    let (s0, c0) = super::math::sincos(q[0]);
+                    let (s1, c1) = super::math::sincos(q[1]);
                     let x1 = c0 * c1 - s0 * s1;
                     let x2 = s0 * c1 + c0 * s1;
                     let x3 = -x2;
@@ -1589,10 +881,15 @@ pub mod scara_rrp {
                 }
             }
         }
+    }
+    pub use self::frame_jacobian_impl::frame_jacobian;
+    mod frame_jacobian_impl {
+        #[allow(unused_imports)]
+        use super::*;
         /// The Jacobian of frame `f`: rows are the linear velocity of its origin (x, y, z), then its angular velocity, in root axes (Pinocchio's LOCAL_WORLD_ALIGNED), per unit joint rate.
         ///
         /// Operations, for the costliest case (`Quill`): 8 mul, 6 add, 1 neg, 0 div, 4 trig, 0 sqrt.
-        pub fn frame_jacobian(q: &[f32; DOF], f: Frame) -> [[f32; DOF]; 6] {
+        pub fn frame_jacobian(q: &[f64; DOF], f: Frame) -> [[f64; DOF]; 6] {
             match f {
                 Frame::Base => {
                     [
@@ -1615,7 +912,7 @@ pub mod scara_rrp {
                     ]
                 }
                 Frame::Bar2 => {
-                    let (s0, c0) = super::math::sincosf(q[0]);
+                    let (s0, c0) = super::math::sincos(q[0]);
                     let x1 = 0.4 * c0;
                     let x2 = -(0.4 * s0);
                     [
@@ -1628,10 +925,10 @@ pub mod scara_rrp {
                     ]
                 }
                 Frame::Quill => {
-                    let (s0, c0) = super::math::sincosf(q[0]);
+                    let (s0, c0) = super::math::sincos(q[0]);
                     let x1 = 0.4 * c0;
                     let x2 = 0.4 * s0;
-                    let (s1, c1) = super::math::sincosf(q[1]);
+                    let (s1, c1) = super::math::sincos(q[1]);
                     let x3 = x1 + 0.4 * (c0 * c1 - s0 * s1);
                     let x4 = x2 + 0.4 * (s0 * c1 + c0 * s1);
                     let x5 = -x4;
@@ -1648,25 +945,30 @@ pub mod scara_rrp {
                 }
             }
         }
+    }
+    pub use self::frame_velocity_impl::frame_velocity;
+    mod frame_velocity_impl {
+        #[allow(unused_imports)]
+        use super::*;
         /// The velocity of frame `f`, J(q) qd: its origin's linear velocity, then its angular velocity, in root axes (by the forward recursion, not through J).
         ///
         /// Operations, for the costliest case (`Quill`): 12 mul, 9 add, 1 neg, 0 div, 4 trig, 0 sqrt.
-        pub fn frame_velocity(q: &[f32; DOF], qd: &[f32; DOF], f: Frame) -> [f32; 6] {
+        pub fn frame_velocity(q: &[f64; DOF], qd: &[f64; DOF], f: Frame) -> [f64; 6] {
             match f {
                 Frame::Base => [0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
                 Frame::Bar1 => [0.0, 0.0, 0.0, 0.0, 0.0, qd[0]],
                 Frame::Bar2 => {
-                    let (s0, c0) = super::math::sincosf(q[0]);
+                    let (s0, c0) = super::math::sincos(q[0]);
                     let x1 = -(qd[0] * (0.4 * s0));
                     let x2 = qd[0] * (0.4 * c0);
                     let x3 = qd[0] + qd[1];
                     [x1, x2, 0.0, 0.0, 0.0, x3]
                 }
                 Frame::Quill => {
-                    let (s0, c0) = super::math::sincosf(q[0]);
+                    let (s0, c0) = super::math::sincos(q[0]);
                     let x1 = 0.4 * c0;
                     let x2 = 0.4 * s0;
-                    let (s1, c1) = super::math::sincosf(q[1]);
+                    let (s1, c1) = super::math::sincos(q[1]);
                     let x3 = qd[0] + qd[1];
                     let x4 = qd[0] * x2 + x3 * (x2 + 0.4 * (s0 * c1 + c0 * s1) - x2);
                     let x5 = -x4;
@@ -1675,28 +977,33 @@ pub mod scara_rrp {
                 }
             }
         }
+    }
+    pub use self::frame_bias_acceleration_impl::frame_bias_acceleration;
+    mod frame_bias_acceleration_impl {
+        #[allow(unused_imports)]
+        use super::*;
         /// J'(q, qd) qd for frame `f`: the classical acceleration of its origin and its angular acceleration at qdd = 0, in root axes (Pinocchio's getFrameClassicalAcceleration), so that the frame accelerates by J qdd plus this.
         ///
         /// Operations, for the costliest case (`Quill`): 16 mul, 9 add, 2 neg, 0 div, 4 trig, 0 sqrt.
         pub fn frame_bias_acceleration(
-            q: &[f32; DOF],
-            qd: &[f32; DOF],
+            q: &[f64; DOF],
+            qd: &[f64; DOF],
             f: Frame,
-        ) -> [f32; 6] {
+        ) -> [f64; 6] {
             match f {
                 Frame::Base => [0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
                 Frame::Bar1 => [0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
                 Frame::Bar2 => {
-                    let (s0, c0) = super::math::sincosf(q[0]);
+                    let (s0, c0) = super::math::sincos(q[0]);
                     let x1 = -(qd[0] * (qd[0] * (0.4 * c0)));
                     let x2 = -(qd[0] * (qd[0] * (0.4 * s0)));
                     [x1, x2, 0.0, 0.0, 0.0, 0.0]
                 }
                 Frame::Quill => {
-                    let (s0, c0) = super::math::sincosf(q[0]);
+                    let (s0, c0) = super::math::sincos(q[0]);
                     let x1 = 0.4 * c0;
                     let x2 = 0.4 * s0;
-                    let (s1, c1) = super::math::sincosf(q[1]);
+                    let (s1, c1) = super::math::sincos(q[1]);
                     let x3 = qd[0] + qd[1];
                     let x4 = x3 * (x3 * (x1 + 0.4 * (c0 * c1 - s0 * s1) - x1));
                     let x5 = x3 * (x3 * (x2 + 0.4 * (s0 * c1 + c0 * s1) - x2));
@@ -1706,7 +1013,896 @@ pub mod scara_rrp {
                 }
             }
         }
+    }
+    /// -1, 0 or 1: the direction of Coulomb friction.
+    #[inline]
+    fn sign(x: f64) -> f64 {
+        if x > 0.0 { 1.0 } else if x < 0.0 { -1.0 } else { 0.0 }
+    }
+    /// The same functions in single precision.
+    pub mod f32 {
+        pub use super::{DOF, Frame, NPARAMS, NBASE};
+        /// The description's standard parameters, in the order of `PARAM_NAMES`.
+        pub const PARAMS: [f32; NPARAMS] = [
+            6.0,
+            1.4,
+            0.0,
+            0.0,
+            0.02,
+            0.0,
+            1.26,
+            0.0,
+            0.0,
+            1.26,
+            11.0,
+            2.65,
+            0.0,
+            0.0,
+            0.04,
+            0.0,
+            0.96625,
+            0.0,
+            0.0,
+            0.96625,
+            1.15,
+            0.0,
+            0.0,
+            0.0,
+            0.4,
+            0.0,
+            0.4,
+            0.0,
+            0.0,
+            0.76,
+            2.0,
+            3.0,
+            4.5,
+            1.5,
+            2.0,
+            5.445,
+            60.0,
+            10.0,
+        ];
+        /// The description's base parameters, in the order of `BASE_PARAM_NAMES`.
+        pub const BASE_PARAMS: [f32; NBASE] = [
+            7.52,
+            1.72625,
+            2.65,
+            0.0,
+            1.15,
+            2.0,
+            3.0,
+            1.5,
+            2.0,
+            5.445,
+            60.0,
+            10.0,
+        ];
+        pub use self::mass_matrix_impl::mass_matrix;
+        mod mass_matrix_impl {
+            #[allow(unused_imports)]
+            use super::*;
+            /// The joint-space inertia matrix M(q), full and symmetric: links, payloads and reflected rotor inertia `n^2 I_r` (composite-rigid-body algorithm).
+            ///
+            /// Operations: 3 mul, 2 add, 0 neg, 0 div, 1 trig, 0 sqrt.
+            pub fn mass_matrix(q: &[f32; DOF]) -> [[f32; DOF]; DOF] {
+                let c1 = super::super::math::cosf(q[1]);
+                let x1 = 3.1100001 * c1;
+                let x2 = 0.8 * x1 + 9.61425;
+                let x3 = 1.91025 + 0.4 * x1;
+                [[x2, x3, 0.0], [x3, 7.3552504, 0.0], [0.0, 0.0, 1.15]]
+            }
+        }
+        pub use self::coriolis_matrix_impl::coriolis_matrix;
+        mod coriolis_matrix_impl {
+            #[allow(unused_imports)]
+            use super::*;
+            /// The Christoffel-consistent Coriolis matrix C(q, qd), so that dM/dt = C + C^T (Echeandia-Wensing recursion).
+            ///
+            /// Operations: 26 mul, 14 add, 0 neg, 0 div, 2 trig, 0 sqrt.
+            pub fn coriolis_matrix(
+                q: &[f32; DOF],
+                qd: &[f32; DOF],
+            ) -> [[f32; DOF]; DOF] {
+                let (s1, c1) = super::super::math::sincosf(q[1]);
+                let x1 = 0.4 * qd[0];
+                let x2 = s1 * x1;
+                let x3 = c1 * x1;
+                let x4 = qd[0] + qd[1];
+                let x5 = 11.0 * x2 + 1.15 * x2;
+                let x6 = 11.0 * x3 + 2.65 * x4 + 1.15 * (x3 + 0.4 * x4);
+                let x7 = 12.15 * x3;
+                let x8 = 12.15 * x2;
+                let x9 = 3.1100001 * x4;
+                let x10 = 0.4 * (s1 * (0.5 * (x7 - x9 - x6)) + c1 * (0.5 * (x5 - x8)));
+                let x11 = 3.1100001 * x2
+                    + 0.4 * (s1 * (0.5 * (x6 - (x7 + x9))) + c1 * (0.5 * (x8 - x5)));
+                let x12 = -0.4 * (s1 * (3.1100001 * qd[1]));
+                [[x12, x10, 0.0], [x11, 0.0, 0.0], [0.0, 0.0, 0.0]]
+            }
+        }
+        pub use self::coriolis_vector_impl::coriolis_vector;
+        mod coriolis_vector_impl {
+            #[allow(unused_imports)]
+            use super::*;
+            /// C(q, qd) qd, the velocity-product torques (Newton-Euler with qdd = 0 and no gravity).
+            ///
+            /// Operations: 28 mul, 16 add, 0 neg, 0 div, 2 trig, 0 sqrt.
+            pub fn coriolis_vector(q: &[f32; DOF], qd: &[f32; DOF]) -> [f32; DOF] {
+                let (s1, c1) = super::super::math::sincosf(q[1]);
+                let x1 = 0.4 * qd[0];
+                let x2 = s1 * x1;
+                let x3 = c1 * x1;
+                let x4 = qd[0] + qd[1];
+                let x5 = qd[1] * x3;
+                let x6 = qd[1] * x2;
+                let x7 = 11.0 * x2;
+                let x8 = 11.0 * x3 + 2.65 * x4;
+                let x9 = x3 + 0.4 * x4;
+                let x10 = 1.15 * x2;
+                let x11 = 1.15 * x9;
+                let x12 = x4 * x10 - 1.15 * x6;
+                let x13 = x2 * x8 - x3 * x7 - 2.65 * x6
+                    + (x2 * x11 - x9 * x10 + 0.4 * x12);
+                let x14 = x13
+                    + 0.4
+                        * (s1 * (11.0 * x5 - x4 * x8 + (1.15 * x5 - x4 * x11))
+                            + c1 * (x4 * x7 - 11.0 * x6 + x12));
+                [x14, x13, 0.0]
+            }
+        }
+        pub use self::gravity_impl::gravity;
+        mod gravity_impl {
+            #[allow(unused_imports)]
+            use super::*;
+            /// G(q) = dV/dq: the torques that hold the robot still against gravity and the description's constant forces.
+            ///
+            /// Operations: 0 mul, 0 add, 0 neg, 0 div, 0 trig, 0 sqrt.
+            pub fn gravity(q: &[f32; DOF]) -> [f32; DOF] {
+                let _ = q;
+                [0.0, 0.0, 11.2815]
+            }
+        }
+        pub use self::inverse_dynamics_impl::inverse_dynamics;
+        mod inverse_dynamics_impl {
+            #[allow(unused_imports)]
+            use super::*;
+            /// tau = M(q) qdd + C(q, qd) qd + G(q) + friction(qd), rotor inertia included.
+            ///
+            /// Operations: 45 mul, 33 add, 0 neg, 0 div, 2 trig, 0 sqrt, 3 sign.
+            pub fn inverse_dynamics(
+                q: &[f32; DOF],
+                qd: &[f32; DOF],
+                qdd: &[f32; DOF],
+            ) -> [f32; DOF] {
+                let (s1, c1) = super::super::math::sincosf(q[1]);
+                let x1 = 0.4 * qd[0];
+                let x2 = s1 * x1;
+                let x3 = c1 * x1;
+                let x4 = qd[0] + qd[1];
+                let x5 = 0.4 * qdd[0];
+                let x6 = qdd[0] + qdd[1];
+                let x7 = s1 * x5 + qd[1] * x3;
+                let x8 = c1 * x5 - qd[1] * x2;
+                let x9 = 11.0 * x2;
+                let x10 = 11.0 * x3 + 2.65 * x4;
+                let x11 = x3 + 0.4 * x4;
+                let x12 = 1.15 * x2;
+                let x13 = 1.15 * x11;
+                let x14 = 1.15 * (x8 + 0.4 * x6) + x4 * x12;
+                let x15 = 0.96625 * x6 + 2.65 * x8 + (x2 * x10 - x3 * x9)
+                    + (0.76 * x6 + (x2 * x13 - x11 * x12) + 0.4 * x14);
+                let x16 = 0.4
+                    * (s1 * (11.0 * x7 - x4 * x10 + (1.15 * x7 - x4 * x13))
+                        + c1 * (11.0 * x8 + 2.65 * x6 + x4 * x9 + x14));
+                let x17 = sign(qd[0]);
+                let x18 = sign(qd[1]);
+                let x19 = sign(qd[2]);
+                let x20 = 2.0 * qd[0] + 3.0 * x17
+                    + (1.26 * qdd[0] + (x15 + x16) + 4.5 * qdd[0]);
+                let x21 = 1.5 * qd[1] + 2.0 * x18 + (x15 + 5.445 * qdd[1]);
+                let x22 = 1.15 * (qdd[2] + 9.81) + (60.0 * qd[2] + 10.0 * x19);
+                [x20, x21, x22]
+            }
+        }
+        pub use self::forward_dynamics_impl::forward_dynamics;
+        mod forward_dynamics_impl {
+            #[allow(unused_imports)]
+            use super::*;
+            /// qdd = M(q)^-1 (tau - C(q, qd) qd - G(q) - friction(qd)), by a tree-sparse L^T D L factorisation of M. Where M is singular (a chain that moves no mass or rotor) the result is not finite.
+            ///
+            /// Operations: 44 mul, 30 add, 0 neg, 1 div, 2 trig, 0 sqrt, 3 sign.
+            pub fn forward_dynamics(
+                q: &[f32; DOF],
+                qd: &[f32; DOF],
+                tau: &[f32; DOF],
+            ) -> [f32; DOF] {
+                let (s1, c1) = super::super::math::sincosf(q[1]);
+                let x1 = 3.1100001 * c1;
+                let x2 = 1.91025 + 0.4 * x1;
+                let x3 = 0.4 * qd[0];
+                let x4 = s1 * x3;
+                let x5 = c1 * x3;
+                let x6 = qd[0] + qd[1];
+                let x7 = qd[1] * x5;
+                let x8 = qd[1] * x4;
+                let x9 = 11.0 * x4;
+                let x10 = 11.0 * x5 + 2.65 * x6;
+                let x11 = x5 + 0.4 * x6;
+                let x12 = 1.15 * x4;
+                let x13 = 1.15 * x11;
+                let x14 = x6 * x12 - 1.15 * x8;
+                let x15 = x4 * x10 - x5 * x9 - 2.65 * x8
+                    + (x4 * x13 - x11 * x12 + 0.4 * x14);
+                let x16 = x15
+                    + 0.4
+                        * (s1 * (11.0 * x7 - x6 * x10 + (1.15 * x7 - x6 * x13))
+                            + c1 * (x6 * x9 - 11.0 * x8 + x14));
+                let x17 = sign(qd[0]);
+                let x18 = sign(qd[1]);
+                let x19 = sign(qd[2]);
+                let x20 = tau[1] - x15 - (1.5 * qd[1] + 2.0 * x18);
+                let x21 = 0.1359573 * x2;
+                let x22 = 1.0 / (0.8 * x1 + 9.61425 - x2 * x21)
+                    * (tau[0] - x16 - (2.0 * qd[0] + 3.0 * x17) - x20 * x21);
+                let x23 = 0.86956525 * (tau[2] - 11.2815 - (60.0 * qd[2] + 10.0 * x19));
+                let x24 = 0.1359573 * x20 - x21 * x22;
+                [x22, x24, x23]
+            }
+        }
+        pub use self::kinetic_energy_impl::kinetic_energy;
+        mod kinetic_energy_impl {
+            #[allow(unused_imports)]
+            use super::*;
+            /// Kinetic energy 1/2 qd^T M(q) qd, rotors included.
+            ///
+            /// Operations: 27 mul, 13 add, 0 neg, 0 div, 2 trig, 0 sqrt.
+            pub fn kinetic_energy(q: &[f32; DOF], qd: &[f32; DOF]) -> f32 {
+                let (s1, c1) = super::super::math::sincosf(q[1]);
+                let x1 = 0.4 * qd[0];
+                let x2 = s1 * x1;
+                let x3 = c1 * x1;
+                let x4 = qd[0] + qd[1];
+                let x5 = qd[0] * (1.26 * qd[0]) + qd[0] * (4.5 * qd[0])
+                    + (x4 * (0.96625 * x4 + 2.65 * x3)
+                        + (x2 * (11.0 * x2) + x3 * (11.0 * x3 + 2.65 * x4)))
+                    + qd[1] * (5.445 * qd[1]);
+                let x6 = x3 + 0.4 * x4;
+                0.5
+                    * (x5
+                        + (x4 * (0.76 * x4)
+                            + (x2 * (1.15 * x2) + x6 * (1.15 * x6)
+                                + qd[2] * (1.15 * qd[2]))))
+            }
+        }
+        pub use self::potential_energy_impl::potential_energy;
+        mod potential_energy_impl {
+            #[allow(unused_imports)]
+            use super::*;
+            /// Potential energy of gravity and the constant forces, zero with every body at the base origin.
+            ///
+            /// Operations: 1 mul, 0 add, 0 neg, 0 div, 0 trig, 0 sqrt.
+            pub fn potential_energy(q: &[f32; DOF]) -> f32 {
+                11.2815 * q[2]
+            }
+        }
+        pub use self::joint_wrenches_impl::joint_wrenches;
+        mod joint_wrenches_impl {
+            #[allow(unused_imports)]
+            use super::*;
+            /// The wrench each joint transmits from its parent to its child body, one row per joint: `[force xyz, moment xyz]` in root axes, the moment about the joint's origin (the child frame's origin, moved by a prismatic joint's travel). Newton-Euler's joint forces: inertia, gravity and constant forces included; rotor inertia and friction, which act at the drive, not.
+            ///
+            /// Operations: 83 mul, 54 add, 0 neg, 0 div, 4 trig, 0 sqrt.
+            pub fn joint_wrenches(
+                q: &[f32; DOF],
+                qd: &[f32; DOF],
+                qdd: &[f32; DOF],
+            ) -> [[f32; 6]; DOF] {
+                let (s0, c0) = super::super::math::sincosf(q[0]);
+                let (s1, c1) = super::super::math::sincosf(q[1]);
+                let x1 = 0.4 * qd[0];
+                let x2 = s1 * x1;
+                let x3 = c1 * x1;
+                let x4 = qd[0] + qd[1];
+                let x5 = 0.4 * qdd[0];
+                let x6 = qdd[0] + qdd[1];
+                let x7 = s1 * x5 + qd[1] * x3;
+                let x8 = c1 * x5 - qd[1] * x2;
+                let x9 = 11.0 * x2;
+                let x10 = 11.0 * x3 + 2.65 * x4;
+                let x11 = x3 + 0.4 * x4;
+                let x12 = qdd[2] + 9.81;
+                let x13 = 1.15 * x12;
+                let x14 = 1.15 * x2;
+                let x15 = 1.15 * x11;
+                let x16 = 1.15 * qd[2];
+                let x17 = x11 * x16 - qd[2] * x15;
+                let x18 = qd[2] * x14 - x2 * x16;
+                let x19 = 0.76 * x6 + (x2 * x15 - x11 * x14);
+                let x20 = 1.15 * x7 - x4 * x15;
+                let x21 = 1.15 * (x8 + 0.4 * x6) + x4 * x14;
+                let x22 = x17 - q[2] * x21;
+                let x23 = -25.996502 + (x18 + q[2] * x20 - 0.46 * x12);
+                let x24 = 0.96625 * x6 + 2.65 * x8 + (x2 * x10 - x3 * x9)
+                    + (x19 + 0.4 * x21);
+                let x25 = 11.0 * x7 - x4 * x10 + x20;
+                let x26 = 11.0 * x8 + 2.65 * x6 + x4 * x9 + x21;
+                let x27 = 107.91 + x13;
+                let x28 = s1 * x25 + c1 * x26;
+                let x29 = c1 * x22 - s1 * x23;
+                let x30 = -13.734 + (s1 * x22 + c1 * x23 - 0.4 * x27);
+                let x31 = 1.26 * qdd[0] + (x24 + 0.4 * x28);
+                let x32 = c1 * x25 - s1 * x26 - qd[0] * (1.4 * qd[0]);
+                let x33 = 1.4 * qdd[0] + x28;
+                let x34 = x13 + 166.77;
+                let x35 = c0 * c1 - s0 * s1;
+                let x36 = s0 * c1 + c0 * s1;
+                let x37 = c0 * x32 - s0 * x33;
+                let x38 = s0 * x32 + c0 * x33;
+                let x39 = c0 * x29 - s0 * x30;
+                let x40 = s0 * x29 + c0 * x30;
+                let x41 = x25 * x35 - x26 * x36;
+                let x42 = x25 * x36 + x26 * x35;
+                let x43 = x22 * x35 - x23 * x36;
+                let x44 = x22 * x36 + x23 * x35;
+                let x45 = x20 * x35 - x21 * x36;
+                let x46 = x20 * x36 + x21 * x35;
+                let x47 = x17 * x35 - x18 * x36;
+                let x48 = x17 * x36 + x18 * x35;
+                [
+                    [x37, x38, x34, x39, x40, x31],
+                    [x41, x42, x27, x43, x44, x24],
+                    [x45, x46, x13, x47, x48, x19],
+                ]
+            }
+        }
+        pub use self::inverse_dynamics_derivatives_impl::inverse_dynamics_derivatives;
+        mod inverse_dynamics_derivatives_impl {
+            #[allow(unused_imports)]
+            use super::*;
+            /// The partial derivatives of inverse dynamics at (q, qd, qdd): (d tau / d q, d tau / d qd), rows the torques, columns the joints; d tau / d qdd is M(q). Friction is included (viscous, and Coulomb where smoothed; the sign law contributes nothing away from rest).
+            ///
+            /// Operations: 59 mul, 45 add, 0 neg, 0 div, 2 trig, 0 sqrt.
+            pub fn inverse_dynamics_derivatives(
+                q: &[f32; DOF],
+                qd: &[f32; DOF],
+                qdd: &[f32; DOF],
+            ) -> ([[f32; DOF]; DOF], [[f32; DOF]; DOF]) {
+                let (s1, c1) = super::super::math::sincosf(q[1]);
+                let x1 = 0.4 * qd[0];
+                let x2 = s1 * x1;
+                let x3 = c1 * x1;
+                let x4 = qd[0] + qd[1];
+                let x5 = 0.4 * qdd[0];
+                let x6 = qdd[0] + qdd[1];
+                let x7 = s1 * x5 + qd[1] * x3;
+                let x8 = c1 * x5 - qd[1] * x2;
+                let x9 = 11.0 * x7;
+                let x10 = 11.0 * x8;
+                let x11 = 11.0 * x2;
+                let x12 = 11.0 * x3;
+                let x13 = x12 + 2.65 * x4;
+                let x14 = x4 * x11;
+                let x15 = x3 + 0.4 * x4;
+                let x16 = 1.15 * x7;
+                let x17 = 1.15 * x2;
+                let x18 = 1.15 * x15;
+                let x19 = x4 * x17;
+                let x20 = x2 * x11;
+                let x21 = 1.15 * x3;
+                let x22 = x2 * x17;
+                let x23 = x4 * x21 - x16;
+                let x24 = x3 * x13 - x20 - (x3 * x12 - x20) - 2.65 * x7
+                    + (x3 * x18 - x22 - (x15 * x21 - x22) + 0.4 * x23);
+                let x25 = c1 * (x4 * x12 - x9 + x23)
+                    - s1 * (x10 + 2.65 * x6 + x14 + (1.15 * (x8 + 0.4 * x6) + x19));
+                let x26 = 0.4
+                    * (c1 * (x9 - x4 * x13 + (x16 - x4 * x18))
+                        + s1 * (x10 + x14 + (x19 + 1.15 * x8)) + x25);
+                let x27 = x24 + x26;
+                let x28 = x11 + x17;
+                let x29 = x13 + x18;
+                let x30 = 12.15 * x3;
+                let x31 = 12.15 * x2;
+                let x32 = 3.1100001 * x4;
+                let x33 = 3.1100001 * x2
+                    + 0.4
+                        * (s1 * (0.5 * (x29 - (x30 + x32))) + c1 * (0.5 * (x31 - x28)));
+                let x34 = 2.0 - 0.8 * (s1 * (3.1100001 * qd[1]));
+                let x35 = 0.8
+                    * (s1 * (0.5 * (x30 - x32 - x29)) + c1 * (0.5 * (x28 - x31)));
+                let x36 = 2.0 * x33;
+                (
+                    [[0.0, x27, 0.0], [0.0, x24, 0.0], [0.0, 0.0, 0.0]],
+                    [[x34, x35, 0.0], [x36, 1.5, 0.0], [0.0, 0.0, 60.0]],
+                )
+            }
+        }
+        pub use self::forward_dynamics_derivatives_impl::forward_dynamics_derivatives;
+        mod forward_dynamics_derivatives_impl {
+            #[allow(unused_imports)]
+            use super::*;
+            /// The partial derivatives of forward dynamics at (q, qd, tau): (d qdd / d q, d qdd / d qd, d qdd / d tau = M(q)^-1), rows the accelerations, columns the joints.
+            ///
+            /// Operations: 99 mul, 76 add, 1 neg, 1 div, 2 trig, 0 sqrt, 2 sign.
+            pub fn forward_dynamics_derivatives(
+                q: &[f32; DOF],
+                qd: &[f32; DOF],
+                tau: &[f32; DOF],
+            ) -> ([[f32; DOF]; DOF], [[f32; DOF]; DOF], [[f32; DOF]; DOF]) {
+                let (s1, c1) = super::super::math::sincosf(q[1]);
+                let x1 = 3.1100001 * c1;
+                let x2 = 1.91025 + 0.4 * x1;
+                let x3 = 0.4 * qd[0];
+                let x4 = s1 * x3;
+                let x5 = c1 * x3;
+                let x6 = qd[0] + qd[1];
+                let x7 = qd[1] * x5;
+                let x8 = qd[1] * x4;
+                let x9 = 11.0 * x4;
+                let x10 = 11.0 * x5;
+                let x11 = x10 + 2.65 * x6;
+                let x12 = x6 * x11;
+                let x13 = x6 * x9;
+                let x14 = x5 + 0.4 * x6;
+                let x15 = 1.15 * x4;
+                let x16 = 1.15 * x14;
+                let x17 = x6 * x16;
+                let x18 = x6 * x15;
+                let x19 = x18 - 1.15 * x8;
+                let x20 = x4 * x11 - x5 * x9 - 2.65 * x8
+                    + (x4 * x16 - x14 * x15 + 0.4 * x19);
+                let x21 = x20
+                    + 0.4
+                        * (s1 * (11.0 * x7 - x12 + (1.15 * x7 - x17))
+                            + c1 * (x13 - 11.0 * x8 + x19));
+                let x22 = sign(qd[0]);
+                let x23 = sign(qd[1]);
+                let x24 = tau[1] - x20 - (1.5 * qd[1] + 2.0 * x23);
+                let x25 = 0.1359573 * x2;
+                let x26 = 1.0 / (0.8 * x1 + 9.61425 - x2 * x25);
+                let x27 = x26 * (tau[0] - x21 - (2.0 * qd[0] + 3.0 * x22) - x24 * x25);
+                let x28 = x25 * x26;
+                let x29 = -x28;
+                let x30 = 0.1359573 + x25 * x28;
+                let x31 = x4 * x9;
+                let x32 = 1.15 * x5;
+                let x33 = x4 * x15;
+                let x34 = 0.4 * x27;
+                let x35 = x27 + (0.1359573 * x24 - x25 * x27);
+                let x36 = x7 + s1 * x34;
+                let x37 = c1 * x34 - x8;
+                let x38 = 11.0 * x36;
+                let x39 = 11.0 * x37;
+                let x40 = 1.15 * x36;
+                let x41 = x6 * x32 - x40;
+                let x42 = x5 * x11 - x31 - (x5 * x10 - x31) - 2.65 * x36
+                    + (x5 * x16 - x33 - (x14 * x32 - x33) + 0.4 * x41);
+                let x43 = c1 * (x6 * x10 - x38 + x41)
+                    - s1 * (x13 + (x39 + 2.65 * x35) + (x18 + 1.15 * (x37 + 0.4 * x35)));
+                let x44 = 0.4
+                    * (c1 * (x38 - x12 + (x40 - x17))
+                        + s1 * (x13 + x39 + (x18 + 1.15 * x37)) + x43);
+                let x45 = x42 + x44;
+                let x46 = x9 + x15;
+                let x47 = x11 + x16;
+                let x48 = 12.15 * x5;
+                let x49 = 12.15 * x4;
+                let x50 = 3.1100001 * x6;
+                let x51 = 3.1100001 * x4
+                    + 0.4
+                        * (s1 * (0.5 * (x47 - (x48 + x50))) + c1 * (0.5 * (x49 - x46)));
+                let x52 = 2.0 - 0.8 * (s1 * (3.1100001 * qd[1]));
+                let x53 = 0.8
+                    * (s1 * (0.5 * (x48 - x50 - x47)) + c1 * (0.5 * (x46 - x49)));
+                let x54 = 2.0 * x51;
+                let x55 = x28 * x42 - x26 * x45;
+                let x56 = x28 * x45 - x30 * x42;
+                let x57 = x28 * x54 - x26 * x52;
+                let x58 = 1.5 * x28 - x26 * x53;
+                let x59 = x28 * x52 - x30 * x54;
+                let x60 = x28 * x53 - 1.5 * x30;
+                (
+                    [[0.0, x55, 0.0], [0.0, x56, 0.0], [0.0, 0.0, 0.0]],
+                    [[x57, x58, 0.0], [x59, x60, 0.0], [0.0, 0.0, -52.173916]],
+                    [[x26, x29, 0.0], [x29, x30, 0.0], [0.0, 0.0, 0.86956525]],
+                )
+            }
+        }
+        pub use self::regressor_impl::regressor;
+        mod regressor_impl {
+            #[allow(unused_imports)]
+            use super::*;
+            /// The joint-torque regressor Y(q, qd, qdd): `inverse_dynamics(q, qd, qdd) = Y * PARAMS`, one column per standard parameter of `PARAM_NAMES`.
+            ///
+            /// Operations: 28 mul, 24 add, 0 neg, 0 div, 2 trig, 0 sqrt, 3 sign.
+            pub fn regressor(
+                q: &[f32; DOF],
+                qd: &[f32; DOF],
+                qdd: &[f32; DOF],
+            ) -> [[f32; NPARAMS]; DOF] {
+                let (s1, c1) = super::super::math::sincosf(q[1]);
+                let x1 = 0.4 * qd[0];
+                let x2 = s1 * x1;
+                let x3 = c1 * x1;
+                let x4 = qd[0] + qd[1];
+                let x5 = 0.4 * qdd[0];
+                let x6 = qdd[0] + qdd[1];
+                let x7 = s1 * x5 + qd[1] * x3;
+                let x8 = c1 * x5 - qd[1] * x2;
+                let x9 = 0.4 * x6;
+                let x10 = qdd[2] + 9.81;
+                let x11 = sign(qd[0]);
+                let x12 = sign(qd[1]);
+                let x13 = sign(qd[2]);
+                let x14 = x3 * x4;
+                let x15 = x2 * x4;
+                let x16 = x8 + x15;
+                let x17 = 0.4 * (s1 * (x7 - x14) + c1 * x16);
+                let x18 = x4 * x4;
+                let x19 = 0.4 * (c1 * x6 - s1 * x18);
+                let x20 = x16 + x19;
+                let x21 = x14 - x7;
+                let x22 = 0.4 * (s1 * x6 + c1 * x18);
+                let x23 = x21 - x22;
+                let x24 = x4 * (x3 + 0.4 * x4);
+                let x25 = x8 + x9 + x15;
+                let x26 = 0.4 * x25;
+                let x27 = x26 + 0.4 * (s1 * (x7 - x24) + c1 * x25);
+                let x28 = x9 + x25;
+                let x29 = x19 + x28;
+                let x30 = x24 - x7 - 0.4 * x18;
+                let x31 = x30 - x22;
+                [
+                    [
+                        0.0,
+                        0.0,
+                        0.0,
+                        0.0,
+                        0.0,
+                        0.0,
+                        0.0,
+                        0.0,
+                        0.0,
+                        qdd[0],
+                        x17,
+                        x20,
+                        x23,
+                        0.0,
+                        0.0,
+                        0.0,
+                        0.0,
+                        0.0,
+                        0.0,
+                        x6,
+                        x27,
+                        x29,
+                        x31,
+                        0.0,
+                        0.0,
+                        0.0,
+                        0.0,
+                        0.0,
+                        0.0,
+                        x6,
+                        qd[0],
+                        x11,
+                        qdd[0],
+                        0.0,
+                        0.0,
+                        0.0,
+                        0.0,
+                        0.0,
+                    ],
+                    [
+                        0.0,
+                        0.0,
+                        0.0,
+                        0.0,
+                        0.0,
+                        0.0,
+                        0.0,
+                        0.0,
+                        0.0,
+                        0.0,
+                        0.0,
+                        x16,
+                        x21,
+                        0.0,
+                        0.0,
+                        0.0,
+                        0.0,
+                        0.0,
+                        0.0,
+                        x6,
+                        x26,
+                        x28,
+                        x30,
+                        0.0,
+                        0.0,
+                        0.0,
+                        0.0,
+                        0.0,
+                        0.0,
+                        x6,
+                        0.0,
+                        0.0,
+                        0.0,
+                        qd[1],
+                        x12,
+                        qdd[1],
+                        0.0,
+                        0.0,
+                    ],
+                    [
+                        0.0,
+                        0.0,
+                        0.0,
+                        0.0,
+                        0.0,
+                        0.0,
+                        0.0,
+                        0.0,
+                        0.0,
+                        0.0,
+                        0.0,
+                        0.0,
+                        0.0,
+                        0.0,
+                        0.0,
+                        0.0,
+                        0.0,
+                        0.0,
+                        0.0,
+                        0.0,
+                        x10,
+                        0.0,
+                        0.0,
+                        0.0,
+                        0.0,
+                        0.0,
+                        0.0,
+                        0.0,
+                        0.0,
+                        0.0,
+                        0.0,
+                        0.0,
+                        0.0,
+                        0.0,
+                        0.0,
+                        0.0,
+                        qd[2],
+                        x13,
+                    ],
+                ]
+            }
+        }
+        pub use self::base_regressor_impl::base_regressor;
+        mod base_regressor_impl {
+            #[allow(unused_imports)]
+            use super::*;
+            /// The base regressor Y_b(q, qd, qdd): the columns of `regressor` that are independent over all states, so that `inverse_dynamics(q, qd, qdd) = Y_b * BASE_PARAMS`; `BASE_PARAM_NAMES` says which standard parameters each base parameter combines.
+            ///
+            /// Operations: 24 mul, 17 add, 0 neg, 0 div, 2 trig, 0 sqrt, 3 sign.
+            pub fn base_regressor(
+                q: &[f32; DOF],
+                qd: &[f32; DOF],
+                qdd: &[f32; DOF],
+            ) -> [[f32; NBASE]; DOF] {
+                let (s1, c1) = super::super::math::sincosf(q[1]);
+                let x1 = 0.4 * qd[0];
+                let x2 = s1 * x1;
+                let x3 = c1 * x1;
+                let x4 = qd[0] + qd[1];
+                let x5 = 0.4 * qdd[0];
+                let x6 = qdd[0] + qdd[1];
+                let x7 = s1 * x5 + qd[1] * x3;
+                let x8 = c1 * x5 - qd[1] * x2;
+                let x9 = qdd[2] + 9.81;
+                let x10 = sign(qd[0]);
+                let x11 = sign(qd[1]);
+                let x12 = sign(qd[2]);
+                let x13 = x2 * x4;
+                let x14 = x4 * x4;
+                let x15 = x8 + x13;
+                let x16 = x15 + 0.4 * (c1 * x6 - s1 * x14);
+                let x17 = x3 * x4 - x7;
+                let x18 = x17 - 0.4 * (s1 * x6 + c1 * x14);
+                let x19 = x8 + 0.4 * x6 + x13;
+                let x20 = 0.4 * x19;
+                let x21 = 0.4 * (s1 * (x7 - x4 * (x3 + 0.4 * x4)) + c1 * x19);
+                let x22 = x20 + x21;
+                [
+                    [qdd[0], x6, x16, x18, x22, qd[0], x10, 0.0, 0.0, 0.0, 0.0, 0.0],
+                    [0.0, x6, x15, x17, x20, 0.0, 0.0, qd[1], x11, qdd[1], 0.0, 0.0],
+                    [0.0, 0.0, 0.0, 0.0, x9, 0.0, 0.0, 0.0, 0.0, 0.0, qd[2], x12],
+                ]
+            }
+        }
+        pub use self::frame_pose_impl::frame_pose;
+        mod frame_pose_impl {
+            #[allow(unused_imports)]
+            use super::*;
+            /// The pose of frame `f` in the root frame: its axes as the rows of a rotation matrix (root coordinates of the frame's x, y, z in columns), then its origin.
+            ///
+            /// Operations, for the costliest case (`Quill`): 8 mul, 4 add, 1 neg, 0 div, 4 trig, 0 sqrt.
+            pub fn frame_pose(q: &[f32; DOF], f: Frame) -> ([[f32; 3]; 3], [f32; 3]) {
+                match f {
+                    Frame::Base => {
+                        (
+                            [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]],
+                            [0.0, 0.0, 0.0],
+                        )
+                    }
+                    Frame::Bar1 => {
+                        let (s0, c0) = super::super::math::sincosf(q[0]);
+                        let x1 = -s0;
+                        (
+                            [[c0, x1, 0.0], [s0, c0, 0.0], [0.0, 0.0, 1.0]],
+                            [0.0, 0.0, 0.0],
+                        )
+                    }
+                    Frame::Bar2 => {
+                        let (s0, c0) = super::super::math::sincosf(q[0]);
+                        let x1 = 0.4 * c0;
+                        let x2 = 0.4 * s0;
+                        let (s1, c1) = super::super::math::sincosf(q[1]);
+                        let x3 = c0 * c1 - s0 * s1;
+                        let x4 = s0 * c1 + c0 * s1;
+                        let x5 = -x4;
+                        ([[x3, x5, 0.0], [x4, x3, 0.0], [0.0, 0.0, 1.0]], [x1, x2, 0.0])
+                    }
+                    Frame::Quill => {
+                        let (s0, c0) = super::super::math::sincosf(q[0]);
+                        let (s1, c1) = super::super::math::sincosf(q[1]);
+                        let x1 = c0 * c1 - s0 * s1;
+                        let x2 = s0 * c1 + c0 * s1;
+                        let x3 = -x2;
+                        let x4 = 0.4 * c0 + 0.4 * x1;
+                        let x5 = 0.4 * s0 + 0.4 * x2;
+                        ([[x1, x3, 0.0], [x2, x1, 0.0], [0.0, 0.0, 1.0]], [x4, x5, q[2]])
+                    }
+                }
+            }
+        }
+        pub use self::frame_jacobian_impl::frame_jacobian;
+        mod frame_jacobian_impl {
+            #[allow(unused_imports)]
+            use super::*;
+            /// The Jacobian of frame `f`: rows are the linear velocity of its origin (x, y, z), then its angular velocity, in root axes (Pinocchio's LOCAL_WORLD_ALIGNED), per unit joint rate.
+            ///
+            /// Operations, for the costliest case (`Quill`): 8 mul, 6 add, 1 neg, 0 div, 4 trig, 0 sqrt.
+            pub fn frame_jacobian(q: &[f32; DOF], f: Frame) -> [[f32; DOF]; 6] {
+                match f {
+                    Frame::Base => {
+                        [
+                            [0.0, 0.0, 0.0],
+                            [0.0, 0.0, 0.0],
+                            [0.0, 0.0, 0.0],
+                            [0.0, 0.0, 0.0],
+                            [0.0, 0.0, 0.0],
+                            [0.0, 0.0, 0.0],
+                        ]
+                    }
+                    Frame::Bar1 => {
+                        [
+                            [0.0, 0.0, 0.0],
+                            [0.0, 0.0, 0.0],
+                            [0.0, 0.0, 0.0],
+                            [0.0, 0.0, 0.0],
+                            [0.0, 0.0, 0.0],
+                            [1.0, 0.0, 0.0],
+                        ]
+                    }
+                    Frame::Bar2 => {
+                        let (s0, c0) = super::super::math::sincosf(q[0]);
+                        let x1 = 0.4 * c0;
+                        let x2 = -(0.4 * s0);
+                        [
+                            [x2, 0.0, 0.0],
+                            [x1, 0.0, 0.0],
+                            [0.0, 0.0, 0.0],
+                            [0.0, 0.0, 0.0],
+                            [0.0, 0.0, 0.0],
+                            [1.0, 1.0, 0.0],
+                        ]
+                    }
+                    Frame::Quill => {
+                        let (s0, c0) = super::super::math::sincosf(q[0]);
+                        let x1 = 0.4 * c0;
+                        let x2 = 0.4 * s0;
+                        let (s1, c1) = super::super::math::sincosf(q[1]);
+                        let x3 = x1 + 0.4 * (c0 * c1 - s0 * s1);
+                        let x4 = x2 + 0.4 * (s0 * c1 + c0 * s1);
+                        let x5 = -x4;
+                        let x6 = x3 - x1;
+                        let x7 = x2 - x4;
+                        [
+                            [x5, x7, 0.0],
+                            [x3, x6, 0.0],
+                            [0.0, 0.0, 1.0],
+                            [0.0, 0.0, 0.0],
+                            [0.0, 0.0, 0.0],
+                            [1.0, 1.0, 0.0],
+                        ]
+                    }
+                }
+            }
+        }
+        pub use self::frame_velocity_impl::frame_velocity;
+        mod frame_velocity_impl {
+            #[allow(unused_imports)]
+            use super::*;
+            /// The velocity of frame `f`, J(q) qd: its origin's linear velocity, then its angular velocity, in root axes (by the forward recursion, not through J).
+            ///
+            /// Operations, for the costliest case (`Quill`): 12 mul, 9 add, 1 neg, 0 div, 4 trig, 0 sqrt.
+            pub fn frame_velocity(
+                q: &[f32; DOF],
+                qd: &[f32; DOF],
+                f: Frame,
+            ) -> [f32; 6] {
+                match f {
+                    Frame::Base => [0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+                    Frame::Bar1 => [0.0, 0.0, 0.0, 0.0, 0.0, qd[0]],
+                    Frame::Bar2 => {
+                        let (s0, c0) = super::super::math::sincosf(q[0]);
+                        let x1 = -(qd[0] * (0.4 * s0));
+                        let x2 = qd[0] * (0.4 * c0);
+                        let x3 = qd[0] + qd[1];
+                        [x1, x2, 0.0, 0.0, 0.0, x3]
+                    }
+                    Frame::Quill => {
+                        let (s0, c0) = super::super::math::sincosf(q[0]);
+                        let x1 = 0.4 * c0;
+                        let x2 = 0.4 * s0;
+                        let (s1, c1) = super::super::math::sincosf(q[1]);
+                        let x3 = qd[0] + qd[1];
+                        let x4 = qd[0] * x2 + x3 * (x2 + 0.4 * (s0 * c1 + c0 * s1) - x2);
+                        let x5 = -x4;
+                        let x6 = qd[0] * x1 + x3 * (x1 + 0.4 * (c0 * c1 - s0 * s1) - x1);
+                        [x5, x6, qd[2], 0.0, 0.0, x3]
+                    }
+                }
+            }
+        }
+        pub use self::frame_bias_acceleration_impl::frame_bias_acceleration;
+        mod frame_bias_acceleration_impl {
+            #[allow(unused_imports)]
+            use super::*;
+            /// J'(q, qd) qd for frame `f`: the classical acceleration of its origin and its angular acceleration at qdd = 0, in root axes (Pinocchio's getFrameClassicalAcceleration), so that the frame accelerates by J qdd plus this.
+            ///
+            /// Operations, for the costliest case (`Quill`): 16 mul, 9 add, 2 neg, 0 div, 4 trig, 0 sqrt.
+            pub fn frame_bias_acceleration(
+                q: &[f32; DOF],
+                qd: &[f32; DOF],
+                f: Frame,
+            ) -> [f32; 6] {
+                match f {
+                    Frame::Base => [0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+                    Frame::Bar1 => [0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+                    Frame::Bar2 => {
+                        let (s0, c0) = super::super::math::sincosf(q[0]);
+                        let x1 = -(qd[0] * (qd[0] * (0.4 * c0)));
+                        let x2 = -(qd[0] * (qd[0] * (0.4 * s0)));
+                        [x1, x2, 0.0, 0.0, 0.0, 0.0]
+                    }
+                    Frame::Quill => {
+                        let (s0, c0) = super::super::math::sincosf(q[0]);
+                        let x1 = 0.4 * c0;
+                        let x2 = 0.4 * s0;
+                        let (s1, c1) = super::super::math::sincosf(q[1]);
+                        let x3 = qd[0] + qd[1];
+                        let x4 = x3 * (x3 * (x1 + 0.4 * (c0 * c1 - s0 * s1) - x1));
+                        let x5 = x3 * (x3 * (x2 + 0.4 * (s0 * c1 + c0 * s1) - x2));
+                        let x6 = -(qd[0] * (qd[0] * x1) + x4);
+                        let x7 = -(qd[0] * (qd[0] * x2) + x5);
+                        [x6, x7, 0.0, 0.0, 0.0, 0.0]
+                    }
+                }
+            }
+        }
         /// -1, 0 or 1: the direction of Coulomb friction.
+        #[inline]
         fn sign(x: f32) -> f32 {
             if x > 0.0 { 1.0 } else if x < 0.0 { -1.0 } else { 0.0 }
         }

@@ -149,478 +149,30 @@ pub mod scara_simple {
     mod math {
         pub(super) use ::libm::{sincos, sin, cos, sincosf, sinf, cosf};
     }
-    /// The joint-space inertia matrix M(q), full and symmetric: links, payloads and reflected rotor inertia `n^2 I_r` (composite-rigid-body algorithm).
-    ///
-    /// Operations: 3 mul, 2 add, 0 neg, 0 div, 1 trig, 0 sqrt.
-    pub fn mass_matrix(q: &[f64; DOF]) -> [[f64; DOF]; DOF] {
-        let c1 = math::cos(q[1]);
-        let x1 = 2.73375 * c1;
-        let x2 = 0.8 * x1 + 8.719093749999999;
-        let x3 = 1.0150937500000001 + 0.4 * x1;
-        [[x2, x3], [x3, 6.46009375]]
-    }
-    /// The Christoffel-consistent Coriolis matrix C(q, qd), so that dM/dt = C + C^T (Echeandia-Wensing recursion).
-    ///
-    /// Operations: 12 mul, 4 add, 0 neg, 0 div, 2 trig, 0 sqrt.
-    pub fn coriolis_matrix(q: &[f64; DOF], qd: &[f64; DOF]) -> [[f64; DOF]; DOF] {
-        let (s1, c1) = math::sincos(q[1]);
-        let x1 = 0.4 * qd[0];
-        let x2 = 12.15 * (c1 * x1);
-        let x3 = 2.73375 * (qd[0] + qd[1]);
-        let x4 = 2.73375 * (s1 * x1);
-        let x5 = 0.4 * (s1 * (0.5 * (x2 - x3 - (x2 + x3))));
-        let x6 = -0.4 * (s1 * (2.73375 * qd[1]));
-        [[x6, x5], [x4, 0.0]]
-    }
-    /// C(q, qd) qd, the velocity-product torques (Newton-Euler with qdd = 0 and no gravity).
-    ///
-    /// Operations: 18 mul, 8 add, 0 neg, 0 div, 2 trig, 0 sqrt.
-    pub fn coriolis_vector(q: &[f64; DOF], qd: &[f64; DOF]) -> [f64; DOF] {
-        let (s1, c1) = math::sincos(q[1]);
-        let x1 = 0.4 * qd[0];
-        let x2 = s1 * x1;
-        let x3 = c1 * x1;
-        let x4 = qd[0] + qd[1];
-        let x5 = qd[1] * x2;
-        let x6 = 12.15 * x2;
-        let x7 = 12.15 * x3 + 2.73375 * x4;
-        let x8 = x2 * x7 - x3 * x6 - 2.73375 * x5;
-        let x9 = x8
-            + 0.4
-                * (s1 * (12.15 * (qd[1] * x3) - x4 * x7) + c1 * (x4 * x6 - 12.15 * x5));
-        [x9, x8]
-    }
-    /// G(q) = dV/dq: the torques that hold the robot still against gravity and the description's constant forces.
-    ///
-    /// Operations: 0 mul, 0 add, 0 neg, 0 div, 0 trig, 0 sqrt.
-    pub fn gravity(q: &[f64; DOF]) -> [f64; DOF] {
-        let _ = q;
-        [0.0, 0.0]
-    }
-    /// tau = M(q) qdd + C(q, qd) qd + G(q) + friction(qd), rotor inertia included.
-    ///
-    /// Operations: 26 mul, 16 add, 0 neg, 0 div, 2 trig, 0 sqrt.
-    pub fn inverse_dynamics(
-        q: &[f64; DOF],
-        qd: &[f64; DOF],
-        qdd: &[f64; DOF],
-    ) -> [f64; DOF] {
-        let (s1, c1) = math::sincos(q[1]);
-        let x1 = 0.4 * qd[0];
-        let x2 = s1 * x1;
-        let x3 = c1 * x1;
-        let x4 = qd[0] + qd[1];
-        let x5 = 0.4 * qdd[0];
-        let x6 = qdd[0] + qdd[1];
-        let x7 = c1 * x5 - qd[1] * x2;
-        let x8 = 12.15 * x2;
-        let x9 = 12.15 * x3 + 2.73375 * x4;
-        let x10 = 1.0150937500000001 * x6 + 2.73375 * x7 + (x2 * x9 - x3 * x8);
-        let x11 = 0.4
-            * (s1 * (12.15 * (s1 * x5 + qd[1] * x3) - x4 * x9)
-                + c1 * (12.15 * x7 + 2.73375 * x6 + x4 * x8));
-        let x12 = 1.26 * qdd[0] + (x10 + x11) + 4.5 * qdd[0];
-        let x13 = x10 + 5.445 * qdd[1];
-        [x12, x13]
-    }
-    /// qdd = M(q)^-1 (tau - C(q, qd) qd - G(q) - friction(qd)), by a tree-sparse L^T D L factorisation of M. Where M is singular (a chain that moves no mass or rotor) the result is not finite.
-    ///
-    /// Operations: 27 mul, 15 add, 0 neg, 1 div, 2 trig, 0 sqrt.
-    pub fn forward_dynamics(
-        q: &[f64; DOF],
-        qd: &[f64; DOF],
-        tau: &[f64; DOF],
-    ) -> [f64; DOF] {
-        let (s1, c1) = math::sincos(q[1]);
-        let x1 = 2.73375 * c1;
-        let x2 = 1.0150937500000001 + 0.4 * x1;
-        let x3 = 0.4 * qd[0];
-        let x4 = s1 * x3;
-        let x5 = c1 * x3;
-        let x6 = qd[0] + qd[1];
-        let x7 = qd[1] * x4;
-        let x8 = 12.15 * x4;
-        let x9 = 12.15 * x5 + 2.73375 * x6;
-        let x10 = x4 * x9 - x5 * x8 - 2.73375 * x7;
-        let x11 = x10
-            + 0.4
-                * (s1 * (12.15 * (qd[1] * x5) - x6 * x9) + c1 * (x6 * x8 - 12.15 * x7));
-        let x12 = tau[1] - x10;
-        let x13 = 0.15479651514345283 * x2;
-        let x14 = 1.0 / (0.8 * x1 + 8.719093749999999 - x2 * x13)
-            * (tau[0] - x11 - x12 * x13);
-        let x15 = 0.15479651514345283 * x12 - x13 * x14;
-        [x14, x15]
-    }
-    /// Kinetic energy 1/2 qd^T M(q) qd, rotors included.
-    ///
-    /// Operations: 18 mul, 8 add, 0 neg, 0 div, 2 trig, 0 sqrt.
-    pub fn kinetic_energy(q: &[f64; DOF], qd: &[f64; DOF]) -> f64 {
-        let (s1, c1) = math::sincos(q[1]);
-        let x1 = 0.4 * qd[0];
-        let x2 = s1 * x1;
-        let x3 = c1 * x1;
-        let x4 = qd[0] + qd[1];
-        let x5 = qd[0] * (1.26 * qd[0]) + qd[0] * (4.5 * qd[0])
-            + (x4 * (1.0150937500000001 * x4 + 2.73375 * x3)
-                + (x2 * (12.15 * x2) + x3 * (12.15 * x3 + 2.73375 * x4)))
-            + qd[1] * (5.445 * qd[1]);
-        0.5 * x5
-    }
-    /// Potential energy of gravity and the constant forces, zero with every body at the base origin.
-    ///
-    /// Operations: 0 mul, 0 add, 0 neg, 0 div, 0 trig, 0 sqrt.
-    pub fn potential_energy(q: &[f64; DOF]) -> f64 {
-        let _ = q;
-        0.0
-    }
-    /// The wrench each joint transmits from its parent to its child body, one row per joint: `[force xyz, moment xyz]` in root axes, the moment about the joint's origin (the child frame's origin, moved by a prismatic joint's travel). Newton-Euler's joint forces: inertia, gravity and constant forces included; rotor inertia and friction, which act at the drive, not.
-    ///
-    /// Operations: 49 mul, 27 add, 0 neg, 0 div, 4 trig, 0 sqrt.
-    pub fn joint_wrenches(
-        q: &[f64; DOF],
-        qd: &[f64; DOF],
-        qdd: &[f64; DOF],
-    ) -> [[f64; 6]; DOF] {
-        let (s0, c0) = math::sincos(q[0]);
-        let (s1, c1) = math::sincos(q[1]);
-        let x1 = 0.4 * qd[0];
-        let x2 = s1 * x1;
-        let x3 = c1 * x1;
-        let x4 = qd[0] + qd[1];
-        let x5 = 0.4 * qdd[0];
-        let x6 = qdd[0] + qdd[1];
-        let x7 = c1 * x5 - qd[1] * x2;
-        let x8 = 12.15 * x2;
-        let x9 = 12.15 * x3 + 2.73375 * x4;
-        let x10 = 1.0150937500000001 * x6 + 2.73375 * x7 + (x2 * x9 - x3 * x8);
-        let x11 = 12.15 * (s1 * x5 + qd[1] * x3) - x4 * x9;
-        let x12 = 12.15 * x7 + 2.73375 * x6 + x4 * x8;
-        let x13 = s1 * x11 + c1 * x12;
-        let x14 = 26.818087500000004 * s1;
-        let x15 = -13.734 + (-26.818087500000004 * c1 - 47.67660000000001);
-        let x16 = 1.26 * qdd[0] + (x10 + 0.4 * x13);
-        let x17 = c1 * x11 - s1 * x12 - qd[0] * (1.4 * qd[0]);
-        let x18 = 1.4 * qdd[0] + x13;
-        let x19 = c0 * c1 - s0 * s1;
-        let x20 = s0 * c1 + c0 * s1;
-        let x21 = c0 * x17 - s0 * x18;
-        let x22 = s0 * x17 + c0 * x18;
-        let x23 = c0 * x14 - s0 * x15;
-        let x24 = s0 * x14 + c0 * x15;
-        let x25 = x11 * x19 - x12 * x20;
-        let x26 = x11 * x20 + x12 * x19;
-        let x27 = 26.818087500000004 * x20;
-        let x28 = -26.818087500000004 * x19;
-        [[x21, x22, 178.0515, x23, x24, x16], [x25, x26, 119.1915, x27, x28, x10]]
-    }
-    /// The partial derivatives of inverse dynamics at (q, qd, qdd): (d tau / d q, d tau / d qd), rows the torques, columns the joints; d tau / d qdd is M(q). Friction is included (viscous, and Coulomb where smoothed; the sign law contributes nothing away from rest).
-    ///
-    /// Operations: 34 mul, 20 add, 0 neg, 0 div, 2 trig, 0 sqrt.
-    pub fn inverse_dynamics_derivatives(
-        q: &[f64; DOF],
-        qd: &[f64; DOF],
-        qdd: &[f64; DOF],
-    ) -> ([[f64; DOF]; DOF], [[f64; DOF]; DOF]) {
-        let (s1, c1) = math::sincos(q[1]);
-        let x1 = 0.4 * qd[0];
-        let x2 = s1 * x1;
-        let x3 = c1 * x1;
-        let x4 = qd[0] + qd[1];
-        let x5 = 0.4 * qdd[0];
-        let x6 = s1 * x5 + qd[1] * x3;
-        let x7 = 12.15 * x6;
-        let x8 = 12.15 * (c1 * x5 - qd[1] * x2);
-        let x9 = 12.15 * x2;
-        let x10 = 12.15 * x3;
-        let x11 = 2.73375 * x4;
-        let x12 = x10 + x11;
-        let x13 = x4 * x9;
-        let x14 = x2 * x9;
-        let x15 = x3 * x12 - x14 - (x3 * x10 - x14) - 2.73375 * x6;
-        let x16 = c1 * (x7 - x4 * x12) + s1 * (x8 + x13)
-            + (c1 * (x4 * x10 - x7) - s1 * (x8 + 2.73375 * (qdd[0] + qdd[1]) + x13));
-        let x17 = x15 + 0.4 * x16;
-        let x18 = 2.0 * (2.73375 * x2);
-        let x19 = -0.8 * (s1 * (2.73375 * qd[1]));
-        let x20 = 0.8 * (s1 * (0.5 * (x10 - x11 - x12)));
-        ([[0.0, x17], [0.0, x15]], [[x19, x20], [x18, 0.0]])
-    }
-    /// The partial derivatives of forward dynamics at (q, qd, tau): (d qdd / d q, d qdd / d qd, d qdd / d tau = M(q)^-1), rows the accelerations, columns the joints.
-    ///
-    /// Operations: 63 mul, 38 add, 2 neg, 1 div, 2 trig, 0 sqrt.
-    pub fn forward_dynamics_derivatives(
-        q: &[f64; DOF],
-        qd: &[f64; DOF],
-        tau: &[f64; DOF],
-    ) -> ([[f64; DOF]; DOF], [[f64; DOF]; DOF], [[f64; DOF]; DOF]) {
-        let (s1, c1) = math::sincos(q[1]);
-        let x1 = 2.73375 * c1;
-        let x2 = 1.0150937500000001 + 0.4 * x1;
-        let x3 = 0.4 * qd[0];
-        let x4 = s1 * x3;
-        let x5 = c1 * x3;
-        let x6 = qd[0] + qd[1];
-        let x7 = qd[1] * x5;
-        let x8 = qd[1] * x4;
-        let x9 = 12.15 * x4;
-        let x10 = 12.15 * x5;
-        let x11 = 2.73375 * x6;
-        let x12 = x10 + x11;
-        let x13 = x6 * x12;
-        let x14 = x6 * x9;
-        let x15 = x4 * x12 - x5 * x9 - 2.73375 * x8;
-        let x16 = tau[0]
-            - (x15 + 0.4 * (s1 * (12.15 * x7 - x13) + c1 * (x14 - 12.15 * x8)));
-        let x17 = tau[1] - x15;
-        let x18 = 0.15479651514345283 * x2;
-        let x19 = 1.0 / (0.8 * x1 + 8.719093749999999 - x2 * x18);
-        let x20 = x19 * (x16 - x17 * x18);
-        let x21 = x18 * x19;
-        let x22 = -x21;
-        let x23 = 0.15479651514345283 + x18 * x21;
-        let x24 = x4 * x9;
-        let x25 = 0.4 * x20;
-        let x26 = x7 + s1 * x25;
-        let x27 = 12.15 * x26;
-        let x28 = 12.15 * (c1 * x25 - x8);
-        let x29 = s1
-            * (x14 + (x28 + 2.73375 * (x20 + (0.15479651514345283 * x17 - x18 * x20))));
-        let x30 = x5 * x12 - x24 - (x5 * x10 - x24) - 2.73375 * x26;
-        let x31 = x30
-            + 0.4
-                * (c1 * (x27 - x13) + s1 * (x14 + x28) + (c1 * (x6 * x10 - x27) - x29));
-        let x32 = 2.0 * (2.73375 * x4);
-        let x33 = -0.8 * (s1 * (2.73375 * qd[1]));
-        let x34 = 0.8 * (s1 * (0.5 * (x10 - x11 - x12)));
-        let x35 = x21 * x30 - x19 * x31;
-        let x36 = x21 * x31 - x23 * x30;
-        let x37 = x21 * x32 - x19 * x33;
-        let x38 = -(x19 * x34);
-        let x39 = x21 * x33 - x23 * x32;
-        let x40 = x21 * x34;
-        ([[0.0, x35], [0.0, x36]], [[x37, x38], [x39, x40]], [[x19, x22], [x22, x23]])
-    }
-    /// The joint-torque regressor Y(q, qd, qdd): `inverse_dynamics(q, qd, qdd) = Y * PARAMS`, one column per standard parameter of `PARAM_NAMES`.
-    ///
-    /// Operations: 20 mul, 12 add, 0 neg, 0 div, 2 trig, 0 sqrt.
-    pub fn regressor(
-        q: &[f64; DOF],
-        qd: &[f64; DOF],
-        qdd: &[f64; DOF],
-    ) -> [[f64; NPARAMS]; DOF] {
-        let (s1, c1) = math::sincos(q[1]);
-        let x1 = 0.4 * qd[0];
-        let x2 = s1 * x1;
-        let x3 = c1 * x1;
-        let x4 = qd[0] + qd[1];
-        let x5 = 0.4 * qdd[0];
-        let x6 = qdd[0] + qdd[1];
-        let x7 = s1 * x5 + qd[1] * x3;
-        let x8 = x3 * x4;
-        let x9 = c1 * x5 - qd[1] * x2 + x2 * x4;
-        let x10 = 0.4 * (s1 * (x7 - x8) + c1 * x9);
-        let x11 = x4 * x4;
-        let x12 = x9 + 0.4 * (c1 * x6 - s1 * x11);
-        let x13 = x8 - x7;
-        let x14 = x13 - 0.4 * (s1 * x6 + c1 * x11);
-        [
-            [
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                qdd[0],
-                x10,
-                x12,
-                x14,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                x6,
-                qdd[0],
-                0.0,
-            ],
-            [
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                x9,
-                x13,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                x6,
-                0.0,
-                qdd[1],
-            ],
-        ]
-    }
-    /// The base regressor Y_b(q, qd, qdd): the columns of `regressor` that are independent over all states, so that `inverse_dynamics(q, qd, qdd) = Y_b * BASE_PARAMS`; `BASE_PARAM_NAMES` says which standard parameters each base parameter combines.
-    ///
-    /// Operations: 17 mul, 10 add, 0 neg, 0 div, 2 trig, 0 sqrt.
-    pub fn base_regressor(
-        q: &[f64; DOF],
-        qd: &[f64; DOF],
-        qdd: &[f64; DOF],
-    ) -> [[f64; NBASE]; DOF] {
-        let (s1, c1) = math::sincos(q[1]);
-        let x1 = 0.4 * qd[0];
-        let x2 = s1 * x1;
-        let x3 = c1 * x1;
-        let x4 = qd[0] + qd[1];
-        let x5 = 0.4 * qdd[0];
-        let x6 = qdd[0] + qdd[1];
-        let x7 = x4 * x4;
-        let x8 = c1 * x5 - qd[1] * x2 + x2 * x4;
-        let x9 = x8 + 0.4 * (c1 * x6 - s1 * x7);
-        let x10 = x3 * x4 - (s1 * x5 + qd[1] * x3);
-        let x11 = x10 - 0.4 * (s1 * x6 + c1 * x7);
-        [[qdd[0], x6, x9, x11, 0.0], [0.0, x6, x8, x10, qdd[1]]]
-    }
-    /// The pose of frame `f` in the root frame: its axes as the rows of a rotation matrix (root coordinates of the frame's x, y, z in columns), then its origin.
-    ///
-    /// Operations, for the costliest case (`Bar2`): 6 mul, 2 add, 1 neg, 0 div, 4 trig, 0 sqrt.
-    pub fn frame_pose(q: &[f64; DOF], f: Frame) -> ([[f64; 3]; 3], [f64; 3]) {
-        match f {
-            Frame::Base => {
-                ([[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]], [0.0, 0.0, 0.0])
-            }
-            Frame::Bar1 => {
-                let (s0, c0) = math::sincos(q[0]);
-                let x1 = -s0;
-                ([[c0, x1, 0.0], [s0, c0, 0.0], [0.0, 0.0, 1.0]], [0.0, 0.0, 0.0])
-            }
-            Frame::Bar2 => {
-                let (s0, c0) = math::sincos(q[0]);
-                let x1 = 0.4 * c0;
-                let x2 = 0.4 * s0;
-                let (s1, c1) = math::sincos(q[1]);
-                let x3 = c0 * c1 - s0 * s1;
-                let x4 = s0 * c1 + c0 * s1;
-                let x5 = -x4;
-                ([[x3, x5, 0.0], [x4, x3, 0.0], [0.0, 0.0, 1.0]], [x1, x2, 0.0])
-            }
-        }
-    }
-    /// The Jacobian of frame `f`: rows are the linear velocity of its origin (x, y, z), then its angular velocity, in root axes (Pinocchio's LOCAL_WORLD_ALIGNED), per unit joint rate.
-    ///
-    /// Operations, for the costliest case (`Bar2`): 2 mul, 0 add, 1 neg, 0 div, 2 trig, 0 sqrt.
-    pub fn frame_jacobian(q: &[f64; DOF], f: Frame) -> [[f64; DOF]; 6] {
-        match f {
-            Frame::Base => {
-                [[0.0, 0.0], [0.0, 0.0], [0.0, 0.0], [0.0, 0.0], [0.0, 0.0], [0.0, 0.0]]
-            }
-            Frame::Bar1 => {
-                [[0.0, 0.0], [0.0, 0.0], [0.0, 0.0], [0.0, 0.0], [0.0, 0.0], [1.0, 0.0]]
-            }
-            Frame::Bar2 => {
-                let (s0, c0) = math::sincos(q[0]);
-                let x1 = 0.4 * c0;
-                let x2 = -(0.4 * s0);
-                [[x2, 0.0], [x1, 0.0], [0.0, 0.0], [0.0, 0.0], [0.0, 0.0], [1.0, 1.0]]
-            }
-        }
-    }
-    /// The velocity of frame `f`, J(q) qd: its origin's linear velocity, then its angular velocity, in root axes (by the forward recursion, not through J).
-    ///
-    /// Operations, for the costliest case (`Bar2`): 4 mul, 1 add, 1 neg, 0 div, 2 trig, 0 sqrt.
-    pub fn frame_velocity(q: &[f64; DOF], qd: &[f64; DOF], f: Frame) -> [f64; 6] {
-        match f {
-            Frame::Base => [0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
-            Frame::Bar1 => [0.0, 0.0, 0.0, 0.0, 0.0, qd[0]],
-            Frame::Bar2 => {
-                let (s0, c0) = math::sincos(q[0]);
-                let x1 = -(qd[0] * (0.4 * s0));
-                let x2 = qd[0] * (0.4 * c0);
-                let x3 = qd[0] + qd[1];
-                [x1, x2, 0.0, 0.0, 0.0, x3]
-            }
-        }
-    }
-    /// J'(q, qd) qd for frame `f`: the classical acceleration of its origin and its angular acceleration at qdd = 0, in root axes (Pinocchio's getFrameClassicalAcceleration), so that the frame accelerates by J qdd plus this.
-    ///
-    /// Operations, for the costliest case (`Bar2`): 6 mul, 0 add, 2 neg, 0 div, 2 trig, 0 sqrt.
-    pub fn frame_bias_acceleration(
-        q: &[f64; DOF],
-        qd: &[f64; DOF],
-        f: Frame,
-    ) -> [f64; 6] {
-        match f {
-            Frame::Base => [0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
-            Frame::Bar1 => [0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
-            Frame::Bar2 => {
-                let (s0, c0) = math::sincos(q[0]);
-                let x1 = -(qd[0] * (qd[0] * (0.4 * c0)));
-                let x2 = -(qd[0] * (qd[0] * (0.4 * s0)));
-                [x1, x2, 0.0, 0.0, 0.0, 0.0]
-            }
-        }
-    }
-    /// The same functions in single precision.
-    pub mod f32 {
-        pub use super::{DOF, Frame, NPARAMS, NBASE};
-        /// The description's standard parameters, in the order of `PARAM_NAMES`.
-        pub const PARAMS: [f32; NPARAMS] = [
-            6.0,
-            1.4,
-            0.0,
-            0.0,
-            0.02,
-            0.0,
-            1.26,
-            0.0,
-            0.0,
-            1.26,
-            12.15,
-            2.73375,
-            0.0,
-            0.0,
-            0.05,
-            0.0,
-            1.0150938,
-            0.0,
-            0.0,
-            1.0150938,
-            4.5,
-            5.445,
-        ];
-        /// The description's base parameters, in the order of `BASE_PARAM_NAMES`.
-        pub const BASE_PARAMS: [f32; NBASE] = [7.704, 1.0150938, 2.73375, 0.0, 5.445];
+    pub use self::mass_matrix_impl::mass_matrix;
+    mod mass_matrix_impl {
+        #[allow(unused_imports)]
+        use super::*;
         /// The joint-space inertia matrix M(q), full and symmetric: links, payloads and reflected rotor inertia `n^2 I_r` (composite-rigid-body algorithm).
         ///
         /// Operations: 3 mul, 2 add, 0 neg, 0 div, 1 trig, 0 sqrt.
-        pub fn mass_matrix(q: &[f32; DOF]) -> [[f32; DOF]; DOF] {
-            let c1 = super::math::cosf(q[1]);
+        pub fn mass_matrix(q: &[f64; DOF]) -> [[f64; DOF]; DOF] {
+            let c1 = super::math::cos(q[1]);
             let x1 = 2.73375 * c1;
-            let x2 = 0.8 * x1 + 8.719094;
-            let x3 = 1.0150938 + 0.4 * x1;
-            [[x2, x3], [x3, 6.460094]]
+            let x2 = 0.8 * x1 + 8.719093749999999;
+            let x3 = 1.0150937500000001 + 0.4 * x1;
+            [[x2, x3], [x3, 6.46009375]]
         }
+    }
+    pub use self::coriolis_matrix_impl::coriolis_matrix;
+    mod coriolis_matrix_impl {
+        #[allow(unused_imports)]
+        use super::*;
         /// The Christoffel-consistent Coriolis matrix C(q, qd), so that dM/dt = C + C^T (Echeandia-Wensing recursion).
         ///
         /// Operations: 12 mul, 4 add, 0 neg, 0 div, 2 trig, 0 sqrt.
-        pub fn coriolis_matrix(q: &[f32; DOF], qd: &[f32; DOF]) -> [[f32; DOF]; DOF] {
-            let (s1, c1) = super::math::sincosf(q[1]);
+        pub fn coriolis_matrix(q: &[f64; DOF], qd: &[f64; DOF]) -> [[f64; DOF]; DOF] {
+            let (s1, c1) = super::math::sincos(q[1]);
             let x1 = 0.4 * qd[0];
             let x2 = 12.15 * (c1 * x1);
             let x3 = 2.73375 * (qd[0] + qd[1]);
@@ -629,11 +181,16 @@ pub mod scara_simple {
             let x6 = -0.4 * (s1 * (2.73375 * qd[1]));
             [[x6, x5], [x4, 0.0]]
         }
+    }
+    pub use self::coriolis_vector_impl::coriolis_vector;
+    mod coriolis_vector_impl {
+        #[allow(unused_imports)]
+        use super::*;
         /// C(q, qd) qd, the velocity-product torques (Newton-Euler with qdd = 0 and no gravity).
         ///
         /// Operations: 18 mul, 8 add, 0 neg, 0 div, 2 trig, 0 sqrt.
-        pub fn coriolis_vector(q: &[f32; DOF], qd: &[f32; DOF]) -> [f32; DOF] {
-            let (s1, c1) = super::math::sincosf(q[1]);
+        pub fn coriolis_vector(q: &[f64; DOF], qd: &[f64; DOF]) -> [f64; DOF] {
+            let (s1, c1) = super::math::sincos(q[1]);
             let x1 = 0.4 * qd[0];
             let x2 = s1 * x1;
             let x3 = c1 * x1;
@@ -648,22 +205,32 @@ pub mod scara_simple {
                         + c1 * (x4 * x6 - 12.15 * x5));
             [x9, x8]
         }
+    }
+    pub use self::gravity_impl::gravity;
+    mod gravity_impl {
+        #[allow(unused_imports)]
+        use super::*;
         /// G(q) = dV/dq: the torques that hold the robot still against gravity and the description's constant forces.
         ///
         /// Operations: 0 mul, 0 add, 0 neg, 0 div, 0 trig, 0 sqrt.
-        pub fn gravity(q: &[f32; DOF]) -> [f32; DOF] {
+        pub fn gravity(q: &[f64; DOF]) -> [f64; DOF] {
             let _ = q;
             [0.0, 0.0]
         }
+    }
+    pub use self::inverse_dynamics_impl::inverse_dynamics;
+    mod inverse_dynamics_impl {
+        #[allow(unused_imports)]
+        use super::*;
         /// tau = M(q) qdd + C(q, qd) qd + G(q) + friction(qd), rotor inertia included.
         ///
         /// Operations: 26 mul, 16 add, 0 neg, 0 div, 2 trig, 0 sqrt.
         pub fn inverse_dynamics(
-            q: &[f32; DOF],
-            qd: &[f32; DOF],
-            qdd: &[f32; DOF],
-        ) -> [f32; DOF] {
-            let (s1, c1) = super::math::sincosf(q[1]);
+            q: &[f64; DOF],
+            qd: &[f64; DOF],
+            qdd: &[f64; DOF],
+        ) -> [f64; DOF] {
+            let (s1, c1) = super::math::sincos(q[1]);
             let x1 = 0.4 * qd[0];
             let x2 = s1 * x1;
             let x3 = c1 * x1;
@@ -673,7 +240,7 @@ pub mod scara_simple {
             let x7 = c1 * x5 - qd[1] * x2;
             let x8 = 12.15 * x2;
             let x9 = 12.15 * x3 + 2.73375 * x4;
-            let x10 = 1.0150938 * x6 + 2.73375 * x7 + (x2 * x9 - x3 * x8);
+            let x10 = 1.0150937500000001 * x6 + 2.73375 * x7 + (x2 * x9 - x3 * x8);
             let x11 = 0.4
                 * (s1 * (12.15 * (s1 * x5 + qd[1] * x3) - x4 * x9)
                     + c1 * (12.15 * x7 + 2.73375 * x6 + x4 * x8));
@@ -681,17 +248,22 @@ pub mod scara_simple {
             let x13 = x10 + 5.445 * qdd[1];
             [x12, x13]
         }
+    }
+    pub use self::forward_dynamics_impl::forward_dynamics;
+    mod forward_dynamics_impl {
+        #[allow(unused_imports)]
+        use super::*;
         /// qdd = M(q)^-1 (tau - C(q, qd) qd - G(q) - friction(qd)), by a tree-sparse L^T D L factorisation of M. Where M is singular (a chain that moves no mass or rotor) the result is not finite.
         ///
         /// Operations: 27 mul, 15 add, 0 neg, 1 div, 2 trig, 0 sqrt.
         pub fn forward_dynamics(
-            q: &[f32; DOF],
-            qd: &[f32; DOF],
-            tau: &[f32; DOF],
-        ) -> [f32; DOF] {
-            let (s1, c1) = super::math::sincosf(q[1]);
+            q: &[f64; DOF],
+            qd: &[f64; DOF],
+            tau: &[f64; DOF],
+        ) -> [f64; DOF] {
+            let (s1, c1) = super::math::sincos(q[1]);
             let x1 = 2.73375 * c1;
-            let x2 = 1.0150938 + 0.4 * x1;
+            let x2 = 1.0150937500000001 + 0.4 * x1;
             let x3 = 0.4 * qd[0];
             let x4 = s1 * x3;
             let x5 = c1 * x3;
@@ -705,44 +277,59 @@ pub mod scara_simple {
                     * (s1 * (12.15 * (qd[1] * x5) - x6 * x9)
                         + c1 * (x6 * x8 - 12.15 * x7));
             let x12 = tau[1] - x10;
-            let x13 = 0.15479651 * x2;
-            let x14 = 1.0 / (0.8 * x1 + 8.719094 - x2 * x13)
+            let x13 = 0.15479651514345283 * x2;
+            let x14 = 1.0 / (0.8 * x1 + 8.719093749999999 - x2 * x13)
                 * (tau[0] - x11 - x12 * x13);
-            let x15 = 0.15479651 * x12 - x13 * x14;
+            let x15 = 0.15479651514345283 * x12 - x13 * x14;
             [x14, x15]
         }
+    }
+    pub use self::kinetic_energy_impl::kinetic_energy;
+    mod kinetic_energy_impl {
+        #[allow(unused_imports)]
+        use super::*;
         /// Kinetic energy 1/2 qd^T M(q) qd, rotors included.
         ///
         /// Operations: 18 mul, 8 add, 0 neg, 0 div, 2 trig, 0 sqrt.
-        pub fn kinetic_energy(q: &[f32; DOF], qd: &[f32; DOF]) -> f32 {
-            let (s1, c1) = super::math::sincosf(q[1]);
+        pub fn kinetic_energy(q: &[f64; DOF], qd: &[f64; DOF]) -> f64 {
+            let (s1, c1) = super::math::sincos(q[1]);
             let x1 = 0.4 * qd[0];
             let x2 = s1 * x1;
             let x3 = c1 * x1;
             let x4 = qd[0] + qd[1];
             let x5 = qd[0] * (1.26 * qd[0]) + qd[0] * (4.5 * qd[0])
-                + (x4 * (1.0150938 * x4 + 2.73375 * x3)
+                + (x4 * (1.0150937500000001 * x4 + 2.73375 * x3)
                     + (x2 * (12.15 * x2) + x3 * (12.15 * x3 + 2.73375 * x4)))
                 + qd[1] * (5.445 * qd[1]);
             0.5 * x5
         }
+    }
+    pub use self::potential_energy_impl::potential_energy;
+    mod potential_energy_impl {
+        #[allow(unused_imports)]
+        use super::*;
         /// Potential energy of gravity and the constant forces, zero with every body at the base origin.
         ///
         /// Operations: 0 mul, 0 add, 0 neg, 0 div, 0 trig, 0 sqrt.
-        pub fn potential_energy(q: &[f32; DOF]) -> f32 {
+        pub fn potential_energy(q: &[f64; DOF]) -> f64 {
             let _ = q;
             0.0
         }
+    }
+    pub use self::joint_wrenches_impl::joint_wrenches;
+    mod joint_wrenches_impl {
+        #[allow(unused_imports)]
+        use super::*;
         /// The wrench each joint transmits from its parent to its child body, one row per joint: `[force xyz, moment xyz]` in root axes, the moment about the joint's origin (the child frame's origin, moved by a prismatic joint's travel). Newton-Euler's joint forces: inertia, gravity and constant forces included; rotor inertia and friction, which act at the drive, not.
         ///
         /// Operations: 49 mul, 27 add, 0 neg, 0 div, 4 trig, 0 sqrt.
         pub fn joint_wrenches(
-            q: &[f32; DOF],
-            qd: &[f32; DOF],
-            qdd: &[f32; DOF],
-        ) -> [[f32; 6]; DOF] {
-            let (s0, c0) = super::math::sincosf(q[0]);
-            let (s1, c1) = super::math::sincosf(q[1]);
+            q: &[f64; DOF],
+            qd: &[f64; DOF],
+            qdd: &[f64; DOF],
+        ) -> [[f64; 6]; DOF] {
+            let (s0, c0) = super::math::sincos(q[0]);
+            let (s1, c1) = super::math::sincos(q[1]);
             let x1 = 0.4 * qd[0];
             let x2 = s1 * x1;
             let x3 = c1 * x1;
@@ -752,12 +339,12 @@ pub mod scara_simple {
             let x7 = c1 * x5 - qd[1] * x2;
             let x8 = 12.15 * x2;
             let x9 = 12.15 * x3 + 2.73375 * x4;
-            let x10 = 1.0150938 * x6 + 2.73375 * x7 + (x2 * x9 - x3 * x8);
+            let x10 = 1.0150937500000001 * x6 + 2.73375 * x7 + (x2 * x9 - x3 * x8);
             let x11 = 12.15 * (s1 * x5 + qd[1] * x3) - x4 * x9;
             let x12 = 12.15 * x7 + 2.73375 * x6 + x4 * x8;
             let x13 = s1 * x11 + c1 * x12;
-            let x14 = 26.81809 * s1;
-            let x15 = -13.734 + (-26.81809 * c1 - 47.6766);
+            let x14 = 26.818087500000004 * s1;
+            let x15 = -13.734 + (-26.818087500000004 * c1 - 47.67660000000001);
             let x16 = 1.26 * qdd[0] + (x10 + 0.4 * x13);
             let x17 = c1 * x11 - s1 * x12 - qd[0] * (1.4 * qd[0]);
             let x18 = 1.4 * qdd[0] + x13;
@@ -769,19 +356,24 @@ pub mod scara_simple {
             let x24 = s0 * x14 + c0 * x15;
             let x25 = x11 * x19 - x12 * x20;
             let x26 = x11 * x20 + x12 * x19;
-            let x27 = 26.81809 * x20;
-            let x28 = -26.81809 * x19;
+            let x27 = 26.818087500000004 * x20;
+            let x28 = -26.818087500000004 * x19;
             [[x21, x22, 178.0515, x23, x24, x16], [x25, x26, 119.1915, x27, x28, x10]]
         }
+    }
+    pub use self::inverse_dynamics_derivatives_impl::inverse_dynamics_derivatives;
+    mod inverse_dynamics_derivatives_impl {
+        #[allow(unused_imports)]
+        use super::*;
         /// The partial derivatives of inverse dynamics at (q, qd, qdd): (d tau / d q, d tau / d qd), rows the torques, columns the joints; d tau / d qdd is M(q). Friction is included (viscous, and Coulomb where smoothed; the sign law contributes nothing away from rest).
         ///
         /// Operations: 34 mul, 20 add, 0 neg, 0 div, 2 trig, 0 sqrt.
         pub fn inverse_dynamics_derivatives(
-            q: &[f32; DOF],
-            qd: &[f32; DOF],
-            qdd: &[f32; DOF],
-        ) -> ([[f32; DOF]; DOF], [[f32; DOF]; DOF]) {
-            let (s1, c1) = super::math::sincosf(q[1]);
+            q: &[f64; DOF],
+            qd: &[f64; DOF],
+            qdd: &[f64; DOF],
+        ) -> ([[f64; DOF]; DOF], [[f64; DOF]; DOF]) {
+            let (s1, c1) = super::math::sincos(q[1]);
             let x1 = 0.4 * qd[0];
             let x2 = s1 * x1;
             let x3 = c1 * x1;
@@ -805,17 +397,22 @@ pub mod scara_simple {
             let x20 = 0.8 * (s1 * (0.5 * (x10 - x11 - x12)));
             ([[0.0, x17], [0.0, x15]], [[x19, x20], [x18, 0.0]])
         }
+    }
+    pub use self::forward_dynamics_derivatives_impl::forward_dynamics_derivatives;
+    mod forward_dynamics_derivatives_impl {
+        #[allow(unused_imports)]
+        use super::*;
         /// The partial derivatives of forward dynamics at (q, qd, tau): (d qdd / d q, d qdd / d qd, d qdd / d tau = M(q)^-1), rows the accelerations, columns the joints.
         ///
         /// Operations: 63 mul, 38 add, 2 neg, 1 div, 2 trig, 0 sqrt.
         pub fn forward_dynamics_derivatives(
-            q: &[f32; DOF],
-            qd: &[f32; DOF],
-            tau: &[f32; DOF],
-        ) -> ([[f32; DOF]; DOF], [[f32; DOF]; DOF], [[f32; DOF]; DOF]) {
-            let (s1, c1) = super::math::sincosf(q[1]);
+            q: &[f64; DOF],
+            qd: &[f64; DOF],
+            tau: &[f64; DOF],
+        ) -> ([[f64; DOF]; DOF], [[f64; DOF]; DOF], [[f64; DOF]; DOF]) {
+            let (s1, c1) = super::math::sincos(q[1]);
             let x1 = 2.73375 * c1;
-            let x2 = 1.0150938 + 0.4 * x1;
+            let x2 = 1.0150937500000001 + 0.4 * x1;
             let x3 = 0.4 * qd[0];
             let x4 = s1 * x3;
             let x5 = c1 * x3;
@@ -832,19 +429,20 @@ pub mod scara_simple {
             let x16 = tau[0]
                 - (x15 + 0.4 * (s1 * (12.15 * x7 - x13) + c1 * (x14 - 12.15 * x8)));
             let x17 = tau[1] - x15;
-            let x18 = 0.15479651 * x2;
-            let x19 = 1.0 / (0.8 * x1 + 8.719094 - x2 * x18);
+            let x18 = 0.15479651514345283 * x2;
+            let x19 = 1.0 / (0.8 * x1 + 8.719093749999999 - x2 * x18);
             let x20 = x19 * (x16 - x17 * x18);
             let x21 = x18 * x19;
             let x22 = -x21;
-            let x23 = 0.15479651 + x18 * x21;
+            let x23 = 0.15479651514345283 + x18 * x21;
             let x24 = x4 * x9;
             let x25 = 0.4 * x20;
             let x26 = x7 + s1 * x25;
             let x27 = 12.15 * x26;
             let x28 = 12.15 * (c1 * x25 - x8);
             let x29 = s1
-                * (x14 + (x28 + 2.73375 * (x20 + (0.15479651 * x17 - x18 * x20))));
+                * (x14
+                    + (x28 + 2.73375 * (x20 + (0.15479651514345283 * x17 - x18 * x20))));
             let x30 = x5 * x12 - x24 - (x5 * x10 - x24) - 2.73375 * x26;
             let x31 = x30
                 + 0.4
@@ -865,15 +463,20 @@ pub mod scara_simple {
                 [[x19, x22], [x22, x23]],
             )
         }
+    }
+    pub use self::regressor_impl::regressor;
+    mod regressor_impl {
+        #[allow(unused_imports)]
+        use super::*;
         /// The joint-torque regressor Y(q, qd, qdd): `inverse_dynamics(q, qd, qdd) = Y * PARAMS`, one column per standard parameter of `PARAM_NAMES`.
         ///
         /// Operations: 20 mul, 12 add, 0 neg, 0 div, 2 trig, 0 sqrt.
         pub fn regressor(
-            q: &[f32; DOF],
-            qd: &[f32; DOF],
-            qdd: &[f32; DOF],
-        ) -> [[f32; NPARAMS]; DOF] {
-            let (s1, c1) = super::math::sincosf(q[1]);
+            q: &[f64; DOF],
+            qd: &[f64; DOF],
+            qdd: &[f64; DOF],
+        ) -> [[f64; NPARAMS]; DOF] {
+            let (s1, c1) = super::math::sincos(q[1]);
             let x1 = 0.4 * qd[0];
             let x2 = s1 * x1;
             let x3 = c1 * x1;
@@ -939,15 +542,20 @@ pub mod scara_simple {
                 ],
             ]
         }
+    }
+    pub use self::base_regressor_impl::base_regressor;
+    mod base_regressor_impl {
+        #[allow(unused_imports)]
+        use super::*;
         /// The base regressor Y_b(q, qd, qdd): the columns of `regressor` that are independent over all states, so that `inverse_dynamics(q, qd, qdd) = Y_b * BASE_PARAMS`; `BASE_PARAM_NAMES` says which standard parameters each base parameter combines.
         ///
         /// Operations: 17 mul, 10 add, 0 neg, 0 div, 2 trig, 0 sqrt.
         pub fn base_regressor(
-            q: &[f32; DOF],
-            qd: &[f32; DOF],
-            qdd: &[f32; DOF],
-        ) -> [[f32; NBASE]; DOF] {
-            let (s1, c1) = super::math::sincosf(q[1]);
+            q: &[f64; DOF],
+            qd: &[f64; DOF],
+            qdd: &[f64; DOF],
+        ) -> [[f64; NBASE]; DOF] {
+            let (s1, c1) = super::math::sincos(q[1]);
             let x1 = 0.4 * qd[0];
             let x2 = s1 * x1;
             let x3 = c1 * x1;
@@ -961,10 +569,15 @@ pub mod scara_simple {
             let x11 = x10 - 0.4 * (s1 * x6 + c1 * x7);
             [[qdd[0], x6, x9, x11, 0.0], [0.0, x6, x8, x10, qdd[1]]]
         }
+    }
+    pub use self::frame_pose_impl::frame_pose;
+    mod frame_pose_impl {
+        #[allow(unused_imports)]
+        use super::*;
         /// The pose of frame `f` in the root frame: its axes as the rows of a rotation matrix (root coordinates of the frame's x, y, z in columns), then its origin.
         ///
         /// Operations, for the costliest case (`Bar2`): 6 mul, 2 add, 1 neg, 0 div, 4 trig, 0 sqrt.
-        pub fn frame_pose(q: &[f32; DOF], f: Frame) -> ([[f32; 3]; 3], [f32; 3]) {
+        pub fn frame_pose(q: &[f64; DOF], f: Frame) -> ([[f64; 3]; 3], [f64; 3]) {
             match f {
                 Frame::Base => {
                     (
@@ -973,15 +586,15 @@ pub mod scara_simple {
                     )
                 }
                 Frame::Bar1 => {
-                    let (s0, c0) = super::math::sincosf(q[0]);
+                    let (s0, c0) = super::math::sincos(q[0]);
                     let x1 = -s0;
                     ([[c0, x1, 0.0], [s0, c0, 0.0], [0.0, 0.0, 1.0]], [0.0, 0.0, 0.0])
                 }
                 Frame::Bar2 => {
-                    let (s0, c0) = super::math::sincosf(q[0]);
+                    let (s0, c0) = super::math::sincos(q[0]);
                     let x1 = 0.4 * c0;
                     let x2 = 0.4 * s0;
-                    let (s1, c1) = super::math::sincosf(q[1]);
+                    let (s1, c1) = super::math::sincos(q[1]);
                     let x3 = c0 * c1 - s0 * s1;
                     let x4 = s0 * c1 + c0 * s1;
                     let x5 = -x4;
@@ -989,10 +602,15 @@ pub mod scara_simple {
                 }
             }
         }
+    }
+    pub use self::frame_jacobian_impl::frame_jacobian;
+    mod frame_jacobian_impl {
+        #[allow(unused_imports)]
+        use super::*;
         /// The Jacobian of frame `f`: rows are the linear velocity of its origin (x, y, z), then its angular velocity, in root axes (Pinocchio's LOCAL_WORLD_ALIGNED), per unit joint rate.
         ///
         /// Operations, for the costliest case (`Bar2`): 2 mul, 0 add, 1 neg, 0 div, 2 trig, 0 sqrt.
-        pub fn frame_jacobian(q: &[f32; DOF], f: Frame) -> [[f32; DOF]; 6] {
+        pub fn frame_jacobian(q: &[f64; DOF], f: Frame) -> [[f64; DOF]; 6] {
             match f {
                 Frame::Base => {
                     [
@@ -1015,7 +633,7 @@ pub mod scara_simple {
                     ]
                 }
                 Frame::Bar2 => {
-                    let (s0, c0) = super::math::sincosf(q[0]);
+                    let (s0, c0) = super::math::sincos(q[0]);
                     let x1 = 0.4 * c0;
                     let x2 = -(0.4 * s0);
                     [
@@ -1029,15 +647,20 @@ pub mod scara_simple {
                 }
             }
         }
+    }
+    pub use self::frame_velocity_impl::frame_velocity;
+    mod frame_velocity_impl {
+        #[allow(unused_imports)]
+        use super::*;
         /// The velocity of frame `f`, J(q) qd: its origin's linear velocity, then its angular velocity, in root axes (by the forward recursion, not through J).
         ///
         /// Operations, for the costliest case (`Bar2`): 4 mul, 1 add, 1 neg, 0 div, 2 trig, 0 sqrt.
-        pub fn frame_velocity(q: &[f32; DOF], qd: &[f32; DOF], f: Frame) -> [f32; 6] {
+        pub fn frame_velocity(q: &[f64; DOF], qd: &[f64; DOF], f: Frame) -> [f64; 6] {
             match f {
                 Frame::Base => [0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
                 Frame::Bar1 => [0.0, 0.0, 0.0, 0.0, 0.0, qd[0]],
                 Frame::Bar2 => {
-                    let (s0, c0) = super::math::sincosf(q[0]);
+                    let (s0, c0) = super::math::sincos(q[0]);
                     let x1 = -(qd[0] * (0.4 * s0));
                     let x2 = qd[0] * (0.4 * c0);
                     let x3 = qd[0] + qd[1];
@@ -1045,22 +668,615 @@ pub mod scara_simple {
                 }
             }
         }
+    }
+    pub use self::frame_bias_acceleration_impl::frame_bias_acceleration;
+    mod frame_bias_acceleration_impl {
+        #[allow(unused_imports)]
+        use super::*;
         /// J'(q, qd) qd for frame `f`: the classical acceleration of its origin and its angular acceleration at qdd = 0, in root axes (Pinocchio's getFrameClassicalAcceleration), so that the frame accelerates by J qdd plus this.
         ///
         /// Operations, for the costliest case (`Bar2`): 6 mul, 0 add, 2 neg, 0 div, 2 trig, 0 sqrt.
         pub fn frame_bias_acceleration(
-            q: &[f32; DOF],
-            qd: &[f32; DOF],
+            q: &[f64; DOF],
+            qd: &[f64; DOF],
             f: Frame,
-        ) -> [f32; 6] {
+        ) -> [f64; 6] {
             match f {
                 Frame::Base => [0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
                 Frame::Bar1 => [0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
                 Frame::Bar2 => {
-                    let (s0, c0) = super::math::sincosf(q[0]);
+                    let (s0, c0) = super::math::sincos(q[0]);
                     let x1 = -(qd[0] * (qd[0] * (0.4 * c0)));
                     let x2 = -(qd[0] * (qd[0] * (0.4 * s0)));
                     [x1, x2, 0.0, 0.0, 0.0, 0.0]
+                }
+            }
+        }
+    }
+    /// The same functions in single precision.
+    pub mod f32 {
+        pub use super::{DOF, Frame, NPARAMS, NBASE};
+        /// The description's standard parameters, in the order of `PARAM_NAMES`.
+        pub const PARAMS: [f32; NPARAMS] = [
+            6.0,
+            1.4,
+            0.0,
+            0.0,
+            0.02,
+            0.0,
+            1.26,
+            0.0,
+            0.0,
+            1.26,
+            12.15,
+            2.73375,
+            0.0,
+            0.0,
+            0.05,
+            0.0,
+            1.0150938,
+            0.0,
+            0.0,
+            1.0150938,
+            4.5,
+            5.445,
+        ];
+        /// The description's base parameters, in the order of `BASE_PARAM_NAMES`.
+        pub const BASE_PARAMS: [f32; NBASE] = [7.704, 1.0150938, 2.73375, 0.0, 5.445];
+        pub use self::mass_matrix_impl::mass_matrix;
+        mod mass_matrix_impl {
+            #[allow(unused_imports)]
+            use super::*;
+            /// The joint-space inertia matrix M(q), full and symmetric: links, payloads and reflected rotor inertia `n^2 I_r` (composite-rigid-body algorithm).
+            ///
+            /// Operations: 3 mul, 2 add, 0 neg, 0 div, 1 trig, 0 sqrt.
+            pub fn mass_matrix(q: &[f32; DOF]) -> [[f32; DOF]; DOF] {
+                let c1 = super::super::math::cosf(q[1]);
+                let x1 = 2.73375 * c1;
+                let x2 = 0.8 * x1 + 8.719094;
+                let x3 = 1.0150938 + 0.4 * x1;
+                [[x2, x3], [x3, 6.460094]]
+            }
+        }
+        pub use self::coriolis_matrix_impl::coriolis_matrix;
+        mod coriolis_matrix_impl {
+            #[allow(unused_imports)]
+            use super::*;
+            /// The Christoffel-consistent Coriolis matrix C(q, qd), so that dM/dt = C + C^T (Echeandia-Wensing recursion).
+            ///
+            /// Operations: 12 mul, 4 add, 0 neg, 0 div, 2 trig, 0 sqrt.
+            pub fn coriolis_matrix(
+                q: &[f32; DOF],
+                qd: &[f32; DOF],
+            ) -> [[f32; DOF]; DOF] {
+                let (s1, c1) = super::super::math::sincosf(q[1]);
+                let x1 = 0.4 * qd[0];
+                let x2 = 12.15 * (c1 * x1);
+                let x3 = 2.73375 * (qd[0] + qd[1]);
+                let x4 = 2.73375 * (s1 * x1);
+                let x5 = 0.4 * (s1 * (0.5 * (x2 - x3 - (x2 + x3))));
+                let x6 = -0.4 * (s1 * (2.73375 * qd[1]));
+                [[x6, x5], [x4, 0.0]]
+            }
+        }
+        pub use self::coriolis_vector_impl::coriolis_vector;
+        mod coriolis_vector_impl {
+            #[allow(unused_imports)]
+            use super::*;
+            /// C(q, qd) qd, the velocity-product torques (Newton-Euler with qdd = 0 and no gravity).
+            ///
+            /// Operations: 18 mul, 8 add, 0 neg, 0 div, 2 trig, 0 sqrt.
+            pub fn coriolis_vector(q: &[f32; DOF], qd: &[f32; DOF]) -> [f32; DOF] {
+                let (s1, c1) = super::super::math::sincosf(q[1]);
+                let x1 = 0.4 * qd[0];
+                let x2 = s1 * x1;
+                let x3 = c1 * x1;
+                let x4 = qd[0] + qd[1];
+                let x5 = qd[1] * x2;
+                let x6 = 12.15 * x2;
+                let x7 = 12.15 * x3 + 2.73375 * x4;
+                let x8 = x2 * x7 - x3 * x6 - 2.73375 * x5;
+                let x9 = x8
+                    + 0.4
+                        * (s1 * (12.15 * (qd[1] * x3) - x4 * x7)
+                            + c1 * (x4 * x6 - 12.15 * x5));
+                [x9, x8]
+            }
+        }
+        pub use self::gravity_impl::gravity;
+        mod gravity_impl {
+            #[allow(unused_imports)]
+            use super::*;
+            /// G(q) = dV/dq: the torques that hold the robot still against gravity and the description's constant forces.
+            ///
+            /// Operations: 0 mul, 0 add, 0 neg, 0 div, 0 trig, 0 sqrt.
+            pub fn gravity(q: &[f32; DOF]) -> [f32; DOF] {
+                let _ = q;
+                [0.0, 0.0]
+            }
+        }
+        pub use self::inverse_dynamics_impl::inverse_dynamics;
+        mod inverse_dynamics_impl {
+            #[allow(unused_imports)]
+            use super::*;
+            /// tau = M(q) qdd + C(q, qd) qd + G(q) + friction(qd), rotor inertia included.
+            ///
+            /// Operations: 26 mul, 16 add, 0 neg, 0 div, 2 trig, 0 sqrt.
+            pub fn inverse_dynamics(
+                q: &[f32; DOF],
+                qd: &[f32; DOF],
+                qdd: &[f32; DOF],
+            ) -> [f32; DOF] {
+                let (s1, c1) = super::super::math::sincosf(q[1]);
+                let x1 = 0.4 * qd[0];
+                let x2 = s1 * x1;
+                let x3 = c1 * x1;
+                let x4 = qd[0] + qd[1];
+                let x5 = 0.4 * qdd[0];
+                let x6 = qdd[0] + qdd[1];
+                let x7 = c1 * x5 - qd[1] * x2;
+                let x8 = 12.15 * x2;
+                let x9 = 12.15 * x3 + 2.73375 * x4;
+                let x10 = 1.0150938 * x6 + 2.73375 * x7 + (x2 * x9 - x3 * x8);
+                let x11 = 0.4
+                    * (s1 * (12.15 * (s1 * x5 + qd[1] * x3) - x4 * x9)
+                        + c1 * (12.15 * x7 + 2.73375 * x6 + x4 * x8));
+                let x12 = 1.26 * qdd[0] + (x10 + x11) + 4.5 * qdd[0];
+                let x13 = x10 + 5.445 * qdd[1];
+                [x12, x13]
+            }
+        }
+        pub use self::forward_dynamics_impl::forward_dynamics;
+        mod forward_dynamics_impl {
+            #[allow(unused_imports)]
+            use super::*;
+            /// qdd = M(q)^-1 (tau - C(q, qd) qd - G(q) - friction(qd)), by a tree-sparse L^T D L factorisation of M. Where M is singular (a chain that moves no mass or rotor) the result is not finite.
+            ///
+            /// Operations: 27 mul, 15 add, 0 neg, 1 div, 2 trig, 0 sqrt.
+            pub fn forward_dynamics(
+                q: &[f32; DOF],
+                qd: &[f32; DOF],
+                tau: &[f32; DOF],
+            ) -> [f32; DOF] {
+                let (s1, c1) = super::super::math::sincosf(q[1]);
+                let x1 = 2.73375 * c1;
+                let x2 = 1.0150938 + 0.4 * x1;
+                let x3 = 0.4 * qd[0];
+                let x4 = s1 * x3;
+                let x5 = c1 * x3;
+                let x6 = qd[0] + qd[1];
+                let x7 = qd[1] * x4;
+                let x8 = 12.15 * x4;
+                let x9 = 12.15 * x5 + 2.73375 * x6;
+                let x10 = x4 * x9 - x5 * x8 - 2.73375 * x7;
+                let x11 = x10
+                    + 0.4
+                        * (s1 * (12.15 * (qd[1] * x5) - x6 * x9)
+                            + c1 * (x6 * x8 - 12.15 * x7));
+                let x12 = tau[1] - x10;
+                let x13 = 0.15479651 * x2;
+                let x14 = 1.0 / (0.8 * x1 + 8.719094 - x2 * x13)
+                    * (tau[0] - x11 - x12 * x13);
+                let x15 = 0.15479651 * x12 - x13 * x14;
+                [x14, x15]
+            }
+        }
+        pub use self::kinetic_energy_impl::kinetic_energy;
+        mod kinetic_energy_impl {
+            #[allow(unused_imports)]
+            use super::*;
+            /// Kinetic energy 1/2 qd^T M(q) qd, rotors included.
+            ///
+            /// Operations: 18 mul, 8 add, 0 neg, 0 div, 2 trig, 0 sqrt.
+            pub fn kinetic_energy(q: &[f32; DOF], qd: &[f32; DOF]) -> f32 {
+                let (s1, c1) = super::super::math::sincosf(q[1]);
+                let x1 = 0.4 * qd[0];
+                let x2 = s1 * x1;
+                let x3 = c1 * x1;
+                let x4 = qd[0] + qd[1];
+                let x5 = qd[0] * (1.26 * qd[0]) + qd[0] * (4.5 * qd[0])
+                    + (x4 * (1.0150938 * x4 + 2.73375 * x3)
+                        + (x2 * (12.15 * x2) + x3 * (12.15 * x3 + 2.73375 * x4)))
+                    + qd[1] * (5.445 * qd[1]);
+                0.5 * x5
+            }
+        }
+        pub use self::potential_energy_impl::potential_energy;
+        mod potential_energy_impl {
+            #[allow(unused_imports)]
+            use super::*;
+            /// Potential energy of gravity and the constant forces, zero with every body at the base origin.
+            ///
+            /// Operations: 0 mul, 0 add, 0 neg, 0 div, 0 trig, 0 sqrt.
+            pub fn potential_energy(q: &[f32; DOF]) -> f32 {
+                let _ = q;
+                0.0
+            }
+        }
+        pub use self::joint_wrenches_impl::joint_wrenches;
+        mod joint_wrenches_impl {
+            #[allow(unused_imports)]
+            use super::*;
+            /// The wrench each joint transmits from its parent to its child body, one row per joint: `[force xyz, moment xyz]` in root axes, the moment about the joint's origin (the child frame's origin, moved by a prismatic joint's travel). Newton-Euler's joint forces: inertia, gravity and constant forces included; rotor inertia and friction, which act at the drive, not.
+            ///
+            /// Operations: 49 mul, 27 add, 0 neg, 0 div, 4 trig, 0 sqrt.
+            pub fn joint_wrenches(
+                q: &[f32; DOF],
+                qd: &[f32; DOF],
+                qdd: &[f32; DOF],
+            ) -> [[f32; 6]; DOF] {
+                let (s0, c0) = super::super::math::sincosf(q[0]);
+                let (s1, c1) = super::super::math::sincosf(q[1]);
+                let x1 = 0.4 * qd[0];
+                let x2 = s1 * x1;
+                let x3 = c1 * x1;
+                let x4 = qd[0] + qd[1];
+                let x5 = 0.4 * qdd[0];
+                let x6 = qdd[0] + qdd[1];
+                let x7 = c1 * x5 - qd[1] * x2;
+                let x8 = 12.15 * x2;
+                let x9 = 12.15 * x3 + 2.73375 * x4;
+                let x10 = 1.0150938 * x6 + 2.73375 * x7 + (x2 * x9 - x3 * x8);
+                let x11 = 12.15 * (s1 * x5 + qd[1] * x3) - x4 * x9;
+                let x12 = 12.15 * x7 + 2.73375 * x6 + x4 * x8;
+                let x13 = s1 * x11 + c1 * x12;
+                let x14 = 26.81809 * s1;
+                let x15 = -13.734 + (-26.81809 * c1 - 47.6766);
+                let x16 = 1.26 * qdd[0] + (x10 + 0.4 * x13);
+                let x17 = c1 * x11 - s1 * x12 - qd[0] * (1.4 * qd[0]);
+                let x18 = 1.4 * qdd[0] + x13;
+                let x19 = c0 * c1 - s0 * s1;
+                let x20 = s0 * c1 + c0 * s1;
+                let x21 = c0 * x17 - s0 * x18;
+                let x22 = s0 * x17 + c0 * x18;
+                let x23 = c0 * x14 - s0 * x15;
+                let x24 = s0 * x14 + c0 * x15;
+                let x25 = x11 * x19 - x12 * x20;
+                let x26 = x11 * x20 + x12 * x19;
+                let x27 = 26.81809 * x20;
+                let x28 = -26.81809 * x19;
+                [
+                    [x21, x22, 178.0515, x23, x24, x16],
+                    [x25, x26, 119.1915, x27, x28, x10],
+                ]
+            }
+        }
+        pub use self::inverse_dynamics_derivatives_impl::inverse_dynamics_derivatives;
+        mod inverse_dynamics_derivatives_impl {
+            #[allow(unused_imports)]
+            use super::*;
+            /// The partial derivatives of inverse dynamics at (q, qd, qdd): (d tau / d q, d tau / d qd), rows the torques, columns the joints; d tau / d qdd is M(q). Friction is included (viscous, and Coulomb where smoothed; the sign law contributes nothing away from rest).
+            ///
+            /// Operations: 34 mul, 20 add, 0 neg, 0 div, 2 trig, 0 sqrt.
+            pub fn inverse_dynamics_derivatives(
+                q: &[f32; DOF],
+                qd: &[f32; DOF],
+                qdd: &[f32; DOF],
+            ) -> ([[f32; DOF]; DOF], [[f32; DOF]; DOF]) {
+                let (s1, c1) = super::super::math::sincosf(q[1]);
+                let x1 = 0.4 * qd[0];
+                let x2 = s1 * x1;
+                let x3 = c1 * x1;
+                let x4 = qd[0] + qd[1];
+                let x5 = 0.4 * qdd[0];
+                let x6 = s1 * x5 + qd[1] * x3;
+                let x7 = 12.15 * x6;
+                let x8 = 12.15 * (c1 * x5 - qd[1] * x2);
+                let x9 = 12.15 * x2;
+                let x10 = 12.15 * x3;
+                let x11 = 2.73375 * x4;
+                let x12 = x10 + x11;
+                let x13 = x4 * x9;
+                let x14 = x2 * x9;
+                let x15 = x3 * x12 - x14 - (x3 * x10 - x14) - 2.73375 * x6;
+                let x16 = c1 * (x7 - x4 * x12) + s1 * (x8 + x13)
+                    + (c1 * (x4 * x10 - x7)
+                        - s1 * (x8 + 2.73375 * (qdd[0] + qdd[1]) + x13));
+                let x17 = x15 + 0.4 * x16;
+                let x18 = 2.0 * (2.73375 * x2);
+                let x19 = -0.8 * (s1 * (2.73375 * qd[1]));
+                let x20 = 0.8 * (s1 * (0.5 * (x10 - x11 - x12)));
+                ([[0.0, x17], [0.0, x15]], [[x19, x20], [x18, 0.0]])
+            }
+        }
+        pub use self::forward_dynamics_derivatives_impl::forward_dynamics_derivatives;
+        mod forward_dynamics_derivatives_impl {
+            #[allow(unused_imports)]
+            use super::*;
+            /// The partial derivatives of forward dynamics at (q, qd, tau): (d qdd / d q, d qdd / d qd, d qdd / d tau = M(q)^-1), rows the accelerations, columns the joints.
+            ///
+            /// Operations: 63 mul, 38 add, 2 neg, 1 div, 2 trig, 0 sqrt.
+            pub fn forward_dynamics_derivatives(
+                q: &[f32; DOF],
+                qd: &[f32; DOF],
+                tau: &[f32; DOF],
+            ) -> ([[f32; DOF]; DOF], [[f32; DOF]; DOF], [[f32; DOF]; DOF]) {
+                let (s1, c1) = super::super::math::sincosf(q[1]);
+                let x1 = 2.73375 * c1;
+                let x2 = 1.0150938 + 0.4 * x1;
+                let x3 = 0.4 * qd[0];
+                let x4 = s1 * x3;
+                let x5 = c1 * x3;
+                let x6 = qd[0] + qd[1];
+                let x7 = qd[1] * x5;
+                let x8 = qd[1] * x4;
+                let x9 = 12.15 * x4;
+                let x10 = 12.15 * x5;
+                let x11 = 2.73375 * x6;
+                let x12 = x10 + x11;
+                let x13 = x6 * x12;
+                let x14 = x6 * x9;
+                let x15 = x4 * x12 - x5 * x9 - 2.73375 * x8;
+                let x16 = tau[0]
+                    - (x15 + 0.4 * (s1 * (12.15 * x7 - x13) + c1 * (x14 - 12.15 * x8)));
+                let x17 = tau[1] - x15;
+                let x18 = 0.15479651 * x2;
+                let x19 = 1.0 / (0.8 * x1 + 8.719094 - x2 * x18);
+                let x20 = x19 * (x16 - x17 * x18);
+                let x21 = x18 * x19;
+                let x22 = -x21;
+                let x23 = 0.15479651 + x18 * x21;
+                let x24 = x4 * x9;
+                let x25 = 0.4 * x20;
+                let x26 = x7 + s1 * x25;
+                let x27 = 12.15 * x26;
+                let x28 = 12.15 * (c1 * x25 - x8);
+                let x29 = s1
+                    * (x14 + (x28 + 2.73375 * (x20 + (0.15479651 * x17 - x18 * x20))));
+                let x30 = x5 * x12 - x24 - (x5 * x10 - x24) - 2.73375 * x26;
+                let x31 = x30
+                    + 0.4
+                        * (c1 * (x27 - x13) + s1 * (x14 + x28)
+                            + (c1 * (x6 * x10 - x27) - x29));
+                let x32 = 2.0 * (2.73375 * x4);
+                let x33 = -0.8 * (s1 * (2.73375 * qd[1]));
+                let x34 = 0.8 * (s1 * (0.5 * (x10 - x11 - x12)));
+                let x35 = x21 * x30 - x19 * x31;
+                let x36 = x21 * x31 - x23 * x30;
+                let x37 = x21 * x32 - x19 * x33;
+                let x38 = -(x19 * x34);
+                let x39 = x21 * x33 - x23 * x32;
+                let x40 = x21 * x34;
+                (
+                    [[0.0, x35], [0.0, x36]],
+                    [[x37, x38], [x39, x40]],
+                    [[x19, x22], [x22, x23]],
+                )
+            }
+        }
+        pub use self::regressor_impl::regressor;
+        mod regressor_impl {
+            #[allow(unused_imports)]
+            use super::*;
+            /// The joint-torque regressor Y(q, qd, qdd): `inverse_dynamics(q, qd, qdd) = Y * PARAMS`, one column per standard parameter of `PARAM_NAMES`.
+            ///
+            /// Operations: 20 mul, 12 add, 0 neg, 0 div, 2 trig, 0 sqrt.
+            pub fn regressor(
+                q: &[f32; DOF],
+                qd: &[f32; DOF],
+                qdd: &[f32; DOF],
+            ) -> [[f32; NPARAMS]; DOF] {
+                let (s1, c1) = super::super::math::sincosf(q[1]);
+                let x1 = 0.4 * qd[0];
+                let x2 = s1 * x1;
+                let x3 = c1 * x1;
+                let x4 = qd[0] + qd[1];
+                let x5 = 0.4 * qdd[0];
+                let x6 = qdd[0] + qdd[1];
+                let x7 = s1 * x5 + qd[1] * x3;
+                let x8 = x3 * x4;
+                let x9 = c1 * x5 - qd[1] * x2 + x2 * x4;
+                let x10 = 0.4 * (s1 * (x7 - x8) + c1 * x9);
+                let x11 = x4 * x4;
+                let x12 = x9 + 0.4 * (c1 * x6 - s1 * x11);
+                let x13 = x8 - x7;
+                let x14 = x13 - 0.4 * (s1 * x6 + c1 * x11);
+                [
+                    [
+                        0.0,
+                        0.0,
+                        0.0,
+                        0.0,
+                        0.0,
+                        0.0,
+                        0.0,
+                        0.0,
+                        0.0,
+                        qdd[0],
+                        x10,
+                        x12,
+                        x14,
+                        0.0,
+                        0.0,
+                        0.0,
+                        0.0,
+                        0.0,
+                        0.0,
+                        x6,
+                        qdd[0],
+                        0.0,
+                    ],
+                    [
+                        0.0,
+                        0.0,
+                        0.0,
+                        0.0,
+                        0.0,
+                        0.0,
+                        0.0,
+                        0.0,
+                        0.0,
+                        0.0,
+                        0.0,
+                        x9,
+                        x13,
+                        0.0,
+                        0.0,
+                        0.0,
+                        0.0,
+                        0.0,
+                        0.0,
+                        x6,
+                        0.0,
+                        qdd[1],
+                    ],
+                ]
+            }
+        }
+        pub use self::base_regressor_impl::base_regressor;
+        mod base_regressor_impl {
+            #[allow(unused_imports)]
+            use super::*;
+            /// The base regressor Y_b(q, qd, qdd): the columns of `regressor` that are independent over all states, so that `inverse_dynamics(q, qd, qdd) = Y_b * BASE_PARAMS`; `BASE_PARAM_NAMES` says which standard parameters each base parameter combines.
+            ///
+            /// Operations: 17 mul, 10 add, 0 neg, 0 div, 2 trig, 0 sqrt.
+            pub fn base_regressor(
+                q: &[f32; DOF],
+                qd: &[f32; DOF],
+                qdd: &[f32; DOF],
+            ) -> [[f32; NBASE]; DOF] {
+                let (s1, c1) = super::super::math::sincosf(q[1]);
+                let x1 = 0.4 * qd[0];
+                let x2 = s1 * x1;
+                let x3 = c1 * x1;
+                let x4 = qd[0] + qd[1];
+                let x5 = 0.4 * qdd[0];
+                let x6 = qdd[0] + qdd[1];
+                let x7 = x4 * x4;
+                let x8 = c1 * x5 - qd[1] * x2 + x2 * x4;
+                let x9 = x8 + 0.4 * (c1 * x6 - s1 * x7);
+                let x10 = x3 * x4 - (s1 * x5 + qd[1] * x3);
+                let x11 = x10 - 0.4 * (s1 * x6 + c1 * x7);
+                [[qdd[0], x6, x9, x11, 0.0], [0.0, x6, x8, x10, qdd[1]]]
+            }
+        }
+        pub use self::frame_pose_impl::frame_pose;
+        mod frame_pose_impl {
+            #[allow(unused_imports)]
+            use super::*;
+            /// The pose of frame `f` in the root frame: its axes as the rows of a rotation matrix (root coordinates of the frame's x, y, z in columns), then its origin.
+            ///
+            /// Operations, for the costliest case (`Bar2`): 6 mul, 2 add, 1 neg, 0 div, 4 trig, 0 sqrt.
+            pub fn frame_pose(q: &[f32; DOF], f: Frame) -> ([[f32; 3]; 3], [f32; 3]) {
+                match f {
+                    Frame::Base => {
+                        (
+                            [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]],
+                            [0.0, 0.0, 0.0],
+                        )
+                    }
+                    Frame::Bar1 => {
+                        let (s0, c0) = super::super::math::sincosf(q[0]);
+                        let x1 = -s0;
+                        (
+                            [[c0, x1, 0.0], [s0, c0, 0.0], [0.0, 0.0, 1.0]],
+                            [0.0, 0.0, 0.0],
+                        )
+                    }
+                    Frame::Bar2 => {
+                        let (s0, c0) = super::super::math::sincosf(q[0]);
+                        let x1 = 0.4 * c0;
+                        let x2 = 0.4 * s0;
+                        let (s1, c1) = super::super::math::sincosf(q[1]);
+                        let x3 = c0 * c1 - s0 * s1;
+                        let x4 = s0 * c1 + c0 * s1;
+                        let x5 = -x4;
+                        ([[x3, x5, 0.0], [x4, x3, 0.0], [0.0, 0.0, 1.0]], [x1, x2, 0.0])
+                    }
+                }
+            }
+        }
+        pub use self::frame_jacobian_impl::frame_jacobian;
+        mod frame_jacobian_impl {
+            #[allow(unused_imports)]
+            use super::*;
+            /// The Jacobian of frame `f`: rows are the linear velocity of its origin (x, y, z), then its angular velocity, in root axes (Pinocchio's LOCAL_WORLD_ALIGNED), per unit joint rate.
+            ///
+            /// Operations, for the costliest case (`Bar2`): 2 mul, 0 add, 1 neg, 0 div, 2 trig, 0 sqrt.
+            pub fn frame_jacobian(q: &[f32; DOF], f: Frame) -> [[f32; DOF]; 6] {
+                match f {
+                    Frame::Base => {
+                        [
+                            [0.0, 0.0],
+                            [0.0, 0.0],
+                            [0.0, 0.0],
+                            [0.0, 0.0],
+                            [0.0, 0.0],
+                            [0.0, 0.0],
+                        ]
+                    }
+                    Frame::Bar1 => {
+                        [
+                            [0.0, 0.0],
+                            [0.0, 0.0],
+                            [0.0, 0.0],
+                            [0.0, 0.0],
+                            [0.0, 0.0],
+                            [1.0, 0.0],
+                        ]
+                    }
+                    Frame::Bar2 => {
+                        let (s0, c0) = super::super::math::sincosf(q[0]);
+                        let x1 = 0.4 * c0;
+                        let x2 = -(0.4 * s0);
+                        [
+                            [x2, 0.0],
+                            [x1, 0.0],
+                            [0.0, 0.0],
+                            [0.0, 0.0],
+                            [0.0, 0.0],
+                            [1.0, 1.0],
+                        ]
+                    }
+                }
+            }
+        }
+        pub use self::frame_velocity_impl::frame_velocity;
+        mod frame_velocity_impl {
+            #[allow(unused_imports)]
+            use super::*;
+            /// The velocity of frame `f`, J(q) qd: its origin's linear velocity, then its angular velocity, in root axes (by the forward recursion, not through J).
+            ///
+            /// Operations, for the costliest case (`Bar2`): 4 mul, 1 add, 1 neg, 0 div, 2 trig, 0 sqrt.
+            pub fn frame_velocity(
+                q: &[f32; DOF],
+                qd: &[f32; DOF],
+                f: Frame,
+            ) -> [f32; 6] {
+                match f {
+                    Frame::Base => [0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+                    Frame::Bar1 => [0.0, 0.0, 0.0, 0.0, 0.0, qd[0]],
+                    Frame::Bar2 => {
+                        let (s0, c0) = super::super::math::sincosf(q[0]);
+                        let x1 = -(qd[0] * (0.4 * s0));
+                        let x2 = qd[0] * (0.4 * c0);
+                        let x3 = qd[0] + qd[1];
+                        [x1, x2, 0.0, 0.0, 0.0, x3]
+                    }
+                }
+            }
+        }
+        pub use self::frame_bias_acceleration_impl::frame_bias_acceleration;
+        mod frame_bias_acceleration_impl {
+            #[allow(unused_imports)]
+            use super::*;
+            /// J'(q, qd) qd for frame `f`: the classical acceleration of its origin and its angular acceleration at qdd = 0, in root axes (Pinocchio's getFrameClassicalAcceleration), so that the frame accelerates by J qdd plus this.
+            ///
+            /// Operations, for the costliest case (`Bar2`): 6 mul, 0 add, 2 neg, 0 div, 2 trig, 0 sqrt.
+            pub fn frame_bias_acceleration(
+                q: &[f32; DOF],
+                qd: &[f32; DOF],
+                f: Frame,
+            ) -> [f32; 6] {
+                match f {
+                    Frame::Base => [0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+                    Frame::Bar1 => [0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+                    Frame::Bar2 => {
+                        let (s0, c0) = super::super::math::sincosf(q[0]);
+                        let x1 = -(qd[0] * (qd[0] * (0.4 * c0)));
+                        let x2 = -(qd[0] * (qd[0] * (0.4 * s0)));
+                        [x1, x2, 0.0, 0.0, 0.0, 0.0]
+                    }
                 }
             }
         }

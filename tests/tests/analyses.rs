@@ -1,6 +1,7 @@
 //! The analyses against figures computed independently here: a pendulum in closed form and
 //! the planar 2R through the reference interpreter; computed-torque control on the SCARA
-//! against the analytic solution of its error equation.
+//! against the analytic solution of its error equation; paper 002's study against the
+//! paper's printed peaks.
 
 use dyngen::analysis::ctc::{self, Gains};
 use dyngen::analysis::{Check, RuntimeDynamics, analyze};
@@ -157,6 +158,52 @@ fn planar_2r_energy_matches_the_reference_interpreter() {
             .fold(0.0, f64::max);
         assert!((best - j.peak_torque.value.abs()).abs() < 1e-9 * best);
     }
+}
+
+/// Paper 002's study redone: its ADAMS motion, verbatim and sampled as ADAMS did (0.1 s),
+/// on the bundled arm. The paper prints when each joint's torque peaks (section 3); the
+/// arm's home pose, joint order and payload place (examples/robots/arm5_dh.toml) are what
+/// make those times come out, and the magnitudes are the paper's within a factor of 1.5.
+#[test]
+fn paper_002_peaks_fall_when_the_paper_says() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
+    let robot = load(&root.join("examples/robots/arm5_dh.toml"));
+    let traj =
+        trajectory::load(&root.join("examples/trajectories/arm5_paper.toml"), &robot).unwrap();
+    assert_eq!((traj.duration, traj.samples()), (30.0, 301));
+    let report = analyze(&robot, &RuntimeDynamics::new(&robot), &traj, |_| {});
+    assert!(
+        report.passed(),
+        "the arm's limits hold under the paper's motion"
+    );
+    // (joint, the paper's peak in N mm, its time): joints 1, 2, 3 and 5 by their largest
+    // torque, joint 4 by each sign (335 N mm at 20.0 s and -333 N mm at 19.0 s).
+    let close = |got: f64, want: f64| (got - want).abs() < 0.05;
+    for (j, paper, time) in [
+        (0, 677.0, 13.6),
+        (1, 39_960.0, 2.9),
+        (2, 21_163.0, 2.9),
+        (4, 1_395.0, 2.9),
+    ] {
+        let peak = &report.joints[j].peak_torque;
+        assert!(close(peak.time, time), "joint {}: {peak:?}", j + 1);
+        let ratio = peak.value.abs() * 1000.0 / paper;
+        assert!(
+            (1.0 / 1.5..1.5).contains(&ratio),
+            "joint {}: {ratio}",
+            j + 1
+        );
+    }
+    // The roll's extremes are its turn's acceleration and deceleration (18 to 21 s).
+    let roll = &report.joints[3];
+    let times = [roll.max_effort.time, roll.min_effort.time];
+    assert!(times.iter().all(|t| (18.8..=20.2).contains(t)), "{times:?}");
+    assert!((times[0] - times[1]).abs() > 1.0, "{times:?}");
+    for extreme in [roll.max_effort.value, roll.min_effort.value] {
+        assert!((0.2..0.7).contains(&(extreme.abs())), "{extreme}");
+    }
+    // Joint 5's most negative torque at 10.2 s, as the paper's (1,342 N mm there).
+    assert!(close(report.joints[4].min_effort.time, 10.2));
 }
 
 fn scara() -> (dyngen::Robot, Trajectory) {

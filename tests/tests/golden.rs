@@ -193,8 +193,18 @@ fn a_long_chains_large_functions_are_emitted_as_bounded_pieces() {
         panic!("one module")
     };
     let items = &module.content.as_ref().expect("inline module").1;
-    let functions: Vec<&syn::ItemFn> = items
+    // Each function and its pieces sit in a private module of their own (one codegen unit).
+    let units: Vec<&syn::ItemMod> = items
         .iter()
+        .filter_map(|item| match item {
+            syn::Item::Mod(m) if m.ident.to_string().ends_with("_impl") => Some(m),
+            _ => None,
+        })
+        .collect();
+    assert_eq!(units.len(), 2, "coriolis_matrix_impl and gravity_impl");
+    let functions: Vec<&syn::ItemFn> = units
+        .iter()
+        .flat_map(|m| &m.content.as_ref().expect("inline module").1)
         .filter_map(|item| match item {
             syn::Item::Fn(f) => Some(f),
             _ => None,

@@ -1,6 +1,7 @@
 //! The papers' analyses on the bundled mechanisms: paper 000's peak model holds on its
 //! trajectory, paper 001's energy integral agrees with one computed from the reference path,
-//! and paper 003's computed-torque loop follows its error equation.
+//! and paper 003's computed-torque loop follows its error equation and its actuators 1 and 3
+//! share the load under a motion that keeps the mechanism's symmetry.
 
 use dyngen::analysis::ctc::{self, Gains};
 use dyngen::parallel::Mechanism;
@@ -45,6 +46,13 @@ fn paper_000_peak_model_bounds_the_actual_peaks() {
         assert!(
             peak.abs() <= bound,
             "{}: {peak} above its bound {bound}",
+            p.name
+        );
+        // Taken entry by entry, each actuator's bound is close to its peak (the paper's one
+        // norm over N and N m is not: 422 N for a 7.5 N peak, 148 N m for 0.39 N m).
+        assert!(
+            bound <= 1.25 * peak.abs(),
+            "{}: bound {bound}, peak {peak}",
             p.name
         );
         assert!(p.rms_torque > 0.0 && p.rms_torque <= peak.abs());
@@ -122,4 +130,47 @@ fn paper_003_computed_torque_follows_its_error_equation() {
     }
     // The 600 N load is carried by the legs.
     assert!(peak > 100.0, "{peak}");
+}
+
+/// The largest `|f_1 - f_3|` along `trajectory`, relative to the largest `|f_1|`.
+fn gap_between_actuators_1_and_3(mech: &Mechanism, trajectory: &str) -> f64 {
+    let traj = load_for(
+        &examples().join("trajectories").join(trajectory),
+        &Target::of(&dyngen::System::Mechanism(mech.clone())),
+    )
+    .unwrap();
+    let (mut gap, mut peak) = (0.0f64, 0.0f64);
+    pa::analyze(&Runtime::new(mech), &traj, |s| {
+        gap = gap.max((s.effort[0] - s.effort[2]).abs());
+        peak = peak.max(s.effort[0].abs());
+    })
+    .unwrap();
+    assert!(peak > 10.0, "{peak}");
+    gap / peak
+}
+
+/// Paper 003's Fig. 5: "by the symmetry of the structure the actuators 1 and 3 exert the same
+/// force". The bundled layout mirrors legs 1 and 3 in the base's y-z plane, which holds leg 2
+/// and the load; a tilt in alpha alone keeps that symmetry, and only the platform's products
+/// of inertia ixy and ixz (which the mirror turns over) break it.
+#[test]
+fn paper_003_actuators_1_and_3_share_the_load_under_a_symmetric_motion() {
+    let path = examples().join("mechanisms/sps3u.toml");
+    let mech = dyngen_tests::load_mechanism(&path);
+    let bundled = gap_between_actuators_1_and_3(&mech, "sps3u_symmetric.toml");
+    assert!(bundled > 0.0 && bundled < 2e-4, "{bundled}");
+    let text = std::fs::read_to_string(&path).unwrap();
+    let products = "ixy = -4.208e-3, ixz = -3.14e-8";
+    assert!(text.contains(products));
+    let mirrored = match dyngen::load_str(&path, &text.replace(products, "ixy = 0, ixz = 0")) {
+        Ok(l) => match l.system {
+            dyngen::System::Mechanism(m) => m,
+            dyngen::System::Robot(_) => unreachable!("sps3u is a mechanism"),
+        },
+        Err(e) => panic!("{e}"),
+    };
+    let exact = gap_between_actuators_1_and_3(&mirrored, "sps3u_symmetric.toml");
+    assert!(exact < 1e-12, "{exact}");
+    // A motion in beta turns the mirror's plane over: the two actuators part.
+    assert!(gap_between_actuators_1_and_3(&mech, "sps3u_ctc.toml") > 1e-2);
 }

@@ -149,7 +149,7 @@ fn bundled_trajectory_files_load_with_units() {
     // joint1 reaches 90 deg at t = 2.
     assert!((traj.laws[0].sample(2.0).q - PI / 2.0).abs() < 1e-15);
     for (robot, file) in [
-        ("arm5_dh.toml", "arm5_adams_steps.toml"),
+        ("arm5_dh.toml", "arm5_paper.toml"),
         ("scara_rrp.toml", "scara_rrp_cycloidal.toml"),
         ("daiv1.toml", "scara_rrp_cycloidal.toml"),
         ("planar_2r.toml", "planar_2r_swing.toml"),

@@ -153,7 +153,8 @@ pub struct JointReport {
     pub effort: Check,
     pub velocity: Check,
     pub electrical: Option<Electrical>,
-    /// A mechanism actuator's bound from paper 000's peak model (see [`PeakModel`]).
+    /// A mechanism actuator's own bound from paper 000's peak model, taken entry by entry
+    /// (`dyngen::parallel::analysis`; the paper's single-norm form is [`PeakModel`]).
     pub bound: Option<f64>,
 }
 

@@ -450,12 +450,28 @@ fn items(
     }
     let mut helpers = emit::Helpers::default();
     for t in traced {
-        let f = emit::function(computed_in(t, float), float, math, depth);
-        items.push(f.tokens);
+        let f = emit::function(computed_in(t, float), float, math, depth + 1);
+        items.push(own_unit(t.name, f.tokens));
         counts.push((t.name, f.counts));
         helpers |= f.helpers;
     }
     (items, helper_functions(helpers, float), counts)
+}
+
+/// `function` (and its pieces), named `name`, in a private module of its own, re-exported.
+/// rustc makes each module its own codegen unit, so LLVM optimises a robot's functions side
+/// by side on the machine's cores instead of all in one unit on one core (Talos's release
+/// build: 20 s in one module, 13 s so on two cores; docs/RELIABILITY.md).
+fn own_unit(name: &str, function: TokenStream) -> TokenStream {
+    let (unit, name) = (format_ident!("{name}_impl"), format_ident!("{name}"));
+    quote! {
+        pub use self::#unit::#name;
+        mod #unit {
+            #[allow(unused_imports)]
+            use super::*;
+            #function
+        }
+    }
 }
 
 /// The graph whose code computes `t` in `float`: its f32 form where it has one.
@@ -483,6 +499,7 @@ fn sign_function(float: Float) -> TokenStream {
     };
     quote! {
         /// -1, 0 or 1: the direction of Coulomb friction.
+        #[inline]
         fn sign(x: #ty) -> #ty {
             if x > 0.0 {
                 1.0

@@ -8,8 +8,14 @@
 //! Norms are infinity norms: `|f| = max_a |f_a|`, `|D|` the largest row sum of `|D_ak|`,
 //! with `D = J (J^T J)^-1` (so `f = D tau`; `J^-T` for as many actuators as coordinates),
 //! `H = M(x)`, `K = G(x) - F_ext(x)`. The bound drops the velocity terms `C x'`, as the
-//! paper does, so it holds where they are small. Each actuator also gets its own bound with
-//! its row of `D`, which separates forces (N) from torques (N m) like the paper's two figures.
+//! paper does, so it holds where they are small.
+//!
+//! One norm over entries in N and N m multiplies D's rotational columns by a force, so the
+//! paper's bound depends on the units and is loose (examples/robots/README.md has the
+//! arithmetic for paper 000). Each actuator's own bound is therefore taken entry by entry,
+//! `|f_a| <= sum_j max|D_aj| (sum_k max|H_jk| max|x''_k| + max|K_j|)` (the triangle
+//! inequality, each maximum over the trajectory): consistent in units, and as tight as
+//! maxima taken apart allow.
 
 use super::PoseError;
 use super::runtime::Runtime;
@@ -23,6 +29,13 @@ pub struct Stopped {
     pub t: f64,
     pub x: Vec<f64>,
     pub error: PoseError,
+}
+
+/// Raises each entry of `max` to the magnitude of the matching `values` entry where larger.
+fn keep_larger<'a>(max: &mut [f64], values: impl Iterator<Item = &'a f64>) {
+    for (m, v) in max.iter_mut().zip(values) {
+        *m = m.max(v.abs());
+    }
 }
 
 fn inf_norm_rows(m: &DMatrix<f64>) -> f64 {
@@ -40,7 +53,9 @@ pub fn analyze(
 ) -> Result<Report, Stopped> {
     let n = rt.mechanism.dof();
     let names = rt.mechanism.actuator_names();
-    let mut row_max = vec![0.0f64; names.len()];
+    let mut d_abs = vec![vec![0.0f64; n]; names.len()];
+    let (mut h_abs, mut xdd_abs, mut k_abs) =
+        (vec![vec![0.0f64; n]; n], vec![0.0f64; n], vec![0.0f64; n]);
     let mut reduction = Reduction::new(Actuator::named(names), trajectory);
     let (mut x, mut xd, mut xdd) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
     let zero = vec![0.0; n];
@@ -75,9 +90,15 @@ pub fn analyze(
                 .zip(&ext)
                 .fold(0.0f64, |a, (g, e)| a.max((g - e).abs())),
         );
-        for (a, row) in row_max.iter_mut().enumerate() {
-            *row = row.max(d.row(a).iter().map(|v| v.abs()).sum());
+        for (a, row) in d_abs.iter_mut().enumerate() {
+            keep_larger(row, d.row(a).iter());
         }
+        for (j, row) in h_abs.iter_mut().enumerate() {
+            keep_larger(row, m.row(j).iter());
+        }
+        keep_larger(&mut xdd_abs, xdd.iter());
+        let load: Vec<f64> = g.iter().zip(&ext).map(|(g, e)| g - e).collect();
+        keep_larger(&mut k_abs, load.iter());
         let instant = Instant {
             t,
             q: &x,
@@ -90,9 +111,11 @@ pub fn analyze(
         reduction.add(k, &instant);
     }
     let mut report = reduction.finish(trajectory);
-    let per_unit = model.h_max * model.xdd_max + model.k_max;
-    for (j, row) in report.joints.iter_mut().zip(&row_max) {
-        j.bound = Some(row * per_unit);
+    let per_coordinate: Vec<f64> = (h_abs.iter().zip(&k_abs))
+        .map(|(h, k)| h.iter().zip(&xdd_abs).map(|(h, x)| h * x).sum::<f64>() + k)
+        .collect();
+    for (j, row) in report.joints.iter_mut().zip(&d_abs) {
+        j.bound = Some(row.iter().zip(&per_coordinate).map(|(d, p)| d * p).sum());
     }
     report.peak_model = Some(model);
     Ok(report)
