@@ -91,7 +91,8 @@ pub struct Limits {
 /// `tau_f = viscous * qd + coulomb * s(qd)` with `s = sign`, or with
 /// `coulomb_smoothing = v_s > 0` the smooth `s(v) = v / sqrt(v^2 + v_s^2)` (for simulation
 /// with large steps). The rotor adds `gear_ratio^2 * rotor_inertia` to the diagonal of M
-/// (gyroscopic coupling of the rotor is neglected), a hydraulic piston its mass.
+/// (gyroscopic coupling of the rotor is neglected), a hydraulic piston its mass (and its
+/// weight to G, see [`Actuator::piston_mass`]).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Actuator {
     pub gear_ratio: f64,
@@ -144,11 +145,23 @@ impl Default for Actuator {
 impl Actuator {
     /// The drive-train inertia seen at the joint: `n^2 I_r`, plus a hydraulic piston's mass.
     pub fn reflected_inertia(&self) -> f64 {
-        let piston = match self.drive {
+        self.gear_ratio * self.gear_ratio * self.rotor_inertia + self.piston_mass()
+    }
+
+    /// True for paper 004's electro-hydraulic drive (whose load pressure is a state).
+    pub fn is_hydraulic(&self) -> bool {
+        matches!(self.drive, Drive::Hydraulic { .. })
+    }
+
+    /// A hydraulic piston's mass (zero for other drives). It moves with its (prismatic)
+    /// joint relative to the cylinder on the parent body: M carries it on the joint's
+    /// diagonal only, and its weight enters G through `V = -m_p q g . a(q)`, the joint's
+    /// travel `q` along its axis `a`, so that M and G come from one Lagrangian.
+    pub fn piston_mass(&self) -> f64 {
+        match self.drive {
             Drive::Hydraulic { piston_mass, .. } => piston_mass,
             _ => 0.0,
-        };
-        self.gear_ratio * self.gear_ratio * self.rotor_inertia + piston
+        }
     }
 
     /// The smoothed or exact direction of Coulomb friction at joint velocity `v`.

@@ -458,6 +458,86 @@ fn eval_graph_backend_agrees_with_the_reference_backend() {
     }
 }
 
+/// Paper 004's state model of the DAIV-1 by both backends: A(x) and B(x) at a state with a
+/// load pressure, and at rest with none, where the vertical axis falls freely (every mass
+/// that M33 carries has its weight in G3); refused, saying why, for a robot without drives.
+#[test]
+fn eval_prints_the_state_model_of_a_robot_with_drives() {
+    let dir = scratch("state_model");
+    std::fs::create_dir_all(&dir).unwrap();
+    let states = dir.join("states.json");
+    std::fs::write(
+        &states,
+        r#"[{"q": [0.3, -0.5, -0.1], "qd": [0.1, 0.2, 0.05], "p": [2e5]}, {"q": [0, 0, 0]}]"#,
+    )
+    .unwrap();
+    let states = states.to_str().unwrap();
+    let run = |backend: &str| {
+        let o = dyngen(&[
+            "eval",
+            "examples/robots/daiv1.toml",
+            "--states",
+            states,
+            "--state-model",
+            "--backend",
+            backend,
+        ]);
+        assert!(o.status.success(), "{}", text(&o.stderr));
+        serde_json::from_slice::<serde_json::Value>(&o.stdout).unwrap()
+    };
+    let (r, g) = (run("reference"), run("graph"));
+    for k in 0..2 {
+        let (a, b) = (
+            &r["states"][k]["state_model"],
+            &g["states"][k]["state_model"],
+        );
+        assert_eq!(numbers(&a["x"]).len(), 7);
+        assert_eq!(a["B"].as_array().unwrap().len(), 7);
+        for key in ["A", "B"] {
+            let (x, y) = (numbers(&a[key]), numbers(&b[key]));
+            assert_eq!(x.len(), if key == "A" { 7 } else { 21 }, "{key}");
+            for (x, y) in x.iter().zip(&y) {
+                assert!(
+                    (x - y).abs() <= 1e-9 * x.abs().max(1.0),
+                    "{key}: {x} vs {y}"
+                );
+            }
+        }
+    }
+    let rest = numbers(&r["states"][1]["state_model"]["A"]);
+    assert!((rest[5] + 9.81).abs() < 1e-12, "q3'' at rest {}", rest[5]);
+    assert!((numbers(&r["states"][1]["G"])[2] - 1.65 * 9.81).abs() < 1e-12);
+    let bad_p = dir.join("bad.json");
+    std::fs::write(&bad_p, r#"[{"q": [0, 0, 0], "p": [1, 2]}]"#).unwrap();
+    let o = dyngen(&[
+        "eval",
+        "examples/robots/daiv1.toml",
+        "--states",
+        bad_p.to_str().unwrap(),
+        "--state-model",
+    ]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(
+        text(&o.stderr).contains("`p` has 2 entries; the system has 1 hydraulic joint"),
+        "{}",
+        text(&o.stderr)
+    );
+    let o = dyngen(&[
+        "eval",
+        "examples/robots/scara_rrp.toml",
+        "--states",
+        states,
+        "--state-model",
+    ]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(
+        text(&o.stderr).contains("--state-model is for robots whose joints name drives"),
+        "{}",
+        text(&o.stderr)
+    );
+    std::fs::remove_dir_all(&dir).ok();
+}
+
 #[test]
 fn analyze_writes_the_table_csv_and_plots() {
     let out = scratch("analyze");
@@ -686,7 +766,7 @@ fn eval_works_on_every_bundled_mechanism_with_both_backends() {
         close("C xd", &times(&cr), &times(&cg), 1e-6);
         close("C + C^T", &sym(&cr), &sym(&cg), 1e-6);
         // A robot's options that a mechanism has no answer for are refused, saying why.
-        for flag in ["--frames", "--derivatives", "--wrenches"] {
+        for flag in ["--frames", "--derivatives", "--wrenches", "--state-model"] {
             let states = states.to_str().unwrap();
             let o = dyngen(&["eval", &path, "--states", states, flag]);
             assert_eq!(o.status.code(), Some(1), "{name} {flag}");

@@ -58,6 +58,7 @@ pub mod lift1 {
     mod math {
         pub(super) use ::libm::sqrt;
     }
+    #[allow(unused_imports)]
     pub use self::leg_joints_impl::leg_joints;
     mod leg_joints_impl {
         #[allow(unused_imports)]
@@ -73,6 +74,7 @@ pub mod lift1 {
             Ok([x1])
         }
     }
+    #[allow(unused_imports)]
     pub use self::actuator_positions_impl::actuator_positions;
     mod actuator_positions_impl {
         #[allow(unused_imports)]
@@ -90,6 +92,7 @@ pub mod lift1 {
             Ok([x1])
         }
     }
+    #[allow(unused_imports)]
     pub use self::actuation_jacobian_impl::actuation_jacobian;
     mod actuation_jacobian_impl {
         #[allow(unused_imports)]
@@ -108,6 +111,7 @@ pub mod lift1 {
             Ok([[x2]])
         }
     }
+    #[allow(unused_imports)]
     pub use self::mass_matrix_impl::mass_matrix;
     mod mass_matrix_impl {
         #[allow(unused_imports)]
@@ -127,6 +131,7 @@ pub mod lift1 {
             Ok([[x5]])
         }
     }
+    #[allow(unused_imports)]
     pub use self::coriolis_matrix_impl::coriolis_matrix;
     mod coriolis_matrix_impl {
         #[allow(unused_imports)]
@@ -155,6 +160,7 @@ pub mod lift1 {
             Ok([[x10]])
         }
     }
+    #[allow(unused_imports)]
     pub use self::gravity_impl::gravity;
     mod gravity_impl {
         #[allow(unused_imports)]
@@ -173,6 +179,7 @@ pub mod lift1 {
             Ok([x4])
         }
     }
+    #[allow(unused_imports)]
     pub use self::external_force_impl::external_force;
     mod external_force_impl {
         #[allow(unused_imports)]
@@ -188,6 +195,7 @@ pub mod lift1 {
             Ok([0.0])
         }
     }
+    #[allow(unused_imports)]
     pub use self::inverse_dynamics_impl::inverse_dynamics;
     mod inverse_dynamics_impl {
         #[allow(unused_imports)]
@@ -220,6 +228,7 @@ pub mod lift1 {
             Ok([x13])
         }
     }
+    #[allow(unused_imports)]
     pub use self::inverse_dynamics_derivatives_impl::inverse_dynamics_derivatives;
     mod inverse_dynamics_derivatives_impl {
         #[allow(unused_imports)]
@@ -278,6 +287,7 @@ pub mod lift1 {
             Ok(([[x31]], [[x38]]))
         }
     }
+    #[allow(unused_imports)]
     pub use self::actuator_forces_impl::actuator_forces;
     mod actuator_forces_impl {
         #[allow(unused_imports)]
@@ -316,6 +326,7 @@ pub mod lift1 {
             Ok([x16])
         }
     }
+    #[allow(unused_imports)]
     pub use self::forward_dynamics_impl::forward_dynamics;
     mod forward_dynamics_impl {
         #[allow(unused_imports)]
@@ -352,6 +363,7 @@ pub mod lift1 {
             Ok([x15])
         }
     }
+    #[allow(unused_imports)]
     pub use self::kinetic_energy_impl::kinetic_energy;
     mod kinetic_energy_impl {
         #[allow(unused_imports)]
@@ -374,6 +386,7 @@ pub mod lift1 {
             Ok(xd[0] * xd[0] + 0.5 * (0.001 * (x4 * x4) + 0.5 * (x5 * x5)))
         }
     }
+    #[allow(unused_imports)]
     pub use self::potential_energy_impl::potential_energy;
     mod potential_energy_impl {
         #[allow(unused_imports)]

@@ -69,9 +69,9 @@ pub mod planar_2r {
     }
     /// Number of standard parameters: ten per body (`m, mx, my, mz, Ixx, Ixy, Iyy, Ixz,
     /// Iyz, Izz`: mass, first moment, and rotational inertia about the body origin, in the
-    /// body frame), then each joint's viscous (`fv`) and Coulomb (`fc`) friction and
-    /// reflected rotor inertia (`Ia`) where the description has them, then the scale of
-    /// each constant force.
+    /// body frame), then each joint's viscous (`fv`) and Coulomb (`fc`) friction,
+    /// reflected rotor inertia (`Ia`) and hydraulic piston mass (`mp`) where the
+    /// description has them, then the scale of each constant force.
     pub const NPARAMS: usize = 22;
     /// The standard parameters' names, `link.Ixx`, `joint.fv`.
     pub const PARAM_NAMES: [&str; NPARAMS] = [
@@ -153,6 +153,7 @@ pub mod planar_2r {
     mod math {
         pub(super) use ::libm::{sincos, sin, cos, sincosf, sinf, cosf};
     }
+    #[allow(unused_imports)]
     pub use self::mass_matrix_impl::mass_matrix;
     mod mass_matrix_impl {
         #[allow(unused_imports)]
@@ -168,6 +169,7 @@ pub mod planar_2r {
             [[x2, x3], [x3, 0.44500000000000006]]
         }
     }
+    #[allow(unused_imports)]
     pub use self::coriolis_matrix_impl::coriolis_matrix;
     mod coriolis_matrix_impl {
         #[allow(unused_imports)]
@@ -185,6 +187,7 @@ pub mod planar_2r {
             [[x5, x4], [x3, 0.0]]
         }
     }
+    #[allow(unused_imports)]
     pub use self::coriolis_vector_impl::coriolis_vector;
     mod coriolis_vector_impl {
         #[allow(unused_imports)]
@@ -206,6 +209,7 @@ pub mod planar_2r {
             [x8, x7]
         }
     }
+    #[allow(unused_imports)]
     pub use self::gravity_impl::gravity;
     mod gravity_impl {
         #[allow(unused_imports)]
@@ -224,6 +228,7 @@ pub mod planar_2r {
             [x5, x4]
         }
     }
+    #[allow(unused_imports)]
     pub use self::inverse_dynamics_impl::inverse_dynamics;
     mod inverse_dynamics_impl {
         #[allow(unused_imports)]
@@ -257,6 +262,7 @@ pub mod planar_2r {
             [x13, x14]
         }
     }
+    #[allow(unused_imports)]
     pub use self::forward_dynamics_impl::forward_dynamics;
     mod forward_dynamics_impl {
         #[allow(unused_imports)]
@@ -292,6 +298,7 @@ pub mod planar_2r {
             [x15, x16]
         }
     }
+    #[allow(unused_imports)]
     pub use self::kinetic_energy_impl::kinetic_energy;
     mod kinetic_energy_impl {
         #[allow(unused_imports)]
@@ -311,6 +318,7 @@ pub mod planar_2r {
             0.5 * x4
         }
     }
+    #[allow(unused_imports)]
     pub use self::potential_energy_impl::potential_energy;
     mod potential_energy_impl {
         #[allow(unused_imports)]
@@ -325,6 +333,7 @@ pub mod planar_2r {
             -(x1 - 14.715 * s0 + 0.6000000000000001 * (c1 * x1 + s1 * (-9.81 * c0)))
         }
     }
+    #[allow(unused_imports)]
     pub use self::joint_wrenches_impl::joint_wrenches;
     mod joint_wrenches_impl {
         #[allow(unused_imports)]
@@ -366,6 +375,7 @@ pub mod planar_2r {
             [[x20, x21, 0.0, 0.0, 0.0, x15], [x22, x23, 0.0, 0.0, 0.0, x11]]
         }
     }
+    #[allow(unused_imports)]
     pub use self::inverse_dynamics_derivatives_impl::inverse_dynamics_derivatives;
     mod inverse_dynamics_derivatives_impl {
         #[allow(unused_imports)]
@@ -410,6 +420,7 @@ pub mod planar_2r {
             ([[x18, x22], [x17, x20]], [[x24, x25], [x23, 0.0]])
         }
     }
+    #[allow(unused_imports)]
     pub use self::forward_dynamics_derivatives_impl::forward_dynamics_derivatives;
     mod forward_dynamics_derivatives_impl {
         #[allow(unused_imports)]
@@ -489,6 +500,7 @@ pub mod planar_2r {
             )
         }
     }
+    #[allow(unused_imports)]
     pub use self::regressor_impl::regressor;
     mod regressor_impl {
         #[allow(unused_imports)]
@@ -571,6 +583,7 @@ pub mod planar_2r {
             ]
         }
     }
+    #[allow(unused_imports)]
     pub use self::base_regressor_impl::base_regressor;
     mod base_regressor_impl {
         #[allow(unused_imports)]
@@ -601,6 +614,7 @@ pub mod planar_2r {
             [[qdd[0], x2, x8, x7, x11, x13, 0.0], [0.0, 0.0, 0.0, x7, x10, x12, qdd[1]]]
         }
     }
+    #[allow(unused_imports)]
     pub use self::frame_pose_impl::frame_pose;
     mod frame_pose_impl {
         #[allow(unused_imports)]
@@ -632,6 +646,7 @@ pub mod planar_2r {
             }
         }
     }
+    #[allow(unused_imports)]
     pub use self::frame_jacobian_impl::frame_jacobian;
     mod frame_jacobian_impl {
         #[allow(unused_imports)]
@@ -676,6 +691,7 @@ pub mod planar_2r {
             }
         }
     }
+    #[allow(unused_imports)]
     pub use self::frame_velocity_impl::frame_velocity;
     mod frame_velocity_impl {
         #[allow(unused_imports)]
@@ -697,6 +713,7 @@ pub mod planar_2r {
             }
         }
     }
+    #[allow(unused_imports)]
     pub use self::frame_bias_acceleration_impl::frame_bias_acceleration;
     mod frame_bias_acceleration_impl {
         #[allow(unused_imports)]
@@ -759,6 +776,7 @@ pub mod planar_2r {
             0.0,
             0.125,
         ];
+        #[allow(unused_imports)]
         pub use self::mass_matrix_impl::mass_matrix;
         mod mass_matrix_impl {
             #[allow(unused_imports)]
@@ -774,6 +792,7 @@ pub mod planar_2r {
                 [[x2, x3], [x3, 0.445]]
             }
         }
+        #[allow(unused_imports)]
         pub use self::coriolis_matrix_impl::coriolis_matrix;
         mod coriolis_matrix_impl {
             #[allow(unused_imports)]
@@ -794,6 +813,7 @@ pub mod planar_2r {
                 [[x5, x4], [x3, 0.0]]
             }
         }
+        #[allow(unused_imports)]
         pub use self::coriolis_vector_impl::coriolis_vector;
         mod coriolis_vector_impl {
             #[allow(unused_imports)]
@@ -815,6 +835,7 @@ pub mod planar_2r {
                 [x8, x7]
             }
         }
+        #[allow(unused_imports)]
         pub use self::gravity_impl::gravity;
         mod gravity_impl {
             #[allow(unused_imports)]
@@ -834,6 +855,7 @@ pub mod planar_2r {
                 [x5, x4]
             }
         }
+        #[allow(unused_imports)]
         pub use self::inverse_dynamics_impl::inverse_dynamics;
         mod inverse_dynamics_impl {
             #[allow(unused_imports)]
@@ -866,6 +888,7 @@ pub mod planar_2r {
                 [x13, x14]
             }
         }
+        #[allow(unused_imports)]
         pub use self::forward_dynamics_impl::forward_dynamics;
         mod forward_dynamics_impl {
             #[allow(unused_imports)]
@@ -901,6 +924,7 @@ pub mod planar_2r {
                 [x15, x16]
             }
         }
+        #[allow(unused_imports)]
         pub use self::kinetic_energy_impl::kinetic_energy;
         mod kinetic_energy_impl {
             #[allow(unused_imports)]
@@ -920,6 +944,7 @@ pub mod planar_2r {
                 0.5 * x4
             }
         }
+        #[allow(unused_imports)]
         pub use self::potential_energy_impl::potential_energy;
         mod potential_energy_impl {
             #[allow(unused_imports)]
@@ -934,6 +959,7 @@ pub mod planar_2r {
                 -(x1 - 14.715 * s0 + 0.6 * (c1 * x1 + s1 * (-9.81 * c0)))
             }
         }
+        #[allow(unused_imports)]
         pub use self::joint_wrenches_impl::joint_wrenches;
         mod joint_wrenches_impl {
             #[allow(unused_imports)]
@@ -974,6 +1000,7 @@ pub mod planar_2r {
                 [[x20, x21, 0.0, 0.0, 0.0, x15], [x22, x23, 0.0, 0.0, 0.0, x11]]
             }
         }
+        #[allow(unused_imports)]
         pub use self::inverse_dynamics_derivatives_impl::inverse_dynamics_derivatives;
         mod inverse_dynamics_derivatives_impl {
             #[allow(unused_imports)]
@@ -1018,6 +1045,7 @@ pub mod planar_2r {
                 ([[x18, x22], [x17, x20]], [[x24, x25], [x23, 0.0]])
             }
         }
+        #[allow(unused_imports)]
         pub use self::forward_dynamics_derivatives_impl::forward_dynamics_derivatives;
         mod forward_dynamics_derivatives_impl {
             #[allow(unused_imports)]
@@ -1095,6 +1123,7 @@ pub mod planar_2r {
                 )
             }
         }
+        #[allow(unused_imports)]
         pub use self::regressor_impl::regressor;
         mod regressor_impl {
             #[allow(unused_imports)]
@@ -1177,6 +1206,7 @@ pub mod planar_2r {
                 ]
             }
         }
+        #[allow(unused_imports)]
         pub use self::base_regressor_impl::base_regressor;
         mod base_regressor_impl {
             #[allow(unused_imports)]
@@ -1210,6 +1240,7 @@ pub mod planar_2r {
                 ]
             }
         }
+        #[allow(unused_imports)]
         pub use self::frame_pose_impl::frame_pose;
         mod frame_pose_impl {
             #[allow(unused_imports)]
@@ -1244,6 +1275,7 @@ pub mod planar_2r {
                 }
             }
         }
+        #[allow(unused_imports)]
         pub use self::frame_jacobian_impl::frame_jacobian;
         mod frame_jacobian_impl {
             #[allow(unused_imports)]
@@ -1288,6 +1320,7 @@ pub mod planar_2r {
                 }
             }
         }
+        #[allow(unused_imports)]
         pub use self::frame_velocity_impl::frame_velocity;
         mod frame_velocity_impl {
             #[allow(unused_imports)]
@@ -1313,6 +1346,7 @@ pub mod planar_2r {
                 }
             }
         }
+        #[allow(unused_imports)]
         pub use self::frame_bias_acceleration_impl::frame_bias_acceleration;
         mod frame_bias_acceleration_impl {
             #[allow(unused_imports)]

@@ -55,9 +55,9 @@ pub mod planar_2r_batch {
     }
     /// Number of standard parameters: ten per body (`m, mx, my, mz, Ixx, Ixy, Iyy, Ixz,
     /// Iyz, Izz`: mass, first moment, and rotational inertia about the body origin, in the
-    /// body frame), then each joint's viscous (`fv`) and Coulomb (`fc`) friction and
-    /// reflected rotor inertia (`Ia`) where the description has them, then the scale of
-    /// each constant force.
+    /// body frame), then each joint's viscous (`fv`) and Coulomb (`fc`) friction,
+    /// reflected rotor inertia (`Ia`) and hydraulic piston mass (`mp`) where the
+    /// description has them, then the scale of each constant force.
     pub const NPARAMS: usize = 22;
     /// The standard parameters' names, `link.Ixx`, `joint.fv`.
     pub const PARAM_NAMES: [&str; NPARAMS] = [
@@ -115,6 +115,7 @@ pub mod planar_2r_batch {
     mod math {
         pub(super) use ::libm::{sincos, sin, cos};
     }
+    #[allow(unused_imports)]
     pub use self::mass_matrix_impl::mass_matrix;
     mod mass_matrix_impl {
         #[allow(unused_imports)]
@@ -130,6 +131,7 @@ pub mod planar_2r_batch {
             [[x2, x3], [x3, 0.44500000000000006]]
         }
     }
+    #[allow(unused_imports)]
     pub use self::gravity_impl::gravity;
     mod gravity_impl {
         #[allow(unused_imports)]
@@ -148,6 +150,7 @@ pub mod planar_2r_batch {
             [x5, x4]
         }
     }
+    #[allow(unused_imports)]
     pub use self::forward_dynamics_impl::forward_dynamics;
     mod forward_dynamics_impl {
         #[allow(unused_imports)]

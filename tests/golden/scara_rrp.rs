@@ -79,9 +79,9 @@ pub mod scara_rrp {
     }
     /// Number of standard parameters: ten per body (`m, mx, my, mz, Ixx, Ixy, Iyy, Ixz,
     /// Iyz, Izz`: mass, first moment, and rotational inertia about the body origin, in the
-    /// body frame), then each joint's viscous (`fv`) and Coulomb (`fc`) friction and
-    /// reflected rotor inertia (`Ia`) where the description has them, then the scale of
-    /// each constant force.
+    /// body frame), then each joint's viscous (`fv`) and Coulomb (`fc`) friction,
+    /// reflected rotor inertia (`Ia`) and hydraulic piston mass (`mp`) where the
+    /// description has them, then the scale of each constant force.
     pub const NPARAMS: usize = 38;
     /// The standard parameters' names, `link.Ixx`, `joint.fv`.
     pub const PARAM_NAMES: [&str; NPARAMS] = [
@@ -205,6 +205,7 @@ pub mod scara_rrp {
     mod math {
         pub(super) use ::libm::{sincos, sin, cos, sincosf, sinf, cosf};
     }
+    #[allow(unused_imports)]
     pub use self::mass_matrix_impl::mass_matrix;
     mod mass_matrix_impl {
         #[allow(unused_imports)]
@@ -220,6 +221,7 @@ pub mod scara_rrp {
             [[x2, x3, 0.0], [x3, 7.35525, 0.0], [0.0, 0.0, 1.15]]
         }
     }
+    #[allow(unused_imports)]
     pub use self::coriolis_matrix_impl::coriolis_matrix;
     mod coriolis_matrix_impl {
         #[allow(unused_imports)]
@@ -245,6 +247,7 @@ pub mod scara_rrp {
             [[x12, x10, 0.0], [x11, 0.0, 0.0], [0.0, 0.0, 0.0]]
         }
     }
+    #[allow(unused_imports)]
     pub use self::coriolis_vector_impl::coriolis_vector;
     mod coriolis_vector_impl {
         #[allow(unused_imports)]
@@ -274,6 +277,7 @@ pub mod scara_rrp {
             [x14, x13, 0.0]
         }
     }
+    #[allow(unused_imports)]
     pub use self::gravity_impl::gravity;
     mod gravity_impl {
         #[allow(unused_imports)]
@@ -286,6 +290,7 @@ pub mod scara_rrp {
             [0.0, 0.0, 11.2815]
         }
     }
+    #[allow(unused_imports)]
     pub use self::inverse_dynamics_impl::inverse_dynamics;
     mod inverse_dynamics_impl {
         #[allow(unused_imports)]
@@ -328,6 +333,7 @@ pub mod scara_rrp {
             [x20, x21, x22]
         }
     }
+    #[allow(unused_imports)]
     pub use self::forward_dynamics_impl::forward_dynamics;
     mod forward_dynamics_impl {
         #[allow(unused_imports)]
@@ -374,6 +380,7 @@ pub mod scara_rrp {
             [x22, x24, x23]
         }
     }
+    #[allow(unused_imports)]
     pub use self::kinetic_energy_impl::kinetic_energy;
     mod kinetic_energy_impl {
         #[allow(unused_imports)]
@@ -399,6 +406,7 @@ pub mod scara_rrp {
                             + qd[2] * (1.15 * qd[2]))))
         }
     }
+    #[allow(unused_imports)]
     pub use self::potential_energy_impl::potential_energy;
     mod potential_energy_impl {
         #[allow(unused_imports)]
@@ -410,6 +418,7 @@ pub mod scara_rrp {
             11.2815 * q[2]
         }
     }
+    #[allow(unused_imports)]
     pub use self::joint_wrenches_impl::joint_wrenches;
     mod joint_wrenches_impl {
         #[allow(unused_imports)]
@@ -480,6 +489,7 @@ pub mod scara_rrp {
             ]
         }
     }
+    #[allow(unused_imports)]
     pub use self::inverse_dynamics_derivatives_impl::inverse_dynamics_derivatives;
     mod inverse_dynamics_derivatives_impl {
         #[allow(unused_imports)]
@@ -540,6 +550,7 @@ pub mod scara_rrp {
             )
         }
     }
+    #[allow(unused_imports)]
     pub use self::forward_dynamics_derivatives_impl::forward_dynamics_derivatives;
     mod forward_dynamics_derivatives_impl {
         #[allow(unused_imports)]
@@ -629,6 +640,7 @@ pub mod scara_rrp {
             )
         }
     }
+    #[allow(unused_imports)]
     pub use self::regressor_impl::regressor;
     mod regressor_impl {
         #[allow(unused_imports)]
@@ -797,6 +809,7 @@ pub mod scara_rrp {
             ]
         }
     }
+    #[allow(unused_imports)]
     pub use self::base_regressor_impl::base_regressor;
     mod base_regressor_impl {
         #[allow(unused_imports)]
@@ -839,6 +852,7 @@ pub mod scara_rrp {
             ]
         }
     }
+    #[allow(unused_imports)]
     pub use self::frame_pose_impl::frame_pose;
     mod frame_pose_impl {
         #[allow(unused_imports)]
@@ -882,6 +896,7 @@ pub mod scara_rrp {
             }
         }
     }
+    #[allow(unused_imports)]
     pub use self::frame_jacobian_impl::frame_jacobian;
     mod frame_jacobian_impl {
         #[allow(unused_imports)]
@@ -946,6 +961,7 @@ pub mod scara_rrp {
             }
         }
     }
+    #[allow(unused_imports)]
     pub use self::frame_velocity_impl::frame_velocity;
     mod frame_velocity_impl {
         #[allow(unused_imports)]
@@ -978,6 +994,7 @@ pub mod scara_rrp {
             }
         }
     }
+    #[allow(unused_imports)]
     pub use self::frame_bias_acceleration_impl::frame_bias_acceleration;
     mod frame_bias_acceleration_impl {
         #[allow(unused_imports)]
@@ -1078,6 +1095,7 @@ pub mod scara_rrp {
             60.0,
             10.0,
         ];
+        #[allow(unused_imports)]
         pub use self::mass_matrix_impl::mass_matrix;
         mod mass_matrix_impl {
             #[allow(unused_imports)]
@@ -1093,6 +1111,7 @@ pub mod scara_rrp {
                 [[x2, x3, 0.0], [x3, 7.3552504, 0.0], [0.0, 0.0, 1.15]]
             }
         }
+        #[allow(unused_imports)]
         pub use self::coriolis_matrix_impl::coriolis_matrix;
         mod coriolis_matrix_impl {
             #[allow(unused_imports)]
@@ -1121,6 +1140,7 @@ pub mod scara_rrp {
                 [[x12, x10, 0.0], [x11, 0.0, 0.0], [0.0, 0.0, 0.0]]
             }
         }
+        #[allow(unused_imports)]
         pub use self::coriolis_vector_impl::coriolis_vector;
         mod coriolis_vector_impl {
             #[allow(unused_imports)]
@@ -1151,6 +1171,7 @@ pub mod scara_rrp {
                 [x14, x13, 0.0]
             }
         }
+        #[allow(unused_imports)]
         pub use self::gravity_impl::gravity;
         mod gravity_impl {
             #[allow(unused_imports)]
@@ -1163,6 +1184,7 @@ pub mod scara_rrp {
                 [0.0, 0.0, 11.2815]
             }
         }
+        #[allow(unused_imports)]
         pub use self::inverse_dynamics_impl::inverse_dynamics;
         mod inverse_dynamics_impl {
             #[allow(unused_imports)]
@@ -1205,6 +1227,7 @@ pub mod scara_rrp {
                 [x20, x21, x22]
             }
         }
+        #[allow(unused_imports)]
         pub use self::forward_dynamics_impl::forward_dynamics;
         mod forward_dynamics_impl {
             #[allow(unused_imports)]
@@ -1250,6 +1273,7 @@ pub mod scara_rrp {
                 [x22, x24, x23]
             }
         }
+        #[allow(unused_imports)]
         pub use self::kinetic_energy_impl::kinetic_energy;
         mod kinetic_energy_impl {
             #[allow(unused_imports)]
@@ -1275,6 +1299,7 @@ pub mod scara_rrp {
                                 + qd[2] * (1.15 * qd[2]))))
             }
         }
+        #[allow(unused_imports)]
         pub use self::potential_energy_impl::potential_energy;
         mod potential_energy_impl {
             #[allow(unused_imports)]
@@ -1286,6 +1311,7 @@ pub mod scara_rrp {
                 11.2815 * q[2]
             }
         }
+        #[allow(unused_imports)]
         pub use self::joint_wrenches_impl::joint_wrenches;
         mod joint_wrenches_impl {
             #[allow(unused_imports)]
@@ -1356,6 +1382,7 @@ pub mod scara_rrp {
                 ]
             }
         }
+        #[allow(unused_imports)]
         pub use self::inverse_dynamics_derivatives_impl::inverse_dynamics_derivatives;
         mod inverse_dynamics_derivatives_impl {
             #[allow(unused_imports)]
@@ -1418,6 +1445,7 @@ pub mod scara_rrp {
                 )
             }
         }
+        #[allow(unused_imports)]
         pub use self::forward_dynamics_derivatives_impl::forward_dynamics_derivatives;
         mod forward_dynamics_derivatives_impl {
             #[allow(unused_imports)]
@@ -1509,6 +1537,7 @@ pub mod scara_rrp {
                 )
             }
         }
+        #[allow(unused_imports)]
         pub use self::regressor_impl::regressor;
         mod regressor_impl {
             #[allow(unused_imports)]
@@ -1677,6 +1706,7 @@ pub mod scara_rrp {
                 ]
             }
         }
+        #[allow(unused_imports)]
         pub use self::base_regressor_impl::base_regressor;
         mod base_regressor_impl {
             #[allow(unused_imports)]
@@ -1719,6 +1749,7 @@ pub mod scara_rrp {
                 ]
             }
         }
+        #[allow(unused_imports)]
         pub use self::frame_pose_impl::frame_pose;
         mod frame_pose_impl {
             #[allow(unused_imports)]
@@ -1765,6 +1796,7 @@ pub mod scara_rrp {
                 }
             }
         }
+        #[allow(unused_imports)]
         pub use self::frame_jacobian_impl::frame_jacobian;
         mod frame_jacobian_impl {
             #[allow(unused_imports)]
@@ -1829,6 +1861,7 @@ pub mod scara_rrp {
                 }
             }
         }
+        #[allow(unused_imports)]
         pub use self::frame_velocity_impl::frame_velocity;
         mod frame_velocity_impl {
             #[allow(unused_imports)]
@@ -1865,6 +1898,7 @@ pub mod scara_rrp {
                 }
             }
         }
+        #[allow(unused_imports)]
         pub use self::frame_bias_acceleration_impl::frame_bias_acceleration;
         mod frame_bias_acceleration_impl {
             #[allow(unused_imports)]

@@ -69,9 +69,9 @@ pub mod scara_simple {
     }
     /// Number of standard parameters: ten per body (`m, mx, my, mz, Ixx, Ixy, Iyy, Ixz,
     /// Iyz, Izz`: mass, first moment, and rotational inertia about the body origin, in the
-    /// body frame), then each joint's viscous (`fv`) and Coulomb (`fc`) friction and
-    /// reflected rotor inertia (`Ia`) where the description has them, then the scale of
-    /// each constant force.
+    /// body frame), then each joint's viscous (`fv`) and Coulomb (`fc`) friction,
+    /// reflected rotor inertia (`Ia`) and hydraulic piston mass (`mp`) where the
+    /// description has them, then the scale of each constant force.
     pub const NPARAMS: usize = 22;
     /// The standard parameters' names, `link.Ixx`, `joint.fv`.
     pub const PARAM_NAMES: [&str; NPARAMS] = [
@@ -149,6 +149,7 @@ pub mod scara_simple {
     mod math {
         pub(super) use ::libm::{sincos, sin, cos, sincosf, sinf, cosf};
     }
+    #[allow(unused_imports)]
     pub use self::mass_matrix_impl::mass_matrix;
     mod mass_matrix_impl {
         #[allow(unused_imports)]
@@ -164,6 +165,7 @@ pub mod scara_simple {
             [[x2, x3], [x3, 6.46009375]]
         }
     }
+    #[allow(unused_imports)]
     pub use self::coriolis_matrix_impl::coriolis_matrix;
     mod coriolis_matrix_impl {
         #[allow(unused_imports)]
@@ -182,6 +184,7 @@ pub mod scara_simple {
             [[x6, x5], [x4, 0.0]]
         }
     }
+    #[allow(unused_imports)]
     pub use self::coriolis_vector_impl::coriolis_vector;
     mod coriolis_vector_impl {
         #[allow(unused_imports)]
@@ -206,6 +209,7 @@ pub mod scara_simple {
             [x9, x8]
         }
     }
+    #[allow(unused_imports)]
     pub use self::gravity_impl::gravity;
     mod gravity_impl {
         #[allow(unused_imports)]
@@ -218,6 +222,7 @@ pub mod scara_simple {
             [0.0, 0.0]
         }
     }
+    #[allow(unused_imports)]
     pub use self::inverse_dynamics_impl::inverse_dynamics;
     mod inverse_dynamics_impl {
         #[allow(unused_imports)]
@@ -249,6 +254,7 @@ pub mod scara_simple {
             [x12, x13]
         }
     }
+    #[allow(unused_imports)]
     pub use self::forward_dynamics_impl::forward_dynamics;
     mod forward_dynamics_impl {
         #[allow(unused_imports)]
@@ -284,6 +290,7 @@ pub mod scara_simple {
             [x14, x15]
         }
     }
+    #[allow(unused_imports)]
     pub use self::kinetic_energy_impl::kinetic_energy;
     mod kinetic_energy_impl {
         #[allow(unused_imports)]
@@ -304,6 +311,7 @@ pub mod scara_simple {
             0.5 * x5
         }
     }
+    #[allow(unused_imports)]
     pub use self::potential_energy_impl::potential_energy;
     mod potential_energy_impl {
         #[allow(unused_imports)]
@@ -316,6 +324,7 @@ pub mod scara_simple {
             0.0
         }
     }
+    #[allow(unused_imports)]
     pub use self::joint_wrenches_impl::joint_wrenches;
     mod joint_wrenches_impl {
         #[allow(unused_imports)]
@@ -361,6 +370,7 @@ pub mod scara_simple {
             [[x21, x22, 178.0515, x23, x24, x16], [x25, x26, 119.1915, x27, x28, x10]]
         }
     }
+    #[allow(unused_imports)]
     pub use self::inverse_dynamics_derivatives_impl::inverse_dynamics_derivatives;
     mod inverse_dynamics_derivatives_impl {
         #[allow(unused_imports)]
@@ -398,6 +408,7 @@ pub mod scara_simple {
             ([[0.0, x17], [0.0, x15]], [[x19, x20], [x18, 0.0]])
         }
     }
+    #[allow(unused_imports)]
     pub use self::forward_dynamics_derivatives_impl::forward_dynamics_derivatives;
     mod forward_dynamics_derivatives_impl {
         #[allow(unused_imports)]
@@ -464,6 +475,7 @@ pub mod scara_simple {
             )
         }
     }
+    #[allow(unused_imports)]
     pub use self::regressor_impl::regressor;
     mod regressor_impl {
         #[allow(unused_imports)]
@@ -543,6 +555,7 @@ pub mod scara_simple {
             ]
         }
     }
+    #[allow(unused_imports)]
     pub use self::base_regressor_impl::base_regressor;
     mod base_regressor_impl {
         #[allow(unused_imports)]
@@ -570,6 +583,7 @@ pub mod scara_simple {
             [[qdd[0], x6, x9, x11, 0.0], [0.0, x6, x8, x10, qdd[1]]]
         }
     }
+    #[allow(unused_imports)]
     pub use self::frame_pose_impl::frame_pose;
     mod frame_pose_impl {
         #[allow(unused_imports)]
@@ -603,6 +617,7 @@ pub mod scara_simple {
             }
         }
     }
+    #[allow(unused_imports)]
     pub use self::frame_jacobian_impl::frame_jacobian;
     mod frame_jacobian_impl {
         #[allow(unused_imports)]
@@ -648,6 +663,7 @@ pub mod scara_simple {
             }
         }
     }
+    #[allow(unused_imports)]
     pub use self::frame_velocity_impl::frame_velocity;
     mod frame_velocity_impl {
         #[allow(unused_imports)]
@@ -669,6 +685,7 @@ pub mod scara_simple {
             }
         }
     }
+    #[allow(unused_imports)]
     pub use self::frame_bias_acceleration_impl::frame_bias_acceleration;
     mod frame_bias_acceleration_impl {
         #[allow(unused_imports)]
@@ -723,6 +740,7 @@ pub mod scara_simple {
         ];
         /// The description's base parameters, in the order of `BASE_PARAM_NAMES`.
         pub const BASE_PARAMS: [f32; NBASE] = [7.704, 1.0150938, 2.73375, 0.0, 5.445];
+        #[allow(unused_imports)]
         pub use self::mass_matrix_impl::mass_matrix;
         mod mass_matrix_impl {
             #[allow(unused_imports)]
@@ -738,6 +756,7 @@ pub mod scara_simple {
                 [[x2, x3], [x3, 6.460094]]
             }
         }
+        #[allow(unused_imports)]
         pub use self::coriolis_matrix_impl::coriolis_matrix;
         mod coriolis_matrix_impl {
             #[allow(unused_imports)]
@@ -759,6 +778,7 @@ pub mod scara_simple {
                 [[x6, x5], [x4, 0.0]]
             }
         }
+        #[allow(unused_imports)]
         pub use self::coriolis_vector_impl::coriolis_vector;
         mod coriolis_vector_impl {
             #[allow(unused_imports)]
@@ -783,6 +803,7 @@ pub mod scara_simple {
                 [x9, x8]
             }
         }
+        #[allow(unused_imports)]
         pub use self::gravity_impl::gravity;
         mod gravity_impl {
             #[allow(unused_imports)]
@@ -795,6 +816,7 @@ pub mod scara_simple {
                 [0.0, 0.0]
             }
         }
+        #[allow(unused_imports)]
         pub use self::inverse_dynamics_impl::inverse_dynamics;
         mod inverse_dynamics_impl {
             #[allow(unused_imports)]
@@ -826,6 +848,7 @@ pub mod scara_simple {
                 [x12, x13]
             }
         }
+        #[allow(unused_imports)]
         pub use self::forward_dynamics_impl::forward_dynamics;
         mod forward_dynamics_impl {
             #[allow(unused_imports)]
@@ -861,6 +884,7 @@ pub mod scara_simple {
                 [x14, x15]
             }
         }
+        #[allow(unused_imports)]
         pub use self::kinetic_energy_impl::kinetic_energy;
         mod kinetic_energy_impl {
             #[allow(unused_imports)]
@@ -881,6 +905,7 @@ pub mod scara_simple {
                 0.5 * x5
             }
         }
+        #[allow(unused_imports)]
         pub use self::potential_energy_impl::potential_energy;
         mod potential_energy_impl {
             #[allow(unused_imports)]
@@ -893,6 +918,7 @@ pub mod scara_simple {
                 0.0
             }
         }
+        #[allow(unused_imports)]
         pub use self::joint_wrenches_impl::joint_wrenches;
         mod joint_wrenches_impl {
             #[allow(unused_imports)]
@@ -941,6 +967,7 @@ pub mod scara_simple {
                 ]
             }
         }
+        #[allow(unused_imports)]
         pub use self::inverse_dynamics_derivatives_impl::inverse_dynamics_derivatives;
         mod inverse_dynamics_derivatives_impl {
             #[allow(unused_imports)]
@@ -979,6 +1006,7 @@ pub mod scara_simple {
                 ([[0.0, x17], [0.0, x15]], [[x19, x20], [x18, 0.0]])
             }
         }
+        #[allow(unused_imports)]
         pub use self::forward_dynamics_derivatives_impl::forward_dynamics_derivatives;
         mod forward_dynamics_derivatives_impl {
             #[allow(unused_imports)]
@@ -1044,6 +1072,7 @@ pub mod scara_simple {
                 )
             }
         }
+        #[allow(unused_imports)]
         pub use self::regressor_impl::regressor;
         mod regressor_impl {
             #[allow(unused_imports)]
@@ -1123,6 +1152,7 @@ pub mod scara_simple {
                 ]
             }
         }
+        #[allow(unused_imports)]
         pub use self::base_regressor_impl::base_regressor;
         mod base_regressor_impl {
             #[allow(unused_imports)]
@@ -1150,6 +1180,7 @@ pub mod scara_simple {
                 [[qdd[0], x6, x9, x11, 0.0], [0.0, x6, x8, x10, qdd[1]]]
             }
         }
+        #[allow(unused_imports)]
         pub use self::frame_pose_impl::frame_pose;
         mod frame_pose_impl {
             #[allow(unused_imports)]
@@ -1186,6 +1217,7 @@ pub mod scara_simple {
                 }
             }
         }
+        #[allow(unused_imports)]
         pub use self::frame_jacobian_impl::frame_jacobian;
         mod frame_jacobian_impl {
             #[allow(unused_imports)]
@@ -1231,6 +1263,7 @@ pub mod scara_simple {
                 }
             }
         }
+        #[allow(unused_imports)]
         pub use self::frame_velocity_impl::frame_velocity;
         mod frame_velocity_impl {
             #[allow(unused_imports)]
@@ -1256,6 +1289,7 @@ pub mod scara_simple {
                 }
             }
         }
+        #[allow(unused_imports)]
         pub use self::frame_bias_acceleration_impl::frame_bias_acceleration;
         mod frame_bias_acceleration_impl {
             #[allow(unused_imports)]

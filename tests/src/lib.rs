@@ -98,7 +98,8 @@ pub fn call(
 /// The standard parameters as the tests read them off the IR, independently of
 /// `algo::parameters`: for each body
 /// `[m, m c, I about the body origin (xx, xy, yy, xz, yz, zz)]`, then each joint's nonzero
-/// `fv`, `fc`, `Ia`, then one scale per constant force.
+/// `fv`, `fc`, `Ia` (the rotor's `n^2 I_r`), `mp` (a hydraulic piston's mass), then one
+/// scale per constant force.
 pub fn standard(robot: &Robot) -> Vec<(String, f64)> {
     let mut out = Vec::new();
     for j in &robot.joints {
@@ -131,7 +132,8 @@ pub fn standard(robot: &Robot) -> Vec<(String, f64)> {
         for (name, v) in [
             ("fv", a.viscous),
             ("fc", a.coulomb),
-            ("Ia", a.reflected_inertia()),
+            ("Ia", a.gear_ratio * a.gear_ratio * a.rotor_inertia),
+            ("mp", a.piston_mass()),
         ] {
             if v != 0.0 {
                 out.push((format!("{}.{name}", j.name), v));
@@ -175,16 +177,14 @@ pub fn with_parameters(robot: &Robot, p: &[f64]) -> Robot {
             a.coulomb = p[k];
             k += 1;
         }
-        if a.reflected_inertia() != 0.0 {
-            let piston = match &mut a.drive {
-                Drive::Hydraulic { piston_mass, .. } => piston_mass,
-                _ => &mut 0.0,
-            };
-            if a.gear_ratio != 0.0 && a.rotor_inertia != 0.0 {
-                a.rotor_inertia = (p[k] - *piston) / (a.gear_ratio * a.gear_ratio);
-            } else {
-                *piston = p[k];
-            }
+        if a.gear_ratio * a.gear_ratio * a.rotor_inertia != 0.0 {
+            a.rotor_inertia = p[k] / (a.gear_ratio * a.gear_ratio);
+            k += 1;
+        }
+        if let Drive::Hydraulic { piston_mass, .. } = &mut a.drive
+            && *piston_mass != 0.0
+        {
+            *piston_mass = p[k];
             k += 1;
         }
     }

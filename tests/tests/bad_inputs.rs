@@ -167,6 +167,15 @@ fn every_corpus_file_gets_its_located_error_through_every_way_in() {
     }
 }
 
+/// The one name a `use` item brings in (`self::a_impl::a` brings `a`).
+fn used_name(tree: &syn::UseTree) -> Option<String> {
+    match tree {
+        syn::UseTree::Path(p) => used_name(&p.tree),
+        syn::UseTree::Name(n) => Some(n.ident.to_string()),
+        _ => None,
+    }
+}
+
 /// Generated code for a sanitised description holds only the contract's items.
 fn only_computes(file: &str, code: &str) {
     let parsed: syn::File = syn::parse_str(code)
@@ -199,7 +208,14 @@ fn only_computes(file: &str, code: &str) {
         let name = match item {
             syn::Item::Const(c) => c.ident.to_string(),
             syn::Item::Fn(f) => f.sig.ident.to_string(),
-            syn::Item::Mod(m) => m.ident.to_string(),
+            // Each function sits in a module `NAME_impl` of its own, re-exported.
+            syn::Item::Mod(m) => {
+                let name = m.ident.to_string();
+                name.strip_suffix("_impl")
+                    .map_or(name.clone(), str::to_owned)
+            }
+            syn::Item::Use(u) => used_name(&u.tree)
+                .unwrap_or_else(|| panic!("{file}: unexpected use {}", quote::quote!(#u))),
             syn::Item::Enum(e) => e.ident.to_string(),
             syn::Item::Impl(i) => {
                 let ty = &i.self_ty;

@@ -1,6 +1,7 @@
 //! Paper 004's drive models: the generated state model against the reference interpreter,
 //! its split into A(x) + B(x) u, analytic steady states of a DC motor and of a hydraulic
-//! piston, and the validation of drive tables.
+//! piston, the weight of the piston that M carries (one Lagrangian for M and G), and the
+//! validation of drive tables.
 
 use dyngen::reference;
 use dyngen_tests::{Rng, assert_close, load, random_q};
@@ -11,6 +12,8 @@ dyngen_macros::robot!("../examples/robots/daiv1.toml");
 dyngen_macros::robot!("robots/motor_joint.toml");
 
 dyngen_macros::robot!("robots/piston.toml");
+
+dyngen_macros::robot!("robots/piston_arm.toml");
 
 /// The piston robot's text, for the validation cases that edit it.
 fn piston_text() -> String {
@@ -132,6 +135,123 @@ fn hydraulic_piston_settles_at_the_analytic_speed_and_pressure() {
         reference::mass_matrix(&robot, &[0.0])[(0, 0)],
         3.4,
         "piston mass in M"
+    );
+}
+
+/// DAIV-1's joint 3 moves the quill and the piston (M33 = 1.15 + 0.5 kg, no rotor on a
+/// hydraulic joint) straight up and down: every mass that M33 carries has its weight in G3,
+/// so G3 = M33 g at every pose, and at zero pressure the axis falls freely.
+#[test]
+fn daiv1_carries_the_weight_of_every_mass_on_its_vertical_axis() {
+    let robot = load(&Path::new(env!("CARGO_MANIFEST_DIR")).join("../examples/robots/daiv1.toml"));
+    let mut rng = Rng::new(9);
+    for _ in 0..20 {
+        let q = random_q(&robot, &mut rng);
+        let q = [q[0], q[1], q[2]];
+        let m33 = daiv1::mass_matrix(&q)[2][2];
+        assert!((m33 - 1.65).abs() < 1e-12, "M33 {m33}");
+        let g3 = daiv1::gravity(&q)[2];
+        assert!(
+            (g3 - m33 * 9.81).abs() < 1e-12,
+            "G3 {g3} vs M33 g {}",
+            m33 * 9.81
+        );
+        let mut x = [0.0; daiv1::STATE];
+        x[..3].copy_from_slice(&q);
+        let fall = daiv1::state_derivative(&x, &[0.0; 3])[5];
+        assert!((fall + 9.81).abs() < 1e-12, "q3'' {fall}");
+    }
+}
+
+/// A piston on a boom that a revolute shoulder swings: its weight acts along its axis,
+/// which the shoulder turns. The generated code against the reference (which writes the
+/// weight's part of G and V out from `V = -m_p q g . a(q)`, where the generator carries a
+/// pair of forces through Newton-Euler), and both against the closed form; G = dV/dq, the
+/// regressor's `stroke.mp` column, and energy kept in free motion.
+#[test]
+fn a_pistons_weight_turns_with_its_axis_and_keeps_one_lagrangian() {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("robots/piston_arm.toml");
+    let robot = load(&path);
+    let text = std::fs::read_to_string(&path).unwrap();
+    assert!(text.contains("piston_mass = 0.4"));
+    let bare = dyngen_tests::load_text(
+        "bare.toml",
+        &text.replace("piston_mass = 0.4", "piston_mass = 0"),
+    );
+    let (mp, g) = (0.4, 9.81);
+    let mut rng = Rng::new(17);
+    for _ in 0..30 {
+        let q = [rng.uniform(-1.5, 1.5), rng.uniform(-0.2, 0.3)];
+        let qd = [rng.uniform(-2.0, 2.0), rng.uniform(-1.0, 1.0)];
+        let qdd = [rng.uniform(-5.0, 5.0), rng.uniform(-5.0, 5.0)];
+        let gravity = piston_arm::gravity(&q);
+        assert_close(
+            "G",
+            &gravity,
+            reference::gravity(&robot, &q).as_slice(),
+            1e-12,
+        );
+        let v = piston_arm::potential_energy(&q);
+        assert_close("V", &[v], &[reference::potential_energy(&robot, &q)], 1e-12);
+        let tau = piston_arm::inverse_dynamics(&q, &qd, &qdd);
+        let want = reference::inverse_dynamics(&robot, &q, &qd, &qdd);
+        assert_close("tau", &tau, want.as_slice(), 1e-12);
+        let wrenches: Vec<f64> = piston_arm::joint_wrenches(&q, &qd, &qdd).concat();
+        let want: Vec<f64> = reference::joint_wrenches(&robot, &q, &qd, &qdd).concat();
+        assert_close("joint wrenches", &wrenches, &want, 1e-12);
+        // The axis a = (cos q0, 0, -sin q0): V_p = -m_p q1 g . a = -m_p g q1 sin q0.
+        let without = reference::gravity(&bare, &q);
+        let piston = [gravity[0] - without[0], gravity[1] - without[1]];
+        let closed = [-mp * g * q[1] * q[0].cos(), -mp * g * q[0].sin()];
+        assert_close("the piston's weight in G", &piston, &closed, 1e-12);
+        let (m, m_bare) = (
+            piston_arm::mass_matrix(&q),
+            reference::mass_matrix(&bare, &q),
+        );
+        assert!(
+            (m[1][1] - m_bare[(1, 1)] - mp).abs() < 1e-12
+                && (m[0][0] - m_bare[(0, 0)]).abs() < 1e-12
+        );
+        let h = 1e-6;
+        let grad: Vec<f64> = (0..2)
+            .map(|k| {
+                let (mut up, mut down) = (q, q);
+                up[k] += h;
+                down[k] -= h;
+                (piston_arm::potential_energy(&up) - piston_arm::potential_energy(&down))
+                    / (2.0 * h)
+            })
+            .collect();
+        assert_close("G = dV/dq", &gravity, &grad, 1e-7);
+        let y = piston_arm::regressor(&q, &qd, &qdd);
+        let product: Vec<f64> = y
+            .iter()
+            .map(|row| {
+                row.iter()
+                    .zip(&piston_arm::PARAMS)
+                    .map(|(a, b)| a * b)
+                    .sum()
+            })
+            .collect();
+        assert_close("Y PARAMS", &product, &tau, 1e-12);
+    }
+    assert!(piston_arm::PARAM_NAMES.contains(&"stroke.mp"));
+    // Free motion: no input, no friction; RK4 for 2 s at 1 kHz keeps the energy.
+    let energy = |q: &[f64; 2], v: &[f64; 2]| {
+        piston_arm::kinetic_energy(q, v) + piston_arm::potential_energy(q)
+    };
+    let mut x = [0.4, 0.1, 0.0, 0.0];
+    let e0 = energy(&[x[0], x[1]], &[x[2], x[3]]);
+    for _ in 0..2000 {
+        rk4(&mut x, 1e-3, |x| {
+            let a = piston_arm::forward_dynamics(&[x[0], x[1]], &[x[2], x[3]], &[0.0; 2]);
+            [x[2], x[3], a[0], a[1]]
+        });
+    }
+    let e1 = energy(&[x[0], x[1]], &[x[2], x[3]]);
+    assert!(
+        (e1 - e0).abs() < 1e-8 * e0.abs().max(1.0),
+        "energy {e0} -> {e1}"
     );
 }
 

@@ -73,9 +73,19 @@ fn drive_parameter<C: Context>(cx: &C, index: Option<usize>, value: f64) -> C::S
         .unwrap_or_else(|| cx.lit(value))
 }
 
-/// The reflected rotor inertia `n^2 I_r` of a joint.
+/// The drive-train inertia on a joint's diagonal of M: the reflected rotor inertia
+/// `n^2 I_r`, plus a hydraulic piston's mass.
 fn reflected<C: Context>(cx: &C, j: &prepare::JointModel) -> C::S {
-    drive_parameter(cx, j.reflected_parameter, j.reflected)
+    let rotor = drive_parameter(cx, j.reflected_parameter, j.reflected);
+    if j.piston == 0.0 {
+        return rotor;
+    }
+    let piston = drive_parameter(cx, j.piston_parameter, j.piston);
+    if j.reflected == 0.0 {
+        piston
+    } else {
+        rotor + piston
+    }
 }
 
 /// A body's velocity and acceleration in its frame, from its parent's `(vp, ap)` (the base's
@@ -193,18 +203,32 @@ pub fn joint_wrenches<C: Context>(
         .collect()
 }
 
-/// The description's constant world-frame forces as body-frame spatial forces.
+/// The constant world-frame forces (the description's, and the pistons' weights) as
+/// body-frame spatial forces: their values, the context's parameters where it reads them.
 pub(crate) fn external_forces<C: Context>(
     cx: &C,
     m: &Model,
     x: &[JointTransform<'_, C::S>],
 ) -> Vec<(usize, Force<C::S>)> {
+    constant_forces(cx, m, x, true)
+}
+
+/// The constant forces as body-frame spatial forces, at their values (`scaled`) or per unit
+/// of the standard parameter that scales each (the regressor's columns).
+pub(crate) fn constant_forces<C: Context>(
+    cx: &C,
+    m: &Model,
+    x: &[JointTransform<'_, C::S>],
+    scaled: bool,
+) -> Vec<(usize, Force<C::S>)> {
     m.forces
         .iter()
         .zip(&m.force_parameters)
         .map(|(&(body, point, force), &k)| {
-            let force = match cx.parameter(k) {
+            let value = m.parameters[k].value;
+            let force = match cx.parameter(k).filter(|_| scaled) {
                 Some(scale) => lit3(cx, force).map(|c| c * scale),
+                None if scaled => lit3(cx, force.map(|c| c * value)),
                 None => lit3(cx, force),
             };
             let f = world_vector_in_body(cx, m, x, body, force);
@@ -450,8 +474,14 @@ pub fn potential_energy<C: Context>(cx: &C, m: &Model, q: &[C::S]) -> C::S {
         total = total - body.m * height[i] - dot(axes[i], body.h);
     }
     for ((body, point, force), &k) in m.forces.iter().zip(&m.force_parameters) {
-        let (axes, height) = along_tree(cx, m, &x, q, *force);
-        total = match cx.parameter(k) {
+        let scale = cx.parameter(k);
+        let value = m.parameters[k].value;
+        let world = match scale {
+            Some(_) => *force,
+            None => force.map(|c| c * value),
+        };
+        let (axes, height) = along_tree(cx, m, &x, q, world);
+        total = match scale {
             Some(scale) => total - scale * (height[*body] + dot(axes[*body], lit3(cx, *point))),
             None => total - height[*body] - dot(axes[*body], lit3(cx, *point)),
         };

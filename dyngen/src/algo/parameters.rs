@@ -6,9 +6,9 @@
 //! Iyz, Izz]`, with the first moment and the rotational inertia about the body origin, in the
 //! body frame (the URDF link frame, or the joint frame of a DH description), fixed children
 //! and payloads merged; then, joint by joint, its viscous friction `fv`, Coulomb friction
-//! `fc` and reflected rotor inertia `Ia = n^2 I_r` (plus a hydraulic piston's mass), each
-//! where the description gives it a value other than zero; then the scale of each constant
-//! force (`link.force0`, value 1). Inverse dynamics is `tau = Y(q, qd, qdd) * PARAMS`.
+//! `fc`, reflected rotor inertia `Ia = n^2 I_r` and a hydraulic piston's mass `mp` (on the
+//! joint's diagonal of M, and its weight), each where the description gives it a value other
+//! than zero; then the scale of each constant force (`link.force0`, value 1). Inverse dynamics is `tau = Y(q, qd, qdd) * PARAMS`.
 //!
 //! **Base parameters** (Gautier's numerical method): the regressor is stacked over random
 //! states; going through its columns in a fixed order (body by body from the base, within a
@@ -159,7 +159,7 @@ pub fn regressor_columns(
             inertia(|u| [0.0, 0.0, u[2]]),
         ]);
     }
-    let forces: Vec<(usize, usize, Force<f64>)> = super::external_forces(cx, m, &x)
+    let forces: Vec<(usize, usize, Force<f64>)> = super::constant_forces(cx, m, &x, false)
         .into_iter()
         .zip(&m.force_parameters)
         .filter(|&(_, &k)| position[k] != usize::MAX)
@@ -203,7 +203,7 @@ pub fn regressor_columns(
         let joint = &m.joints[j];
         let mut put = |k: Option<usize>, value: f64| {
             if let Some(c) = k.map(|k| position[k]).filter(|&c| c != usize::MAX) {
-                row[c] = value;
+                row[c] += value;
             }
         };
         put(joint.viscous_parameter, qd[j]);
@@ -216,6 +216,7 @@ pub fn regressor_columns(
             },
         );
         put(joint.reflected_parameter, qdd[j]);
+        put(joint.piston_parameter, qdd[j]);
     }
     y
 }

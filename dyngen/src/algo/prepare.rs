@@ -32,6 +32,9 @@ pub struct JointModel {
     pub inertia: [f64; 6],
     /// `n^2 I_r`, added to the diagonal of M.
     pub reflected: f64,
+    /// A hydraulic piston's mass, added to the diagonal of M; its weight is a pair of
+    /// constant forces in [`Model::forces`].
+    pub piston: f64,
     pub viscous: f64,
     pub coulomb: f64,
     pub gear_ratio: f64,
@@ -40,11 +43,12 @@ pub struct JointModel {
     pub drive: Drive,
     /// `A` with `A e_z` the joint axis: body-frame vectors are `A` times turned-frame ones.
     pub align: Mat3,
-    /// The standard parameters of `viscous`, `coulomb` and `reflected`, where they are
-    /// parameters (values other than zero), see `algo::parameters`.
+    /// The standard parameters of `viscous`, `coulomb`, `reflected` and `piston`, where
+    /// they are parameters (values other than zero), see `algo::parameters`.
     pub viscous_parameter: Option<usize>,
     pub coulomb_parameter: Option<usize>,
     pub reflected_parameter: Option<usize>,
+    pub piston_parameter: Option<usize>,
 }
 
 /// A named frame of the description (a link, or a `[[frame]]`) fixed on a body.
@@ -62,7 +66,11 @@ pub struct FrameModel {
 pub struct Model {
     pub joints: Vec<JointModel>,
     pub gravity: Vec3,
-    /// Constant forces: body (joint index), point in the body frame, force in the world.
+    /// Constant forces: body (joint index), point in the body frame, force in the world per
+    /// unit of the standard parameter that scales it (its value: 1 for the description's
+    /// forces; a piston's mass for the pair that is its weight, `m_p g` on the piston's body
+    /// at its origin and `-m_p g` on the cylinder's body at the joint origin, whose work is
+    /// that of `V = -m_p q g . a(q)`).
     pub forces: Vec<(usize, Vec3, Vec3)>,
     pub frames: Vec<FrameModel>,
     /// The standard parameters, in the order `algo::parameters` documents.
@@ -107,7 +115,10 @@ impl Model {
                     mass: j.body.mass,
                     h: geom::scale(com, j.body.mass),
                     inertia: [io[0][0], io[1][1], io[2][2], io[0][1], io[0][2], io[1][2]],
-                    reflected: j.actuator.reflected_inertia(),
+                    reflected: j.actuator.gear_ratio
+                        * j.actuator.gear_ratio
+                        * j.actuator.rotor_inertia,
+                    piston: j.actuator.piston_mass(),
                     viscous: j.actuator.viscous,
                     coulomb: j.actuator.coulomb,
                     gear_ratio: j.actuator.gear_ratio,
@@ -117,6 +128,7 @@ impl Model {
                     viscous_parameter: None,
                     coulomb_parameter: None,
                     reflected_parameter: None,
+                    piston_parameter: None,
                 }
             })
             .collect();
@@ -134,11 +146,23 @@ impl Model {
                 parameters.len() - 1
             })
             .collect();
-        let forces = robot
+        let mut forces: Vec<(usize, Vec3, Vec3)> = robot
             .forces
             .iter()
             .map(|f| (f.joint, geom::mat_t_vec(align[f.joint], f.point), f.force))
             .collect();
+        let mut force_parameters: Vec<usize> = force_parameters;
+        for (i, j) in joints.iter().enumerate() {
+            if let Some(k) = j.piston_parameter {
+                let g = robot.gravity;
+                forces.push((i, [0.0; 3], g));
+                force_parameters.push(k);
+                if let Some(p) = j.parent {
+                    forces.push((p, j.trans, g.map(|c| -c)));
+                    force_parameters.push(k);
+                }
+            }
+        }
         let frames = robot
             .frames
             .iter()
@@ -219,7 +243,8 @@ pub struct Base {
 }
 
 /// The standard parameters of each body (in its own frame, about its origin), then of each
-/// joint's drive where its value is not zero; records the drive parameters' indices.
+/// joint's drive where its value is not zero (`fv`, `fc`, `Ia = n^2 I_r`, a piston's mass
+/// `mp`); records the drive parameters' indices.
 fn standard_parameters(robot: &Robot, joints: &mut [JointModel]) -> Vec<Parameter> {
     let mut list = Vec::with_capacity(10 * robot.dof());
     for j in &robot.joints {
@@ -240,11 +265,8 @@ fn standard_parameters(robot: &Robot, joints: &mut [JointModel]) -> Vec<Paramete
         let drive = [
             ("fv", j.actuator.viscous, &mut model.viscous_parameter),
             ("fc", j.actuator.coulomb, &mut model.coulomb_parameter),
-            (
-                "Ia",
-                j.actuator.reflected_inertia(),
-                &mut model.reflected_parameter,
-            ),
+            ("Ia", model.reflected, &mut model.reflected_parameter),
+            ("mp", model.piston, &mut model.piston_parameter),
         ];
         for (name, value, index) in drive {
             if value != 0.0 {

@@ -4,7 +4,7 @@
 use super::{Failure, write_out};
 use crate::generate::Functions;
 use crate::generate::trace::{Traced, find};
-use crate::model::Robot;
+use crate::model::{Drive, Robot};
 use crate::parallel::Mechanism;
 use crate::parallel::reference::Reference;
 use crate::parallel::runtime::Runtime;
@@ -15,7 +15,7 @@ use serde::{Deserialize, Serialize};
 use std::io::Write;
 use std::path::Path;
 
-/// One input state; `qd` and `qdd` default to zeros.
+/// One input state; `qd`, `qdd` and `p` default to zeros.
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct State {
@@ -26,6 +26,9 @@ pub struct State {
     pub qdd: Option<Vec<f64>>,
     #[serde(default)]
     pub tau: Option<Vec<f64>>,
+    /// The load pressure of each hydraulic joint, in joint order (Pa), for `--state-model`.
+    #[serde(default)]
+    pub p: Option<Vec<f64>>,
 }
 
 #[derive(Debug, Serialize)]
@@ -64,6 +67,21 @@ pub struct StateOutput {
     /// from its parent to its child, root axes, the moment about the joint's origin.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub wrenches: Option<Matrix>,
+    /// With `--state-model`: paper 004's `x' = A(x) + B(x) u` at the state's `x`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub state_model: Option<StateModelOutput>,
+}
+
+/// A robot-and-drive state model at one state: `x = (q, qd, p)`, the drift `A(x)` and the
+/// input matrix `B(x)` (rows the state, columns the joints' inputs: torque, voltage or
+/// servo-valve current).
+#[derive(Debug, Serialize)]
+pub struct StateModelOutput {
+    pub x: Vec<f64>,
+    #[serde(rename = "A")]
+    pub a: Vec<f64>,
+    #[serde(rename = "B")]
+    pub b: Matrix,
 }
 
 /// A matrix as JSON rows.
@@ -110,6 +128,8 @@ pub struct EvalOptions {
     pub derivatives: bool,
     /// A robot's joint reaction wrenches too.
     pub wrenches: bool,
+    /// A robot's drive state model `A(x)`, `B(x)` too.
+    pub state_model: bool,
 }
 
 /// Which implementation computes the numbers.
@@ -128,24 +148,8 @@ pub fn eval(
     out: &mut dyn Write,
 ) -> Result<(), Failure> {
     let mut system = super::load(path, &options.load)?;
-    if options.frames && system.mechanism().is_some() {
-        return Err(Failure::invalid(format!(
-            "{}: error: --frames is for robots; a mechanism's platform pose is its coordinates, and `actuation_jacobian` its Jacobian",
-            path.display()
-        )));
-    }
-    if options.wrenches && system.mechanism().is_some() {
-        return Err(Failure::invalid(format!(
-            "{}: error: --wrenches is for robots; a mechanism's legs close loops that its generated module does not resolve into joint reactions",
-            path.display()
-        )));
-    }
-    if options.derivatives && system.mechanism().is_some() {
-        return Err(Failure::invalid(format!(
-            "{}: error: --derivatives is for robots; a mechanism's generated module has `inverse_dynamics_derivatives`, but eval has no independent reference for it to print",
-            path.display()
-        )));
-    }
+    refuse_what_the_system_lacks(&system, options)
+        .map_err(|why| Failure::invalid(format!("{}: error: {why}", path.display())))?;
     if let (System::Robot(robot), false) = (&mut system, options.friction) {
         for joint in &mut robot.joints {
             joint.actuator.viscous = 0.0;
@@ -154,20 +158,32 @@ pub fn eval(
     }
     let parsed = read_states(states)?;
     let evaluator = Evaluator::new(&system, options)?;
+    let pressures = match &system {
+        System::Robot(r) => r
+            .joints
+            .iter()
+            .filter(|j| j.actuator.is_hydraulic())
+            .count(),
+        System::Mechanism(_) => 0,
+    };
     let mut results = Vec::with_capacity(parsed.len());
     for (index, state) in parsed.iter().enumerate() {
-        let result = checked(state, system.dof())
-            .and_then(|(q, qd, qdd)| {
-                let mut result = evaluator.state(q, qd, qdd, state.tau.as_deref())?;
+        let result = checked(state, system.dof(), pressures)
+            .and_then(|s| {
+                let tau = state.tau.as_deref();
+                let mut result = evaluator.state(&s.q, &s.qd, &s.qdd, tau)?;
                 if options.frames {
-                    result.frames = Some(evaluator.frames(q, qd));
+                    result.frames = Some(evaluator.frames(&s.q, &s.qd));
                 }
                 if options.wrenches {
-                    result.wrenches = Some(evaluator.wrenches(q, qd, qdd));
+                    result.wrenches = Some(evaluator.wrenches(&s.q, &s.qd, &s.qdd));
                 }
                 if options.derivatives {
-                    result.derivatives =
-                        Some(evaluator.derivatives(q, qd, qdd, state.tau.as_deref())?);
+                    result.derivatives = Some(evaluator.derivatives(&s.q, &s.qd, &s.qdd, tau)?);
+                }
+                if options.state_model {
+                    let x: Vec<f64> = [&s.q[..], &s.qd, &s.p].concat();
+                    result.state_model = Some(evaluator.state_model(x)?);
                 }
                 Ok(result)
             })
@@ -207,21 +223,78 @@ fn read_states(states: &Path) -> Result<Vec<State>, Failure> {
     })
 }
 
-/// `q`, `qd`, `qdd` (zeros where absent), each of `n` finite entries, and `tau` likewise.
-/// A state's `q`, `qd` and `qdd`.
-type Arrays<'a> = (&'a [f64], &'a [f64], &'a [f64]);
+/// The options a system cannot answer, with the reason: the robot-only ones for a
+/// mechanism, the state model for a robot without drives.
+fn refuse_what_the_system_lacks(system: &System, options: &EvalOptions) -> Result<(), String> {
+    if let System::Robot(robot) = system {
+        let drives = robot
+            .joints
+            .iter()
+            .any(|j| j.actuator.drive != Drive::Torque);
+        if options.state_model && !drives {
+            return Err(format!(
+                "--state-model is for robots whose joints name drives (`actuator.dc_motor`, `actuator.hydraulic`); `{}` has none, so its state model is x' = (qd, forward_dynamics)",
+                robot.name
+            ));
+        }
+        return Ok(());
+    }
+    let robot_only = [
+        (
+            options.frames,
+            "--frames",
+            "a mechanism's platform pose is its coordinates, and `actuation_jacobian` its Jacobian",
+        ),
+        (
+            options.wrenches,
+            "--wrenches",
+            "a mechanism's legs close loops that its generated module does not resolve into joint reactions",
+        ),
+        (
+            options.derivatives,
+            "--derivatives",
+            "a mechanism's generated module has `inverse_dynamics_derivatives`, but eval has no independent reference for it to print",
+        ),
+        (
+            options.state_model,
+            "--state-model",
+            "a mechanism's actuators have no drive models",
+        ),
+    ];
+    match robot_only.iter().find(|(asked, ..)| *asked) {
+        Some((_, flag, why)) => Err(format!("{flag} is for robots; {why}")),
+        None => Ok(()),
+    }
+}
 
-fn checked(state: &State, n: usize) -> Result<Arrays<'_>, String> {
-    for (name, v) in [
-        ("q", Some(&state.q)),
-        ("qd", state.qd.as_ref()),
-        ("qdd", state.qdd.as_ref()),
-        ("tau", state.tau.as_ref()),
+/// A state's arrays, zeros where the file leaves them out.
+struct Filled {
+    q: Vec<f64>,
+    qd: Vec<f64>,
+    qdd: Vec<f64>,
+    /// The hydraulic joints' load pressures.
+    p: Vec<f64>,
+}
+
+/// `q`, `qd`, `qdd` and `tau` each of `n` finite entries, `p` of `pressures`; zeros where
+/// absent.
+fn checked(state: &State, n: usize, pressures: usize) -> Result<Filled, String> {
+    for (name, v, len) in [
+        ("q", Some(&state.q), n),
+        ("qd", state.qd.as_ref(), n),
+        ("qdd", state.qdd.as_ref(), n),
+        ("tau", state.tau.as_ref(), n),
+        ("p", state.p.as_ref(), pressures),
     ] {
         if let Some(v) = v {
-            if v.len() != n {
+            if v.len() != len {
+                let what = match (name, len) {
+                    ("p", 1) => "hydraulic joint",
+                    ("p", _) => "hydraulic joints",
+                    _ => "coordinates",
+                };
                 return Err(format!(
-                    "`{name}` has {} entries; the system has {n} coordinates",
+                    "`{name}` has {} entries; the system has {len} {what}",
                     v.len()
                 ));
             }
@@ -230,11 +303,13 @@ fn checked(state: &State, n: usize) -> Result<Arrays<'_>, String> {
             }
         }
     }
-    Ok((
-        &state.q,
-        state.qd.as_deref().unwrap_or_default(),
-        state.qdd.as_deref().unwrap_or_default(),
-    ))
+    let or_zeros = |v: &Option<Vec<f64>>, len: usize| v.clone().unwrap_or_else(|| vec![0.0; len]);
+    Ok(Filled {
+        q: state.q.clone(),
+        qd: or_zeros(&state.qd, n),
+        qdd: or_zeros(&state.qdd, n),
+        p: or_zeros(&state.p, pressures),
+    })
 }
 
 /// What computes the quantities: the reference interpreters, or the traced graphs.
@@ -290,10 +365,8 @@ impl<'a> Evaluator<'a> {
         }
     }
 
-    /// Every frame of a robot at `(q, qd)` (empty `qd` is zeros), by the evaluator's route.
+    /// Every frame of a robot at `(q, qd)`, by the evaluator's route.
     fn frames(&self, q: &[f64], qd: &[f64]) -> serde_json::Map<String, serde_json::Value> {
-        let zeros = vec![0.0; q.len()];
-        let qd = if qd.is_empty() { &zeros[..] } else { qd };
         let rows = |flat: &[f64], n: usize| flat.chunks(n).map(<[f64]>::to_vec).collect();
         let (names, outputs): (Vec<String>, Vec<FrameOutput>) = match self {
             Evaluator::Robot(robot) => (0..robot.frames.len())
@@ -343,12 +416,9 @@ impl<'a> Evaluator<'a> {
             .collect()
     }
 
-    /// A robot's joint reaction wrenches at one state (empty `qd`, `qdd` are zeros), by the
-    /// evaluator's route: the reference's world-frame Newton-Euler sums, or the traced graph.
+    /// A robot's joint reaction wrenches at one state, by the evaluator's route: the
+    /// reference's world-frame Newton-Euler sums, or the traced graph.
     fn wrenches(&self, q: &[f64], qd: &[f64], qdd: &[f64]) -> Matrix {
-        let zeros = vec![0.0; q.len()];
-        let qd = if qd.is_empty() { &zeros[..] } else { qd };
-        let qdd = if qdd.is_empty() { &zeros[..] } else { qdd };
         match self {
             Evaluator::Robot(robot) => reference::joint_wrenches(robot, q, qd, qdd)
                 .iter()
@@ -366,8 +436,45 @@ impl<'a> Evaluator<'a> {
         }
     }
 
-    /// A robot's derivatives of the dynamics at one state (empty `qd`, `qdd` are zeros), by
-    /// the evaluator's route: dual numbers through the reference, or the traced functions.
+    /// A robot's drive state model at `x = (q, qd, p)`, by the evaluator's route: the
+    /// reference's state derivative at `u = 0` and at each unit input (it is affine in `u`),
+    /// or the traced `state_drift` and `state_input_matrix`.
+    fn state_model(&self, x: Vec<f64>) -> Result<StateModelOutput, String> {
+        let (a, b) = match self {
+            Evaluator::Robot(robot) => {
+                let n = robot.dof();
+                let at = |u: &[f64]| {
+                    reference::state_derivative(robot, &x, u).map_err(|e| e.to_string())
+                };
+                let drift = at(&vec![0.0; n])?;
+                let mut b = DMatrix::zeros(x.len(), n);
+                for k in 0..n {
+                    let mut u = vec![0.0; n];
+                    u[k] = 1.0;
+                    b.set_column(k, &(at(&u)? - &drift));
+                }
+                (drift.as_slice().to_vec(), rows(&b))
+            }
+            Evaluator::Graph(traced, _) => {
+                let call = |name: &str| {
+                    find(traced, name)
+                        .call(&[&x])
+                        .expect("a robot's functions have no guards")
+                };
+                let b = call("state_input_matrix");
+                let inputs = b.len() / x.len();
+                let b = b.chunks(inputs).map(<[f64]>::to_vec).collect();
+                (call("state_drift"), b)
+            }
+            Evaluator::Mechanism(..) | Evaluator::MechanismGraph(_) => {
+                unreachable!("eval refuses --state-model for mechanisms")
+            }
+        };
+        Ok(StateModelOutput { x, a, b })
+    }
+
+    /// A robot's derivatives of the dynamics at one state, by the evaluator's route: dual
+    /// numbers through the reference, or the traced functions.
     fn derivatives(
         &self,
         q: &[f64],
@@ -375,9 +482,6 @@ impl<'a> Evaluator<'a> {
         qdd: &[f64],
         tau: Option<&[f64]>,
     ) -> Result<DerivativesOutput, String> {
-        let zeros = vec![0.0; q.len()];
-        let qd = if qd.is_empty() { &zeros[..] } else { qd };
-        let qdd = if qdd.is_empty() { &zeros[..] } else { qdd };
         let n = q.len();
         let split = |flat: Vec<f64>| -> Vec<Matrix> {
             flat.chunks(n * n)
@@ -422,7 +526,7 @@ impl<'a> Evaluator<'a> {
         })
     }
 
-    /// Every quantity at one state; empty `qd`, `qdd` are zeros.
+    /// Every quantity at one state.
     fn state(
         &self,
         q: &[f64],
@@ -430,22 +534,13 @@ impl<'a> Evaluator<'a> {
         qdd: &[f64],
         tau: Option<&[f64]>,
     ) -> Result<StateOutput, String> {
-        let zeros = vec![0.0; q.len()];
-        let or_zeros = |v: &'_ [f64]| {
-            if v.is_empty() {
-                zeros.clone()
-            } else {
-                v.to_vec()
-            }
-        };
-        let (qd, qdd) = (or_zeros(qd), or_zeros(qdd));
         match self {
-            Evaluator::Robot(robot) => robot_reference(robot, q, &qd, &qdd, tau),
+            Evaluator::Robot(robot) => robot_reference(robot, q, qd, qdd, tau),
             Evaluator::Mechanism(loaded, unloaded) => {
-                mechanism_reference(loaded, unloaded, q, &qd, &qdd, tau)
+                mechanism_reference(loaded, unloaded, q, qd, qdd, tau)
             }
-            Evaluator::Graph(traced, _) => graph(traced, None, q, &qd, &qdd, tau),
-            Evaluator::MechanismGraph(rt) => graph(rt.traced(), Some(rt), q, &qd, &qdd, tau),
+            Evaluator::Graph(traced, _) => graph(traced, None, q, qd, qdd, tau),
+            Evaluator::MechanismGraph(rt) => graph(rt.traced(), Some(rt), q, qd, qdd, tau),
         }
     }
 }
@@ -482,6 +577,7 @@ fn robot_reference(
         frames: None,
         derivatives: None,
         wrenches: None,
+        state_model: None,
     })
 }
 
@@ -562,6 +658,7 @@ fn mechanism_reference(
         frames: None,
         derivatives: None,
         wrenches: None,
+        state_model: None,
     })
 }
 
@@ -606,6 +703,7 @@ fn graph(
         frames: None,
         derivatives: None,
         wrenches: None,
+        state_model: None,
     })
 }
 

@@ -34,6 +34,9 @@ usage:
         [--wrenches]                     also what each joint transmits from parent to
                                          child: [force xyz, moment xyz], root axes, about
                                          the joint origin (robots)
+        [--state-model]                  also paper 004's x' = A(x) + B(x) u at x = (q, qd, p):
+                                         A(x) and B(x), the states' \"p\" the hydraulic
+                                         joints' load pressures (robots with drives)
   dyngen generate PATH [--scalar f64|f32|both] [--module NAME] [-o FILE | --check FILE]
         [--functions default|all|NAME,..] write the generated Rust module; default: every
                                          function, the derivatives only up to 12 DOF
@@ -223,6 +226,7 @@ fn dispatch(command: &str, rest: &[String], out: &mut dyn Write) -> Result<(), F
             let frames = args.flag("--frames");
             let derivatives = args.flag("--derivatives");
             let wrenches = args.flag("--wrenches");
+            let state_model = args.flag("--state-model");
             let backend = match args.value("--backend")?.as_deref() {
                 None | Some("reference") => eval::Backend::Reference,
                 Some("graph") => eval::Backend::Graph,
@@ -241,6 +245,7 @@ fn dispatch(command: &str, rest: &[String], out: &mut dyn Write) -> Result<(), F
                 frames,
                 derivatives,
                 wrenches,
+                state_model,
             };
             eval::eval(&path, Path::new(&states), &options, out)
         }

@@ -89,8 +89,8 @@ fn actuated(m: &Mechanism) -> Vec<Motion> {
 }
 
 /// The unit of standard parameter `k` of `model` (`algo::parameters` order): a body's mass,
-/// first moments and inertias, then the drives' viscous and Coulomb friction and reflected
-/// inertia, in the units of their joint.
+/// first moments and inertias, then the drives' viscous and Coulomb friction, reflected
+/// inertia and piston mass, in the units of their joint.
 pub fn parameter(model: &Model, k: usize) -> &'static str {
     if k < 10 * model.dof() {
         return match k % 10 {
@@ -108,6 +108,8 @@ pub fn parameter(model: &Model, k: usize) -> &'static str {
             Some(pick("N m", "N"))
         } else if j.reflected_parameter == Some(k) {
             Some(pick("kg m^2", "kg"))
+        } else if j.piston_parameter == Some(k) {
+            Some("kg")
         } else {
             None
         }

@@ -461,10 +461,12 @@ fn items(
 /// `function` (and its pieces), named `name`, in a private module of its own, re-exported.
 /// rustc makes each module its own codegen unit, so LLVM optimises a robot's functions side
 /// by side on the machine's cores instead of all in one unit on one core (Talos's release
-/// build: 20 s in one module, 13 s so on two cores; docs/RELIABILITY.md).
+/// build: 20-24 s in one module, 15-18 s so on two cores; docs/RELIABILITY.md).
 fn own_unit(name: &str, function: TokenStream) -> TokenStream {
     let (unit, name) = (format_ident!("{name}_impl"), format_ident!("{name}"));
+    // A function the user does not call is their dead code, not an unused import.
     quote! {
+        #[allow(unused_imports)]
         pub use self::#unit::#name;
         mod #unit {
             #[allow(unused_imports)]

@@ -551,9 +551,9 @@ fn parameter_items(model: &Model, base: bool) -> (proc_macro2::TokenStream, Vec<
     let mut items = quote! {
         /// Number of standard parameters: ten per body (`m, mx, my, mz, Ixx, Ixy, Iyy, Ixz,
         /// Iyz, Izz`: mass, first moment, and rotational inertia about the body origin, in the
-        /// body frame), then each joint's viscous (`fv`) and Coulomb (`fc`) friction and
-        /// reflected rotor inertia (`Ia`) where the description has them, then the scale of
-        /// each constant force.
+        /// body frame), then each joint's viscous (`fv`) and Coulomb (`fc`) friction,
+        /// reflected rotor inertia (`Ia`) and hydraulic piston mass (`mp`) where the
+        /// description has them, then the scale of each constant force.
         pub const NPARAMS: usize = #count;
         /// The standard parameters' names, `link.Ixx`, `joint.fv`.
         pub const PARAM_NAMES: [&str; NPARAMS] = [#(#names),*];

@@ -451,7 +451,7 @@ pub fn physical_problems(model: &Model, p: &[f64]) -> Vec<String> {
         }
     }
     for (k, parameter) in model.parameters.iter().enumerate().skip(10 * model.dof()) {
-        let drive = [".fv", ".fc", ".Ia"]
+        let drive = [".fv", ".fc", ".Ia", ".mp"]
             .iter()
             .any(|s| parameter.name.ends_with(s));
         if drive && p[k] < 0.0 {

@@ -255,7 +255,8 @@ pub fn coriolis_matrix<R: Real>(robot: &Robot, q: &[R], qd: &[R]) -> DMatrix<R> 
     })
 }
 
-/// G(q) = dV/dq: gravity on every body and the description's constant forces.
+/// G(q) = dV/dq: gravity on every body, the description's constant forces, and each
+/// hydraulic piston's weight.
 pub fn gravity<R: Real>(robot: &Robot, q: &[R]) -> DVector<R> {
     let k = kinematics(robot, q);
     let g = v3::<R>(&robot.gravity);
@@ -269,7 +270,25 @@ pub fn gravity<R: Real>(robot: &Robot, q: &[R]) -> DVector<R> {
         let (jv, _) = k.jacobian(robot, f.joint, &x);
         out -= jv.transpose() * v3::<R>(&f.force);
     }
+    // V = -m_p q_i g . a_i(q): d/dq_i = -m_p g . a_i, and a revolute ancestor j turns the
+    // axis, d a_i / d q_j = s_j x a_i.
+    for (i, mass) in pistons(robot) {
+        out[i] -= g.dot(&k.axis[i]) * mass;
+        for j in (0..i).filter(|&j| robot.supports(j, i)) {
+            if robot.joints[j].kind == JointKind::Revolute {
+                out[j] -= g.dot(&k.axis[j].cross(&k.axis[i])) * q[i] * mass;
+            }
+        }
+    }
     out
+}
+
+/// The joints with a hydraulic piston, and its mass.
+fn pistons<R: Real>(robot: &Robot) -> impl Iterator<Item = (usize, R)> + '_ {
+    robot.joints.iter().enumerate().filter_map(|(i, joint)| {
+        let mass = joint.actuator.piston_mass();
+        (mass != 0.0).then(|| (i, c::<R>(mass)))
+    })
 }
 
 /// Joint friction `viscous * qd + coulomb * s(qd)`: `s` is sign (sign(0) = 0, derivative
@@ -428,7 +447,8 @@ pub fn kinetic_energy<R: Real>(robot: &Robot, q: &[R], qd: &[R]) -> R {
     c::<R>(0.5) * qd.dot(&(mass_matrix(robot, q) * &qd))
 }
 
-/// `V = -sum m_i g . c_i - sum f . p`, zero at the base origin.
+/// `V = -sum m_i g . c_i - sum f . p - sum m_p q g . a`, zero at the base origin (the last
+/// sum over the hydraulic pistons, each moved by its joint's travel `q` along its axis `a`).
 pub fn potential_energy<R: Real>(robot: &Robot, q: &[R]) -> R {
     let k = kinematics(robot, q);
     let g = v3::<R>(&robot.gravity);
@@ -446,5 +466,8 @@ pub fn potential_energy<R: Real>(robot: &Robot, q: &[R]) -> R {
             -v3::<R>(&f.force).dot(&x)
         })
         .sum();
-    bodies + forces
+    let pistons: R = pistons::<R>(robot)
+        .map(|(i, mass)| -(mass * q[i] * g.dot(&k.axis[i])))
+        .sum();
+    bodies + forces + pistons
 }

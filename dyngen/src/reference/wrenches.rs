@@ -57,6 +57,17 @@ pub fn joint_wrenches(robot: &Robot, q: &[f64], qd: &[f64], qdd: &[f64]) -> Vec<
         let point = k.origin[f.joint] + k.rotation[f.joint] * v3(&f.point);
         loads.push((f.joint, point, -v3::<f64>(&f.force), Vector3::zeros()));
     }
+    // A hydraulic piston's weight pulls it along its joint, from the cylinder on the parent:
+    // m_p g on the piston's body at its origin, -m_p g on the parent at the joint origin.
+    for (i, joint) in robot.joints.iter().enumerate() {
+        let weight = g * joint.actuator.piston_mass();
+        if weight != Vector3::zeros() {
+            loads.push((i, k.origin[i], -weight, Vector3::zeros()));
+            if let Some(p) = joint.parent {
+                loads.push((p, k.point[i], weight, Vector3::zeros()));
+            }
+        }
+    }
     (0..robot.dof())
         .map(|j| {
             let origin = k.origin[j];
