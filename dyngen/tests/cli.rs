@@ -848,11 +848,20 @@ fn analyze_and_simulate_run_the_papers_parallel_analyses() {
         ",pose_acceleration[gamma] (rad/s^2),force[leg1.length] (N),rate[leg1.length] (m/s),\
          power[leg1.length] (W),torque[leg1.u1] (N m),rate[leg1.u1] (rad/s),"
     ));
+    // The platform's pose and velocity (paper 001's Figs. 3 and 4), in base axes.
+    assert!(csv.lines().next().unwrap().ends_with(
+        ",platform[x] (m),platform[y] (m),platform[z] (m),platform[rz1] (rad),platform[ry2] (rad),\
+         platform[rx3] (rad),platform_velocity[vx] (m/s),platform_velocity[vy] (m/s),\
+         platform_velocity[vz] (m/s),platform_velocity[wx] (rad/s),platform_velocity[wy] (rad/s),\
+         platform_velocity[wz] (rad/s)"
+    ));
     for plot in [
         "actuator_forces.svg",
         "actuator_torques.svg",
         "velocity.svg",
         "power.svg",
+        "platform.svg",
+        "platform_velocity.svg",
     ] {
         let svg = std::fs::read_to_string(out.join(plot)).unwrap();
         assert!(

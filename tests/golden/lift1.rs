@@ -6,11 +6,13 @@
 //   function             mul   add   neg   div  trig  sqrt
 //   leg_joints              1     0     0     0     0     1
 //   actuator_positions      1     0     0     0     0     1
+//   platform_pose           1     0     0     0     0     1
+//   platform_velocity       1     0     0     0     0     1
 //   actuation_jacobian      3     0     0     1     0     1
 //   mass_matrix             8     3     1     3     0     1
 //   coriolis_matrix        20     7     3     7     0     1
 //   gravity                 6     3     1     3     0     1
-//   external_force          0     0     0     0     0     0
+//   external_force          1     0     0     0     0     1
 //   inverse_dynamics       23    14     3     7     0     1
 //   inverse_dynamics_derivatives    62    44     9    19     0     1
 //   actuator_forces        26    14     3     9     0     1
@@ -90,6 +92,41 @@ pub mod lift1 {
                 return Err(PoseError::Unreachable { leg: 0 });
             }
             Ok([x1])
+        }
+    }
+    #[allow(unused_imports)]
+    pub use self::platform_pose_impl::platform_pose;
+    mod platform_pose_impl {
+        #[allow(unused_imports)]
+        use super::*;
+        /// The platform's pose at `x`, the dependent parameters included: its origin in the base frame (x, y, z) and its three Euler angles in the mechanism's `euler` order (paper 001's X_p, Y_p, Z_p, alpha, beta, gamma).
+        ///
+        /// Operations: 1 mul, 0 add, 0 neg, 0 div, 0 trig, 1 sqrt.
+        pub fn platform_pose(x: &[f64; DOF]) -> Result<[f64; 6], PoseError> {
+            let x1 = super::math::sqrt(x[0] * x[0]);
+            if !(0.3..=0.7).contains(&x1) {
+                return Err(PoseError::Unreachable { leg: 0 });
+            }
+            Ok([0.0, 0.0, x[0], 0.0, 0.0, 0.0])
+        }
+    }
+    #[allow(unused_imports)]
+    pub use self::platform_velocity_impl::platform_velocity;
+    mod platform_velocity_impl {
+        #[allow(unused_imports)]
+        use super::*;
+        /// The platform origin's velocity and the platform's angular velocity at `(x, xd)`, both in base axes: `[vx, vy, vz, wx, wy, wz]`.
+        ///
+        /// Operations: 1 mul, 0 add, 0 neg, 0 div, 0 trig, 1 sqrt.
+        pub fn platform_velocity(
+            x: &[f64; DOF],
+            xd: &[f64; DOF],
+        ) -> Result<[f64; 6], PoseError> {
+            let x1 = super::math::sqrt(x[0] * x[0]);
+            if !(0.3..=0.7).contains(&x1) {
+                return Err(PoseError::Unreachable { leg: 0 });
+            }
+            Ok([0.0, 0.0, xd[0], 0.0, 0.0, 0.0])
         }
     }
     #[allow(unused_imports)]
@@ -186,7 +223,7 @@ pub mod lift1 {
         use super::*;
         /// F_ext(x): the description's constant platform wrench as generalised forces.
         ///
-        /// Operations: 0 mul, 0 add, 0 neg, 0 div, 0 trig, 0 sqrt.
+        /// Operations: 1 mul, 0 add, 0 neg, 0 div, 0 trig, 1 sqrt.
         pub fn external_force(x: &[f64; DOF]) -> Result<[f64; DOF], PoseError> {
             let x1 = super::math::sqrt(x[0] * x[0]);
             if !(0.3..=0.7).contains(&x1) {

@@ -365,6 +365,54 @@ fn inverse_dynamics_derivatives_agree_with_differences_of_the_reference() {
     }
 }
 
+/// The platform's pose (paper 001's dependent parameters included) and velocity, as emitted
+/// (the traced rows through the graph runtime), against the reference's jets of the same
+/// pose expressions and its `[w] = R' R^T`; the origin's velocity also against central
+/// differences of the pose along `xd`.
+#[test]
+fn platform_pose_and_velocity_agree_with_the_reference() {
+    const STEP: f64 = 1e-6;
+    for c in all() {
+        let mech = load(c.file);
+        let reference = Reference::new(&mech).expect("home pose closes");
+        let runtime = parallel::runtime::Runtime::new(&mech);
+        for (x, xd, xdd, state) in samples(&c, &mech, &reference, 6) {
+            let what = |f: &str| format!("{} {f} at x = {x:?}", c.file);
+            let pose = runtime.call("platform_pose", &x, &xd, &xdd).unwrap();
+            close(&what("platform pose"), &pose, &state.platform_pose, 1e-12);
+            let velocity = runtime.call("platform_velocity", &x, &xd, &xdd).unwrap();
+            close_scaled(
+                &what("platform velocity"),
+                &velocity,
+                &state.platform_velocity,
+                1e-10,
+                1e-6,
+            );
+            let along = |s: f64| -> Vec<f64> {
+                let moved: Vec<f64> = x.iter().zip(&xd).map(|(a, b)| a + s * b).collect();
+                runtime.call("platform_pose", &moved, &xd, &xdd).unwrap()
+            };
+            let (ahead, behind) = (along(STEP), along(-STEP));
+            let rate: Vec<f64> = (0..3)
+                .map(|i| (ahead[i] - behind[i]) / (2.0 * STEP))
+                .collect();
+            close_scaled(&what("origin velocity"), &velocity[..3], &rate, 1e-6, 1e-6);
+        }
+    }
+    // Paper 001's RRS platform: x, y and alpha follow from z, beta and gamma.
+    let mech = load("examples/mechanisms/rrs3.toml");
+    let runtime = parallel::runtime::Runtime::new(&mech);
+    let zero = [0.0; 3];
+    let pose = runtime
+        .call("platform_pose", &[0.2, 0.1, -0.15], &zero, &zero)
+        .unwrap();
+    assert!(
+        pose[0].abs() > 1e-4 && pose[1].abs() > 1e-5 && pose[3].abs() > 1e-4,
+        "{pose:?}"
+    );
+    assert_eq!(&pose[2..], &[0.2, pose[3], 0.1, -0.15][..]);
+}
+
 #[test]
 fn mass_matrix_is_symmetric_positive_definite_and_its_rate_is_c_plus_ct() {
     for c in all() {

@@ -202,7 +202,8 @@ fn columns(system: &System, per_coordinate: &[Quantity], per_actuator: &[Quantit
 
 /// The analysis CSV's columns: positions, rates and accelerations, then each actuator's
 /// effort, rate (a mechanism's; a robot's is `qd`) and power, and a robot's joint loads:
-/// bending moment and axial force.
+/// bending moment and axial force; a mechanism's platform pose (its dependent parameters
+/// included) and velocity.
 fn analysis_columns(system: &System) -> Vec<Column> {
     let w = Words::of(system);
     let [q, qd, qdd, _] = w.columns;
@@ -218,7 +219,28 @@ fn analysis_columns(system: &System) -> Vec<Column> {
         actuator.push(Quantity::new("bending", |_| "N m", 6));
         actuator.push(Quantity::new("axial", |_| "N", 7));
     }
-    columns(system, &coordinate, &actuator)
+    let mut all = columns(system, &coordinate, &actuator);
+    if let System::Mechanism(m) = system {
+        let (pose, velocity, motions) = units::platform(m);
+        let unit: [fn(Motion) -> &'static str; 2] = [Motion::position, Motion::rate];
+        for (field, (symbol, names)) in [("platform", pose), ("platform_velocity", velocity)]
+            .into_iter()
+            .enumerate()
+        {
+            for (index, (name, &motion)) in names.iter().zip(&motions).enumerate() {
+                all.push(Column {
+                    header: format!(
+                        "{} ({})",
+                        crate::identify::column_name(symbol, name),
+                        unit[field](motion)
+                    ),
+                    field: 8 + field,
+                    index,
+                });
+            }
+        }
+    }
+    all
 }
 
 /// The simulation CSV's columns: position, desired position and error, then each effort.
@@ -482,17 +504,24 @@ pub fn analyze(inputs: &Inputs, out: &mut dyn Write) -> Result<(), Failure> {
     let mut progress = Progress::new(trajectory.samples(), "analyze");
     let mut k = 0;
     let mut structure = system.robot().map(Structure::new);
+    let runtime = system.mechanism().map(Runtime::new);
     let mut observe = |s: &Instant<'_>| {
         let power: Vec<f64> = s.effort.iter().zip(s.rate).map(|(f, r)| f * r).collect();
         let (bending, axial) = match structure.as_mut() {
             Some(structure) => structure.add(s),
             None => (&[][..], &[][..]),
         };
-        csv.row(
-            s.t,
-            &[s.q, s.qd, s.qdd, s.effort, s.rate, &power, bending, axial],
-        );
-        plots.push(k, s.t, &[s.effort, s.rate, &power, bending, axial]);
+        // The pose that inverse dynamics accepted has a platform pose; NaN if not.
+        let platform = |name: &str| match &runtime {
+            Some(rt) => (rt.call(name, s.q, s.qd, s.qdd)).unwrap_or_else(|_| vec![f64::NAN; 6]),
+            None => Vec::new(),
+        };
+        let (pose, velocity) = (platform("platform_pose"), platform("platform_velocity"));
+        let fields = [
+            s.q, s.qd, s.qdd, s.effort, s.rate, &power, bending, axial, &pose, &velocity,
+        ];
+        csv.row(s.t, &fields);
+        plots.push(k, s.t, &fields[3..]);
         k += 1;
         progress.tick(k);
     };
@@ -500,12 +529,16 @@ pub fn analyze(inputs: &Inputs, out: &mut dyn Write) -> Result<(), Failure> {
         System::Robot(r) => {
             analysis::analyze(r, &RuntimeDynamics::new(r), trajectory, &mut observe)
         }
-        System::Mechanism(m) => {
-            pa::analyze(&Runtime::new(m), trajectory, &mut observe).map_err(|s| stopped(&s))?
+        System::Mechanism(_) => {
+            let Some(rt) = &runtime else {
+                unreachable!("a mechanism's runtime is made above")
+            };
+            pa::analyze(rt, trajectory, &mut observe).map_err(|s| stopped(&s))?
         }
     };
     let mut files = vec![csv.finish()?];
     let motions = units::actuators(system);
+    let platform = system.mechanism().map(units::platform);
     let mut charts = Plot::efforts(w.effort_plots, "actuator", 0, &names, &motions);
     charts.push(Plot::each(
         "velocity.svg",
@@ -540,6 +573,24 @@ pub fn analyze(inputs: &Inputs, out: &mut dyn Write) -> Result<(), Failure> {
             &names,
             &motions,
             |_| "N",
+        ));
+    }
+    if let Some((pose, velocity, motions)) = &platform {
+        charts.push(Plot::each(
+            "platform.svg",
+            "platform pose",
+            5,
+            pose,
+            motions,
+            Motion::position,
+        ));
+        charts.push(Plot::each(
+            "platform_velocity.svg",
+            "platform velocity",
+            6,
+            velocity,
+            motions,
+            Motion::rate,
         ));
     }
     files.extend(plots.draw(out_dir, system.name(), &charts)?);

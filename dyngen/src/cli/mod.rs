@@ -649,7 +649,7 @@ fn stats(path: &Path, how: &LoadOptions, out: &mut dyn Write) -> Result<(), Fail
         "total"
     );
     for t in system.trace() {
-        let c = crate::generate::Counts::of(&t.graph, &t.outputs);
+        let c = crate::generate::Counts::of(&t.graph, &t.roots(&t.outputs));
         text.push_str(&format!(
             "{:<18} {:>6} {:>6} {:>6} {:>6} {:>6} {:>6} {:>7}\n",
             t.name,

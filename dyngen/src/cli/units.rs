@@ -54,6 +54,19 @@ impl Motion {
     }
 }
 
+/// The platform pose's six parameters (origin x, y, z, then the three Euler angles) and
+/// what each moves; its velocity's (`vx vy vz wx wy wz`) move the same.
+pub fn platform(m: &Mechanism) -> ([String; 6], [String; 6], [Motion; 6]) {
+    const AXES: [&str; 3] = ["x", "y", "z"];
+    let pose = std::array::from_fn(|i| match i {
+        0..3 => AXES[i].to_owned(),
+        _ => format!("r{}{}", AXES[m.euler[i - 3]], i - 2),
+    });
+    let velocity = std::array::from_fn(|i| format!("{}{}", ["v", "w"][i / 3], AXES[i % 3]));
+    let motions = std::array::from_fn(|i| if i < 3 { Motion::Length } else { Motion::Angle });
+    (pose, velocity, motions)
+}
+
 /// What each coordinate moves: a robot's joints, a mechanism's platform coordinates.
 pub fn coordinates(system: &System) -> Vec<Motion> {
     match system {

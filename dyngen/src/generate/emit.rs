@@ -506,7 +506,7 @@ fn body(
         return Body {
             statements: e.statements,
             result,
-            counts: Counts::of(graph, outputs),
+            counts: Counts::of(graph, &traced.roots(outputs)),
             helpers,
             live,
             pieces,
@@ -550,7 +550,7 @@ fn body(
     Body {
         statements: e.statements,
         result,
-        counts: Counts::of(graph, outputs),
+        counts: Counts::of(graph, &traced.roots(outputs)),
         helpers,
         live,
         pieces,

@@ -376,8 +376,9 @@ impl Traced {
 }
 
 impl Traced {
-    /// `outputs` (some or all of the function's), then every guard's value.
-    fn roots(&self, outputs: &[Id]) -> Vec<Id> {
+    /// `outputs` (some or all of the function's), then every guard's value: what the
+    /// function computes, and so what its operation counts count.
+    pub fn roots(&self, outputs: &[Id]) -> Vec<Id> {
         (outputs.iter().copied())
             .chain(self.guards.iter().map(|g| g.value))
             .collect()

@@ -67,6 +67,10 @@ pub struct Terms<'t> {
     pub jacobian: Vec<Vec<Sym<'t>>>,
     pub actuators: Vec<Sym<'t>>,
     pub leg_joints: Vec<Sym<'t>>,
+    /// The platform's origin and its three Euler angles (the dependent ones included), and
+    /// its rotation.
+    pub platform_pose: Vec<Sym<'t>>,
+    platform_rotation: Mat3<Sym<'t>>,
     /// Generalised load `F_ext` and the load's potential.
     load: Vec<Sym<'t>>,
     load_potential: Sym<'t>,
@@ -150,6 +154,7 @@ impl<'t> Terms<'t> {
         let n = mech.dof();
         let Configuration {
             position,
+            angles,
             rotation,
             legs,
             checks,
@@ -239,6 +244,8 @@ impl<'t> Terms<'t> {
             jacobian,
             actuators,
             leg_joints: legs.iter().flat_map(|l| l.joints.clone()).collect(),
+            platform_pose: position.into_iter().chain(angles).collect(),
+            platform_rotation: rotation,
             load,
             load_potential,
             load_seeds,
@@ -249,6 +256,19 @@ impl<'t> Terms<'t> {
 
     fn dof(&self) -> usize {
         self.load.len()
+    }
+
+    /// The platform origin's velocity and the platform's angular velocity, base axes, along
+    /// `x -> xd`.
+    pub fn platform_velocity(&self, t: &'t Tracer, xd: &[Sym<'t>]) -> Vec<Sym<'t>> {
+        let origin = [
+            self.platform_pose[0],
+            self.platform_pose[1],
+            self.platform_pose[2],
+        ];
+        let v = rate3(t, origin, xd, None);
+        let w = angular_velocity(t, self.platform_rotation, xd);
+        v.into_iter().chain(w).collect()
     }
 
     pub fn mass_matrix(&self, t: &'t Tracer) -> Vec<Vec<Sym<'t>>> {

@@ -17,6 +17,8 @@ use quote::{format_ident, quote};
 pub const ACTUATORS: Len = Len::new("ACTUATORS", "A");
 /// The number of leg joint values.
 pub const LEG_JOINTS: Len = Len::new("LEG_JOINTS", "L");
+/// Position and orientation, or linear and angular velocity.
+const SIX: Len = Len::fixed("6");
 
 const POSE: Arg = Arg::new("x", Slot::Q, DOF);
 const RATE: Arg = Arg::new("xd", Slot::Qd, DOF);
@@ -58,6 +60,22 @@ pub const ROWS: &[Row<MechanismRun>] = &[
         shape: Shape::Vector(ACTUATORS),
         select: None,
         run: |_, terms, _| plain(terms.actuators.clone()),
+    },
+    Row {
+        name: "platform_pose",
+        doc: "The platform's pose at `x`, the dependent parameters included: its origin in the base frame (x, y, z) and its three Euler angles in the mechanism's `euler` order (paper 001's X_p, Y_p, Z_p, alpha, beta, gamma).",
+        args: &[POSE],
+        shape: Shape::Vector(SIX),
+        select: None,
+        run: |_, terms, _| plain(terms.platform_pose.clone()),
+    },
+    Row {
+        name: "platform_velocity",
+        doc: "The platform origin's velocity and the platform's angular velocity at `(x, xd)`, both in base axes: `[vx, vy, vz, wx, wy, wz]`.",
+        args: &[POSE, RATE],
+        shape: Shape::Vector(SIX),
+        select: None,
+        run: |t, terms, args| plain(terms.platform_velocity(t, &args[1])),
     },
     Row {
         name: "actuation_jacobian",

@@ -58,6 +58,8 @@ pub struct LegPose<S> {
 #[derive(Debug, Clone)]
 pub struct Configuration<S> {
     pub position: Vec3<S>,
+    /// The three Euler angles, dependent ones included, in the mechanism's `euler` order.
+    pub angles: Vec3<S>,
     pub rotation: Mat3<S>,
     pub legs: Vec<LegPose<S>>,
     pub checks: Vec<Check<S>>,
@@ -71,20 +73,28 @@ pub const PLANE_TOLERANCE: f64 = 1e-6;
 /// The smallest `sqrt(uy^2 + uz^2)` of a universal joint (the cosine of its second angle).
 pub const U_JOINT_MARGIN: f64 = 1e-6;
 
-/// The platform's position and rotation at coordinates `x`.
-pub fn platform<C: Context>(
+/// Where the platform is: its origin, its Euler angles and its rotation.
+struct Platform<S> {
+    position: Vec3<S>,
+    angles: Vec3<S>,
+    rotation: Mat3<S>,
+}
+
+/// The platform at coordinates `x`.
+fn platform<C: Context>(
     cx: &C,
     mech: &Mechanism,
     x: &[C::S],
     checks: &mut Vec<Check<C::S>>,
-) -> (Vec3<C::S>, Mat3<C::S>) {
+) -> Platform<C::S> {
     let mut domain = Vec::new();
     let position = std::array::from_fn(|i| mech.position[i].eval_guarded(cx, x, &mut domain));
-    let angle = |k: usize, domain: &mut Vec<_>| mech.angles[k].eval_guarded(cx, x, domain);
-    let mut rotation = elementary(cx, mech.euler[0], angle(0, &mut domain));
-    for k in 1..3 {
-        let e = elementary(cx, mech.euler[k], angle(k, &mut domain));
-        rotation = mat_mul(rotation, e);
+    let first = mech.angles[0].eval_guarded(cx, x, &mut domain);
+    let mut angles = [first; 3];
+    let mut rotation = elementary(cx, mech.euler[0], first);
+    for (k, angle) in angles.iter_mut().enumerate().skip(1) {
+        *angle = mech.angles[k].eval_guarded(cx, x, &mut domain);
+        rotation = mat_mul(rotation, elementary(cx, mech.euler[k], *angle));
     }
     checks.extend(domain.into_iter().map(|(value, min)| Check {
         value,
@@ -93,13 +103,21 @@ pub fn platform<C: Context>(
         fault: Fault::Undefined,
         leg: 0,
     }));
-    (position, rotation)
+    Platform {
+        position,
+        angles,
+        rotation,
+    }
 }
 
 /// Every leg's closed-form inverse kinematics at coordinates `x`.
 pub fn configuration<C: Context>(cx: &C, mech: &Mechanism, x: &[C::S]) -> Configuration<C::S> {
     let mut checks = Vec::new();
-    let (position, rotation) = platform(cx, mech, x, &mut checks);
+    let Platform {
+        position,
+        angles,
+        rotation,
+    } = platform(cx, mech, x, &mut checks);
     let legs = mech
         .legs
         .iter()
@@ -111,6 +129,7 @@ pub fn configuration<C: Context>(cx: &C, mech: &Mechanism, x: &[C::S]) -> Config
         .collect();
     Configuration {
         position,
+        angles,
         rotation,
         legs,
         checks,

@@ -11,7 +11,7 @@
 
 use super::model::{Leg, LegKind, Mechanism};
 use crate::geom::{Mat3, Vec3, add, lit3, mat_mul, mat_vec, scale};
-use crate::sym::{Context, Scalar};
+use crate::sym::{Context, Numeric, Scalar};
 use nalgebra::{DMatrix, DVector, Matrix3, Vector3};
 use std::ops::{Add, Div, Mul, Neg, Sub};
 
@@ -383,6 +383,10 @@ pub struct State {
     pub generalized: DVector<f64>,
     pub kinetic: f64,
     pub potential: f64,
+    /// The platform's origin and Euler angles, then its origin's velocity and its angular
+    /// velocity (base axes, from the rotation's rate: `[w] = R' R^T`).
+    pub platform_pose: Vec<f64>,
+    pub platform_velocity: Vec<f64>,
 }
 
 /// The platform pose jets (position, rotation) at `x` moving with `xd`, `xdd`.
@@ -520,6 +524,8 @@ impl Reference {
             }
             potential -= f.dot(&motion.load_point);
         }
+        let (p, r) = platform_jets(&self.mech, x, xd, xdd);
+        let angles = self.mech.angles.iter().map(|a| a.eval(&Numeric, x));
         Ok(State {
             leg_joints: q
                 .iter()
@@ -531,6 +537,8 @@ impl Reference {
             generalized: tau,
             kinetic,
             potential,
+            platform_pose: value(p).iter().copied().chain(angles).collect(),
+            platform_velocity: rate(p).iter().chain(&angular(&r).0).copied().collect(),
         })
     }
 
