@@ -1,6 +1,7 @@
 //! Generates every bundled robot (examples/robots) and parallel mechanism
 //! (examples/mechanisms) in f64, with f32 in each module's `f32`
-//! submodule, and a `robots.rs` that includes them all. Robots hold their whole contract;
+//! submodule, Solo-12 on a floating base (`solo12_floating`), and a `robots.rs` that
+//! includes them all. Robots hold their whole contract;
 //! mechanisms all of theirs but `inverse_dynamics_derivatives` (60k to 110k operations for
 //! a 6-DOF platform, twice over in f64 and f32, which would double this crate's release
 //! build: the tests compile and check that row on the host). With the `bench` feature,
@@ -61,6 +62,18 @@ fn main() -> Result<(), dyngen::build::BuildError> {
         };
         files.extend(builder.generate()?);
     }
+    // A quadruped on a floating base (Solo-12 from example-robot-data), as `solo12_floating`.
+    let solo =
+        PathBuf::from("../tests/fixtures/example-robot-data/solo_description/robots/solo12.urdf");
+    println!("cargo:rerun-if-changed={}", solo.display());
+    files.extend(
+        dyngen::build::Builder::new()
+            .scalar(ScalarType::Both)
+            .robot(&solo)
+            .module("solo12_floating")
+            .floating_base()
+            .generate()?,
+    );
     if bench {
         for name in RUNTIME {
             let path = PathBuf::from(format!("../examples/robots/{name}.urdf"));

@@ -290,6 +290,41 @@ fn trig(out: &Path) -> Result<(), dyngen::build::BuildError> {
     dyngen::build::write_if_changed(&out.join("trig.rs"), &code)
 }
 
+/// The legged robots compiled with a floating base, f64 and f32, as `floating_<name>`
+/// (`floating.rs`), for the fixture and invariant tests of `tests/floating.rs`.
+const FLOATING: &[(&str, &str)] = &[
+    (
+        "solo12",
+        "fixtures/example-robot-data/solo_description/robots/solo12.urdf",
+    ),
+    (
+        "go1",
+        "fixtures/example-robot-data/go1_description/urdf/go1.urdf",
+    ),
+];
+
+fn floating(out: &Path) -> Result<(), dyngen::build::BuildError> {
+    let mut code = String::new();
+    let options = dyngen::LoadOptions {
+        floating_base: true,
+        ..dyngen::LoadOptions::default()
+    };
+    for (name, path) in FLOATING {
+        println!("cargo:rerun-if-changed={path}");
+        let system = dyngen::load_path_with(Path::new(path), &options)?.system;
+        let module = format!("floating_{name}");
+        let options = Options {
+            scalar: ScalarType::Both,
+            module: Some(module.clone()),
+            ..Options::default()
+        };
+        let file = out.join(format!("{module}.rs"));
+        dyngen::build::write_if_changed(&file, &generated(&system, Path::new(path), &options))?;
+        writeln!(code, "include!({:?});", file.display().to_string()).unwrap();
+    }
+    dyngen::build::write_if_changed(&out.join("floating.rs"), &code)
+}
+
 /// The description at `path`, loaded.
 fn load(path: &Path) -> Result<dyngen::System, dyngen::build::BuildError> {
     Ok(dyngen::load_path(path)?.system)
@@ -455,6 +490,7 @@ fn main() -> Result<(), dyngen::build::BuildError> {
     let source = format!("Source::Chain({LONG_CHAIN})");
     registry.add(&module, &text, (&source, system.dof()), false, false)?;
     mechanisms(&out)?;
+    floating(&out)?;
     trig(&out)?;
     batches(&out, &bundled)?;
     runtime(&out, &bundled)?;

@@ -6,7 +6,8 @@
 //! // Options: scalar = f64 | f32 | both, module = NAME, math = libm | std,
 //! // functions = default | all | [mass_matrix, frame_jacobian, ...], lanes = 8 (a `batch` module),
 //! // parameters = constant | runtime (the inertias as a first argument `params`),
-//! // repair_inertia = true (unphysical inertia tensors replaced by the nearest physical ones)
+//! // repair_inertia = true (unphysical inertia tensors replaced by the nearest physical ones),
+//! // base = floating | fixed (a free-flyer root: q = [x, y, z, qx, qy, qz, qw, joints..])
 //! dyngen_macros::robot!("robots/ur5.urdf", scalar = both, module = ur5_arm);
 //! // Inline TOML:
 //! dyngen_macros::robot!(toml = r#"
@@ -145,6 +146,11 @@ impl Parse for Args {
                         "parameters is constant or runtime",
                     ));
                 }
+                ("base", "floating") => load.floating_base = true,
+                ("base", "fixed") => load.floating_base = false,
+                ("base", _) => {
+                    return Err(syn::Error::new_spanned(&value, "base is fixed or floating"));
+                }
                 ("functions", "all") => options.functions = Functions::All,
                 ("functions", "default") => options.functions = Functions::Default,
                 ("functions", _) => {
@@ -157,7 +163,7 @@ impl Parse for Args {
                     return Err(syn::Error::new_spanned(
                         &key,
                         format!(
-                            "unknown option `{key}`; the options are scalar, module, math, functions, lanes, parameters and repair_inertia"
+                            "unknown option `{key}`; the options are scalar, module, math, functions, lanes, parameters, base and repair_inertia"
                         ),
                     ));
                 }

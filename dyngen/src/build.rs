@@ -195,6 +195,14 @@ impl Builder {
         self
     }
 
+    /// Gives every robot a floating base (Pinocchio's free-flyer: `q = [x, y, z, qx, qy, qz,
+    /// qw, joints..]`, `v = [linear, angular (base frame), joint rates..]`), whatever its
+    /// description says; a TOML description can ask for one with `[robot] base = "floating"`.
+    pub fn floating_base(mut self) -> Self {
+        self.load.floating_base = true;
+        self
+    }
+
     /// Which functions every module holds (by default all but the derivatives of robots over
     /// [`crate::generate::DERIVATIVES_MAX_DOF`] coordinates).
     pub fn functions(mut self, functions: Functions) -> Self {

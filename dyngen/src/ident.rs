@@ -55,20 +55,23 @@ pub fn const_name(name: &str) -> String {
 }
 
 /// UpperCamelCase enum variants derived from names, one each and all distinct: ASCII letters
-/// and digits kept, each run of other characters starts a new capitalised word, a leading
-/// digit or nothing at all gets `Frame` in front, `Self` gets `Frame` behind, and a variant
-/// met before gets `V2`, `V3`, ... behind (no underscore: the names stay UpperCamelCase).
+/// and digits kept, each run of other characters starts a new capitalised word (a word in
+/// capitals keeps only its first, `FL_FOOT` becoming `FlFoot`, as clippy wants acronyms),
+/// a leading digit or nothing at all gets `Frame` in front, `Self` gets `Frame` behind, and
+/// a variant met before gets `V2`, `V3`, ... behind (no underscore: the names stay
+/// UpperCamelCase).
 pub fn variant_names(names: &[String]) -> Vec<String> {
     let mut out: Vec<String> = Vec::new();
     for name in names {
         let mut v = String::new();
-        let mut upper = true;
-        for c in name.chars() {
-            if c.is_ascii_alphanumeric() {
-                v.push(if upper { c.to_ascii_uppercase() } else { c });
-                upper = false;
-            } else {
-                upper = true;
+        for word in name.split(|c: char| !c.is_ascii_alphanumeric()) {
+            let capitals = !word.contains(|c: char| c.is_ascii_lowercase());
+            for (k, c) in word.chars().enumerate() {
+                v.push(match (k, capitals) {
+                    (0, _) => c.to_ascii_uppercase(),
+                    (_, true) => c.to_ascii_lowercase(),
+                    (_, false) => c,
+                });
             }
         }
         if v.is_empty() || v.starts_with(|c: char| c.is_ascii_digit()) {
@@ -135,9 +138,20 @@ mod tests {
 
     #[test]
     fn variant_names_are_camel_case_identifiers_and_distinct() {
-        let names: Vec<String> = ["panda_link0", "tool0", "2nd", "", "self", "a b", "A_B", "é"]
-            .map(String::from)
-            .to_vec();
+        let names: Vec<String> = [
+            "panda_link0",
+            "tool0",
+            "2nd",
+            "",
+            "self",
+            "a b",
+            "A_B",
+            "é",
+            "FL_FOOT",
+            "baseLink",
+        ]
+        .map(String::from)
+        .to_vec();
         assert_eq!(
             variant_names(&names),
             [
@@ -148,7 +162,9 @@ mod tests {
                 "SelfFrame",
                 "AB",
                 "ABV2",
-                "FrameV2"
+                "FrameV2",
+                "FlFoot",
+                "BaseLink"
             ]
         );
     }

@@ -47,6 +47,10 @@ pub struct LoadOptions {
     /// physical one (its eigenvalues projected onto a rigid body's principal moments), with a
     /// warning that says so (`--repair-inertia`, [`crate::build::Builder::repair_inertia`]).
     pub repair_inertia: bool,
+    /// Give the robot a floating base whatever its description says (`--base floating`,
+    /// [`crate::build::Builder::floating_base`]); a TOML description can ask for one itself
+    /// with `[robot] base = "floating"`.
+    pub floating_base: bool,
 }
 
 /// Reads, parses and validates a description file: `.urdf` (or `.xml`) is URDF, anything
@@ -196,7 +200,7 @@ fn robot(
     };
     // The front end's errors and validation's are reported together.
     let read = !diagnostics.has_errors();
-    let (robot, found) = validate(&description, read, options.repair_inertia);
+    let (robot, found) = validate(&description, read, options);
     diagnostics.extend(found);
     match robot {
         Some(robot) => Ok(Loaded {

@@ -25,11 +25,52 @@ pub struct Robot {
     pub frames: Vec<Frame>,
     /// Constant forces on bodies (world-frame direction, body-fixed point).
     pub forces: Vec<PointForce>,
+    /// What the root link is: the fixed world, or a free-flying body.
+    pub base: Base,
+}
+
+/// What the root link of the tree is.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub enum Base {
+    /// Fixed to the world: the root link does not move and its mass plays no part.
+    #[default]
+    Fixed,
+    /// Free in space with six degrees of freedom (Pinocchio's free-flyer): the root link, the
+    /// links fixed to it and their payloads are one body. Its pose leads the coordinates
+    /// `q = [x, y, z, qx, qy, qz, qw, joints..]` (a unit quaternion for its orientation in the
+    /// world) and its velocity the rates `v = [linear, angular, joint rates..]`, both in its
+    /// own frame.
+    Floating {
+        /// The merged body's mass properties in the root link's frame.
+        body: Inertia,
+        /// The root link's name.
+        link: String,
+    },
 }
 
 impl Robot {
     pub fn dof(&self) -> usize {
         self.joints.len()
+    }
+
+    /// The floating base's body, `None` for a fixed base.
+    pub fn floating(&self) -> Option<&Inertia> {
+        match &self.base {
+            Base::Fixed => None,
+            Base::Floating { body, .. } => Some(body),
+        }
+    }
+
+    /// The length of the configuration `q`: the joints, and a floating base's 7 (position
+    /// and unit quaternion).
+    pub fn nq(&self) -> usize {
+        self.dof() + if self.floating().is_some() { 7 } else { 0 }
+    }
+
+    /// The length of the rates `v`: the joints, and a floating base's 6 (linear and
+    /// angular velocity, base frame).
+    pub fn nv(&self) -> usize {
+        self.dof() + if self.floating().is_some() { 6 } else { 0 }
     }
 
     /// True when joint `ancestor` lies on the path from the base to joint `joint` (inclusive).

@@ -49,10 +49,23 @@ fn vec3(v: [f64; 3]) -> String {
 /// (aligned, negative, oblique, not normalised), origins with rpy, some DH placements,
 /// branching, full inertia tensors, payloads, forces, rotors and friction.
 pub fn random_robot_toml(seed: u64, max_dof: usize) -> String {
+    random_tree(seed, max_dof, false)
+}
+
+/// [`random_robot_toml`] on a floating base (`[robot] base = "floating"`): the base link has
+/// mass, and the loads are payloads only (constant forces need a fixed base).
+pub fn random_floating_robot_toml(seed: u64, max_dof: usize) -> String {
+    random_tree(seed, max_dof, true)
+}
+
+fn random_tree(seed: u64, max_dof: usize, floating: bool) -> String {
     let mut rng = Rng::new(seed);
     let dof = 1 + rng.below(max_dof);
     let mut out = String::new();
     writeln!(out, "[robot]\nname = \"random_{seed}\"").unwrap();
+    if floating {
+        writeln!(out, "base = \"floating\"").unwrap();
+    }
     if rng.chance(0.3) {
         let g = [
             rng.uniform(-3.0, 3.0),
@@ -61,7 +74,11 @@ pub fn random_robot_toml(seed: u64, max_dof: usize) -> String {
         ];
         writeln!(out, "gravity = {}", vec3(g)).unwrap();
     }
-    writeln!(out, "\n[[link]]\nname = \"base\"").unwrap();
+    if floating {
+        write_link(&mut out, &mut rng, "base");
+    } else {
+        writeln!(out, "\n[[link]]\nname = \"base\"").unwrap();
+    }
     let mut links = vec!["base".to_owned()];
     let mut moving = 0;
     let mut joint = 0;
@@ -154,7 +171,7 @@ pub fn random_robot_toml(seed: u64, max_dof: usize) -> String {
     }
     for _ in 0..rng.below(3) {
         let link = &links[1 + rng.below(links.len() - 1)];
-        if rng.chance(0.5) {
+        if floating || rng.chance(0.5) {
             writeln!(
                 out,
                 "\n[[load]]\nlink = \"{link}\"\nmass = {:?}\ncom = {}",

@@ -34,6 +34,16 @@ impl System {
         }
     }
 
+    /// The length of the configuration `q`: the coordinates, and a floating base's seven.
+    pub fn nq(&self) -> usize {
+        self.robot().map_or(self.dof(), Robot::nq)
+    }
+
+    /// The length of the rates `v`: the coordinates, and a floating base's six.
+    pub fn nv(&self) -> usize {
+        self.robot().map_or(self.dof(), Robot::nv)
+    }
+
     /// The coordinates' names in order.
     pub fn coordinate_names(&self) -> Vec<String> {
         match self {
@@ -109,8 +119,12 @@ impl System {
                         format!("{}({kind})", j.name)
                     })
                     .collect();
+                let base = match robot.base {
+                    crate::model::Base::Fixed => "",
+                    crate::model::Base::Floating { .. } => " on a floating base",
+                };
                 format!(
-                    "robot `{}`, {} DOF, joints {}",
+                    "robot `{}`, {} DOF{base}, joints {}",
                     robot.name,
                     robot.dof(),
                     kinds.join(" ")

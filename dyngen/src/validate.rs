@@ -28,10 +28,11 @@ use std::collections::BTreeMap;
 pub fn validate(
     desc: &Description,
     complete: bool,
-    repair_inertia: bool,
+    options: &crate::load::LoadOptions,
 ) -> (Option<Robot>, Diagnostics) {
     let mut r = Reporter::new(desc.file.clone());
     let name = robot_name(desc, &mut r);
+    let floating = floating_base(desc, options.floating_base, &mut r);
     let gravity = match &desc.gravity {
         Some(g) => finite3(g, "gravity", &mut r),
         None => [0.0, 0.0, -9.81],
@@ -50,17 +51,29 @@ pub fn validate(
         refuse_flaws(&mut links, &mut r);
         return (None, r.finish());
     };
-    let mut robot = build(desc, &name, gravity, &links, &joints, &tree, &loads, &mut r);
+    let shape = Shape {
+        links: &links,
+        joints: &joints,
+        tree: &tree,
+        loads: &loads,
+        floating,
+    };
+    let mut robot = build(desc, &name, gravity, &shape, &mut r);
     let Some(first) = &robot else {
         refuse_flaws(&mut links, &mut r);
         return (None, r.finish());
     };
-    if settle_flaws(&mut links, first, repair_inertia, &mut r) {
+    if settle_flaws(&mut links, first, options.repair_inertia, &mut r) {
         // Only tensors changed: the same tree, so the same messages, which were given.
         let mut again = Reporter::new(desc.file.clone());
-        robot = build(
-            desc, &name, gravity, &links, &joints, &tree, &loads, &mut again,
-        );
+        let shape = Shape {
+            links: &links,
+            joints: &joints,
+            tree: &tree,
+            loads: &loads,
+            floating,
+        };
+        robot = build(desc, &name, gravity, &shape, &mut again);
     }
     let robot = robot.map(|mut robot| {
         add_frames(&mut robot, &extra_frames);
@@ -298,8 +311,11 @@ fn settle_flaws(
         let Some(frame) = robot.frames.iter().find(|f| f.link == **name) else {
             continue;
         };
-        let Some(body) = frame.joint else {
-            r.warning(
+        let body = match (frame.joint, robot.floating()) {
+            (Some(b), _) => &robot.joints[b].body,
+            (None, Some(base)) => base,
+            (None, None) => {
+                r.warning(
                 flaw.span,
                 format!(
                     "{}; the link is fixed to the base of this fixed-base robot, where no inertia affects the dynamics: accepted as given",
@@ -307,11 +323,12 @@ fn settle_flaws(
                 ),
             )
             .with_hint("correct the tensor before giving the robot a floating base");
-            continue;
+                continue;
+            }
         };
-        if unphysical(&robot.joints[body].body.inertia, "", &flaw.span).is_none() {
+        if unphysical(&body.inertia, "", &flaw.span).is_none() {
             let others: Vec<&str> = (robot.frames.iter())
-                .filter(|f| f.joint == Some(body) && f.link != **name)
+                .filter(|f| f.joint == frame.joint && f.link != **name)
                 .map(|f| f.link.as_str())
                 .collect();
             let with = match others.as_slice() {
@@ -1263,17 +1280,51 @@ fn check_loads(
     out
 }
 
-#[allow(clippy::too_many_arguments)]
+/// What the checked parts of a description hold: its links, joints, tree and loads, and
+/// whether the root link floats.
+#[derive(Clone, Copy)]
+struct Shape<'a> {
+    links: &'a BTreeMap<String, LinkInfo>,
+    joints: &'a [JointInfo],
+    tree: &'a Tree,
+    loads: &'a [LoadInfo],
+    floating: bool,
+}
+
+/// Whether the robot has a floating base: `[robot] base = "floating"`, or the caller's
+/// `--base floating` (which wins over the file's `"fixed"`).
+fn floating_base(desc: &Description, asked: bool, r: &mut Reporter) -> bool {
+    let Some(base) = &desc.base else {
+        return asked;
+    };
+    match base.value.as_str() {
+        "floating" => true,
+        "fixed" => asked,
+        other => {
+            r.error(
+                base.span.clone(),
+                format!("unknown base {other:?}: a base is \"fixed\" or \"floating\""),
+            )
+            .with_hint("write base = \"floating\" for a legged robot or humanoid (a free-flyer root), or leave it out for a robot bolted to the world");
+            asked
+        }
+    }
+}
+
 fn build(
     desc: &Description,
     name: &str,
     gravity: Vec3,
-    links: &BTreeMap<String, LinkInfo>,
-    joints: &[JointInfo],
-    tree: &Tree,
-    loads: &[LoadInfo],
+    shape: &Shape<'_>,
     r: &mut Reporter,
 ) -> Option<Robot> {
+    let Shape {
+        links,
+        joints,
+        tree,
+        loads,
+        floating,
+    } = *shape;
     let inertia_of = |link: usize| -> Inertia {
         let mut i = links[&desc.links[link].name.value].inertia;
         for load in loads.iter().filter(|l| l.link == link) {
@@ -1288,6 +1339,7 @@ fn build(
     let mut frame_of_link: BTreeMap<usize, (Option<usize>, Transform)> = BTreeMap::new();
     // Depth-first pre-order, children in file order. Each entry is a link to visit, the body
     // that carries its parent link, that link's offset on it, and the joint leading here.
+    let mut base_body = Inertia::default();
     let mut stack = vec![(tree.root, None, Transform::IDENTITY, None)];
     while let Some((link, parent_body, parent_offset, via)) = stack.pop() {
         let (body, offset) = match via.map(|j: usize| (j, &joints[j])) {
@@ -1322,9 +1374,10 @@ fn build(
             joint: body,
             offset,
         });
-        if let Some(b) = body {
-            let here = inertia_of(link).transformed(&offset);
-            model_joints[b].body = model_joints[b].body.combined(&here);
+        let here = inertia_of(link).transformed(&offset);
+        match body {
+            Some(b) => model_joints[b].body = model_joints[b].body.combined(&here),
+            None => base_body = base_body.combined(&here),
         }
         for &j in tree.children.get(&link).into_iter().flatten().rev() {
             let child = links[&desc.joints[j].child.value].index;
@@ -1333,7 +1386,7 @@ fn build(
     }
     for load in loads
         .iter()
-        .filter(|l| l.inertia.is_some() && frame_of_link[&l.link].0.is_none())
+        .filter(|l| !floating && l.inertia.is_some() && frame_of_link[&l.link].0.is_none())
     {
         r.warning(
             load.span.clone(),
@@ -1346,6 +1399,13 @@ fn build(
             continue;
         };
         match frame_of_link[&load.link] {
+            _ if floating => {
+                r.error(
+                    load.span.clone(),
+                    "a constant force on a floating-base robot is not supported yet",
+                )
+                .with_hint("remove the force, or describe the robot with a fixed base; a floating base carries payloads (mass and inertia) but not constant forces");
+            }
             (Some(joint), offset) => forces.push(PointForce {
                 joint,
                 point: offset.apply(point),
@@ -1364,6 +1424,26 @@ fn build(
             .with_hint("add a revolute, continuous or prismatic joint");
         return None;
     }
+    let base = if floating {
+        refuse_floating_drives(desc, &model_joints, r);
+        if base_body.mass <= 0.0 {
+            let root = &desc.links[tree.root];
+            r.error(
+                root.name.span.clone(),
+                format!(
+                    "the floating base (link {:?} and the links fixed to it) has no mass",
+                    root.name.value
+                ),
+            )
+            .with_hint("give the root link an <inertial> (TOML: mass and inertia): a free body without mass has no dynamics");
+        }
+        Base::Floating {
+            body: base_body,
+            link: desc.links[tree.root].name.value.clone(),
+        }
+    } else {
+        Base::Fixed
+    };
     Some(Robot {
         name: name.to_owned(),
         source: desc.file.path().to_path_buf(),
@@ -1371,5 +1451,28 @@ fn build(
         joints: model_joints,
         frames,
         forces,
+        base,
     })
+}
+
+/// A floating base drives its joints by torque: the drive models (paper 004's state
+/// `x = (q, qd, p)`) are written for a fixed base.
+fn refuse_floating_drives(desc: &Description, joints: &[Joint], r: &mut Reporter) {
+    for joint in joints.iter().filter(|j| j.actuator.drive != Drive::Torque) {
+        let span = desc
+            .joints
+            .iter()
+            .find(|j| j.name.value == joint.name)
+            .map_or(desc.name.span.clone(), |j| j.name.span.clone());
+        r.error(
+            span,
+            format!(
+                "joint {:?} names a drive; on a floating-base robot drives are not supported yet",
+                joint.name
+            ),
+        )
+        .with_hint(
+            "leave out the drive (the joint is then torque-driven), or give the robot a fixed base",
+        );
+    }
 }

@@ -1029,3 +1029,86 @@ fn lanes_add_a_batch_module_and_bad_counts_are_usage_errors() {
         text(&o.stderr)
     );
 }
+
+#[test]
+fn a_floating_base_is_asked_for_with_base_floating_and_refused_where_it_is_not_supported() {
+    let solo = "tests/fixtures/example-robot-data/solo_description/robots/solo12.urdf";
+    let o = dyngen(&["check", solo, "--base", "floating"]);
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    assert!(text(&o.stdout).contains("12 DOF on a floating base"));
+    let o = dyngen(&["generate", solo, "--base", "floating"]);
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    let code = text(&o.stdout);
+    for item in [
+        "pub const NQ: usize = DOF + 7;",
+        "pub const NV: usize = DOF + 6;",
+        "pub fn mass_matrix(q: &[f64; NQ]) -> [[f64; NV]; NV]",
+        "a: &[f64; NV],",
+        "pub fn integrate(q: &[f64; NQ], v: &[f64; NV], dt: f64) -> [f64; NQ]",
+        "pub fn difference(q0: &[f64; NQ], q1: &[f64; NQ]) -> [f64; NV]",
+    ] {
+        assert!(code.contains(item), "{item} missing");
+    }
+    // A fixed base keeps its signatures, with NQ and NV equal to DOF.
+    let fixed = text(&dyngen(&["generate", solo]).stdout);
+    assert!(fixed.contains("pub const NQ: usize = DOF;"));
+    assert!(fixed.contains("pub fn mass_matrix(q: &[f64; DOF]) -> [[f64; DOF]; DOF]"));
+    let refused = |args: &[&str], code: i32, says: &str| {
+        let o = dyngen(args);
+        assert_eq!(o.status.code(), Some(code), "{args:?}: {}", text(&o.stderr));
+        assert!(
+            text(&o.stderr).contains(says),
+            "{args:?}: {}",
+            text(&o.stderr)
+        );
+    };
+    refused(
+        &["check", solo, "--base", "sideways"],
+        2,
+        "choose fixed or floating",
+    );
+    for (option, value, says) in [
+        ("--lanes", "4", "no batches yet"),
+        ("--parameters", "runtime", "no run-time parameters yet"),
+    ] {
+        refused(
+            &["generate", solo, "--base", "floating", option, value],
+            1,
+            says,
+        );
+    }
+    let states = scratch("floating-states.json");
+    let q: Vec<String> = (0..19)
+        .map(|i| if i == 6 { "1" } else { "0" }.into())
+        .collect();
+    std::fs::write(&states, format!("[{{\"q\": [{}]}}]", q.join(","))).unwrap();
+    let s = states.to_str().unwrap();
+    refused(
+        &[
+            "eval", solo, "--base", "floating", "--states", s, "--frames",
+        ],
+        1,
+        "--frames is not available for a floating base yet",
+    );
+    let o = dyngen(&["eval", solo, "--base", "floating", "--states", s]);
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    assert!(text(&o.stdout).contains("\"nq\": 19"));
+    std::fs::write(&states, "[{\"q\": [0, 0, 0, 0, 0, 0, 1]}]").unwrap();
+    refused(
+        &["eval", solo, "--base", "floating", "--states", s],
+        1,
+        "`q` has 7 entries; the system has 19 configuration entries",
+    );
+    std::fs::remove_file(&states).ok();
+    refused(
+        &[
+            "analyze",
+            solo,
+            "examples/trajectories/planar_2r_swing.toml",
+            "--base",
+            "floating",
+        ],
+        1,
+        "works on fixed-base robots and mechanisms",
+    );
+}

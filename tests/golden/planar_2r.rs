@@ -32,6 +32,10 @@
 pub mod planar_2r {
     /// Number of joint coordinates.
     pub const DOF: usize = 2;
+    /// Length of the configuration `q`: the joints' (a fixed base has none of its own).
+    pub const NQ: usize = DOF;
+    /// Length of the rates `v`: the joints'.
+    pub const NV: usize = DOF;
     /// Joint names in coordinate order.
     pub const JOINT_NAMES: [&str; DOF] = ["shoulder", "elbow"];
     /// The coordinate index of each joint.
@@ -366,13 +370,13 @@ pub mod planar_2r {
             let x15 = x2 + 0.6666666666666666 * qdd[0] + (x11 + x14);
             let x16 = 19.62 * s0 - qd[0] * qd[0] + (c1 * x12 - s1 * x13);
             let x17 = qdd[0] + 19.62 * c0 + x14;
-            let x18 = c0 * c1 - s0 * s1;
-            let x19 = s0 * c1 + c0 * s1;
-            let x20 = c0 * x16 - s0 * x17;
-            let x21 = s0 * x16 + c0 * x17;
-            let x22 = x12 * x18 - x13 * x19;
-            let x23 = x12 * x19 + x13 * x18;
-            [[x20, x21, 0.0, 0.0, 0.0, x15], [x22, x23, 0.0, 0.0, 0.0, x11]]
+            let x18 = c0 * x16 - s0 * x17;
+            let x19 = s0 * x16 + c0 * x17;
+            let x20 = c0 * c1 - s0 * s1;
+            let x21 = s0 * c1 + c0 * s1;
+            let x22 = x12 * x20 - x13 * x21;
+            let x23 = x12 * x21 + x13 * x20;
+            [[x18, x19, 0.0, 0.0, 0.0, x15], [x22, x23, 0.0, 0.0, 0.0, x11]]
         }
     }
     #[allow(unused_imports)]
@@ -991,13 +995,13 @@ pub mod planar_2r {
                 let x15 = x2 + 0.6666667 * qdd[0] + (x11 + x14);
                 let x16 = 19.62 * s0 - qd[0] * qd[0] + (c1 * x12 - s1 * x13);
                 let x17 = qdd[0] + 19.62 * c0 + x14;
-                let x18 = c0 * c1 - s0 * s1;
-                let x19 = s0 * c1 + c0 * s1;
-                let x20 = c0 * x16 - s0 * x17;
-                let x21 = s0 * x16 + c0 * x17;
-                let x22 = x12 * x18 - x13 * x19;
-                let x23 = x12 * x19 + x13 * x18;
-                [[x20, x21, 0.0, 0.0, 0.0, x15], [x22, x23, 0.0, 0.0, 0.0, x11]]
+                let x18 = c0 * x16 - s0 * x17;
+                let x19 = s0 * x16 + c0 * x17;
+                let x20 = c0 * c1 - s0 * s1;
+                let x21 = s0 * c1 + c0 * s1;
+                let x22 = x12 * x20 - x13 * x21;
+                let x23 = x12 * x21 + x13 * x20;
+                [[x18, x19, 0.0, 0.0, 0.0, x15], [x22, x23, 0.0, 0.0, 0.0, x11]]
             }
         }
         #[allow(unused_imports)]

@@ -18,6 +18,10 @@
 pub mod planar_2r_batch {
     /// Number of joint coordinates.
     pub const DOF: usize = 2;
+    /// Length of the configuration `q`: the joints' (a fixed base has none of its own).
+    pub const NQ: usize = DOF;
+    /// Length of the rates `v`: the joints'.
+    pub const NV: usize = DOF;
     /// Joint names in coordinate order.
     pub const JOINT_NAMES: [&str; DOF] = ["shoulder", "elbow"];
     /// The coordinate index of each joint.

@@ -32,6 +32,10 @@
 pub mod scara_rrp {
     /// Number of joint coordinates.
     pub const DOF: usize = 3;
+    /// Length of the configuration `q`: the joints' (a fixed base has none of its own).
+    pub const NQ: usize = DOF;
+    /// Length of the rates `v`: the joints'.
+    pub const NV: usize = DOF;
     /// Joint names in coordinate order.
     pub const JOINT_NAMES: [&str; DOF] = ["joint1", "joint2", "joint3"];
     /// The coordinate index of each joint.
@@ -468,22 +472,22 @@ pub mod scara_rrp {
             let x32 = c1 * x25 - s1 * x26 - qd[0] * (1.4 * qd[0]);
             let x33 = 1.4 * qdd[0] + x28;
             let x34 = x13 + 166.77;
-            let x35 = c0 * c1 - s0 * s1;
-            let x36 = s0 * c1 + c0 * s1;
-            let x37 = c0 * x32 - s0 * x33;
-            let x38 = s0 * x32 + c0 * x33;
-            let x39 = c0 * x29 - s0 * x30;
-            let x40 = s0 * x29 + c0 * x30;
-            let x41 = x25 * x35 - x26 * x36;
-            let x42 = x25 * x36 + x26 * x35;
-            let x43 = x22 * x35 - x23 * x36;
-            let x44 = x22 * x36 + x23 * x35;
-            let x45 = x20 * x35 - x21 * x36;
-            let x46 = x20 * x36 + x21 * x35;
-            let x47 = x17 * x35 - x18 * x36;
-            let x48 = x17 * x36 + x18 * x35;
+            let x35 = c0 * x32 - s0 * x33;
+            let x36 = s0 * x32 + c0 * x33;
+            let x37 = c0 * x29 - s0 * x30;
+            let x38 = s0 * x29 + c0 * x30;
+            let x39 = c0 * c1 - s0 * s1;
+            let x40 = s0 * c1 + c0 * s1;
+            let x41 = x25 * x39 - x26 * x40;
+            let x42 = x25 * x40 + x26 * x39;
+            let x43 = x22 * x39 - x23 * x40;
+            let x44 = x22 * x40 + x23 * x39;
+            let x45 = x20 * x39 - x21 * x40;
+            let x46 = x20 * x40 + x21 * x39;
+            let x47 = x17 * x39 - x18 * x40;
+            let x48 = x17 * x40 + x18 * x39;
             [
-                [x37, x38, x34, x39, x40, x31],
+                [x35, x36, x34, x37, x38, x31],
                 [x41, x42, x27, x43, x44, x24],
                 [x45, x46, x13, x47, x48, x19],
             ]
@@ -1361,22 +1365,22 @@ pub mod scara_rrp {
                 let x32 = c1 * x25 - s1 * x26 - qd[0] * (1.4 * qd[0]);
                 let x33 = 1.4 * qdd[0] + x28;
                 let x34 = x13 + 166.77;
-                let x35 = c0 * c1 - s0 * s1;
-                let x36 = s0 * c1 + c0 * s1;
-                let x37 = c0 * x32 - s0 * x33;
-                let x38 = s0 * x32 + c0 * x33;
-                let x39 = c0 * x29 - s0 * x30;
-                let x40 = s0 * x29 + c0 * x30;
-                let x41 = x25 * x35 - x26 * x36;
-                let x42 = x25 * x36 + x26 * x35;
-                let x43 = x22 * x35 - x23 * x36;
-                let x44 = x22 * x36 + x23 * x35;
-                let x45 = x20 * x35 - x21 * x36;
-                let x46 = x20 * x36 + x21 * x35;
-                let x47 = x17 * x35 - x18 * x36;
-                let x48 = x17 * x36 + x18 * x35;
+                let x35 = c0 * x32 - s0 * x33;
+                let x36 = s0 * x32 + c0 * x33;
+                let x37 = c0 * x29 - s0 * x30;
+                let x38 = s0 * x29 + c0 * x30;
+                let x39 = c0 * c1 - s0 * s1;
+                let x40 = s0 * c1 + c0 * s1;
+                let x41 = x25 * x39 - x26 * x40;
+                let x42 = x25 * x40 + x26 * x39;
+                let x43 = x22 * x39 - x23 * x40;
+                let x44 = x22 * x40 + x23 * x39;
+                let x45 = x20 * x39 - x21 * x40;
+                let x46 = x20 * x40 + x21 * x39;
+                let x47 = x17 * x39 - x18 * x40;
+                let x48 = x17 * x40 + x18 * x39;
                 [
-                    [x37, x38, x34, x39, x40, x31],
+                    [x35, x36, x34, x37, x38, x31],
                     [x41, x42, x27, x43, x44, x24],
                     [x45, x46, x13, x47, x48, x19],
                 ]

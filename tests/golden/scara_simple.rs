@@ -32,6 +32,10 @@
 pub mod scara_simple {
     /// Number of joint coordinates.
     pub const DOF: usize = 2;
+    /// Length of the configuration `q`: the joints' (a fixed base has none of its own).
+    pub const NQ: usize = DOF;
+    /// Length of the rates `v`: the joints'.
+    pub const NV: usize = DOF;
     /// Joint names in coordinate order.
     pub const JOINT_NAMES: [&str; DOF] = ["joint1", "joint2"];
     /// The coordinate index of each joint.
@@ -357,17 +361,17 @@ pub mod scara_simple {
             let x16 = 1.26 * qdd[0] + (x10 + 0.4 * x13);
             let x17 = c1 * x11 - s1 * x12 - qd[0] * (1.4 * qd[0]);
             let x18 = 1.4 * qdd[0] + x13;
-            let x19 = c0 * c1 - s0 * s1;
-            let x20 = s0 * c1 + c0 * s1;
-            let x21 = c0 * x17 - s0 * x18;
-            let x22 = s0 * x17 + c0 * x18;
-            let x23 = c0 * x14 - s0 * x15;
-            let x24 = s0 * x14 + c0 * x15;
-            let x25 = x11 * x19 - x12 * x20;
-            let x26 = x11 * x20 + x12 * x19;
-            let x27 = 26.818087500000004 * x20;
-            let x28 = -26.818087500000004 * x19;
-            [[x21, x22, 178.0515, x23, x24, x16], [x25, x26, 119.1915, x27, x28, x10]]
+            let x19 = c0 * x17 - s0 * x18;
+            let x20 = s0 * x17 + c0 * x18;
+            let x21 = c0 * x14 - s0 * x15;
+            let x22 = s0 * x14 + c0 * x15;
+            let x23 = c0 * c1 - s0 * s1;
+            let x24 = s0 * c1 + c0 * s1;
+            let x25 = x11 * x23 - x12 * x24;
+            let x26 = x11 * x24 + x12 * x23;
+            let x27 = 26.818087500000004 * x24;
+            let x28 = -26.818087500000004 * x23;
+            [[x19, x20, 178.0515, x21, x22, x16], [x25, x26, 119.1915, x27, x28, x10]]
         }
     }
     #[allow(unused_imports)]
@@ -951,18 +955,18 @@ pub mod scara_simple {
                 let x16 = 1.26 * qdd[0] + (x10 + 0.4 * x13);
                 let x17 = c1 * x11 - s1 * x12 - qd[0] * (1.4 * qd[0]);
                 let x18 = 1.4 * qdd[0] + x13;
-                let x19 = c0 * c1 - s0 * s1;
-                let x20 = s0 * c1 + c0 * s1;
-                let x21 = c0 * x17 - s0 * x18;
-                let x22 = s0 * x17 + c0 * x18;
-                let x23 = c0 * x14 - s0 * x15;
-                let x24 = s0 * x14 + c0 * x15;
-                let x25 = x11 * x19 - x12 * x20;
-                let x26 = x11 * x20 + x12 * x19;
-                let x27 = 26.81809 * x20;
-                let x28 = -26.81809 * x19;
+                let x19 = c0 * x17 - s0 * x18;
+                let x20 = s0 * x17 + c0 * x18;
+                let x21 = c0 * x14 - s0 * x15;
+                let x22 = s0 * x14 + c0 * x15;
+                let x23 = c0 * c1 - s0 * s1;
+                let x24 = s0 * c1 + c0 * s1;
+                let x25 = x11 * x23 - x12 * x24;
+                let x26 = x11 * x24 + x12 * x23;
+                let x27 = 26.81809 * x24;
+                let x28 = -26.81809 * x23;
                 [
-                    [x21, x22, 178.0515, x23, x24, x16],
+                    [x19, x20, 178.0515, x21, x22, x16],
                     [x25, x26, 119.1915, x27, x28, x10],
                 ]
             }

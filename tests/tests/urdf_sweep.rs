@@ -64,6 +64,7 @@ fn urdfs(dir: &Path, out: &mut Vec<PathBuf>) {
 fn row(path: &Path, name: &str) -> String {
     let repair = LoadOptions {
         repair_inertia: true,
+        ..LoadOptions::default()
     };
     let (how, loaded) = match load_path_with(path, &LoadOptions::default()) {
         Ok(l) => ("default", Ok(l)),

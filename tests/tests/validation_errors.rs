@@ -490,6 +490,7 @@ fn inertial(ixx: f64, iyy: f64, izz: f64) -> String {
 fn load_urdf(text: &str, repair: bool) -> Result<(dyngen::Robot, Vec<String>), String> {
     let options = dyngen::LoadOptions {
         repair_inertia: repair,
+        ..dyngen::LoadOptions::default()
     };
     match dyngen::load_str_with(Path::new("r.urdf"), text, &options) {
         Ok(loaded) => {
@@ -629,4 +630,60 @@ fn a_misspelt_key_brings_no_follow_on_errors() {
     let d = diagnostics("typo.toml", &load);
     assert_eq!(d.len(), 1, "{d:#?}");
     assert!(d[0].2.contains("unknown key `forse`"), "{d:#?}");
+}
+
+/// The one-joint robot on a floating base, its base link with mass, `extra` appended.
+fn floating(extra: &str) -> String {
+    format!(
+        "[robot]\nname = \"t\"\nbase = \"floating\"\n[[link]]\nname = \"base\"\nmass = 2.0\ninertia = {{ ixx = 0.02, iyy = 0.02, izz = 0.02 }}\n[[link]]\nname = \"arm\"\nmass = 1.0\ninertia = {{ ixx = 0.01, iyy = 0.01, izz = 0.01 }}\n[[joint]]\nname = \"j1\"\ntype = \"revolute\"\nparent = \"base\"\nchild = \"arm\"\n{extra}"
+    )
+}
+
+#[test]
+fn floating_base_is_read_and_its_misuses_are_located() {
+    let loaded = dyngen::load_str(Path::new("a.toml"), &floating("")).expect("valid");
+    let r = dyngen_tests::robot(loaded.system);
+    assert_eq!((r.dof(), r.nq(), r.nv()), (1, 8, 7));
+    assert_eq!(r.floating().map(|b| b.mass), Some(2.0));
+    let (m, h) = expect_error(
+        "a.toml",
+        &robot("").replace("name = \"t\"\n", "name = \"t\"\nbase = \"flying\"\n"),
+        "3:8",
+        "unknown base \"flying\"",
+    );
+    assert!(m.contains("\"fixed\" or \"floating\""), "{m}");
+    assert!(h.contains("base = \"floating\""), "{h}");
+    // A base without mass has no dynamics.
+    let massless = robot("").replace("name = \"t\"\n", "name = \"t\"\nbase = \"floating\"\n");
+    let (m, _) = expect_error("a.toml", &massless, "5:8", "has no mass");
+    assert!(m.contains("link \"base\""), "{m}");
+    // What a floating base does not carry yet is refused where it is written.
+    let force = floating("[[load]]\nlink = \"arm\"\nforce = [0, 0, -5]\npoint = [0, 0, 0]\n");
+    expect_error(
+        "a.toml",
+        &force,
+        "17:1",
+        "constant force on a floating-base robot",
+    );
+    let drive = floating(
+        "actuator = { dc_motor = { resistance = 1.0, torque_constant = 0.1, viscous = 0.0 } }\n",
+    );
+    expect_error("a.toml", &drive, "13:8", "on a floating-base robot drives");
+    // A payload rides on the base.
+    let payload = floating("[[load]]\nlink = \"base\"\nmass = 3.0\ncom = [0.1, 0, 0]\n");
+    let loaded = dyngen::load_str(Path::new("a.toml"), &payload).expect("valid");
+    let r = dyngen_tests::robot(loaded.system);
+    assert_eq!(r.floating().map(|b| b.mass), Some(5.0));
+    // The caller's option floats a fixed description; a URDF has no other way.
+    let options = dyngen::LoadOptions {
+        floating_base: true,
+        ..dyngen::LoadOptions::default()
+    };
+    let massive = robot_with_base_mass();
+    let loaded = dyngen::load_str_with(Path::new("a.toml"), &massive, &options).expect("valid");
+    assert!(dyngen_tests::robot(loaded.system).floating().is_some());
+}
+
+fn robot_with_base_mass() -> String {
+    floating("").replace("base = \"floating\"\n", "")
 }

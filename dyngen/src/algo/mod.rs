@@ -15,6 +15,7 @@
 //! | [`drive::state_derivative`] | drive laws + forward dynamics | paper 004's actuator models |
 
 pub mod drive;
+pub mod floating;
 pub mod kinematics;
 pub mod parameters;
 pub mod prepare;
@@ -139,25 +140,50 @@ pub(crate) fn joint_forces<'m, C: Context>(
     qdd: &[C::S],
     loads: bool,
 ) -> JointForces<'m, C::S> {
-    let x = transforms(cx, m, q);
-    let n = m.dof();
     let z = cx.lit(0.0);
     // The base accelerates upwards at -g, which puts gravity on every body.
-    let base = Motion {
-        w: [z; 3],
-        v: if loads {
-            lit3(cx, m.gravity).map(|g| -g)
-        } else {
-            [z; 3]
+    let root = Root {
+        v: Motion::zero(cx),
+        a: Motion {
+            w: [z; 3],
+            v: if loads {
+                lit3(cx, m.gravity).map(|g| -g)
+            } else {
+                [z; 3]
+            },
         },
     };
+    joint_forces_from(cx, m, q, qd, qdd, root, loads).0
+}
+
+/// The motion of the body the root joints hang from, in its frame: at rest for a fixed base
+/// (accelerating at `-g`, which puts gravity on every body), the floating base's own.
+#[derive(Clone, Copy)]
+pub(crate) struct Root<S> {
+    pub v: Motion<S>,
+    pub a: Motion<S>,
+}
+
+/// [`joint_forces`] with the root body moving as `root`, and the force the root joints
+/// transmit to it (in its frame); `forces` adds the constant forces.
+pub(crate) fn joint_forces_from<'m, C: Context>(
+    cx: &C,
+    m: &'m Model,
+    q: &[C::S],
+    qd: &[C::S],
+    qdd: &[C::S],
+    root: Root<C::S>,
+    forces: bool,
+) -> (JointForces<'m, C::S>, Force<C::S>) {
+    let x = transforms(cx, m, q);
+    let n = m.dof();
     let mut v: Vec<Motion<C::S>> = Vec::with_capacity(n);
     let mut a: Vec<Motion<C::S>> = Vec::with_capacity(n);
     let mut f: Vec<Force<C::S>> = Vec::with_capacity(n);
     for i in 0..n {
         let (vp, ap) = match m.joints[i].parent {
             Some(p) => (v[p], a[p]),
-            None => (Motion::zero(cx), base),
+            None => (root.v, root.a),
         };
         let (vi, ai) = body_motion(cx, &x[i], (vp, ap), qd[i], qdd[i]);
         let inertia = body_inertia(cx, m, i);
@@ -165,17 +191,20 @@ pub(crate) fn joint_forces<'m, C: Context>(
         v.push(vi);
         a.push(ai);
     }
-    if loads {
+    if forces {
         for (body, force) in external_forces(cx, m, &x) {
             f[body] = f[body].minus(force);
         }
     }
+    let mut to_root = Force::zero(cx);
     for i in (0..n).rev() {
-        if let Some(p) = m.joints[i].parent {
-            f[p] = f[p].plus(x[i].force_to_parent(cx, f[i]));
+        let up = x[i].force_to_parent(cx, f[i]);
+        match m.joints[i].parent {
+            Some(p) => f[p] = f[p].plus(up),
+            None => to_root = to_root.plus(up),
         }
     }
-    (x, f)
+    ((x, f), to_root)
 }
 
 /// The wrench each joint transmits from its parent to its child, `[force xyz, moment xyz]`
@@ -301,7 +330,11 @@ pub fn inverse_dynamics<C: Context>(
 }
 
 /// Composite inertias of every subtree, each in its own body frame (backward pass).
-fn composites<C: Context>(cx: &C, m: &Model, x: &[JointTransform<'_, C::S>]) -> Vec<Inertia<C::S>> {
+pub(crate) fn composites<C: Context>(
+    cx: &C,
+    m: &Model,
+    x: &[JointTransform<'_, C::S>],
+) -> Vec<Inertia<C::S>> {
     let mut ic: Vec<Inertia<C::S>> = (0..m.dof()).map(|i| body_inertia(cx, m, i)).collect();
     for i in (0..m.dof()).rev() {
         if let Some(p) = m.joints[i].parent {
@@ -316,8 +349,21 @@ fn composites<C: Context>(cx: &C, m: &Model, x: &[JointTransform<'_, C::S>]) -> 
 pub fn mass_matrix<C: Context>(cx: &C, m: &Model, q: &[C::S]) -> Matrix<C::S> {
     let x = transforms(cx, m, q);
     let ic = composites(cx, m, &x);
+    crba(cx, m, &x, &ic).0
+}
+
+/// CRBA over the joints from their subtrees' composite inertias `ic`: the joint block of M,
+/// and each joint's column carried into the root body's frame (the force `I^C_i S_i` seen
+/// there), which a floating base's rows of M are.
+pub(crate) fn crba<C: Context>(
+    cx: &C,
+    m: &Model,
+    x: &[JointTransform<'_, C::S>],
+    ic: &[Inertia<C::S>],
+) -> (Matrix<C::S>, Vec<Force<C::S>>) {
     let n = m.dof();
     let mut h = vec![vec![cx.lit(0.0); n]; n];
+    let mut to_root = Vec::with_capacity(n);
     for i in 0..n {
         let mut f = ic[i].apply(x[i].subspace(cx));
         h[i][i] = x[i].subspace(cx).dot(f) + reflected(cx, &m.joints[i]);
@@ -328,8 +374,9 @@ pub fn mass_matrix<C: Context>(cx: &C, m: &Model, q: &[C::S]) -> Matrix<C::S> {
             h[i][j] = x[j].subspace(cx).dot(f);
             h[j][i] = h[i][j];
         }
+        to_root.push(x[j].force_to_parent(cx, f));
     }
-    h
+    (h, to_root)
 }
 
 /// The Christoffel-consistent Coriolis matrix by the recursion of Echeandia and Wensing
@@ -340,21 +387,61 @@ pub fn mass_matrix<C: Context>(cx: &C, m: &Model, q: &[C::S]) -> Matrix<C::S> {
 /// inertia `I^C`, its body-frame rate (an inertia with zero mass) and the subtree momentum
 /// `h^C`, all of which transform like inertias and forces.
 pub fn coriolis_matrix<C: Context>(cx: &C, m: &Model, q: &[C::S], qd: &[C::S]) -> Matrix<C::S> {
-    let n = m.dof();
     let x = transforms(cx, m, q);
+    coriolis_core(cx, m, &x, qd, Motion::zero(cx)).c
+}
+
+/// What the Coriolis recursion over the joints leaves for the root body: the joint block of
+/// C, each joint's forces `(f1, f2, f3)` carried into the root frame (for the root's rows
+/// and columns of C), and the root subtrees' composite inertia, its rate and momentum.
+pub(crate) struct CoriolisCore<S> {
+    pub c: Matrix<S>,
+    pub to_root: Vec<[Force<S>; 3]>,
+    pub inertia: Option<Inertia<S>>,
+    pub rate: Option<Inertia<S>>,
+    pub momentum: Option<Force<S>>,
+}
+
+/// `Some(a + b)`, or the one that is there.
+fn sum<T>(a: Option<T>, b: T, plus: impl Fn(T, T) -> T) -> Option<T> {
+    Some(match a {
+        Some(a) => plus(a, b),
+        None => b,
+    })
+}
+
+/// The Echeandia-Wensing recursion over the joints, the root body moving with velocity
+/// `root` (its frame): see [`coriolis_matrix`].
+pub(crate) fn coriolis_core<C: Context>(
+    cx: &C,
+    m: &Model,
+    x: &[JointTransform<'_, C::S>],
+    qd: &[C::S],
+    root: Motion<C::S>,
+) -> CoriolisCore<C::S> {
+    let n = m.dof();
     let mut v: Vec<Motion<C::S>> = Vec::with_capacity(n);
     for i in 0..n {
         let vp = match m.joints[i].parent {
-            Some(p) => x[i].motion_to_child(cx, v[p]),
-            None => Motion::zero(cx),
+            Some(p) => v[p],
+            None => root,
         };
-        v.push(vp.plus(x[i].joint_motion(cx, qd[i])));
+        v.push(
+            x[i].motion_to_child(cx, vp)
+                .plus(x[i].joint_motion(cx, qd[i])),
+        );
     }
     let mut ic: Vec<Inertia<C::S>> = (0..n).map(|i| body_inertia(cx, m, i)).collect();
     let mut rate: Vec<Option<Inertia<C::S>>> = vec![None; n];
     let mut hc: Vec<Force<C::S>> = (0..n).map(|i| ic[i].apply(v[i])).collect();
     let half = cx.lit(0.5);
-    let mut c = vec![vec![cx.lit(0.0); n]; n];
+    let mut out = CoriolisCore {
+        c: vec![vec![cx.lit(0.0); n]; n],
+        to_root: Vec::with_capacity(n),
+        inertia: None,
+        rate: None,
+        momentum: None,
+    };
     for j in (0..n).rev() {
         let s = x[j].subspace(cx);
         let sdot = v[j].cross_motion(s);
@@ -369,7 +456,7 @@ pub fn coriolis_matrix<C: Context>(cx: &C, m: &Model, q: &[C::S], qd: &[C::S]) -
         let mut f1 = a.plus(b).plus(r).plus(d).scale(half);
         let mut f3 = b.plus(r).minus(a).minus(d).scale(half);
         let mut f2 = f2;
-        c[j][j] = s.dot(f1);
+        out.c[j][j] = s.dot(f1);
         let mut i = j;
         while let Some(p) = m.joints[i].parent {
             f1 = x[i].force_to_parent(cx, f1);
@@ -377,27 +464,35 @@ pub fn coriolis_matrix<C: Context>(cx: &C, m: &Model, q: &[C::S], qd: &[C::S]) -
             f3 = x[i].force_to_parent(cx, f3);
             i = p;
             let si = x[i].subspace(cx);
-            c[i][j] = si.dot(f1);
-            c[j][i] = v[i].cross_motion(si).dot(f2) + si.dot(f3);
+            out.c[i][j] = si.dot(f1);
+            out.c[j][i] = v[i].cross_motion(si).dot(f2) + si.dot(f3);
         }
-        if let Some(p) = m.joints[j].parent {
-            // The subtree's rate in the parent frame also sees the joint's own motion.
-            let relative = ic[j].rate(cx, x[j].joint_motion(cx, qd[j]));
-            let own = match &rate[j] {
-                Some(r) => r.plus(&relative),
-                None => relative,
-            };
-            let up = x[j].inertia_to_parent(cx, &own);
-            rate[p] = Some(match &rate[p] {
-                Some(r) => r.plus(&up),
-                None => up,
-            });
-            let inertia_up = x[j].inertia_to_parent(cx, &ic[j]);
-            ic[p] = ic[p].plus(&inertia_up);
-            hc[p] = hc[p].plus(x[j].force_to_parent(cx, hc[j]));
+        out.to_root
+            .push([f1, f2, f3].map(|f| x[i].force_to_parent(cx, f)));
+        // The subtree's rate in the parent frame also sees the joint's own motion.
+        let relative = ic[j].rate(cx, x[j].joint_motion(cx, qd[j]));
+        let own = match &rate[j] {
+            Some(r) => r.plus(&relative),
+            None => relative,
+        };
+        let rate_up = x[j].inertia_to_parent(cx, &own);
+        let inertia_up = x[j].inertia_to_parent(cx, &ic[j]);
+        let momentum_up = x[j].force_to_parent(cx, hc[j]);
+        match m.joints[j].parent {
+            Some(p) => {
+                rate[p] = sum(rate[p], rate_up, |a, b| a.plus(&b));
+                ic[p] = ic[p].plus(&inertia_up);
+                hc[p] = hc[p].plus(momentum_up);
+            }
+            None => {
+                out.rate = sum(out.rate, rate_up, |a, b| a.plus(&b));
+                out.inertia = sum(out.inertia, inertia_up, |a, b| a.plus(&b));
+                out.momentum = sum(out.momentum, momentum_up, Force::plus);
+            }
         }
     }
-    c
+    out.to_root.reverse();
+    out
 }
 
 /// `qdd = M^-1 (tau - C qd - G - friction)`, with M factored as `L^T D L` along the tree
@@ -410,16 +505,30 @@ pub fn forward_dynamics<C: Context>(
     tau: &[C::S],
 ) -> Vec<C::S> {
     let n = m.dof();
-    let mut h = mass_matrix(cx, m, q);
+    let h = mass_matrix(cx, m, q);
     let zero = vec![cx.lit(0.0); n];
     let bias = rnea(cx, m, q, qd, &zero, true);
     let fr = friction(cx, m, qd);
-    let mut b: Vec<C::S> = (0..n).map(|i| tau[i] - bias[i] - fr[i]).collect();
+    let b: Vec<C::S> = (0..n).map(|i| tau[i] - bias[i] - fr[i]).collect();
+    let ancestors: Vec<Vec<usize>> = (0..n).map(|k| m.ancestors(k).collect()).collect();
+    solve_tree(cx, h, b, &ancestors)
+}
+
+/// Solves `h x = b` for a symmetric positive definite `h` that couples only coordinates on
+/// one branch of a tree (`ancestors[k]`: those above `k`, nearest first), by the `L^T D L`
+/// factorisation along the tree, which fills in nothing outside ancestor pairs.
+pub(crate) fn solve_tree<C: Context>(
+    cx: &C,
+    mut h: Matrix<C::S>,
+    mut b: Vec<C::S>,
+    ancestors: &[Vec<usize>],
+) -> Vec<C::S> {
+    let n = b.len();
     let one = cx.lit(1.0);
     let mut inv_d = vec![one; n];
     for k in (0..n).rev() {
         inv_d[k] = one / h[k][k];
-        let ancestors: Vec<usize> = m.ancestors(k).collect();
+        let ancestors = &ancestors[k];
         for (pos, &i) in ancestors.iter().enumerate() {
             let a = h[k][i] * inv_d[k];
             for &j in &ancestors[pos..] {
@@ -429,7 +538,7 @@ pub fn forward_dynamics<C: Context>(
         }
     }
     for i in (0..n).rev() {
-        for j in m.ancestors(i) {
+        for &j in &ancestors[i] {
             b[j] = b[j] - h[i][j] * b[i];
         }
     }
@@ -437,7 +546,7 @@ pub fn forward_dynamics<C: Context>(
         b[i] = b[i] * inv_d[i];
     }
     for i in 0..n {
-        for j in m.ancestors(i) {
+        for &j in &ancestors[i] {
             b[i] = b[i] - h[i][j] * b[j];
         }
     }
@@ -447,32 +556,39 @@ pub fn forward_dynamics<C: Context>(
 /// `1/2 qd^T M qd` from body velocities, rotors included.
 pub fn kinetic_energy<C: Context>(cx: &C, m: &Model, q: &[C::S], qd: &[C::S]) -> C::S {
     let x = transforms(cx, m, q);
+    twice_kinetic_energy(cx, m, &x, qd, Motion::zero(cx)) * cx.lit(0.5)
+}
+
+/// `2 T` of the joints' bodies and rotors, the root body moving with velocity `root`.
+pub(crate) fn twice_kinetic_energy<C: Context>(
+    cx: &C,
+    m: &Model,
+    x: &[JointTransform<'_, C::S>],
+    qd: &[C::S],
+    root: Motion<C::S>,
+) -> C::S {
     let mut v: Vec<Motion<C::S>> = Vec::with_capacity(m.dof());
     let mut twice = cx.lit(0.0);
     for i in 0..m.dof() {
         let vp = match m.joints[i].parent {
-            Some(p) => x[i].motion_to_child(cx, v[p]),
-            None => Motion::zero(cx),
+            Some(p) => v[p],
+            None => root,
         };
+        let vp = x[i].motion_to_child(cx, vp);
         let vi = vp.plus(x[i].joint_motion(cx, qd[i]));
         twice = twice
             + vi.dot(body_inertia(cx, m, i).apply(vi))
             + reflected(cx, &m.joints[i]) * qd[i] * qd[i];
         v.push(vi);
     }
-    twice * cx.lit(0.5)
+    twice
 }
 
 /// `-sum m g . c - sum f . p`.
 pub fn potential_energy<C: Context>(cx: &C, m: &Model, q: &[C::S]) -> C::S {
     let x = transforms(cx, m, q);
-    let mut total = cx.lit(0.0);
-    // m g . (o + R c) = m (g . o) + (R^T g) . (m c)
-    let (axes, height) = along_tree(cx, m, &x, q, m.gravity);
-    for i in 0..m.dof() {
-        let body = body_inertia(cx, m, i);
-        total = total - body.m * height[i] - dot(axes[i], body.h);
-    }
+    let gravity = (lit3(cx, m.gravity), cx.lit(0.0));
+    let mut total = bodies_potential(cx, m, &x, q, gravity);
     for ((body, point, force), &k) in m.forces.iter().zip(&m.force_parameters) {
         let scale = cx.parameter(k);
         let value = m.parameters[k].value;
@@ -480,7 +596,7 @@ pub fn potential_energy<C: Context>(cx: &C, m: &Model, q: &[C::S]) -> C::S {
             Some(_) => *force,
             None => force.map(|c| c * value),
         };
-        let (axes, height) = along_tree(cx, m, &x, q, world);
+        let (axes, height) = along_tree(cx, m, &x, q, (lit3(cx, world), cx.lit(0.0)));
         total = match scale {
             Some(scale) => total - scale * (height[*body] + dot(axes[*body], lit3(cx, *point))),
             None => total - height[*body] - dot(axes[*body], lit3(cx, *point)),
@@ -489,14 +605,32 @@ pub fn potential_energy<C: Context>(cx: &C, m: &Model, q: &[C::S]) -> C::S {
     total
 }
 
+/// The joints' bodies' `-sum m g . c`, with `gravity` as [`along_tree`] takes it.
+pub(crate) fn bodies_potential<C: Context>(
+    cx: &C,
+    m: &Model,
+    x: &[JointTransform<'_, C::S>],
+    q: &[C::S],
+    gravity: (Vec3<C::S>, C::S),
+) -> C::S {
+    // m g . (o + R c) = m (g . o) + (R^T g) . (m c)
+    let (axes, height) = along_tree(cx, m, x, q, gravity);
+    let mut total = cx.lit(0.0);
+    for i in 0..m.dof() {
+        let body = body_inertia(cx, m, i);
+        total = total - body.m * height[i] - dot(axes[i], body.h);
+    }
+    total
+}
+
 /// For a world vector `u`, per body: `u` in body axes and `u . o` for the body origin `o`,
-/// accumulated from the base.
+/// accumulated from the root body, given there as `root`: `u` in its axes and `u . o`.
 fn along_tree<C: Context>(
     cx: &C,
     m: &Model,
     x: &[JointTransform<'_, C::S>],
     q: &[C::S],
-    u: Vec3,
+    root: (Vec3<C::S>, C::S),
 ) -> (Vec<Vec3<C::S>>, Vec<C::S>) {
     let n = m.dof();
     let mut axes: Vec<Vec3<C::S>> = Vec::with_capacity(n);
@@ -504,7 +638,7 @@ fn along_tree<C: Context>(
     for (i, joint) in m.joints.iter().enumerate() {
         let (up, hp) = match joint.parent {
             Some(p) => (axes[p], height[p]),
-            None => (lit3(cx, u), cx.lit(0.0)),
+            None => root,
         };
         let mut hi = hp + dot(up, lit3(cx, joint.trans));
         if joint.kind == Kind::Prismatic {

@@ -51,6 +51,17 @@ pub struct JointModel {
     pub piston_parameter: Option<usize>,
 }
 
+/// A floating base's body in the root link's frame (which is not turned: the root joints'
+/// placements are given in it).
+#[derive(Debug, Clone)]
+pub struct FloatingBody {
+    pub mass: f64,
+    /// First moment of mass `m c`.
+    pub h: Vec3,
+    /// Rotational inertia about the frame origin, `[xx, yy, zz, xy, xz, yz]`.
+    pub inertia: [f64; 6],
+}
+
 /// A named frame of the description (a link, or a `[[frame]]`) fixed on a body.
 #[derive(Debug, Clone)]
 pub struct FrameModel {
@@ -73,6 +84,8 @@ pub struct Model {
     /// that of `V = -m_p q g . a(q)`).
     pub forces: Vec<(usize, Vec3, Vec3)>,
     pub frames: Vec<FrameModel>,
+    /// A floating base's body, `None` for a fixed base.
+    pub floating: Option<FloatingBody>,
     /// The standard parameters, in the order `algo::parameters` documents.
     pub parameters: Vec<Parameter>,
     /// The standard parameter that scales each constant force.
@@ -178,11 +191,20 @@ impl Model {
                 }
             })
             .collect();
+        let floating = robot.floating().map(|b| {
+            let io = geom::mat_add(b.inertia, geom::steiner(b.mass, b.com));
+            FloatingBody {
+                mass: b.mass,
+                h: geom::scale(b.com, b.mass),
+                inertia: [io[0][0], io[1][1], io[2][2], io[0][1], io[0][2], io[1][2]],
+            }
+        });
         Model {
             joints,
             gravity: robot.gravity,
             forces,
             frames,
+            floating,
             parameters,
             force_parameters,
             base: OnceLock::new(),

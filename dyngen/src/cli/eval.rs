@@ -34,6 +34,10 @@ pub struct State {
 #[derive(Debug, Serialize)]
 pub struct Output {
     pub dof: usize,
+    /// The lengths of `q` and of `qd`, `qdd`, `tau`: `dof`, but for a floating base's
+    /// `dof + 7` and `dof + 6`.
+    pub nq: usize,
+    pub nv: usize,
     /// Joint names of a robot, coordinate names of a mechanism.
     pub joints: Vec<String>,
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -54,6 +58,13 @@ pub struct StateOutput {
     pub qdd: Option<Vec<f64>>,
     pub kinetic_energy: f64,
     pub potential_energy: f64,
+    /// A floating base's centre of mass in the world.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub center_of_mass: Option<Vec<f64>>,
+    /// A floating base's centroidal momentum matrix (6 rows: linear, then angular about the
+    /// centre of mass, world axes).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub centroidal_momentum_matrix: Option<Matrix>,
     /// A mechanism's actuator forces and torques for `tau` (least-norm where redundant).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub actuator_forces: Option<Vec<f64>>,
@@ -168,7 +179,7 @@ pub fn eval(
     };
     let mut results = Vec::with_capacity(parsed.len());
     for (index, state) in parsed.iter().enumerate() {
-        let result = checked(state, system.dof(), pressures)
+        let result = checked(state, (system.nq(), system.nv()), pressures)
             .and_then(|s| {
                 let tau = state.tau.as_deref();
                 let mut result = evaluator.state(&s.q, &s.qd, &s.qdd, tau)?;
@@ -197,6 +208,8 @@ pub fn eval(
     }
     let output = Output {
         dof: system.dof(),
+        nq: system.nq(),
+        nv: system.nv(),
         joints: system.coordinate_names(),
         actuators: system.mechanism().map(Mechanism::actuator_names),
         states: results,
@@ -226,6 +239,19 @@ fn read_states(states: &Path) -> Result<Vec<State>, Failure> {
 /// The options a system cannot answer, with the reason: the robot-only ones for a
 /// mechanism, the state model for a robot without drives.
 fn refuse_what_the_system_lacks(system: &System, options: &EvalOptions) -> Result<(), String> {
+    if let Some(robot) = system.robot().filter(|r| r.floating().is_some()) {
+        let asked = [
+            (options.wrenches, "--wrenches"),
+            (options.derivatives, "--derivatives"),
+            (options.state_model, "--state-model"),
+        ];
+        if let Some((_, flag)) = asked.iter().find(|(asked, _)| *asked) {
+            return Err(format!(
+                "{flag} is not available for a floating base yet; `{}` gets M, C, G, tau, qdd, the energies, the centre of mass, the centroidal momentum matrix and --frames",
+                robot.name
+            ));
+        }
+    }
     if let System::Robot(robot) = system {
         let drives = robot
             .joints
@@ -276,11 +302,11 @@ struct Filled {
     p: Vec<f64>,
 }
 
-/// `q`, `qd`, `qdd` and `tau` each of `n` finite entries, `p` of `pressures`; zeros where
-/// absent.
-fn checked(state: &State, n: usize, pressures: usize) -> Result<Filled, String> {
+/// `q` of `nq` finite entries, `qd`, `qdd` and `tau` each of `n`, `p` of `pressures`;
+/// zeros where absent.
+fn checked(state: &State, (nq, n): (usize, usize), pressures: usize) -> Result<Filled, String> {
     for (name, v, len) in [
-        ("q", Some(&state.q), n),
+        ("q", Some(&state.q), nq),
         ("qd", state.qd.as_ref(), n),
         ("qdd", state.qdd.as_ref(), n),
         ("tau", state.tau.as_ref(), n),
@@ -291,6 +317,10 @@ fn checked(state: &State, n: usize, pressures: usize) -> Result<Filled, String> 
                 let what = match (name, len) {
                     ("p", 1) => "hydraulic joint",
                     ("p", _) => "hydraulic joints",
+                    ("q", _) if nq != n => {
+                        "configuration entries (a floating base's 7, then the joints')"
+                    }
+                    (_, _) if nq != n => "rates (a floating base's 6, then the joints')",
                     _ => "coordinates",
                 };
                 return Err(format!(
@@ -317,6 +347,8 @@ fn checked(state: &State, n: usize, pressures: usize) -> Result<Filled, String> 
 #[allow(clippy::large_enum_variant)]
 enum Evaluator<'a> {
     Robot(&'a Robot),
+    /// A floating-base robot's reference.
+    Floating(&'a Robot),
     /// The mechanism's reference, and the same without its load (whose difference is
     /// `F_ext`, kept out of `G`).
     Mechanism(Reference, Reference),
@@ -345,6 +377,9 @@ impl<'a> Evaluator<'a> {
             )),
             (Backend::Graph, System::Mechanism(m)) => {
                 Ok(Evaluator::MechanismGraph(Runtime::new(m)))
+            }
+            (Backend::Reference, System::Robot(r)) if r.floating().is_some() => {
+                Ok(Evaluator::Floating(r))
             }
             (Backend::Reference, System::Robot(r)) => Ok(Evaluator::Robot(r)),
             (Backend::Reference, System::Mechanism(m)) => {
@@ -400,11 +435,30 @@ impl<'a> Evaluator<'a> {
                     let frame = FrameOutput {
                         rotation: rows(&pose[..9], 3),
                         translation: pose[9..].to_vec(),
-                        jacobian: rows(&call("frame_jacobian", &[q]), q.len()),
+                        jacobian: rows(&call("frame_jacobian", &[q]), qd.len()),
                         velocity: call("frame_velocity", &[q, qd]),
                         bias_acceleration: call("frame_bias_acceleration", &[q, qd]),
                     };
                     (names[k].clone(), frame)
+                })
+                .unzip(),
+            Evaluator::Floating(robot) => (0..robot.frames.len())
+                .map(|k| {
+                    use reference::floating as f;
+                    let (rotation, origin) = f::frame_pose(robot, q, k);
+                    let frame = FrameOutput {
+                        rotation: rotation
+                            .row_iter()
+                            .map(|r| r.iter().copied().collect())
+                            .collect(),
+                        translation: origin.iter().copied().collect(),
+                        jacobian: self::rows(&f::frame_jacobian(robot, q, k)),
+                        velocity: f::frame_velocity(robot, q, qd, k).as_slice().to_vec(),
+                        bias_acceleration: f::frame_bias_acceleration(robot, q, qd, k)
+                            .as_slice()
+                            .to_vec(),
+                    };
+                    (robot.frames[k].link.clone(), frame)
                 })
                 .unzip(),
             Evaluator::Mechanism(..) | Evaluator::MechanismGraph(_) => Default::default(),
@@ -430,8 +484,8 @@ impl<'a> Evaluator<'a> {
                 .chunks(6)
                 .map(<[f64]>::to_vec)
                 .collect(),
-            Evaluator::Mechanism(..) | Evaluator::MechanismGraph(_) => {
-                unreachable!("eval refuses --wrenches for mechanisms")
+            Evaluator::Mechanism(..) | Evaluator::MechanismGraph(_) | Evaluator::Floating(_) => {
+                unreachable!("eval refuses --wrenches for mechanisms and floating bases")
             }
         }
     }
@@ -466,8 +520,8 @@ impl<'a> Evaluator<'a> {
                 let b = b.chunks(inputs).map(<[f64]>::to_vec).collect();
                 (call("state_drift"), b)
             }
-            Evaluator::Mechanism(..) | Evaluator::MechanismGraph(_) => {
-                unreachable!("eval refuses --state-model for mechanisms")
+            Evaluator::Mechanism(..) | Evaluator::MechanismGraph(_) | Evaluator::Floating(_) => {
+                unreachable!("eval refuses --state-model for mechanisms and floating bases")
             }
         };
         Ok(StateModelOutput { x, a, b })
@@ -510,8 +564,8 @@ impl<'a> Evaluator<'a> {
                 let fd = tau.map(|tau| split(call("forward_dynamics_derivatives", &[q, qd, tau])));
                 (id, fd)
             }
-            Evaluator::Mechanism(..) | Evaluator::MechanismGraph(_) => {
-                unreachable!("eval refuses --derivatives for mechanisms")
+            Evaluator::Mechanism(..) | Evaluator::MechanismGraph(_) | Evaluator::Floating(_) => {
+                unreachable!("eval refuses --derivatives for mechanisms and floating bases")
             }
         };
         let mut id = id.into_iter();
@@ -536,6 +590,7 @@ impl<'a> Evaluator<'a> {
     ) -> Result<StateOutput, String> {
         match self {
             Evaluator::Robot(robot) => robot_reference(robot, q, qd, qdd, tau),
+            Evaluator::Floating(robot) => Ok(floating_reference(robot, q, qd, qdd, tau)?),
             Evaluator::Mechanism(loaded, unloaded) => {
                 mechanism_reference(loaded, unloaded, q, qd, qdd, tau)
             }
@@ -573,6 +628,38 @@ fn robot_reference(
         qdd: qdd_out,
         kinetic_energy: reference::kinetic_energy(robot, q, qd),
         potential_energy: reference::potential_energy(robot, q),
+        center_of_mass: None,
+        centroidal_momentum_matrix: None,
+        actuator_forces: None,
+        frames: None,
+        derivatives: None,
+        wrenches: None,
+        state_model: None,
+    })
+}
+
+fn floating_reference(
+    robot: &Robot,
+    q: &[f64],
+    v: &[f64],
+    a: &[f64],
+    tau: Option<&[f64]>,
+) -> Result<StateOutput, String> {
+    use reference::floating as f;
+    let to_vec = |v: DVector<f64>| v.as_slice().to_vec();
+    let qdd = tau
+        .map(|t| f::forward_dynamics(robot, q, v, t).map_err(|e| e.to_string()))
+        .transpose()?;
+    Ok(StateOutput {
+        m: rows(&f::mass_matrix(robot, q)),
+        c: rows(&f::coriolis_matrix(robot, q, v)),
+        g: to_vec(f::gravity(robot, q)),
+        tau: to_vec(f::inverse_dynamics(robot, q, v, a)),
+        qdd: qdd.map(to_vec),
+        kinetic_energy: f::kinetic_energy(robot, q, v),
+        potential_energy: f::potential_energy(robot, q),
+        center_of_mass: Some(f::center_of_mass(robot, q).as_slice().to_vec()),
+        centroidal_momentum_matrix: Some(rows(&f::centroidal_momentum_matrix(robot, q))),
         actuator_forces: None,
         frames: None,
         derivatives: None,
@@ -654,6 +741,8 @@ fn mechanism_reference(
         qdd,
         kinetic_energy: state.kinetic,
         potential_energy: state.potential,
+        center_of_mass: None,
+        centroidal_momentum_matrix: None,
         actuator_forces: Some(force_map(&state.generalized)?.as_slice().to_vec()),
         frames: None,
         derivatives: None,
@@ -671,7 +760,8 @@ fn graph(
     qdd: &[f64],
     tau: Option<&[f64]>,
 ) -> Result<StateOutput, String> {
-    let n = q.len();
+    let n = qd.len();
+    let floating = q.len() != n;
     let run = |name: &str, third: &[f64]| {
         let t = find(traced, name);
         t.call(&[q, qd, third][..t.args.len()])
@@ -696,6 +786,10 @@ fn graph(
         qdd: qdd_out,
         kinetic_energy: run("kinetic_energy", qdd)?[0],
         potential_energy: run("potential_energy", qdd)?[0],
+        center_of_mass: floating.then(|| run("center_of_mass", qdd)).transpose()?,
+        centroidal_momentum_matrix: floating
+            .then(|| run("centroidal_momentum_matrix", qdd).map(rows))
+            .transpose()?,
         actuator_forces: match runtime {
             Some(_) => Some(run("actuator_forces", qdd)?),
             None => None,

@@ -83,6 +83,7 @@ pub fn identify(
     out: &mut dyn Write,
 ) -> Result<(), Failure> {
     let system = load(path, &options.load)?;
+    super::fixed_base_only(&system, path, "identify")?;
     let Some(robot) = system.robot() else {
         return Err(Failure::invalid(format!(
             "{}: error: identify works on a serial robot; `{}` is a parallel mechanism",

@@ -88,6 +88,11 @@ usage:
   Every command that reads a description also takes
         [--repair-inertia]               replace each inertia tensor no rigid body has by
                                          the nearest physical one, with a warning each
+        [--base fixed|floating]          floating: the root link a free body (legged robots,
+                                         humanoids), q = [x, y, z, qx, qy, qz, qw, joints],
+                                         v = [linear, angular (base frame), joint rates];
+                                         default: the description's [robot] base, else fixed;
+                                         check, eval, generate and stats take it
   dyngen help [COMMAND]                  this text, or one command's part of it
                                          (also `dyngen COMMAND --help` or `-h`)
   dyngen --version                       the version (also `-V`)
@@ -205,12 +210,24 @@ fn run_command(command: &str, rest: &[String], out: &mut dyn Write) -> Result<()
     }
 }
 
+/// `--base fixed|floating`: whether to float the root link whatever the description says.
+fn base_option(args: &mut Args<'_>) -> Result<bool, Failure> {
+    match args.value("--base")?.as_deref() {
+        None | Some("fixed") => Ok(false),
+        Some("floating") => Ok(true),
+        Some(other) => Err(Failure::usage(format!(
+            "--base {other:?}: choose fixed or floating"
+        ))),
+    }
+}
+
 /// Runs a command (its usage errors without the usage: [`run`] adds it, or the list of
 /// commands for an unknown one).
 fn dispatch(command: &str, rest: &[String], out: &mut dyn Write) -> Result<(), Failure> {
     let mut args = Args::new(rest);
     let how = &LoadOptions {
         repair_inertia: args.flag("--repair-inertia"),
+        floating_base: base_option(&mut args)?,
     };
     match command {
         "check" => {
@@ -368,6 +385,7 @@ fn dispatch(command: &str, rest: &[String], out: &mut dyn Write) -> Result<(), F
             let harmonics = count(harmonics, "--harmonics", 50.0)?;
             let iterations = count(iterations, "--iterations", 1e6)?;
             let system = load(&path, how)?;
+            fixed_base_only(&system, &path, "excite")?;
             let Some(robot) = system.robot() else {
                 return Err(Failure::invalid(format!(
                     "{}: error: excite works on a serial robot; `{}` is a parallel mechanism",
@@ -465,6 +483,18 @@ fn simulate(mut args: Args<'_>, how: &LoadOptions, out: &mut dyn Write) -> Resul
     analyze::simulate(&inputs, &options, out)
 }
 
+/// Refuses a floating-base robot for `command`, whose analyses are written for a fixed base.
+fn fixed_base_only(system: &System, path: &Path, command: &str) -> Result<(), Failure> {
+    match system.robot().filter(|r| r.floating().is_some()) {
+        Some(robot) => Err(Failure::invalid(format!(
+            "{}: error: {command} works on fixed-base robots and mechanisms; `{}` has a floating base (check, eval, generate and stats take it)",
+            path.display(),
+            robot.name
+        ))),
+        None => Ok(()),
+    }
+}
+
 /// Loads a description, printing its warnings on stderr.
 fn load(path: &Path, how: &LoadOptions) -> Result<System, Failure> {
     let Loaded { system, warnings } = load_path_with(path, how)?;
@@ -489,6 +519,7 @@ impl Inputs {
         out_dir: Option<PathBuf>,
     ) -> Result<Inputs, Failure> {
         let system = load(path, how)?;
+        fixed_base_only(&system, path, "analyze or simulate")?;
         let trajectory = load_for(trajectory, &Target::of(&system))
             .map_err(|e| Failure::invalid(e.to_string()))?;
         let out_dir = out_dir.unwrap_or_else(|| Path::new("target/dyngen").join(system.name()));

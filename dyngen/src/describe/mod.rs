@@ -40,6 +40,8 @@ pub struct Description {
     pub name: Sp<String>,
     /// Gravity in the base frame, m/s^2; `None` means (0, 0, -9.81).
     pub gravity: Option<Sp<[f64; 3]>>,
+    /// TOML `[robot] base`: `"fixed"` (the default) or `"floating"`, as written.
+    pub base: Option<Sp<String>>,
     pub links: Vec<LinkDesc>,
     pub joints: Vec<JointDesc>,
     pub loads: Vec<LoadDesc>,

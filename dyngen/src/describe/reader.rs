@@ -118,8 +118,7 @@ impl<'a, 'i> TableReader<'a, 'i> {
         }
     }
 
-    /// A string that may be absent (trajectory units).
-    #[cfg(feature = "analysis")]
+    /// A string that may be absent (trajectory units, a robot's base).
     pub(crate) fn optional_string(
         &mut self,
         key: &'static str,

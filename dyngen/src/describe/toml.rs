@@ -13,17 +13,18 @@ pub(crate) fn read(
     r: &mut Reporter,
     file: Arc<SourceFile>,
 ) -> Option<Description> {
-    let (name, gravity) = match doc.table("robot", r) {
+    let (name, gravity, base) = match doc.table("robot", r) {
         Some(mut robot) => {
             let name = robot.string("name", r);
             let gravity = robot.vec3("gravity", Dimension::Acceleration, r);
+            let base = robot.optional_string("base", r);
             robot.finish(r);
-            (name, gravity)
+            (name, gravity, base)
         }
         None => {
             r.error(doc.span.start..doc.span.start, "missing [robot] table")
                 .with_hint("start the file with\n[robot]\nname = \"my_robot\"\n(or, for a parallel mechanism, with a [mechanism] table: see docs/FORMAT.md)");
-            (None, None)
+            (None, None, None)
         }
     };
     let mut links = Vec::new();
@@ -64,6 +65,7 @@ pub(crate) fn read(
         format: Format::Toml,
         name,
         gravity,
+        base,
         links,
         joints,
         loads,

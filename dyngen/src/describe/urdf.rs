@@ -91,6 +91,7 @@ pub fn parse(file: Arc<SourceFile>) -> (Option<Description>, Diagnostics) {
         format: Format::Urdf,
         name,
         gravity: None,
+        base: None,
         links,
         joints,
         loads: Vec::new(),

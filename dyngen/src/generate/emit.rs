@@ -449,7 +449,7 @@ pub fn has_batch_form(select: Option<Select>, guarded: bool, shape: Shape) -> bo
 }
 
 /// The path of the generated module's private `math` module from `depth` modules deep.
-fn math_path(depth: usize) -> TokenStream {
+pub(crate) fn math_path(depth: usize) -> TokenStream {
     let supers = (1..depth).map(|_| quote!(super::));
     quote!(#(#supers)* math)
 }

@@ -13,6 +13,7 @@
 pub mod batch;
 pub mod counts;
 pub mod emit;
+pub mod floating;
 pub mod functions;
 pub mod robot;
 mod split;
@@ -83,6 +84,9 @@ pub enum GenerateError {
     Lanes(usize),
     /// Run-time parameters asked of a system that has none (a mechanism).
     Parameters(String),
+    /// An option that floating-base modules do not have yet (`"run-time parameters"`,
+    /// `"batches"`), and the robot's name.
+    Floating(String, &'static str),
 }
 
 /// The widest batch: 64 lanes of f64 are eight AVX-512 registers per value, past any gain.
@@ -110,6 +114,10 @@ impl std::fmt::Display for GenerateError {
             GenerateError::Parameters(name) => write!(
                 f,
                 "mechanism `{name}` has no run-time parameters (they are a robot's inertias and drive constants); generate it without them"
+            ),
+            GenerateError::Floating(name, what) => write!(
+                f,
+                "robot `{name}` has a floating base, whose modules have no {what} yet; generate it without them, or with a fixed base"
             ),
             GenerateError::Lanes(n) => write!(
                 f,
@@ -181,6 +189,16 @@ pub fn tokens(
 fn module(system: &System, options: &Options) -> Result<(Module, Option<String>), GenerateError> {
     if let (Parameters::Runtime, Some(m)) = (options.parameters, system.mechanism()) {
         return Err(GenerateError::Parameters(m.name.clone()));
+    }
+    if let Some(robot) = system.robot().filter(|r| r.floating().is_some()) {
+        let refused = match (options.parameters, options.lanes) {
+            (Parameters::Runtime, _) => Some("run-time parameters"),
+            (_, Some(_)) => Some("batches"),
+            _ => None,
+        };
+        if let Some(what) = refused {
+            return Err(GenerateError::Floating(robot.name.clone(), what));
+        }
     }
     Ok(system.module(&options.functions, options.parameters)?)
 }
@@ -312,12 +330,14 @@ fn assemble(
         let (functions, _) = body(&module.traced, float, 2, false);
         let batch = batch(body, float, 2);
         let arrays = arrays(module, float);
+        let written = written(module, float, options.math, 2);
         quote! {
             /// The same functions in single precision.
             pub mod f32 {
                 #shared
                 #arrays
                 #functions
+                #written
                 #batch
             }
         }
@@ -330,6 +350,7 @@ fn assemble(
         .contains(|c: char| c.is_ascii_uppercase())
         .then(|| quote!(#[allow(non_snake_case)]));
     let math = math_module(module, options.math, &floats);
+    let written = written(module, primary, options.math, 1);
     let tokens = quote! {
         #[doc = #doc]
         #[allow(#lints)]
@@ -339,11 +360,21 @@ fn assemble(
             #primary_arrays
             #math
             #functions
+            #written
             #primary_batch
             #nested
         }
     };
     Ok((tokens, counts, warnings))
+}
+
+/// The module's written functions in scalar type `float`, `depth` modules deep.
+fn written(module: &Module, float: Float, math: Math, depth: usize) -> TokenStream {
+    let calls = floating::Calls { float, math, depth };
+    module
+        .written
+        .as_ref()
+        .map_or_else(TokenStream::new, |w| (w.functions)(&calls))
 }
 
 /// The private module through which every function reaches `libm`: one path, so that a
@@ -355,6 +386,13 @@ fn math_module(module: &Module, math: Math, floats: &[Float]) -> TokenStream {
         return TokenStream::new();
     }
     let (mut trig, mut sqrt, mut atan2) = (false, false, false);
+    for name in module.written.iter().flat_map(|w| w.math) {
+        match *name {
+            "sin" | "cos" => trig = true,
+            "sqrt" => sqrt = true,
+            _ => atan2 = true,
+        }
+    }
     for t in &module.traced {
         let live = t.live(&t.outputs);
         for (op, _) in t.graph.ops().iter().zip(&live).filter(|(_, l)| **l) {

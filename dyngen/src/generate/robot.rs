@@ -3,10 +3,10 @@
 
 use super::functions::Parameters;
 use super::trace::{
-    Arg, Built, ConstArray, DOF, Len, Module, Row, Run, Select, Shape, Slot, Traced, jacobian,
-    jacobians, trace, trace_with_parameters,
+    Arg, Built, ConstArray, DOF, Len, Module, Row, Run, Select, Shape, Slot, Traced, Written,
+    jacobian, jacobians, trace, trace_with_parameters,
 };
-use crate::algo::{self, kinematics, prepare::Model};
+use crate::algo::{self, floating, kinematics, prepare::Model};
 use crate::ident;
 use crate::model::Robot;
 use crate::sym::{Context, Input, Sym, Tracer};
@@ -28,6 +28,13 @@ const QDD: Arg = Arg::new("qdd", Slot::Qdd, DOF);
 const TAU: Arg = Arg::new("tau", Slot::Tau, DOF);
 const X: Arg = Arg::new("x", Slot::X, STATE);
 const U: Arg = Arg::new("u", Slot::U, INPUTS);
+/// A floating-base robot's configuration, rates, accelerations and generalised forces.
+pub const NQ: Len = Len::new("NQ", "Q");
+pub const NV: Len = Len::new("NV", "V");
+const FQ: Arg = Arg::new("q", Slot::Q, NQ);
+const FV: Arg = Arg::new("v", Slot::Qd, NV);
+const FA: Arg = Arg::new("a", Slot::Qdd, NV);
+const FTAU: Arg = Arg::new("tau", Slot::Tau, NV);
 /// The standard parameters, with run-time parameters.
 const PARAMS: Arg = Arg::new("params", Slot::P, NPARAMS);
 const BASE_PARAMS: Arg = Arg::new("base_params", Slot::P, NBASE);
@@ -38,6 +45,7 @@ const FRAME: Option<Select> = Some(Select {
     ty: "Frame",
 });
 const SIX: Len = Len::fixed("6");
+const THREE: Len = Len::fixed("3");
 
 /// `d tau / d qd`: tau is quadratic in qd through C(q, qd) qd, whose Christoffel symbols are
 /// symmetric in their last two indices, so `d (C qd) / d qd = 2 C`; friction adds its slope
@@ -302,6 +310,138 @@ pub const ROWS: &[Row<Run<Model>>] = &[
     },
 ];
 
+/// A floating-base robot's functions (`algo::floating`), in `q: [T; NQ]`, `v: [T; NV]`.
+const FLOATING_ROWS: &[Row<Run<Model>>] = &[
+    Row {
+        name: "mass_matrix",
+        doc: "The inertia matrix M(q), NV x NV, full and symmetric: the base's six rates first (linear, then angular velocity, base frame), then the joints'; links, payloads and reflected rotor inertia (composite-rigid-body algorithm).",
+        args: &[FQ],
+        shape: Shape::Matrix(NV, NV),
+        select: None,
+        run: |t, m, a| {
+            floating::mass_matrix(&t, m, &a[0])
+                .into_iter()
+                .flatten()
+                .collect::<Vec<_>>()
+                .into()
+        },
+    },
+    Row {
+        name: "coriolis_matrix",
+        doc: "The Christoffel-consistent Coriolis matrix C(q, v), so that dM/dt = C + C^T (Echeandia-Wensing recursion, the base a six-column joint).",
+        args: &[FQ, FV],
+        shape: Shape::Matrix(NV, NV),
+        select: None,
+        run: |t, m, a| {
+            floating::coriolis_matrix(&t, m, &a[0], &a[1])
+                .into_iter()
+                .flatten()
+                .collect::<Vec<_>>()
+                .into()
+        },
+    },
+    Row {
+        name: "coriolis_vector",
+        doc: "C(q, v) v, the velocity-product forces (Newton-Euler with a = 0 and no gravity).",
+        args: &[FQ, FV],
+        shape: Shape::Vector(NV),
+        select: None,
+        run: |t, m, a| floating::coriolis_vector(&t, m, &a[0], &a[1]).into(),
+    },
+    Row {
+        name: "gravity",
+        doc: "G(q): the base wrench (force, then moment, base frame, about its origin) and joint torques that hold the robot still against gravity.",
+        args: &[FQ],
+        shape: Shape::Vector(NV),
+        select: None,
+        run: |t, m, a| floating::gravity(&t, m, &a[0]).into(),
+    },
+    Row {
+        name: "inverse_dynamics",
+        doc: "tau = M(q) a + C(q, v) v + G(q) + friction(v): first the wrench the base needs (force, then moment, base frame, about its origin), then the joint torques; rotor inertia included.",
+        args: &[FQ, FV, FA],
+        shape: Shape::Vector(NV),
+        select: None,
+        run: |t, m, a| floating::inverse_dynamics(&t, m, &a[0], &a[1], &a[2]).into(),
+    },
+    Row {
+        name: "forward_dynamics",
+        doc: "a = M(q)^-1 (tau - C(q, v) v - G(q) - friction(v)): the base's spatial acceleration (the rate of `v`'s base part) and the joint accelerations, by a tree-sparse L^T D L factorisation of M with the base above every joint.",
+        args: &[FQ, FV, FTAU],
+        shape: Shape::Vector(NV),
+        select: None,
+        run: |t, m, a| floating::forward_dynamics(&t, m, &a[0], &a[1], &a[2]).into(),
+    },
+    Row {
+        name: "kinetic_energy",
+        doc: "Kinetic energy 1/2 v^T M(q) v, the base and rotors included.",
+        args: &[FQ, FV],
+        shape: Shape::Scalar,
+        select: None,
+        run: |t, m, a| vec![floating::kinetic_energy(&t, m, &a[0], &a[1])].into(),
+    },
+    Row {
+        name: "potential_energy",
+        doc: "Potential energy of gravity, the base included: -sum m g . c, zero with every centre of mass at the world origin's height.",
+        args: &[FQ],
+        shape: Shape::Scalar,
+        select: None,
+        run: |t, m, a| vec![floating::potential_energy(&t, m, &a[0])].into(),
+    },
+    Row {
+        name: "center_of_mass",
+        doc: "The whole robot's centre of mass in the world.",
+        args: &[FQ],
+        shape: Shape::Vector(THREE),
+        select: None,
+        run: |t, m, a| floating::center_of_mass(&t, m, &a[0]).into(),
+    },
+    Row {
+        name: "centroidal_momentum_matrix",
+        doc: "The centroidal momentum matrix A_G(q): `A_G v` is the robot's momentum about its centre of mass in world axes, linear (rows 0..3) then angular (rows 3..6) (Orin and Goswami; Pinocchio's ccrba).",
+        args: &[FQ],
+        shape: Shape::Matrix(SIX, NV),
+        select: None,
+        run: |t, m, a| floating::centroidal_momentum_matrix(&t, m, &a[0]).into(),
+    },
+    Row {
+        name: "frame_pose",
+        doc: "The pose of frame `f` in the world: its axes as the rows of a rotation matrix (world coordinates of the frame's x, y, z in columns), then its origin.",
+        args: &[FQ],
+        shape: Shape::Pose,
+        select: FRAME,
+        run: |t, m, a| per_frame(m, |f| floating::frame_pose(&t, m, &a[0], f)),
+    },
+    Row {
+        name: "frame_jacobian",
+        doc: "The Jacobian of frame `f` (a foot's contact Jacobian): rows are the linear velocity of its origin (x, y, z), then its angular velocity, in world axes (Pinocchio's LOCAL_WORLD_ALIGNED), per unit rate of `v`.",
+        args: &[FQ],
+        shape: Shape::Matrix(SIX, NV),
+        select: FRAME,
+        run: |t, m, a| per_frame(m, |f| floating::frame_jacobian(&t, m, &a[0], f)),
+    },
+    Row {
+        name: "frame_velocity",
+        doc: "The velocity of frame `f`, J(q) v: its origin's linear velocity, then its angular velocity, in world axes.",
+        args: &[FQ, FV],
+        shape: Shape::Vector(SIX),
+        select: FRAME,
+        run: |t, m, a| per_frame(m, |f| floating::frame_velocity(&t, m, &a[0], &a[1], f)),
+    },
+    Row {
+        name: "frame_bias_acceleration",
+        doc: "J'(q, v) v for frame `f`: the classical acceleration of its origin and its angular acceleration at a = 0, in world axes (Pinocchio's getFrameClassicalAcceleration), so that the frame accelerates by J a plus this.",
+        args: &[FQ, FV],
+        shape: Shape::Vector(SIX),
+        select: FRAME,
+        run: |t, m, a| {
+            per_frame(m, |f| {
+                floating::frame_bias_acceleration(&t, m, &a[0], &a[1], f)
+            })
+        },
+    },
+];
+
 /// The coupled robot-and-drive state model, generated where a joint names a drive.
 const STATE_ROWS: &[Row<Run<Model>>] = &[
     Row {
@@ -366,14 +506,21 @@ const STATE_ROWS: &[Row<Run<Model>>] = &[
 ];
 
 /// The rows of a robot's module: every robot's, the state model's where joints name drives,
-/// the base-parameter inverse dynamics with run-time parameters.
-fn rows(drives: bool, parameters: Parameters) -> impl Iterator<Item = &'static Row<Run<Model>>> {
+/// the base-parameter inverse dynamics with run-time parameters; a floating base's own.
+fn rows(
+    floating: bool,
+    drives: bool,
+    parameters: Parameters,
+) -> Box<dyn Iterator<Item = &'static Row<Run<Model>>>> {
+    if floating {
+        return Box::new(FLOATING_ROWS.iter());
+    }
     let state: &[Row<Run<Model>>] = if drives { STATE_ROWS } else { &[] };
     let runtime: &[Row<Run<Model>>] = match parameters {
         Parameters::Runtime => RUNTIME_ROWS,
         Parameters::Constant => &[],
     };
-    ROWS.iter().chain(state).chain(runtime)
+    Box::new(ROWS.iter().chain(state).chain(runtime))
 }
 
 /// With run-time parameters: inverse dynamics in the base parameters.
@@ -418,7 +565,9 @@ pub fn row_names(robot: &Robot, parameters: Parameters) -> Vec<&'static str> {
         .joints
         .iter()
         .any(|j| j.actuator.drive != crate::model::Drive::Torque);
-    rows(drives, parameters).map(|r| r.name).collect()
+    rows(robot.floating().is_some(), drives, parameters)
+        .map(|r| r.name)
+        .collect()
 }
 
 /// The functions that no standard parameter enters, which keep their signatures with
@@ -442,11 +591,13 @@ pub fn trace_all(model: &Model, keep: &[&str], parameters: Parameters) -> Vec<Tr
         "STATE" => model.state_len(),
         "NPARAMS" => model.parameters.len(),
         "NBASE" => model.base().columns.len(),
+        "NQ" => model.dof() + floating::BASE_NQ,
+        "NV" => model.dof() + floating::BASE_NV,
         _ => model.dof(),
     };
     let frames = frame_variants(model);
     let values: Vec<f64> = model.parameters.iter().map(|p| p.value).collect();
-    rows(model.has_drives(), parameters)
+    rows(model.floating.is_some(), model.has_drives(), parameters)
         .filter(|row| keep.contains(&row.name))
         .map(|row| {
             let cases = if row.select.is_some() {
@@ -481,6 +632,7 @@ fn frame_variants(model: &Model) -> Vec<String> {
 /// The robot's module with the functions named in `keep`, less what every kind shares.
 pub fn module(robot: &Robot, keep: &[&str], parameters: Parameters) -> Module {
     let model = Model::new(robot);
+    let floating = robot.floating().is_some();
     let dof = Literal::usize_unsuffixed(robot.dof());
     let names = robot.joints.iter().map(|j| Literal::string(&j.name));
     let indices = robot.joints.iter().enumerate().map(|(i, j)| {
@@ -500,15 +652,34 @@ pub fn module(robot: &Robot, keep: &[&str], parameters: Parameters) -> Module {
             pub const INPUTS: usize = DOF;
         }
     });
+    let lengths = match robot.base {
+        crate::model::Base::Fixed => quote! {
+            /// Length of the configuration `q`: the joints' (a fixed base has none of its own).
+            pub const NQ: usize = DOF;
+            /// Length of the rates `v`: the joints'.
+            pub const NV: usize = DOF;
+        },
+        crate::model::Base::Floating { .. } => quote! {
+            /// Length of the configuration `q = [x, y, z, qx, qy, qz, qw, joints..]`: the
+            /// floating base's origin in the world and the unit quaternion of its orientation
+            /// (used as given, not normalised), then the joints' (joint `i` at `q[7 + i]`).
+            pub const NQ: usize = DOF + 7;
+            /// Length of the rates `v = [vx, vy, vz, wx, wy, wz, joint rates..]`: the base
+            /// origin's velocity and the base's angular velocity, both in the base frame,
+            /// then the joints' (joint `i` at `v[6 + i]`).
+            pub const NV: usize = DOF + 6;
+        },
+    };
     let frames = frame_items(robot, &model);
     let base = keep.contains(&"base_regressor") || keep.contains(&"base_inverse_dynamics");
     let (parameter_items, arrays) = parameter_items(&model, base);
     Module {
         name: robot.name.clone(),
         doc: format!(
-            " Dynamics of robot `{}` ({} DOF), generated by dyngen {}. Do not edit.",
+            " Dynamics of robot `{}` ({} DOF{}), generated by dyngen {}. Do not edit.",
             robot.name,
             robot.dof(),
+            if floating { " on a floating base" } else { "" },
             env!("CARGO_PKG_VERSION")
         ),
         lints: quote!(
@@ -520,6 +691,7 @@ pub fn module(robot: &Robot, keep: &[&str], parameters: Parameters) -> Module {
         items: quote! {
             /// Number of joint coordinates.
             pub const DOF: usize = #dof;
+            #lengths
             /// Joint names in coordinate order.
             pub const JOINT_NAMES: [&str; DOF] = [#(#names),*];
             #state
@@ -531,15 +703,25 @@ pub fn module(robot: &Robot, keep: &[&str], parameters: Parameters) -> Module {
             #parameter_items
         },
         arrays,
-        shared: &["DOF", "Frame", "STATE", "INPUTS", "NPARAMS", "NBASE"],
+        shared: &[
+            "DOF", "NQ", "NV", "Frame", "STATE", "INPUTS", "NPARAMS", "NBASE",
+        ],
         summary: format!(
-            "Robot `{}`, {} DOF: {}.",
+            "Robot `{}`, {} DOF{}: {}.",
             robot.name,
             robot.dof(),
+            if floating { " on a floating base" } else { "" },
             robot.joint_names().join(", ")
         ),
         width: 23,
         traced: trace_all(&model, keep, parameters),
+        written: floating.then(|| {
+            let dof = robot.dof();
+            Written {
+                functions: Box::new(move |calls| super::floating::functions(dof, calls)),
+                math: super::floating::MATH,
+            }
+        }),
     }
 }
 

@@ -448,6 +448,15 @@ pub struct Module {
     /// Width of the function-name column in the header's counts.
     pub width: usize,
     pub traced: Vec<Traced>,
+    /// Functions written rather than traced, in each scalar type of the module, and the
+    /// math functions they call.
+    pub written: Option<Written>,
+}
+
+/// Written functions: their tokens for a scalar type and math path, and what math they call.
+pub struct Written {
+    pub functions: Box<dyn Fn(&super::floating::Calls) -> TokenStream>,
+    pub math: &'static [&'static str],
 }
 
 /// `pub const NAME: [T; LEN] = [..];` in each scalar type of the module.

@@ -286,6 +286,7 @@ pub fn module(mech: &Mechanism, keep: &[&str]) -> Module {
         ),
         width: 19,
         traced,
+        written: None,
     }
 }
 

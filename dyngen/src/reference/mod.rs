@@ -29,6 +29,7 @@
 
 mod derivatives;
 mod dual;
+pub mod floating;
 mod frames;
 mod wrenches;
 
@@ -75,6 +76,15 @@ pub struct Kinematics<R: Real = f64> {
 
 /// Forward kinematics, body by body from the base.
 pub fn kinematics<R: Real>(robot: &Robot, q: &[R]) -> Kinematics<R> {
+    kinematics_from(robot, q, (Matrix3::identity(), Vector3::zeros()))
+}
+
+/// Forward kinematics of the joints `q` from the root link at `(rotation, origin)`.
+pub fn kinematics_from<R: Real>(
+    robot: &Robot,
+    q: &[R],
+    root: (Matrix3<R>, Vector3<R>),
+) -> Kinematics<R> {
     let n = robot.dof();
     let mut k = Kinematics {
         rotation: Vec::with_capacity(n),
@@ -86,7 +96,7 @@ pub fn kinematics<R: Real>(robot: &Robot, q: &[R]) -> Kinematics<R> {
     for (i, joint) in robot.joints.iter().enumerate() {
         let (parent_rotation, parent_origin) = match joint.parent {
             Some(p) => (k.rotation[p], k.origin[p]),
-            None => (Matrix3::identity(), Vector3::zeros()),
+            None => root,
         };
         let frame_rotation = parent_rotation * m3(&joint.placement.rotation);
         let frame_origin = parent_origin + parent_rotation * v3(&joint.placement.translation);
