@@ -200,7 +200,12 @@ fn robot(
     };
     // The front end's errors and validation's are reported together.
     let read = !diagnostics.has_errors();
-    let (robot, found) = validate(&description, read, options);
+    let (robot, found) = validate(
+        &description,
+        read,
+        options.repair_inertia,
+        options.floating_base,
+    );
     diagnostics.extend(found);
     match robot {
         Some(robot) => Ok(Loaded {

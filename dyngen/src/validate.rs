@@ -24,15 +24,16 @@ use std::collections::BTreeMap;
 ///
 /// A link whose tensor is not physical on its own is judged by what the dynamics sees (see
 /// [`settle_flaws`]); `repair_inertia` moves the tensors that would still be refused to the
-/// nearest physical ones.
+/// nearest physical ones. `floating_base` floats the root link whatever the description says.
 pub fn validate(
     desc: &Description,
     complete: bool,
-    options: &crate::load::LoadOptions,
+    repair_inertia: bool,
+    floating_base: bool,
 ) -> (Option<Robot>, Diagnostics) {
     let mut r = Reporter::new(desc.file.clone());
     let name = robot_name(desc, &mut r);
-    let floating = floating_base(desc, options.floating_base, &mut r);
+    let floating = self::floating_base(desc, floating_base, &mut r);
     let gravity = match &desc.gravity {
         Some(g) => finite3(g, "gravity", &mut r),
         None => [0.0, 0.0, -9.81],
@@ -63,7 +64,7 @@ pub fn validate(
         refuse_flaws(&mut links, &mut r);
         return (None, r.finish());
     };
-    if settle_flaws(&mut links, first, options.repair_inertia, &mut r) {
+    if settle_flaws(&mut links, first, repair_inertia, &mut r) {
         // Only tensors changed: the same tree, so the same messages, which were given.
         let mut again = Reporter::new(desc.file.clone());
         let shape = Shape {

@@ -1085,10 +1085,16 @@ fn a_floating_base_is_asked_for_with_base_floating_and_refused_where_it_is_not_s
     let s = states.to_str().unwrap();
     refused(
         &[
-            "eval", solo, "--base", "floating", "--states", s, "--frames",
+            "eval",
+            solo,
+            "--base",
+            "floating",
+            "--states",
+            s,
+            "--wrenches",
         ],
         1,
-        "--frames is not available for a floating base yet",
+        "--wrenches is not available for a floating base yet",
     );
     let o = dyngen(&["eval", solo, "--base", "floating", "--states", s]);
     assert!(o.status.success(), "{}", text(&o.stderr));

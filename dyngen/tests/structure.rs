@@ -50,7 +50,11 @@ fn references(code: &str, keyword: &str) -> Vec<String> {
         let end = after
             .find(|c: char| !(c.is_alphanumeric() || c == '_' || c == ':'))
             .unwrap_or(after.len());
-        out.push(after[..end].trim_end_matches(':').to_owned());
+        // `super::#name` in quoted code names no module of this crate.
+        let path = after[..end].trim_end_matches(':');
+        if !path.is_empty() {
+            out.push(path.to_owned());
+        }
         rest = &after[end..];
     }
     out

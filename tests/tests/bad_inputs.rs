@@ -191,6 +191,8 @@ fn only_computes(file: &str, code: &str) {
         .collect();
     allowed.extend([
         "DOF",
+        "NQ",
+        "NV",
         "JOINT_NAMES",
         "joint",
         "NFRAMES",

@@ -8,28 +8,12 @@
 //! what the graph computes.
 
 use super::counts::Counts;
+pub use super::scalar::{Float, Math};
 use super::split::{self, Plan};
 use super::trace::{Arg, Guard, Select, Shape, Slot, Traced};
 use crate::sym::{Graph, Id, Input, Op};
 use proc_macro2::{Ident, Literal, Span, TokenStream};
 use quote::{format_ident, quote};
-
-/// The floating-point type of the emitted code.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Float {
-    F64,
-    F32,
-}
-
-/// Where `sin`, `cos` and `sqrt` come from.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
-pub enum Math {
-    /// The `libm` crate: works in `#![no_std]`.
-    #[default]
-    Libm,
-    /// The standard library's inherent float methods.
-    Std,
-}
 
 const MAX_INLINE_DEPTH: usize = 6;
 

@@ -16,6 +16,7 @@ pub mod emit;
 pub mod floating;
 pub mod functions;
 pub mod robot;
+mod scalar;
 mod split;
 pub mod trace;
 pub mod trig;
@@ -370,11 +371,10 @@ fn assemble(
 
 /// The module's written functions in scalar type `float`, `depth` modules deep.
 fn written(module: &Module, float: Float, math: Math, depth: usize) -> TokenStream {
-    let calls = floating::Calls { float, math, depth };
     module
         .written
         .as_ref()
-        .map_or_else(TokenStream::new, |w| (w.functions)(&calls))
+        .map_or_else(TokenStream::new, |w| (w.functions)(float, math, depth))
 }
 
 /// The private module through which every function reaches `libm`: one path, so that a

@@ -718,7 +718,10 @@ pub fn module(robot: &Robot, keep: &[&str], parameters: Parameters) -> Module {
         written: floating.then(|| {
             let dof = robot.dof();
             Written {
-                functions: Box::new(move |calls| super::floating::functions(dof, calls)),
+                functions: Box::new(move |float, math, depth| {
+                    let calls = super::floating::Calls { float, math, depth };
+                    super::floating::functions(dof, &calls)
+                }),
                 math: super::floating::MATH,
             }
         }),

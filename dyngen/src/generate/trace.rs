@@ -3,6 +3,7 @@
 //! traced into its own expression graph ([`Traced`]). Emission, module assembly, the macro's
 //! error stubs and the graph runtime read only these types.
 
+use super::scalar::{Float, Math};
 use crate::parallel::PoseError;
 use crate::sym::{Context, Graph, Id, Input, Sym, Tracer};
 use proc_macro2::TokenStream;
@@ -453,9 +454,10 @@ pub struct Module {
     pub written: Option<Written>,
 }
 
-/// Written functions: their tokens for a scalar type and math path, and what math they call.
+/// Written functions: their tokens in a scalar type with a math source, `depth` modules deep,
+/// and what math they call.
 pub struct Written {
-    pub functions: Box<dyn Fn(&super::floating::Calls) -> TokenStream>,
+    pub functions: Box<dyn Fn(Float, Math, usize) -> TokenStream>,
     pub math: &'static [&'static str],
 }
 
