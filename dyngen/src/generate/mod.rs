@@ -562,7 +562,9 @@ fn header(module: &Module, options: &Options, counts: &[(&str, Counts)]) -> Stri
         env!("CARGO_PKG_VERSION"),
         comment_safe(&module.summary),
     );
-    let width = module.width;
+    // The kind's usual column, wider where a name needs it.
+    let longest = counts.iter().map(|(name, _)| name.len()).max();
+    let width = longest.unwrap_or(0).max(module.width);
     h.push_str(&format!(
         "//   {:<wide$} mul   add   neg   div  trig  sqrt\n",
         "function",
