@@ -260,28 +260,26 @@ pub fn frame_velocity<C: Context>(
     v: &[C::S],
     frame: usize,
 ) -> Vec<C::S> {
-    let [y, w] = base_frame_motion(cx, m, q, v, frame);
+    let relative = kinematics::motion(cx, m, &q[BASE_NQ..], &v[BASE_NV..], frame);
+    let y = origin_velocity_in_base(cx, m, q, v, frame, relative[0]);
+    let w = add([v[3], v[4], v[5]], relative[1]);
     let r = rotation(cx, &q[3..7]);
     mat_vec(r, y).into_iter().chain(mat_vec(r, w)).collect()
 }
 
-/// The frame origin's velocity and the frame's angular velocity in base axes.
-fn base_frame_motion<C: Context>(
+/// The frame origin's velocity in base axes, given its velocity relative to the base
+/// (`relative`, from the joints' rates).
+fn origin_velocity_in_base<C: Context>(
     cx: &C,
     m: &Model,
     q: &[C::S],
     v: &[C::S],
     frame: usize,
-) -> [Vec3<C::S>; 2] {
-    let (qj, vj) = (&q[BASE_NQ..], &v[BASE_NV..]);
-    let (_, origin) = frame_in_base(cx, m, qj, frame);
-    let relative = kinematics::frame_velocity(cx, m, qj, vj, frame);
+    relative: Vec3<C::S>,
+) -> Vec3<C::S> {
+    let (_, origin) = frame_in_base(cx, m, &q[BASE_NQ..], frame);
     let (lin, w) = ([v[0], v[1], v[2]], [v[3], v[4], v[5]]);
-    let y = add(
-        add(lin, cross(w, origin)),
-        [relative[0], relative[1], relative[2]],
-    );
-    [y, add(w, [relative[3], relative[4], relative[5]])]
+    add(add(lin, cross(w, origin)), relative)
 }
 
 /// `J'(q, v) v` for frame `frame`: its origin's classical acceleration and its angular
@@ -293,21 +291,13 @@ pub fn frame_bias_acceleration<C: Context>(
     v: &[C::S],
     frame: usize,
 ) -> Vec<C::S> {
-    let (qj, vj) = (&q[BASE_NQ..], &v[BASE_NV..]);
-    let relative = kinematics::frame_velocity(cx, m, qj, vj, frame);
-    let bias = kinematics::frame_bias_acceleration(cx, m, qj, vj, frame);
-    let [y, _] = base_frame_motion(cx, m, q, v, frame);
+    let [rel_v, rel_w, rel_a, rel_alpha] =
+        kinematics::motion(cx, m, &q[BASE_NQ..], &v[BASE_NV..], frame);
+    let y = origin_velocity_in_base(cx, m, q, v, frame, rel_v);
     let w = [v[3], v[4], v[5]];
-    let (rel_v, rel_w) = (
-        [relative[0], relative[1], relative[2]],
-        [relative[3], relative[4], relative[5]],
-    );
     // d/dt of R y with the base rates constant: R (w x y + w x rel_v + rel_a).
-    let accel = add(
-        add(cross(w, y), cross(w, rel_v)),
-        [bias[0], bias[1], bias[2]],
-    );
-    let alpha = add(cross(w, rel_w), [bias[3], bias[4], bias[5]]);
+    let accel = add(add(cross(w, y), cross(w, rel_v)), rel_a);
+    let alpha = add(cross(w, rel_w), rel_alpha);
     let r = rotation(cx, &q[3..7]);
     mat_vec(r, accel)
         .into_iter()

@@ -156,9 +156,15 @@ pub fn frame_jacobian<C: Context>(cx: &C, m: &Model, q: &[C::S], frame: usize) -
     rows.into_iter().flatten().collect()
 }
 
-/// The frame origin's velocity and acceleration (at `qdd = 0`) and the frame's angular
-/// velocity and acceleration, by the forward recursion.
-fn motion<C: Context>(cx: &C, m: &Model, q: &[C::S], qd: &[C::S], frame: usize) -> [Vec3<C::S>; 4] {
+/// The frame origin's velocity, the frame's angular velocity, the origin's acceleration and
+/// the frame's angular acceleration (at `qdd = 0`), by the forward recursion.
+pub(crate) fn motion<C: Context>(
+    cx: &C,
+    m: &Model,
+    q: &[C::S],
+    qd: &[C::S],
+    frame: usize,
+) -> [Vec3<C::S>; 4] {
     let placed = place(cx, m, q, &chain(m, frame));
     let zero = [cx.lit(0.0); 3];
     let (mut w, mut alpha, mut v, mut a, mut p) = (zero, zero, zero, zero, zero);
