@@ -292,37 +292,69 @@ fn trig(out: &Path) -> Result<(), dyngen::build::BuildError> {
 
 /// The legged robots compiled with a floating base, f64 and f32, as `floating_<name>`
 /// (`floating.rs`), for the fixture and invariant tests of `tests/floating.rs`.
-const FLOATING: &[(&str, &str)] = &[
+const FLOATING: &[(&str, &str, bool)] = &[
     (
-        "solo12",
+        "floating_solo12",
         "fixtures/example-robot-data/solo_description/robots/solo12.urdf",
+        true,
     ),
     (
-        "go1",
+        "floating_go1",
         "fixtures/example-robot-data/go1_description/urdf/go1.urdf",
+        true,
     ),
 ];
 
-fn floating(out: &Path) -> Result<(), dyngen::build::BuildError> {
+/// Robots with mimic joints, f64 and f32 (`mimic.rs`), for `tests/mimic.rs`: the Panda's
+/// fingers and a tree with three kinds of mimic, on a fixed and on a floating base.
+const MIMIC: &[(&str, &str, bool)] = &[
+    (
+        "mimic_panda",
+        "fixtures/example-robot-data/panda_description/urdf/panda.urdf",
+        false,
+    ),
+    (
+        "mimic_gripper",
+        "fixtures/mimic/coupled_gripper.urdf",
+        false,
+    ),
+    (
+        "mimic_gripper_floating",
+        "fixtures/mimic/coupled_gripper.urdf",
+        true,
+    ),
+];
+
+/// Each `(module, path, floating base)` generated in f64 and f32, included by `file`.
+fn modules(
+    out: &Path,
+    file: &str,
+    list: &[(&str, &str, bool)],
+) -> Result<(), dyngen::build::BuildError> {
     let mut code = String::new();
-    let options = dyngen::LoadOptions {
-        floating_base: true,
-        ..dyngen::LoadOptions::default()
-    };
-    for (name, path) in FLOATING {
+    for &(module, path, floating_base) in list {
         println!("cargo:rerun-if-changed={path}");
-        let system = dyngen::load_path_with(Path::new(path), &options)?.system;
-        let module = format!("floating_{name}");
+        let load = dyngen::LoadOptions {
+            floating_base,
+            ..dyngen::LoadOptions::default()
+        };
+        let system = dyngen::load_path_with(Path::new(path), &load)?.system;
         let options = Options {
             scalar: ScalarType::Both,
-            module: Some(module.clone()),
+            module: Some(module.to_owned()),
             ..Options::default()
         };
-        let file = out.join(format!("{module}.rs"));
-        dyngen::build::write_if_changed(&file, &generated(&system, Path::new(path), &options))?;
-        writeln!(code, "include!({:?});", file.display().to_string()).unwrap();
+        let generated_file = out.join(format!("{module}.rs"));
+        let text = generated(&system, Path::new(path), &options);
+        dyngen::build::write_if_changed(&generated_file, &text)?;
+        writeln!(
+            code,
+            "include!({:?});",
+            generated_file.display().to_string()
+        )
+        .unwrap();
     }
-    dyngen::build::write_if_changed(&out.join("floating.rs"), &code)
+    dyngen::build::write_if_changed(&out.join(file), &code)
 }
 
 /// The description at `path`, loaded.
@@ -490,7 +522,8 @@ fn main() -> Result<(), dyngen::build::BuildError> {
     let source = format!("Source::Chain({LONG_CHAIN})");
     registry.add(&module, &text, (&source, system.dof()), false, false)?;
     mechanisms(&out)?;
-    floating(&out)?;
+    modules(&out, "floating.rs", FLOATING)?;
+    modules(&out, "mimic.rs", MIMIC)?;
     trig(&out)?;
     batches(&out, &bundled)?;
     runtime(&out, &bundled)?;

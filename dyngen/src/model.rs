@@ -49,8 +49,52 @@ pub enum Base {
 }
 
 impl Robot {
+    /// The number of moving joints, mimics included: the length of the joint coordinates the
+    /// algorithms work in. With mimic joints more than [`Robot::coordinates`].
     pub fn dof(&self) -> usize {
         self.joints.len()
+    }
+
+    /// The number of independent joint coordinates (`DOF` of the generated code): the
+    /// moving joints less the mimics.
+    pub fn coordinates(&self) -> usize {
+        self.joints.iter().filter(|j| j.mimic.is_none()).count()
+    }
+
+    /// For each joint, its coordinate (independent joints, in order) or, for a mimic, its
+    /// master's, with the multiplier and offset: `q_joint = multiplier * q[coordinate] +
+    /// offset`.
+    pub fn coupling(&self) -> Vec<(usize, f64, f64)> {
+        let index: Vec<usize> = (self.joints.iter())
+            .scan(0, |next, j| {
+                let i = *next;
+                *next += usize::from(j.mimic.is_none());
+                Some(i)
+            })
+            .collect();
+        (self.joints.iter().enumerate())
+            .map(|(i, j)| match j.mimic {
+                Some(m) => (index[m.joint], m.multiplier, m.offset),
+                None => (index[i], 1.0, 0.0),
+            })
+            .collect()
+    }
+
+    /// The mimic joints' names, in joint order.
+    pub fn mimics(&self) -> Vec<&str> {
+        (self.joints.iter())
+            .filter(|j| j.mimic.is_some())
+            .map(|j| j.name.as_str())
+            .collect()
+    }
+
+    /// The same robot with every mimic joint a coordinate of its own.
+    pub fn uncoupled(&self) -> Robot {
+        let mut robot = self.clone();
+        for j in &mut robot.joints {
+            j.mimic = None;
+        }
+        robot
     }
 
     /// The floating base's body, `None` for a fixed base.
@@ -61,16 +105,16 @@ impl Robot {
         }
     }
 
-    /// The length of the configuration `q`: the joints, and a floating base's 7 (position
-    /// and unit quaternion).
+    /// The length of the configuration `q`: the coordinates, and a floating base's 7
+    /// (position and unit quaternion).
     pub fn nq(&self) -> usize {
-        self.dof() + if self.floating().is_some() { 7 } else { 0 }
+        self.coordinates() + if self.floating().is_some() { 7 } else { 0 }
     }
 
-    /// The length of the rates `v`: the joints, and a floating base's 6 (linear and
+    /// The length of the rates `v`: the coordinates, and a floating base's 6 (linear and
     /// angular velocity, base frame).
     pub fn nv(&self) -> usize {
-        self.dof() + if self.floating().is_some() { 6 } else { 0 }
+        self.coordinates() + if self.floating().is_some() { 6 } else { 0 }
     }
 
     /// True when joint `ancestor` lies on the path from the base to joint `joint` (inclusive).
@@ -85,8 +129,12 @@ impl Robot {
         false
     }
 
+    /// The names of the independent joints, in coordinate order (mimics left out).
     pub fn joint_names(&self) -> Vec<&str> {
-        self.joints.iter().map(|j| j.name.as_str()).collect()
+        (self.joints.iter())
+            .filter(|j| j.mimic.is_none())
+            .map(|j| j.name.as_str())
+            .collect()
     }
 }
 
@@ -118,6 +166,18 @@ pub struct Joint {
     pub body: Inertia,
     /// The description's name for the moved link.
     pub link: String,
+    /// A URDF `<mimic>`: this joint's coordinate follows another's, so it is not one of the
+    /// robot's coordinates.
+    pub mimic: Option<Mimic>,
+}
+
+/// A coupled joint: `q = multiplier * q_master + offset` (and `qd = multiplier * qd_master`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Mimic {
+    /// The index (in [`Robot::joints`]) of the joint it follows, which is no mimic itself.
+    pub joint: usize,
+    pub multiplier: f64,
+    pub offset: f64,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Default)]

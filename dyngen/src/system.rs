@@ -26,10 +26,11 @@ impl System {
         }
     }
 
-    /// The number of coordinates: joints of a robot, platform coordinates of a mechanism.
+    /// The number of coordinates: a robot's independent joints (mimics follow another's),
+    /// a mechanism's platform coordinates.
     pub fn dof(&self) -> usize {
         match self {
-            System::Robot(r) => r.dof(),
+            System::Robot(r) => r.coordinates(),
             System::Mechanism(m) => m.dof(),
         }
     }
@@ -47,7 +48,7 @@ impl System {
     /// The coordinates' names in order.
     pub fn coordinate_names(&self) -> Vec<String> {
         match self {
-            System::Robot(r) => r.joints.iter().map(|j| j.name.clone()).collect(),
+            System::Robot(r) => r.joint_names().into_iter().map(str::to_owned).collect(),
             System::Mechanism(m) => m.coordinates.clone(),
         }
     }
@@ -116,7 +117,13 @@ impl System {
                             (_, true) => "C",
                             _ => "R",
                         };
-                        format!("{}({kind})", j.name)
+                        match j.mimic {
+                            None => format!("{}({kind})", j.name),
+                            Some(m) => format!(
+                                "{}({kind}, mimic {} x {} + {})",
+                                j.name, robot.joints[m.joint].name, m.multiplier, m.offset
+                            ),
+                        }
                     })
                     .collect();
                 let base = match robot.base {
@@ -126,7 +133,7 @@ impl System {
                 format!(
                     "robot `{}`, {} DOF{base}, joints {}",
                     robot.name,
-                    robot.dof(),
+                    robot.coordinates(),
                     kinds.join(" ")
                 )
             }

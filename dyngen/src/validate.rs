@@ -110,18 +110,22 @@ pub fn validate(
 /// Pinocchio loads it (grippers and mimic fingers with massless links): M, C, G and inverse
 /// dynamics are still defined.
 fn check_effective_inertia(desc: &Description, robot: &Robot, r: &mut Reporter) {
+    use crate::algo::mimic;
     let model = crate::algo::prepare::Model::new(robot);
-    let n = robot.dof();
+    let n = robot.coordinates();
     let mut moves = vec![false; n];
     for pose in [0.0, 0.7, -1.3] {
         let q: Vec<f64> = (0..n).map(|i| pose * (1.0 + 0.37 * i as f64)).collect();
+        let q = mimic::positions(&Numeric, &model, &q, 0);
         let m = crate::algo::mass_matrix(&Numeric, &model, &q);
+        let m = mimic::square(&Numeric, &model, m, 0);
         let largest = (0..n).map(|i| m[i][i]).fold(0.0, f64::max);
         for (i, moved) in moves.iter_mut().enumerate() {
             *moved |= m[i][i] > 64.0 * f64::EPSILON * largest;
         }
     }
-    for (joint, _) in robot.joints.iter().zip(&moves).filter(|(_, m)| !**m) {
+    let independent = robot.joints.iter().filter(|j| j.mimic.is_none());
+    for (joint, _) in independent.zip(&moves).filter(|(_, m)| !**m) {
         let span = desc
             .joints
             .iter()
@@ -747,13 +751,6 @@ fn check_joints(
                 ),
             );
         }
-        if let Some(span) = &joint.mimic {
-            r.warning(
-                span.clone(),
-                format!("joint {:?} mimics another joint; dyngen treats it as an independent coordinate", joint.name.value),
-            )
-            .with_hint("to couple it, set its coordinate from the mimicked one in your controller");
-        }
         let (pre, post) = placement(&joint.placement, r);
         let axis = check_axis(desc, joint, r);
         let limits = check_limits(desc, joint, kind, r);
@@ -1365,6 +1362,7 @@ fn build(
                     actuator: info.actuator,
                     body: Inertia::default(),
                     link: jd.child.value.clone(),
+                    mimic: None,
                 });
                 (Some(model_joints.len() - 1), info.post)
             }
@@ -1425,6 +1423,7 @@ fn build(
             .with_hint("add a revolute, continuous or prismatic joint");
         return None;
     }
+    couple_mimics(desc, &mut model_joints, r);
     let base = if floating {
         refuse_floating_drives(desc, &model_joints, r);
         if base_body.mass <= 0.0 {
@@ -1454,6 +1453,124 @@ fn build(
         forces,
         base,
     })
+}
+
+/// Resolves each `<mimic>` to the moving joint it follows. A mimic of an unknown or fixed
+/// joint, of itself or of another mimic (a chain), a multiplier or offset that is not finite,
+/// and drive models on a robot with mimics are located errors; a `<mimic>` on a fixed joint
+/// (Talos's grippers have them) is ignored with a warning, as Pinocchio ignores it.
+fn couple_mimics(desc: &Description, joints: &mut [Joint], r: &mut Reporter) {
+    let index = |name: &str| joints.iter().position(|j| j.name == name);
+    let mut coupled = Vec::new();
+    for jd in &desc.joints {
+        let Some(mimic) = &jd.mimic else { continue };
+        let Some(this) = index(&jd.name.value) else {
+            r.warning(
+                mimic.span.clone(),
+                format!("fixed joint {:?} has a <mimic>: ignored, as a fixed joint has no coordinate to couple", jd.name.value),
+            )
+            .with_hint("remove the <mimic>, or make the joint revolute, continuous or prismatic");
+            continue;
+        };
+        let master = &mimic.joint;
+        let Some(leader) = index(&master.value) else {
+            let d = r.error(
+                master.span.clone(),
+                match desc.joints.iter().any(|j| j.name.value == master.value) {
+                    true => format!(
+                        "joint {:?} mimics joint {:?}, which is fixed",
+                        jd.name.value, master.value
+                    ),
+                    false => format!(
+                        "joint {:?} mimics joint {:?}, which is not defined",
+                        jd.name.value, master.value
+                    ),
+                },
+            );
+            let names: Vec<&str> = joints.iter().map(|j| j.name.as_str()).collect();
+            let suffixed = names.iter().find(|n| n.ends_with(master.value.as_str()));
+            match crate::diag::closest_name(&master.value, &names).or(suffixed.copied()) {
+                Some(best) => d.with_hint(format!("name a moving joint: did you mean {best:?}?")),
+                None => d.with_hint("name a revolute, continuous or prismatic joint"),
+            };
+            continue;
+        };
+        if leader == this {
+            r.error(
+                master.span.clone(),
+                format!("joint {:?} mimics itself", jd.name.value),
+            )
+            .with_hint("name the joint it follows, or remove the <mimic>");
+            continue;
+        }
+        let second = (desc.joints.iter().find(|j| j.name.value == master.value))
+            .and_then(|j| j.mimic.as_ref());
+        if second.is_some_and(|s| s.joint.value == jd.name.value) {
+            r.error(
+                master.span.clone(),
+                format!(
+                    "joints {:?} and {:?} mimic each other",
+                    jd.name.value, master.value
+                ),
+            )
+            .with_hint("make one of them a coordinate: remove its <mimic>");
+            continue;
+        }
+        if let Some(second) = second {
+            r.error(
+                master.span.clone(),
+                format!(
+                    "joint {:?} mimics joint {:?}, which mimics joint {:?}: a chain of mimics is not supported",
+                    jd.name.value, master.value, second.joint.value
+                ),
+            )
+            .with_hint(format!("make {:?} follow {:?} directly (multiply the multipliers, and fold the offsets)", jd.name.value, second.joint.value));
+            continue;
+        }
+        let finite = |x: &Option<Sp<f64>>, default: f64, what: &str, r: &mut Reporter| match x {
+            Some(v) if !v.value.is_finite() => {
+                r.error(
+                    v.span.clone(),
+                    format!(
+                        "the mimic's {what} of joint {:?} is not finite",
+                        jd.name.value
+                    ),
+                );
+                None
+            }
+            Some(v) => Some(v.value),
+            None => Some(default),
+        };
+        let multiplier = finite(&mimic.multiplier, 1.0, "multiplier", r);
+        let offset = finite(&mimic.offset, 0.0, "offset", r);
+        if let (Some(multiplier), Some(offset)) = (multiplier, offset) {
+            coupled.push((
+                this,
+                Mimic {
+                    joint: leader,
+                    multiplier,
+                    offset,
+                },
+            ));
+        }
+    }
+    if let Some(&(first, _)) = coupled.first() {
+        for joint in joints.iter().filter(|j| j.actuator.drive != Drive::Torque) {
+            let span = desc
+                .joints
+                .iter()
+                .find(|j| j.name.value == joint.name)
+                .map_or(desc.name.span.clone(), |j| j.name.span.clone());
+            r.error(
+                span,
+                format!("joint {:?} names a drive; with mimic joints (here {:?}) drives are not supported yet", joint.name, joints[first].name),
+            )
+            .with_hint("leave out the drive (the joint is then torque-driven), or remove the mimics");
+        }
+    }
+    for (this, mimic) in coupled {
+        joints[this].mimic = Some(mimic);
+    }
 }
 
 /// A floating base drives its joints by torque: the drive models (paper 004's state

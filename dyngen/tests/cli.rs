@@ -1115,6 +1115,85 @@ fn a_floating_base_is_asked_for_with_base_floating_and_refused_where_it_is_not_s
             "floating",
         ],
         1,
-        "works on fixed-base robots and mechanisms",
+        "works on fixed-base robots without mimic joints and on mechanisms",
     );
+}
+
+#[test]
+fn mimic_joints_are_coupled_by_every_command_that_takes_them() {
+    let gripper = "tests/fixtures/mimic/coupled_gripper.urdf";
+    let o = dyngen(&["check", gripper]);
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    assert!(
+        text(&o.stdout).contains("3 DOF, joints j1(R) j2(R) j3(R, mimic j2 x -0.5 + 0.3)"),
+        "{}",
+        text(&o.stdout)
+    );
+    let code = text(&dyngen(&["generate", gripper]).stdout);
+    assert!(code.contains("pub const DOF: usize = 3;"));
+    assert!(code.contains("Mimic joints: j3 = -0.5 * j2 + 0.3, finger_joint = 0.02 * j1 + 0.01, tip_joint = 1 * j5 + 0."));
+    assert!(!code.contains("fn joint_wrenches"), "left out with mimics");
+    let dir = std::env::temp_dir().join(format!("dyngen-mimic-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let states = dir.join("states.json");
+    std::fs::write(
+        &states,
+        "[{\"q\": [0.3, -0.7, 1.1], \"qd\": [0.5, -0.2, 0.9], \"qdd\": [0.1, 0.4, -0.3], \"tau\": [1, 2, 0.5]}]",
+    )
+    .unwrap();
+    let s = states.to_str().unwrap();
+    let json = |backend: &str| -> serde_json::Value {
+        let args = [
+            "eval",
+            gripper,
+            "--states",
+            s,
+            "--frames",
+            "--derivatives",
+            "--backend",
+            backend,
+        ];
+        let o = dyngen(&args);
+        assert!(o.status.success(), "{}", text(&o.stderr));
+        serde_json::from_slice(&o.stdout).expect("JSON")
+    };
+    let (reference, graph) = (json("reference"), json("graph"));
+    assert_eq!(reference["dof"], 3);
+    assert_eq!(reference["joints"], serde_json::json!(["j1", "j2", "j5"]));
+    for key in ["M", "C", "G", "tau", "qdd", "derivatives", "frames"] {
+        let (a, b) = (
+            numbers(&reference["states"][0][key]),
+            numbers(&graph["states"][0][key]),
+        );
+        assert_eq!(a.len(), b.len(), "{key}");
+        assert!(!a.is_empty(), "{key}");
+        for (x, y) in a.iter().zip(&b) {
+            assert!(
+                (x - y).abs() <= 1e-9 * x.abs().max(1.0),
+                "{key}: {x} vs {y}"
+            );
+        }
+    }
+    let refused = |args: &[&str], says: &str| {
+        let o = dyngen(args);
+        assert_eq!(o.status.code(), Some(1), "{args:?}");
+        assert!(
+            text(&o.stderr).contains(says),
+            "{args:?}: {}",
+            text(&o.stderr)
+        );
+    };
+    refused(
+        &["eval", gripper, "--states", s, "--wrenches"],
+        "--wrenches is not available with mimic joints yet",
+    );
+    refused(
+        &[
+            "analyze",
+            gripper,
+            "examples/trajectories/planar_2r_swing.toml",
+        ],
+        "has mimic joints (here \"j3\")",
+    );
+    std::fs::remove_dir_all(&dir).ok();
 }

@@ -4,11 +4,15 @@
 //! moving joint (`REFUSED`). What was done to each (the warnings, by kind) is the table in
 //! docs/RELIABILITY.md, checked here; `DYNGEN_BLESS=1` rewrites it.
 
-use dyngen::{LoadOptions, load_path_with};
+use dyngen::{LoadOptions, System, load_path_with};
 use std::path::{Path, PathBuf};
 
 /// The files that cannot load, and the reason, which the table shows.
 const REFUSED: &[(&str, &str)] = &[
+    (
+        "alex_description/urdf/alex_psyonic_hands.urdf",
+        "mimics joint \"index_q1\", which is not defined",
+    ),
     (
         "hector_description/robots/quadrotor_base.urdf",
         "no moving joints",
@@ -30,10 +34,7 @@ const KINDS: &[(&str, &str)] = &[
     ("has <dynamics>: ignored", "fixed <dynamics>"),
     ("without the `name` attribute", "named by file"),
     ("moves no mass", "moves no mass"),
-    (
-        "dyngen treats it as an independent coordinate",
-        "mimic as independent",
-    ),
+    ("has a <mimic>: ignored", "fixed <mimic>"),
     (
         "its position limits are ignored",
         "continuous limits ignored",
@@ -104,6 +105,12 @@ fn row(path: &Path, name: &str) -> String {
         .collect();
     if other > 0 {
         done.push(format!("other {other}"));
+    }
+    if let System::Robot(robot) = &loaded.system {
+        let mimics = robot.mimics().len();
+        if mimics > 0 {
+            done.push(format!("coupled mimics {mimics}"));
+        }
     }
     format!(
         "| {name} | {} | {how} | {} |",

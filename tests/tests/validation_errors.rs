@@ -354,14 +354,120 @@ fn urdf_errors_are_located() {
     );
 }
 
+/// A URDF with joints `j` (revolute), `k` and `f` (fixed) whose `<mimic>`s are `mimics`.
+fn mimic_urdf(k_mimic: &str, f_mimic: &str) -> String {
+    let body = "<inertial><mass value=\"1\"/><inertia ixx=\"1\" iyy=\"1\" izz=\"1\"/></inertial>";
+    format!(
+        "<robot name=\"r\">\n<link name=\"a\"/>\n<link name=\"b\">{body}</link>\n<link name=\"c\">{body}</link>\n<link name=\"d\">{body}</link>\n<joint name=\"j\" type=\"revolute\"><parent link=\"a\"/><child link=\"b\"/></joint>\n<joint name=\"k\" type=\"revolute\"><parent link=\"b\"/><child link=\"c\"/>{k_mimic}</joint>\n<joint name=\"f\" type=\"fixed\"><parent link=\"c\"/><child link=\"d\"/>{f_mimic}</joint>\n</robot>\n"
+    )
+}
+
 #[test]
-fn urdf_mimic_is_a_warning() {
-    let urdf = "<robot name=\"r\">\n<link name=\"a\"/>\n<link name=\"b\"><inertial><mass value=\"1\"/><inertia ixx=\"1\" iyy=\"1\" izz=\"1\"/></inertial></link>\n<link name=\"c\"><inertial><mass value=\"1\"/><inertia ixx=\"1\" iyy=\"1\" izz=\"1\"/></inertial></link>\n<joint name=\"j\" type=\"revolute\"><parent link=\"a\"/><child link=\"b\"/></joint>\n<joint name=\"k\" type=\"revolute\"><parent link=\"b\"/><child link=\"c\"/><mimic joint=\"j\"/></joint>\n</robot>\n";
-    let d = diagnostics("a.urdf", urdf);
+fn urdf_mimics_couple_and_their_misuses_are_located() {
+    // A good mimic is no diagnostic: `check` names it in its summary instead.
+    let d = diagnostics(
+        "a.urdf",
+        &mimic_urdf("<mimic joint=\"j\" multiplier=\"2\"/>", ""),
+    );
+    assert!(d.is_empty(), "{d:#?}");
+    // On a fixed joint (Talos's grippers) it is ignored with a warning.
+    let d = diagnostics("a.urdf", &mimic_urdf("", "<mimic joint=\"j\"/>"));
     assert_eq!(d.len(), 1, "{d:#?}");
-    assert_eq!(d[0].1, Severity::Warning);
-    assert_eq!(d[0].0, "6:68");
-    assert!(d[0].2.contains("treats it as an independent coordinate"));
+    assert_eq!((d[0].0.as_str(), d[0].1), ("8:65", Severity::Warning));
+    assert!(
+        d[0].2.contains("fixed joint \"f\" has a <mimic>: ignored"),
+        "{}",
+        d[0].2
+    );
+    let cases = [
+        (
+            "<mimic joint=\"jj\"/>",
+            "7:82",
+            "joint \"k\" mimics joint \"jj\", which is not defined",
+            "did you mean \"j\"?",
+        ),
+        (
+            "<mimic joint=\"f\"/>",
+            "7:82",
+            "joint \"k\" mimics joint \"f\", which is fixed",
+            "name a moving joint",
+        ),
+        (
+            "<mimic joint=\"k\"/>",
+            "7:82",
+            "joint \"k\" mimics itself",
+            "name the joint it follows",
+        ),
+        (
+            "<mimic joint=\"j\" multiplier=\"inf\"/>",
+            "7:97",
+            "the mimic's multiplier of joint \"k\" is not finite",
+            "",
+        ),
+        (
+            "<mimic joint=\"j\" offset=\"x\"/>",
+            "7:93",
+            "`offset` = \"x\" is not a number",
+            "",
+        ),
+        (
+            "<mimic multiplier=\"1\"/>",
+            "7:68",
+            "<mimic> without the `joint` attribute",
+            "",
+        ),
+    ];
+    for (mimic, at, message, hint) in cases {
+        let (_, h) = expect_error("a.urdf", &mimic_urdf(mimic, ""), at, message);
+        assert!(h.contains(hint), "{mimic}: hint {h:?}");
+    }
+    // A cycle (j follows k, which follows j), and a chain (k follows j, which follows m).
+    let text = mimic_urdf("<mimic joint=\"j\"/>", "").replace(
+        "<child link=\"b\"/></joint>",
+        "<child link=\"b\"/><mimic joint=\"k\"/></joint>",
+    );
+    let (_, h) = expect_error(
+        "a.urdf",
+        &text,
+        "6:82",
+        "joints \"j\" and \"k\" mimic each other",
+    );
+    assert!(h.contains("make one of them"), "{h}");
+    let text = mimic_urdf("<mimic joint=\"j\"/>", "")
+        .replace("type=\"fixed\"", "type=\"revolute\"")
+        .replace(
+            "<child link=\"b\"/></joint>",
+            "<child link=\"b\"/><mimic joint=\"f\"/></joint>",
+        );
+    let (_, h) = expect_error(
+        "a.urdf",
+        &text,
+        "7:82",
+        "joint \"k\" mimics joint \"j\", which mimics joint \"f\": a chain of mimics is not supported",
+    );
+    assert!(h.contains("make \"k\" follow \"f\" directly"), "{h}");
+}
+
+#[test]
+fn toml_mimics_couple_and_refuse_drives() {
+    let fore = "[[link]]\nname = \"fore\"\nmass = 1.0\ninertia = { ixx = 0.01, iyy = 0.01, izz = 0.01 }\n[[joint]]\nname = \"j2\"\ntype = \"revolute\"\nparent = \"arm\"\nchild = \"fore\"\nmimic = { joint = \"j1\", multiplier = -1.0, offset = \"10 deg\" }\n";
+    let robot_text = robot(fore);
+    let loaded = dyngen::load_str(Path::new("a.toml"), &robot_text).expect("a mimic loads");
+    let r = dyngen_tests::robot(loaded.system);
+    assert_eq!((r.dof(), r.coordinates()), (2, 1));
+    let m = r.joints[1].mimic.expect("j2 is a mimic");
+    assert_eq!((m.joint, m.multiplier), (0, -1.0));
+    assert!((m.offset - 10f64.to_radians()).abs() < 1e-15);
+    let driven = robot(&format!(
+        "actuator = {{ dc_motor = {{ resistance = 1.0, torque_constant = 0.1 }} }}\n{fore}"
+    ));
+    let (_, h) = expect_error(
+        "a.toml",
+        &driven,
+        "10:8",
+        "with mimic joints (here \"j2\") drives are not supported yet",
+    );
+    assert!(h.contains("remove the mimics"), "{h}");
 }
 
 #[test]

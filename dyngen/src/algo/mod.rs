@@ -17,6 +17,7 @@
 pub mod drive;
 pub mod floating;
 pub mod kinematics;
+pub mod mimic;
 pub mod parameters;
 pub mod prepare;
 pub mod spatial;

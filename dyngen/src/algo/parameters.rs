@@ -66,16 +66,26 @@ pub fn inverse_dynamics_with(
 
 /// The regressor at one state, numerically: column `k` is inverse dynamics with parameter
 /// `k` one and the others zero (exact, inverse dynamics being linear in the parameters).
+///
+/// In the coordinates: with mimic joints `G^T` of every joint's (`algo::mimic`).
 pub fn regressor_numeric(m: &Model, q: &[f64], qd: &[f64], qdd: &[f64]) -> Vec<Vec<f64>> {
+    use super::mimic;
+    let cx = &crate::sym::Numeric;
+    let (q, qd, qdd) = (
+        mimic::positions(cx, m, q, 0),
+        mimic::rates(cx, m, qd, 0),
+        mimic::rates(cx, m, qdd, 0),
+    );
     let n = m.parameters.len();
     let mut unit = vec![0.0; n];
     let mut columns = Vec::with_capacity(n);
     for k in 0..n {
         unit[k] = 1.0;
-        columns.push(inverse_dynamics_with(m, &unit, q, qd, qdd));
+        let tau = inverse_dynamics_with(m, &unit, &q, &qd, &qdd);
+        columns.push(mimic::forces(cx, m, tau, 0));
         unit[k] = 0.0;
     }
-    (0..m.dof())
+    (0..m.coordinates())
         .map(|i| columns.iter().map(|c| c[i]).collect())
         .collect()
 }
@@ -258,16 +268,14 @@ fn sample_states(m: &Model, count: usize) -> Vec<[Vec<f64>; 3]> {
     let mut next = move || rng.symmetric();
     (0..count)
         .map(|_| {
-            let q = m
-                .joints
-                .iter()
-                .map(|j| match j.kind {
+            let q = (m.independent.iter())
+                .map(|&i| match m.joints[i].kind {
                     super::prepare::Kind::Revolute => std::f64::consts::PI * next(),
                     super::prepare::Kind::Prismatic => 0.5 * next(),
                 })
                 .collect();
-            let qd = (0..m.dof()).map(|_| next()).collect();
-            let qdd = (0..m.dof()).map(|_| next()).collect();
+            let qd = (0..m.coordinates()).map(|_| next()).collect();
+            let qdd = (0..m.coordinates()).map(|_| next()).collect();
             [q, qd, qdd]
         })
         .collect()
@@ -276,7 +284,7 @@ fn sample_states(m: &Model, count: usize) -> Vec<[Vec<f64>; 3]> {
 /// The base parameters of `m` (see the module's documentation).
 pub fn base(m: &Model) -> Base {
     let n = m.parameters.len();
-    let dof = m.dof().max(1);
+    let dof = m.coordinates().max(1);
     let states = (3 * n).div_ceil(dof) + 4;
     // The stack, column by column.
     let mut stack: Vec<Vec<f64>> = vec![Vec::with_capacity(states * dof); n];

@@ -90,6 +90,11 @@ pub struct Model {
     pub parameters: Vec<Parameter>,
     /// The standard parameter that scales each constant force.
     pub force_parameters: Vec<usize>,
+    /// Each joint's coordinate, multiplier and offset ([`Robot::coupling`]), empty without
+    /// mimic joints (then joint `i` is coordinate `i`).
+    pub coupling: Vec<(usize, f64, f64)>,
+    /// The joint of each independent coordinate, in order.
+    pub independent: Vec<usize>,
     /// The base parameters, found when first asked for (`Model::base`, in `parameters`).
     pub(super) base: OnceLock<Base>,
 }
@@ -207,12 +212,26 @@ impl Model {
             floating,
             parameters,
             force_parameters,
+            coupling: match robot.mimics().is_empty() {
+                true => Vec::new(),
+                false => robot.coupling(),
+            },
+            independent: (robot.joints.iter().enumerate())
+                .filter(|(_, j)| j.mimic.is_none())
+                .map(|(i, _)| i)
+                .collect(),
             base: OnceLock::new(),
         }
     }
 
+    /// The number of moving joints, mimics included (the algorithms' joint coordinates).
     pub fn dof(&self) -> usize {
         self.joints.len()
+    }
+
+    /// The number of independent coordinates: [`Model::dof`] less the mimic joints.
+    pub fn coordinates(&self) -> usize {
+        self.independent.len()
     }
 
     /// True when some joint names a drive model, so the state model is generated.

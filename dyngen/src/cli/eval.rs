@@ -252,6 +252,16 @@ fn refuse_what_the_system_lacks(system: &System, options: &EvalOptions) -> Resul
             ));
         }
     }
+    if let Some(robot) = system
+        .robot()
+        .filter(|r| options.wrenches && !r.mimics().is_empty())
+    {
+        return Err(format!(
+            "--wrenches is not available with mimic joints yet (`{}` has {}): a wrench per moving joint does not fit the coordinates",
+            robot.name,
+            robot.mimics().join(", ")
+        ));
+    }
     if let System::Robot(robot) = system {
         let drives = robot
             .joints
@@ -352,6 +362,8 @@ enum Evaluator<'a> {
     /// The mechanism's reference, and the same without its load (whose difference is
     /// `F_ext`, kept out of `G`).
     Mechanism(Reference, Reference),
+    /// A robot with mimic joints: the reference of its uncoupled robot, mapped by the coupling.
+    Coupled(reference::mimic::Coupled),
     /// The traced robot module and its frame names.
     Graph(Vec<Traced>, Vec<String>),
     /// A mechanism's graphs, with the runtime's least-norm actuator forces.
@@ -378,6 +390,9 @@ impl<'a> Evaluator<'a> {
             (Backend::Graph, System::Mechanism(m)) => {
                 Ok(Evaluator::MechanismGraph(Runtime::new(m)))
             }
+            (Backend::Reference, System::Robot(r)) if !r.mimics().is_empty() => {
+                Ok(Evaluator::Coupled(reference::mimic::Coupled::new(r)))
+            }
             (Backend::Reference, System::Robot(r)) if r.floating().is_some() => {
                 Ok(Evaluator::Floating(r))
             }
@@ -402,8 +417,18 @@ impl<'a> Evaluator<'a> {
 
     /// Every frame of a robot at `(q, qd)`, by the evaluator's route.
     fn frames(&self, q: &[f64], qd: &[f64]) -> serde_json::Map<String, serde_json::Value> {
+        let (names, outputs) = self.frame_outputs(q, qd);
+        names
+            .into_iter()
+            .zip(outputs)
+            .map(|(name, f)| (name, serde_json::to_value(f).expect("numbers serialise")))
+            .collect()
+    }
+
+    /// Every frame's name and quantities at `(q, qd)`.
+    fn frame_outputs(&self, q: &[f64], qd: &[f64]) -> (Vec<String>, Vec<FrameOutput>) {
         let rows = |flat: &[f64], n: usize| flat.chunks(n).map(<[f64]>::to_vec).collect();
-        let (names, outputs): (Vec<String>, Vec<FrameOutput>) = match self {
+        match self {
             Evaluator::Robot(robot) => (0..robot.frames.len())
                 .map(|k| {
                     let (rotation, origin) = reference::frame_pose(robot, q, k);
@@ -461,13 +486,20 @@ impl<'a> Evaluator<'a> {
                     (robot.frames[k].link.clone(), frame)
                 })
                 .unzip(),
+            Evaluator::Coupled(c) => {
+                let uncoupled = match c.robot.floating() {
+                    Some(_) => Evaluator::Floating(&c.robot),
+                    None => Evaluator::Robot(&c.robot),
+                };
+                let (names, mut outputs) = uncoupled.frame_outputs(&c.positions(q), &c.rates(qd));
+                for f in &mut outputs {
+                    let j = DMatrix::from_fn(6, f.jacobian[0].len(), |r, k| f.jacobian[r][k]);
+                    f.jacobian = self::rows(&c.columns(&j));
+                }
+                (names, outputs)
+            }
             Evaluator::Mechanism(..) | Evaluator::MechanismGraph(_) => Default::default(),
-        };
-        names
-            .into_iter()
-            .zip(outputs)
-            .map(|(name, f)| (name, serde_json::to_value(f).expect("numbers serialise")))
-            .collect()
+        }
     }
 
     /// A robot's joint reaction wrenches at one state, by the evaluator's route: the
@@ -484,8 +516,11 @@ impl<'a> Evaluator<'a> {
                 .chunks(6)
                 .map(<[f64]>::to_vec)
                 .collect(),
-            Evaluator::Mechanism(..) | Evaluator::MechanismGraph(_) | Evaluator::Floating(_) => {
-                unreachable!("eval refuses --wrenches for mechanisms and floating bases")
+            Evaluator::Mechanism(..)
+            | Evaluator::MechanismGraph(_)
+            | Evaluator::Floating(_)
+            | Evaluator::Coupled(_) => {
+                unreachable!("eval refuses --wrenches for mechanisms, floating bases and mimics")
             }
         }
     }
@@ -520,8 +555,11 @@ impl<'a> Evaluator<'a> {
                 let b = b.chunks(inputs).map(<[f64]>::to_vec).collect();
                 (call("state_drift"), b)
             }
-            Evaluator::Mechanism(..) | Evaluator::MechanismGraph(_) | Evaluator::Floating(_) => {
-                unreachable!("eval refuses --state-model for mechanisms and floating bases")
+            Evaluator::Mechanism(..)
+            | Evaluator::MechanismGraph(_)
+            | Evaluator::Floating(_)
+            | Evaluator::Coupled(_) => {
+                unreachable!("eval refuses --state-model for mechanisms, floating bases and mimics")
             }
         };
         Ok(StateModelOutput { x, a, b })
@@ -548,6 +586,17 @@ impl<'a> Evaluator<'a> {
                 let fd = tau
                     .map(|tau| {
                         reference::forward_dynamics_derivatives(robot, q, qd, tau)
+                            .map(|(a, b, c)| vec![rows(&a), rows(&b), rows(&c)])
+                            .map_err(|e| e.to_string())
+                    })
+                    .transpose()?;
+                (vec![rows(&dq), rows(&dqd)], fd)
+            }
+            Evaluator::Coupled(c) => {
+                let (dq, dqd) = c.inverse_dynamics_derivatives(q, qd, qdd);
+                let fd = tau
+                    .map(|tau| {
+                        c.forward_dynamics_derivatives(q, qd, tau)
                             .map(|(a, b, c)| vec![rows(&a), rows(&b), rows(&c)])
                             .map_err(|e| e.to_string())
                     })
@@ -591,6 +640,7 @@ impl<'a> Evaluator<'a> {
         match self {
             Evaluator::Robot(robot) => robot_reference(robot, q, qd, qdd, tau),
             Evaluator::Floating(robot) => Ok(floating_reference(robot, q, qd, qdd, tau)?),
+            Evaluator::Coupled(c) => coupled_reference(c, q, qd, qdd, tau),
             Evaluator::Mechanism(loaded, unloaded) => {
                 mechanism_reference(loaded, unloaded, q, qd, qdd, tau)
             }
@@ -630,6 +680,45 @@ fn robot_reference(
         potential_energy: reference::potential_energy(robot, q),
         center_of_mass: None,
         centroidal_momentum_matrix: None,
+        actuator_forces: None,
+        frames: None,
+        derivatives: None,
+        wrenches: None,
+        state_model: None,
+    })
+}
+
+/// A robot with mimic joints by the reference of its uncoupled robot, mapped.
+fn coupled_reference(
+    c: &reference::mimic::Coupled,
+    q: &[f64],
+    v: &[f64],
+    a: &[f64],
+    tau: Option<&[f64]>,
+) -> Result<StateOutput, String> {
+    let to_vec = |v: DVector<f64>| v.as_slice().to_vec();
+    let qdd = tau
+        .map(|t| c.forward_dynamics(q, v, t).map_err(|e| e.to_string()))
+        .transpose()?;
+    let floating = c.robot.floating().is_some();
+    let qf = c.positions(q);
+    let centroidal = || {
+        let ag = reference::floating::centroidal_momentum_matrix(&c.robot, &qf);
+        rows(&c.columns(&ag))
+    };
+    Ok(StateOutput {
+        m: rows(&c.mass_matrix(q)),
+        c: rows(&c.coriolis_matrix(q, v)),
+        g: to_vec(c.gravity(q)),
+        tau: to_vec(c.inverse_dynamics(q, v, a)),
+        qdd: qdd.map(to_vec),
+        kinetic_energy: c.kinetic_energy(q, v),
+        potential_energy: c.potential_energy(q),
+        center_of_mass: floating.then(|| {
+            let com = reference::floating::center_of_mass(&c.robot, &qf);
+            com.as_slice().to_vec()
+        }),
+        centroidal_momentum_matrix: floating.then(centroidal),
         actuator_forces: None,
         frames: None,
         derivatives: None,

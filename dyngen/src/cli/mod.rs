@@ -484,15 +484,22 @@ fn simulate(mut args: Args<'_>, how: &LoadOptions, out: &mut dyn Write) -> Resul
 }
 
 /// Refuses a floating-base robot for `command`, whose analyses are written for a fixed base.
+/// The analyses, simulation and identification work on fixed-base robots without mimic
+/// joints, and on mechanisms.
 fn fixed_base_only(system: &System, path: &Path, command: &str) -> Result<(), Failure> {
-    match system.robot().filter(|r| r.floating().is_some()) {
-        Some(robot) => Err(Failure::invalid(format!(
-            "{}: error: {command} works on fixed-base robots and mechanisms; `{}` has a floating base (check, eval, generate and stats take it)",
-            path.display(),
-            robot.name
-        ))),
-        None => Ok(()),
-    }
+    let Some(robot) = system.robot() else {
+        return Ok(());
+    };
+    let why = match (robot.floating(), robot.mimics().first()) {
+        (Some(_), _) => "has a floating base".to_owned(),
+        (None, Some(mimic)) => format!("has mimic joints (here {mimic:?})"),
+        (None, None) => return Ok(()),
+    };
+    Err(Failure::invalid(format!(
+        "{}: error: {command} works on fixed-base robots without mimic joints and on mechanisms; `{}` {why} (check, eval, generate and stats take it)",
+        path.display(),
+        robot.name
+    )))
 }
 
 /// Loads a description, printing its warnings on stderr.
@@ -664,7 +671,7 @@ fn check_generated(
 fn stats(path: &Path, how: &LoadOptions, out: &mut dyn Write) -> Result<(), Failure> {
     let system = load(path, how)?;
     let what = match &system {
-        System::Robot(r) => format!("robot `{}`, {} DOF", r.name, r.dof()),
+        System::Robot(r) => format!("robot `{}`, {} DOF", r.name, r.coordinates()),
         System::Mechanism(m) => format!("mechanism `{}`, {} coordinates", m.name, m.dof()),
     };
     let mut text = format!(

@@ -119,8 +119,17 @@ pub struct JointDesc {
     pub axis: Option<Sp<[f64; 3]>>,
     pub limits: LimitsDesc,
     pub actuator: ActuatorDesc,
-    /// Span of a URDF `<mimic>` element, if any.
-    pub mimic: Option<Span>,
+    /// A URDF `<mimic>`: the joint follows another.
+    pub mimic: Option<MimicDesc>,
+    pub span: Span,
+}
+
+/// `<mimic joint="j" multiplier="k" offset="c"/>`: `q = k q_j + c` (defaults `k = 1`, `c = 0`).
+#[derive(Debug, Clone)]
+pub struct MimicDesc {
+    pub joint: Sp<String>,
+    pub multiplier: Option<Sp<f64>>,
+    pub offset: Option<Sp<f64>>,
     pub span: Span,
 }
 

@@ -261,6 +261,23 @@ fn read_joint(t: &mut TableReader<'_, '_>, r: &mut Reporter) -> Option<JointDesc
         }
         a.finish(r);
     }
+    let mimic = match t.optional_table("mimic", r) {
+        Some(mut m) => {
+            let offset = match kind.as_ref().map(|k| k.value.as_str()) {
+                Some("prismatic") => Dimension::Length,
+                _ => Dimension::Angle,
+            };
+            let mimic = MimicDesc {
+                joint: m.string("joint", r)?,
+                multiplier: m.optional_number("multiplier", Dimension::Ratio, r),
+                offset: m.optional_number("offset", offset, r),
+                span: m.span.clone(),
+            };
+            m.finish(r);
+            Some(mimic)
+        }
+        None => None,
+    };
     Some(JointDesc {
         name: name?,
         kind: kind?,
@@ -270,7 +287,7 @@ fn read_joint(t: &mut TableReader<'_, '_>, r: &mut Reporter) -> Option<JointDesc
         axis,
         limits,
         actuator,
-        mimic: None,
+        mimic,
         span: t.span.clone(),
     })
 }

@@ -211,7 +211,15 @@ fn read_joint(node: Node<'_, '_>, r: &mut Reporter) -> Option<JointDesc> {
         actuator.viscous = number_attr(d, "damping", r, false);
         actuator.coulomb = number_attr(d, "friction", r, false);
     }
-    let mimic = unique(node, "mimic", r).map(|m| m.range());
+    let mimic = match unique(node, "mimic", r) {
+        Some(m) => Some(MimicDesc {
+            joint: required_attr(m, "joint", r)?,
+            multiplier: number_attr(m, "multiplier", r, false),
+            offset: number_attr(m, "offset", r, false),
+            span: m.range(),
+        }),
+        None => None,
+    };
     Some(JointDesc {
         name: name?,
         kind: kind?,

@@ -6,7 +6,8 @@ use super::trace::{
     Arg, Built, ConstArray, DOF, Len, Module, Row, Run, Select, Shape, Slot, Traced, Written,
     jacobian, jacobians, trace, trace_with_parameters,
 };
-use crate::algo::{self, floating, kinematics, prepare::Model};
+use crate::algo::floating::{self, BASE_NV};
+use crate::algo::{self, kinematics, mimic, prepare::Model};
 use crate::ident;
 use crate::model::Robot;
 use crate::sym::{Context, Input, Sym, Tracer};
@@ -47,12 +48,34 @@ const FRAME: Option<Select> = Some(Select {
 const SIX: Len = Len::fixed("6");
 const THREE: Len = Len::fixed("3");
 
+/// A row's arguments over every joint: the coordinates `a[0]` turned into the joints'
+/// positions, the others into their rates (`algo::mimic`); without mimic joints the same.
+fn joints<'t>(t: &'t Tracer, m: &Model, a: &[Vec<Sym<'t>>]) -> Vec<Vec<Sym<'t>>> {
+    let (nq, nv) = match m.floating {
+        Some(_) => (floating::BASE_NQ, BASE_NV),
+        None => (0, 0),
+    };
+    (a.iter().enumerate())
+        .map(|(k, x)| match k {
+            0 => mimic::positions(&t, m, x, nq),
+            _ => mimic::rates(&t, m, x, nv),
+        })
+        .collect()
+}
+
+/// A fixed-base robot's inverse dynamics in its coordinates, `G^T tau(G q + c, G qd, G qdd)`.
+fn inverse_dynamics<'t>(t: &'t Tracer, m: &Model, a: &[Vec<Sym<'t>>]) -> Vec<Sym<'t>> {
+    let a = &joints(t, m, a);
+    mimic::forces(&t, m, algo::inverse_dynamics(&t, m, &a[0], &a[1], &a[2]), 0)
+}
+
 /// `d tau / d qd`: tau is quadratic in qd through C(q, qd) qd, whose Christoffel symbols are
 /// symmetric in their last two indices, so `d (C qd) / d qd = 2 C`; friction adds its slope
 /// on the diagonal. Far fewer operations than differentiating by each qd_j in turn.
 fn by_rates<'t>(t: &'t Tracer, m: &Model, q: &[Sym<'t>], qd: &[Sym<'t>]) -> Vec<Vec<Sym<'t>>> {
-    let c = algo::coriolis_matrix(&t, m, q, qd);
-    let friction = algo::friction(&t, m, qd);
+    let (q, qd) = (mimic::positions(&t, m, q, 0), mimic::rates(&t, m, qd, 0));
+    let c = mimic::square(&t, m, algo::coriolis_matrix(&t, m, &q, &qd), 0);
+    let friction = mimic::forces(&t, m, algo::friction(&t, m, &qd), 0);
     let (one, two) = ((&t).lit(1.0), (&t).lit(2.0));
     c.iter()
         .enumerate()
@@ -61,8 +84,9 @@ fn by_rates<'t>(t: &'t Tracer, m: &Model, q: &[Sym<'t>], qd: &[Sym<'t>]) -> Vec<
                 .enumerate()
                 .map(|(j, &cij)| {
                     let twice = two * cij;
-                    if i == j {
-                        let slope = t.derivative_along(&friction[j..=j], |x: Input| {
+                    // A mimic's friction reaches its master's coordinate: off the diagonal too.
+                    if i == j || m.coupled() {
+                        let slope = t.derivative_along(&friction[i..=i], |x: Input| {
                             (x == Slot::Qd.at(j)).then_some(one)
                         });
                         twice + slope[0]
@@ -98,7 +122,7 @@ fn minus_inverse_times<'t>(
 /// free of them, and every structural zero folds away).
 fn regressor_columns<'t>(t: &'t Tracer, m: &Model, a: &[Vec<Sym<'t>>], ks: &[usize]) -> Built<'t> {
     t.trace_parameters();
-    let tau = algo::inverse_dynamics(&t, m, &a[0], &a[1], &a[2]);
+    let tau = inverse_dynamics(t, m, a);
     let inputs: Vec<Input> = ks.iter().map(|&k| Slot::P.at(k)).collect();
     jacobian(t, &tau, &inputs).into()
 }
@@ -120,7 +144,8 @@ pub const ROWS: &[Row<Run<Model>>] = &[
         shape: Shape::Matrix(DOF, DOF),
         select: None,
         run: |t, m, a| {
-            algo::mass_matrix(&t, m, &a[0])
+            let a = &joints(t, m, a);
+            mimic::square(&t, m, algo::mass_matrix(&t, m, &a[0]), 0)
                 .into_iter()
                 .flatten()
                 .collect::<Vec<_>>()
@@ -134,7 +159,8 @@ pub const ROWS: &[Row<Run<Model>>] = &[
         shape: Shape::Matrix(DOF, DOF),
         select: None,
         run: |t, m, a| {
-            algo::coriolis_matrix(&t, m, &a[0], &a[1])
+            let a = &joints(t, m, a);
+            mimic::square(&t, m, algo::coriolis_matrix(&t, m, &a[0], &a[1]), 0)
                 .into_iter()
                 .flatten()
                 .collect::<Vec<_>>()
@@ -147,7 +173,10 @@ pub const ROWS: &[Row<Run<Model>>] = &[
         args: &[Q, QD],
         shape: Shape::Vector(DOF),
         select: None,
-        run: |t, m, a| algo::coriolis_vector(&t, m, &a[0], &a[1]).into(),
+        run: |t, m, a| {
+            let a = &joints(t, m, a);
+            mimic::forces(&t, m, algo::coriolis_vector(&t, m, &a[0], &a[1]), 0).into()
+        },
     },
     Row {
         name: "gravity",
@@ -155,7 +184,10 @@ pub const ROWS: &[Row<Run<Model>>] = &[
         args: &[Q],
         shape: Shape::Vector(DOF),
         select: None,
-        run: |t, m, a| algo::gravity(&t, m, &a[0]).into(),
+        run: |t, m, a| {
+            let a = &joints(t, m, a);
+            mimic::forces(&t, m, algo::gravity(&t, m, &a[0]), 0).into()
+        },
     },
     Row {
         name: "inverse_dynamics",
@@ -163,7 +195,7 @@ pub const ROWS: &[Row<Run<Model>>] = &[
         args: &[Q, QD, QDD],
         shape: Shape::Vector(DOF),
         select: None,
-        run: |t, m, a| algo::inverse_dynamics(&t, m, &a[0], &a[1], &a[2]).into(),
+        run: |t, m, a| inverse_dynamics(t, m, a).into(),
     },
     Row {
         name: "forward_dynamics",
@@ -171,7 +203,7 @@ pub const ROWS: &[Row<Run<Model>>] = &[
         args: &[Q, QD, TAU],
         shape: Shape::Vector(DOF),
         select: None,
-        run: |t, m, a| algo::forward_dynamics(&t, m, &a[0], &a[1], &a[2]).into(),
+        run: |t, m, a| mimic::forward_dynamics(&t, m, &a[0], &a[1], &a[2]).into(),
     },
     Row {
         name: "kinetic_energy",
@@ -179,7 +211,10 @@ pub const ROWS: &[Row<Run<Model>>] = &[
         args: &[Q, QD],
         shape: Shape::Scalar,
         select: None,
-        run: |t, m, a| vec![algo::kinetic_energy(&t, m, &a[0], &a[1])].into(),
+        run: |t, m, a| {
+            let a = &joints(t, m, a);
+            vec![algo::kinetic_energy(&t, m, &a[0], &a[1])].into()
+        },
     },
     Row {
         name: "potential_energy",
@@ -187,7 +222,10 @@ pub const ROWS: &[Row<Run<Model>>] = &[
         args: &[Q],
         shape: Shape::Scalar,
         select: None,
-        run: |t, m, a| vec![algo::potential_energy(&t, m, &a[0])].into(),
+        run: |t, m, a| {
+            let a = &joints(t, m, a);
+            vec![algo::potential_energy(&t, m, &a[0])].into()
+        },
     },
     Row {
         name: "joint_wrenches",
@@ -210,8 +248,8 @@ pub const ROWS: &[Row<Run<Model>>] = &[
         shape: Shape::Matrices(&[DOF, DOF], DOF),
         select: None,
         run: |t, m, a| {
-            let n = m.dof();
-            let tau = algo::inverse_dynamics(&t, m, &a[0], &a[1], &a[2]);
+            let n = m.coordinates();
+            let tau = inverse_dynamics(t, m, a);
             let mut out = jacobians(t, &tau, &[Slot::Q], n).outputs;
             out.extend(by_rates(t, m, &a[0], &a[1]).into_iter().flatten());
             out.into()
@@ -229,16 +267,16 @@ pub const ROWS: &[Row<Run<Model>>] = &[
         // with FD's qdd in place, the graph's folding could cancel M against M^-1 and lose
         // the dependence on q that a fixed qdd keeps.
         run: |t, m, a| {
-            let n = m.dof();
+            let n = m.coordinates();
             let one = (&t).lit(1.0);
-            let qdd = algo::forward_dynamics(&t, m, &a[0], &a[1], &a[2]);
+            let qdd = mimic::forward_dynamics(&t, m, &a[0], &a[1], &a[2]);
             let by = |slot: Slot, j: usize| move |i: Input| (i == slot.at(j)).then_some(one);
             // Column j of M^-1, and of d ID/d q at a free qdd, then at FD's.
             let inverse: Vec<Vec<_>> = (0..n)
                 .map(|j| t.derivative_along(&qdd, by(Slot::Tau, j)))
                 .collect();
             let free: Vec<_> = (0..n).map(|j| t.input(Slot::Qdd.at(j))).collect();
-            let tau = algo::inverse_dynamics(&t, m, &a[0], &a[1], &free);
+            let tau = inverse_dynamics(t, m, &[a[0].clone(), a[1].clone(), free]);
             let at_qdd = |i: Input| (0..n).find(|&j| i == Slot::Qdd.at(j)).map(|j| qdd[j]);
             let by_q: Vec<Vec<_>> = (0..n)
                 .map(|j| t.substitute(&t.derivative_along(&tau, by(Slot::Q, j)), at_qdd))
@@ -278,7 +316,10 @@ pub const ROWS: &[Row<Run<Model>>] = &[
         args: &[Q],
         shape: Shape::Pose,
         select: FRAME,
-        run: |t, m, a| per_frame(m, |f| kinematics::frame_pose(&t, m, &a[0], f)),
+        run: |t, m, a| {
+            let a = &joints(t, m, a);
+            per_frame(m, |f| kinematics::frame_pose(&t, m, &a[0], f))
+        },
     },
     Row {
         name: "frame_jacobian",
@@ -286,7 +327,12 @@ pub const ROWS: &[Row<Run<Model>>] = &[
         args: &[Q],
         shape: Shape::Matrix(SIX, DOF),
         select: FRAME,
-        run: |t, m, a| per_frame(m, |f| kinematics::frame_jacobian(&t, m, &a[0], f)),
+        run: |t, m, a| {
+            let a = &joints(t, m, a);
+            per_frame(m, |f| {
+                mimic::columns(&t, m, kinematics::frame_jacobian(&t, m, &a[0], f), 0)
+            })
+        },
     },
     Row {
         name: "frame_velocity",
@@ -294,7 +340,10 @@ pub const ROWS: &[Row<Run<Model>>] = &[
         args: &[Q, QD],
         shape: Shape::Vector(SIX),
         select: FRAME,
-        run: |t, m, a| per_frame(m, |f| kinematics::frame_velocity(&t, m, &a[0], &a[1], f)),
+        run: |t, m, a| {
+            let a = &joints(t, m, a);
+            per_frame(m, |f| kinematics::frame_velocity(&t, m, &a[0], &a[1], f))
+        },
     },
     Row {
         name: "frame_bias_acceleration",
@@ -303,6 +352,7 @@ pub const ROWS: &[Row<Run<Model>>] = &[
         shape: Shape::Vector(SIX),
         select: FRAME,
         run: |t, m, a| {
+            let a = &joints(t, m, a);
             per_frame(m, |f| {
                 kinematics::frame_bias_acceleration(&t, m, &a[0], &a[1], f)
             })
@@ -319,7 +369,8 @@ const FLOATING_ROWS: &[Row<Run<Model>>] = &[
         shape: Shape::Matrix(NV, NV),
         select: None,
         run: |t, m, a| {
-            floating::mass_matrix(&t, m, &a[0])
+            let a = &joints(t, m, a);
+            mimic::square(&t, m, floating::mass_matrix(&t, m, &a[0]), BASE_NV)
                 .into_iter()
                 .flatten()
                 .collect::<Vec<_>>()
@@ -333,7 +384,9 @@ const FLOATING_ROWS: &[Row<Run<Model>>] = &[
         shape: Shape::Matrix(NV, NV),
         select: None,
         run: |t, m, a| {
-            floating::coriolis_matrix(&t, m, &a[0], &a[1])
+            let a = &joints(t, m, a);
+            let c = floating::coriolis_matrix(&t, m, &a[0], &a[1]);
+            mimic::square(&t, m, c, BASE_NV)
                 .into_iter()
                 .flatten()
                 .collect::<Vec<_>>()
@@ -346,7 +399,11 @@ const FLOATING_ROWS: &[Row<Run<Model>>] = &[
         args: &[FQ, FV],
         shape: Shape::Vector(NV),
         select: None,
-        run: |t, m, a| floating::coriolis_vector(&t, m, &a[0], &a[1]).into(),
+        run: |t, m, a| {
+            let a = &joints(t, m, a);
+            let cv = floating::coriolis_vector(&t, m, &a[0], &a[1]);
+            mimic::forces(&t, m, cv, BASE_NV).into()
+        },
     },
     Row {
         name: "gravity",
@@ -354,7 +411,10 @@ const FLOATING_ROWS: &[Row<Run<Model>>] = &[
         args: &[FQ],
         shape: Shape::Vector(NV),
         select: None,
-        run: |t, m, a| floating::gravity(&t, m, &a[0]).into(),
+        run: |t, m, a| {
+            let a = &joints(t, m, a);
+            mimic::forces(&t, m, floating::gravity(&t, m, &a[0]), BASE_NV).into()
+        },
     },
     Row {
         name: "inverse_dynamics",
@@ -362,7 +422,11 @@ const FLOATING_ROWS: &[Row<Run<Model>>] = &[
         args: &[FQ, FV, FA],
         shape: Shape::Vector(NV),
         select: None,
-        run: |t, m, a| floating::inverse_dynamics(&t, m, &a[0], &a[1], &a[2]).into(),
+        run: |t, m, a| {
+            let a = &joints(t, m, a);
+            let tau = floating::inverse_dynamics(&t, m, &a[0], &a[1], &a[2]);
+            mimic::forces(&t, m, tau, BASE_NV).into()
+        },
     },
     Row {
         name: "forward_dynamics",
@@ -370,7 +434,7 @@ const FLOATING_ROWS: &[Row<Run<Model>>] = &[
         args: &[FQ, FV, FTAU],
         shape: Shape::Vector(NV),
         select: None,
-        run: |t, m, a| floating::forward_dynamics(&t, m, &a[0], &a[1], &a[2]).into(),
+        run: |t, m, a| mimic::floating_forward_dynamics(&t, m, &a[0], &a[1], &a[2]).into(),
     },
     Row {
         name: "kinetic_energy",
@@ -378,7 +442,10 @@ const FLOATING_ROWS: &[Row<Run<Model>>] = &[
         args: &[FQ, FV],
         shape: Shape::Scalar,
         select: None,
-        run: |t, m, a| vec![floating::kinetic_energy(&t, m, &a[0], &a[1])].into(),
+        run: |t, m, a| {
+            let a = &joints(t, m, a);
+            vec![floating::kinetic_energy(&t, m, &a[0], &a[1])].into()
+        },
     },
     Row {
         name: "potential_energy",
@@ -386,7 +453,10 @@ const FLOATING_ROWS: &[Row<Run<Model>>] = &[
         args: &[FQ],
         shape: Shape::Scalar,
         select: None,
-        run: |t, m, a| vec![floating::potential_energy(&t, m, &a[0])].into(),
+        run: |t, m, a| {
+            let a = &joints(t, m, a);
+            vec![floating::potential_energy(&t, m, &a[0])].into()
+        },
     },
     Row {
         name: "center_of_mass",
@@ -394,7 +464,10 @@ const FLOATING_ROWS: &[Row<Run<Model>>] = &[
         args: &[FQ],
         shape: Shape::Vector(THREE),
         select: None,
-        run: |t, m, a| floating::center_of_mass(&t, m, &a[0]).into(),
+        run: |t, m, a| {
+            let a = &joints(t, m, a);
+            floating::center_of_mass(&t, m, &a[0]).into()
+        },
     },
     Row {
         name: "centroidal_momentum_matrix",
@@ -402,7 +475,11 @@ const FLOATING_ROWS: &[Row<Run<Model>>] = &[
         args: &[FQ],
         shape: Shape::Matrix(SIX, NV),
         select: None,
-        run: |t, m, a| floating::centroidal_momentum_matrix(&t, m, &a[0]).into(),
+        run: |t, m, a| {
+            let a = &joints(t, m, a);
+            let ag = floating::centroidal_momentum_matrix(&t, m, &a[0]);
+            mimic::columns(&t, m, ag, BASE_NV).into()
+        },
     },
     Row {
         name: "frame_pose",
@@ -410,7 +487,10 @@ const FLOATING_ROWS: &[Row<Run<Model>>] = &[
         args: &[FQ],
         shape: Shape::Pose,
         select: FRAME,
-        run: |t, m, a| per_frame(m, |f| floating::frame_pose(&t, m, &a[0], f)),
+        run: |t, m, a| {
+            let a = &joints(t, m, a);
+            per_frame(m, |f| floating::frame_pose(&t, m, &a[0], f))
+        },
     },
     Row {
         name: "frame_jacobian",
@@ -418,7 +498,12 @@ const FLOATING_ROWS: &[Row<Run<Model>>] = &[
         args: &[FQ],
         shape: Shape::Matrix(SIX, NV),
         select: FRAME,
-        run: |t, m, a| per_frame(m, |f| floating::frame_jacobian(&t, m, &a[0], f)),
+        run: |t, m, a| {
+            let a = &joints(t, m, a);
+            per_frame(m, |f| {
+                mimic::columns(&t, m, floating::frame_jacobian(&t, m, &a[0], f), BASE_NV)
+            })
+        },
     },
     Row {
         name: "frame_velocity",
@@ -426,7 +511,10 @@ const FLOATING_ROWS: &[Row<Run<Model>>] = &[
         args: &[FQ, FV],
         shape: Shape::Vector(SIX),
         select: FRAME,
-        run: |t, m, a| per_frame(m, |f| floating::frame_velocity(&t, m, &a[0], &a[1], f)),
+        run: |t, m, a| {
+            let a = &joints(t, m, a);
+            per_frame(m, |f| floating::frame_velocity(&t, m, &a[0], &a[1], f))
+        },
     },
     Row {
         name: "frame_bias_acceleration",
@@ -435,6 +523,7 @@ const FLOATING_ROWS: &[Row<Run<Model>>] = &[
         shape: Shape::Vector(SIX),
         select: FRAME,
         run: |t, m, a| {
+            let a = &joints(t, m, a);
             per_frame(m, |f| {
                 floating::frame_bias_acceleration(&t, m, &a[0], &a[1], f)
             })
@@ -506,10 +595,13 @@ const STATE_ROWS: &[Row<Run<Model>>] = &[
 ];
 
 /// The rows of a robot's module: every robot's, the state model's where joints name drives,
-/// the base-parameter inverse dynamics with run-time parameters; a floating base's own.
+/// the base-parameter inverse dynamics with run-time parameters; a floating base's own. With
+/// mimic joints the joint wrenches, one per moving joint, are left out (their rows would not
+/// be the `DOF` coordinates').
 fn rows(
     floating: bool,
     drives: bool,
+    coupled: bool,
     parameters: Parameters,
 ) -> Box<dyn Iterator<Item = &'static Row<Run<Model>>>> {
     if floating {
@@ -520,7 +612,8 @@ fn rows(
         Parameters::Runtime => RUNTIME_ROWS,
         Parameters::Constant => &[],
     };
-    Box::new(ROWS.iter().chain(state).chain(runtime))
+    let all = ROWS.iter().chain(state).chain(runtime);
+    Box::new(all.filter(move |r| !(coupled && r.name == "joint_wrenches")))
 }
 
 /// With run-time parameters: inverse dynamics in the base parameters.
@@ -533,7 +626,7 @@ const RUNTIME_ROWS: &[Row<Run<Model>>] = &[Row {
     // Traced in the standard parameters, then each standard parameter replaced by its base
     // parameter where it is the one kept, by zero where it is regrouped.
     run: |t, m, a| {
-        let tau = algo::inverse_dynamics(&t, m, &a[1], &a[2], &a[3]);
+        let tau = inverse_dynamics(t, m, &a[1..]);
         let base = &m.base().columns;
         let zero = (&t).lit(0.0);
         let by = |i: Input| match Slot::of(i) {
@@ -565,7 +658,8 @@ pub fn row_names(robot: &Robot, parameters: Parameters) -> Vec<&'static str> {
         .joints
         .iter()
         .any(|j| j.actuator.drive != crate::model::Drive::Torque);
-    rows(robot.floating().is_some(), drives, parameters)
+    let coupled = !robot.mimics().is_empty();
+    rows(robot.floating().is_some(), drives, coupled, parameters)
         .map(|r| r.name)
         .collect()
 }
@@ -591,13 +685,18 @@ pub fn trace_all(model: &Model, keep: &[&str], parameters: Parameters) -> Vec<Tr
         "STATE" => model.state_len(),
         "NPARAMS" => model.parameters.len(),
         "NBASE" => model.base().columns.len(),
-        "NQ" => model.dof() + floating::BASE_NQ,
-        "NV" => model.dof() + floating::BASE_NV,
-        _ => model.dof(),
+        "NQ" => model.coordinates() + floating::BASE_NQ,
+        "NV" => model.coordinates() + BASE_NV,
+        _ => model.coordinates(),
     };
     let frames = frame_variants(model);
     let values: Vec<f64> = model.parameters.iter().map(|p| p.value).collect();
-    rows(model.floating.is_some(), model.has_drives(), parameters)
+    let kinds = (
+        model.floating.is_some(),
+        model.has_drives(),
+        model.coupled(),
+    );
+    rows(kinds.0, kinds.1, kinds.2, parameters)
         .filter(|row| keep.contains(&row.name))
         .map(|row| {
             let cases = if row.select.is_some() {
@@ -633,12 +732,19 @@ fn frame_variants(model: &Model) -> Vec<String> {
 pub fn module(robot: &Robot, keep: &[&str], parameters: Parameters) -> Module {
     let model = Model::new(robot);
     let floating = robot.floating().is_some();
-    let dof = Literal::usize_unsuffixed(robot.dof());
-    let names = robot.joints.iter().map(|j| Literal::string(&j.name));
-    let indices = robot.joints.iter().enumerate().map(|(i, j)| {
+    let dof = Literal::usize_unsuffixed(robot.coordinates());
+    let names = robot.joint_names().into_iter().map(Literal::string);
+    let coupling = robot.coupling();
+    let indices = robot.joints.iter().zip(&coupling).map(|(j, &(i, k, c))| {
         let ident = format_ident!("{}", j.ident);
+        let doc = match j.mimic {
+            None => format!(" Index of joint {:?}.", j.name),
+            Some(_) => format!(
+                " Joint {:?} is a mimic, `q = {k} * q[{i}] + {c}`: the index of the coordinate it follows.",
+                j.name
+            ),
+        };
         let i = Literal::usize_unsuffixed(i);
-        let doc = format!(" Index of joint {:?}.", j.name);
         quote!(#[doc = #doc] pub const #ident: usize = #i;)
     });
     let state = model.has_drives().then(|| {
@@ -678,7 +784,7 @@ pub fn module(robot: &Robot, keep: &[&str], parameters: Parameters) -> Module {
         doc: format!(
             " Dynamics of robot `{}` ({} DOF{}), generated by dyngen {}. Do not edit.",
             robot.name,
-            robot.dof(),
+            robot.coordinates(),
             if floating { " on a floating base" } else { "" },
             env!("CARGO_PKG_VERSION")
         ),
@@ -707,16 +813,17 @@ pub fn module(robot: &Robot, keep: &[&str], parameters: Parameters) -> Module {
             "DOF", "NQ", "NV", "Frame", "STATE", "INPUTS", "NPARAMS", "NBASE",
         ],
         summary: format!(
-            "Robot `{}`, {} DOF{}: {}.",
+            "Robot `{}`, {} DOF{}: {}.{}",
             robot.name,
-            robot.dof(),
+            robot.coordinates(),
             if floating { " on a floating base" } else { "" },
-            robot.joint_names().join(", ")
+            robot.joint_names().join(", "),
+            mimic_summary(robot)
         ),
         width: 23,
         traced: trace_all(&model, keep, parameters),
         written: floating.then(|| {
-            let dof = robot.dof();
+            let dof = robot.coordinates();
             Written {
                 functions: Box::new(move |float, math, depth| {
                     let calls = super::floating::Calls { float, math, depth };
@@ -725,6 +832,24 @@ pub fn module(robot: &Robot, keep: &[&str], parameters: Parameters) -> Module {
                 math: super::floating::MATH,
             }
         }),
+    }
+}
+
+/// The header's words on the mimic joints, empty without them.
+fn mimic_summary(robot: &Robot) -> String {
+    let coupling = robot.coupling();
+    let mimics: Vec<String> = (robot.joints.iter().zip(&coupling))
+        .filter_map(|(j, &(_, k, c))| {
+            let m = j.mimic?;
+            Some(format!(
+                "{} = {k} * {} + {c}",
+                j.name, robot.joints[m.joint].name
+            ))
+        })
+        .collect();
+    match mimics.is_empty() {
+        true => String::new(),
+        false => format!(" Mimic joints: {}.", mimics.join(", ")),
     }
 }
 

@@ -31,6 +31,7 @@ mod derivatives;
 mod dual;
 pub mod floating;
 mod frames;
+pub mod mimic;
 mod wrenches;
 
 pub use derivatives::{forward_dynamics_derivatives, inverse_dynamics_derivatives, state_jacobian};
