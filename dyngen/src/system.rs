@@ -130,11 +130,14 @@ impl System {
                     crate::model::Base::Fixed => "",
                     crate::model::Base::Floating { .. } => " on a floating base",
                 };
+                let joints = match kinds.is_empty() {
+                    true => "no joints".to_owned(),
+                    false => format!("joints {}", kinds.join(" ")),
+                };
                 format!(
-                    "robot `{}`, {} DOF{base}, joints {}",
+                    "robot `{}`, {} DOF{base}, {joints}",
                     robot.name,
                     robot.coordinates(),
-                    kinds.join(" ")
                 )
             }
             System::Mechanism(mech) => {

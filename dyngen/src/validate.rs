@@ -1418,9 +1418,9 @@ fn build(
             }
         }
     }
-    if model_joints.is_empty() {
+    if model_joints.is_empty() && !floating {
         r.error(desc.name.span.clone(), "the robot has no moving joints")
-            .with_hint("add a revolute, continuous or prismatic joint");
+            .with_hint("add a revolute, continuous or prismatic joint, or float the base (`--base floating`: a free rigid body, a quadrotor)");
         return None;
     }
     couple_mimics(desc, &mut model_joints, r);

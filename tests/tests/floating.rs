@@ -647,3 +647,46 @@ fn free_flight_keeps_momentum_without_gravity_and_energy_with_it() {
         }
     }
 }
+
+/// A floating base with no joints is one free rigid body (a quadrotor's airframe): Newton and
+/// Euler's equations about its centre of mass, by the graphs and by the reference.
+#[test]
+fn a_free_body_without_joints_floats() {
+    let urdf = fixtures().join("example-robot-data/hector_description/robots/quadrotor_base.urdf");
+    let system = dyngen::load_path_with(&urdf, &FLOATING)
+        .expect("a free body")
+        .system;
+    let traced = system.trace();
+    let robot = dyngen_tests::robot(system);
+    assert_eq!((robot.dof(), robot.nq(), robot.nv()), (0, 7, 6));
+    let body = *robot.floating().expect("floating");
+    let mut next = stream(99);
+    for _ in 0..5 {
+        let mut q: Vec<f64> = (0..7).map(|_| next()).collect();
+        let n = q[3..].iter().map(|x| x * x).sum::<f64>().sqrt();
+        q[3..].iter_mut().for_each(|x| *x /= n);
+        let (v, tau): (Vec<f64>, Vec<f64>) = (
+            (0..6).map(|_| next()).collect(),
+            (0..6).map(|_| next()).collect(),
+        );
+        let m = call(&traced, "mass_matrix", &[&q]);
+        assert_close(
+            "M",
+            &m,
+            reference::mass_matrix(&robot, &q).as_slice(),
+            1e-14,
+        );
+        assert_close("M_00 = m", &[m[0]], &[body.mass], 1e-14);
+        let a = call(&traced, "forward_dynamics", &[&q, &v, &tau]);
+        let want = reference::forward_dynamics(&robot, &q, &v, &tau).expect("SPD");
+        assert_close("a", &a, want.as_slice(), 1e-12);
+        let id = call(&traced, "inverse_dynamics", &[&q, &v, &a]);
+        assert_close("ID(FD)", &id, &tau, 1e-12);
+        let com = call(&traced, "center_of_mass", &[&q]);
+        let r = dyngen::algo::floating::rotation(&dyngen::sym::Numeric, &q[3..7]);
+        let c: Vec<f64> = (0..3)
+            .map(|i| q[i] + (0..3).map(|k| r[i][k] * body.com[k]).sum::<f64>())
+            .collect();
+        assert_close("com", &com, &c, 1e-14);
+    }
+}

@@ -817,7 +817,10 @@ pub fn module(robot: &Robot, keep: &[&str], parameters: Parameters) -> Module {
             robot.name,
             robot.coordinates(),
             if floating { " on a floating base" } else { "" },
-            robot.joint_names().join(", "),
+            match robot.joint_names() {
+                names if names.is_empty() => "no joints".to_owned(),
+                names => names.join(", "),
+            },
             mimic_summary(robot)
         ),
         width: 23,
