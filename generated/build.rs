@@ -6,8 +6,9 @@
 //! a 6-DOF platform, twice over in f64 and f32, which would double this crate's release
 //! build: the tests compile and check that row on the host). With the `bench` feature,
 //! every robot module also has its `batch` submodule, `trig.rs` exports the batch code's
-//! `sincos_kernel` (for the batch benchmark), and panda_arm and ur5 come again with run-time
-//! parameters (for the regressor benchmark).
+//! `sincos_kernel` (for the batch benchmark), panda_arm and ur5 come again with run-time
+//! parameters (for the regressor benchmark), and Talos on a floating base, `talos_floating`
+//! (f64, for the floating benchmark).
 
 use dyngen::generate::{Float, Functions, ScalarType};
 use std::path::PathBuf;
@@ -75,6 +76,18 @@ fn main() -> Result<(), dyngen::build::BuildError> {
             .generate()?,
     );
     if bench {
+        // A humanoid on a floating base (Talos, 32 joints, NV 38), for the floating benchmark.
+        let talos = PathBuf::from(
+            "../tests/fixtures/example-robot-data/talos_data/robots/talos_reduced.urdf",
+        );
+        println!("cargo:rerun-if-changed={}", talos.display());
+        files.extend(
+            dyngen::build::Builder::new()
+                .robot(&talos)
+                .module("talos_floating")
+                .floating_base()
+                .generate()?,
+        );
         for name in RUNTIME {
             let path = PathBuf::from(format!("../examples/robots/{name}.urdf"));
             files.extend(

@@ -1,8 +1,9 @@
-//! Criterion benchmarks of a floating-base module: Solo-12 (12 joints, NV 18) on Pinocchio's
-//! free-flyer conventions, each function at 1000 random states (unit quaternion, joints within their limits, v, a ~ U(-1, 1),
+//! Criterion benchmarks of floating-base modules: Solo-12 (12 joints, NV 18) and, with the
+//! `bench` feature, Talos (talos_reduced.urdf, 32 joints, NV 38) on Pinocchio's free-flyer
+//! conventions, each function at 1000 random states (unit quaternion, joints within their limits, v, a ~ U(-1, 1),
 //! tau ~ U(-10, 10)). Pinocchio's times for the same calls come from the peer harness
 //! (docs/PERFORMANCE.md, "Floating base"). Run with `cargo bench -p generated --bench
-//! floating`.
+//! floating --features bench`.
 
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
 use dyngen::random::Rng;
@@ -90,6 +91,8 @@ macro_rules! bench_floating {
 
 fn floating(c: &mut Criterion) {
     bench_floating!(c, solo12_floating, "solo12", FlFoot);
+    #[cfg(feature = "bench")]
+    bench_floating!(c, talos_floating, "talos", LeftSoleLink);
 }
 
 criterion_group!(benches, floating);

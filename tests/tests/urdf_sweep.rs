@@ -152,3 +152,88 @@ fn every_example_robot_data_urdf_loads() {
         "docs/RELIABILITY.md's sweep table is not what the loader does now; if the change is intended, bless it with DYNGEN_BLESS=1"
     );
 }
+
+/// The folders whose robots float (legged, humanoid, aerial), as docs/bench/sweep/sweep.sh
+/// has them; `talos_left_arm.urdf` is an arm.
+const FLOATING: &[&str] = &[
+    "a1",
+    "alexander",
+    "anymal_b_simple",
+    "anymal_c_simple",
+    "b1",
+    "bolt",
+    "borinot",
+    "centauro",
+    "g1",
+    "go1",
+    "go2",
+    "hector",
+    "hextilt",
+    "human",
+    "hyq",
+    "icub",
+    "iris",
+    "laikago",
+    "quadruped",
+    "romeo",
+    "simple_humanoid",
+    "solo",
+    "talos_data",
+];
+
+fn floats(name: &str) -> bool {
+    let folder = name.split('/').next().unwrap_or_default();
+    let stem = folder.strip_suffix("_description").unwrap_or(folder);
+    FLOATING.contains(&stem) && !name.ends_with("/talos_left_arm.urdf")
+}
+
+/// docs/RELIABILITY.md's generate-and-compile table (measured by docs/bench/sweep/sweep.sh)
+/// names every URDF once, with the base, DOF and refusal the loader gives it now: the
+/// measured times cannot go stale silently when what is loaded changes.
+#[test]
+fn the_generate_sweep_table_is_what_the_loader_does() {
+    let root = corpus();
+    let mut files = Vec::new();
+    urdfs(&root, &mut files);
+    let doc = Path::new(env!("CARGO_MANIFEST_DIR")).join("../docs/RELIABILITY.md");
+    let text = std::fs::read_to_string(&doc).expect("docs/RELIABILITY.md");
+    let (start, end) = ("<!-- generate-sweep -->\n", "<!-- /generate-sweep -->");
+    let a = text.find(start).expect("the generate table's start marker") + start.len();
+    let b = text.find(end).expect("the generate table's end marker");
+    let rows: Vec<Vec<&str>> = text[a..b]
+        .lines()
+        .skip(2)
+        .map(|l| l.trim_matches('|').split(" | ").map(str::trim).collect())
+        .collect();
+    assert_eq!(rows.len(), files.len(), "one row per URDF");
+    for (path, row) in files.iter().zip(&rows) {
+        let name = path
+            .strip_prefix(&root)
+            .expect("inside the fixture")
+            .to_string_lossy()
+            .replace('\\', "/");
+        assert_eq!(row[0], name, "rows in file order");
+        let floating_base = floats(&name);
+        assert_eq!(
+            row[1],
+            if floating_base { "floating" } else { "fixed" },
+            "{name}: base"
+        );
+        let how = LoadOptions {
+            floating_base,
+            ..LoadOptions::default()
+        };
+        match load_path_with(path, &how) {
+            Ok(loaded) => assert_eq!(row[2], loaded.system.dof().to_string(), "{name}: DOF"),
+            Err(e) => {
+                let first = e.to_string().lines().next().unwrap_or_default().to_owned();
+                let reason = first.split(": error: ").nth(1).expect("an error line");
+                assert_eq!(row[2], "-", "{name} is refused: {first}");
+                assert!(
+                    row[6].contains(reason),
+                    "{name}: the table's reason is not {reason:?}"
+                );
+            }
+        }
+    }
+}

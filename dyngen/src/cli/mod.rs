@@ -671,11 +671,23 @@ fn check_generated(
 fn stats(path: &Path, how: &LoadOptions, out: &mut dyn Write) -> Result<(), Failure> {
     let system = load(path, how)?;
     let what = match &system {
-        System::Robot(r) => format!("robot `{}`, {} DOF", r.name, r.coordinates()),
+        System::Robot(r) => format!(
+            "robot `{}`, {} DOF{}",
+            r.name,
+            r.coordinates(),
+            if r.floating().is_some() {
+                " on a floating base"
+            } else {
+                ""
+            }
+        ),
         System::Mechanism(m) => format!("mechanism `{}`, {} coordinates", m.name, m.dof()),
     };
+    let traced = system.trace();
+    // The name column fits the longest name (`centroidal_momentum_matrix`), 18 at least.
+    let w = traced.iter().map(|t| t.name.len()).fold(18, usize::max);
     let mut text = format!(
-        "{}: {what}\n{:<18} {:>6} {:>6} {:>6} {:>6} {:>6} {:>6} {:>7}\n",
+        "{}: {what}\n{:<w$} {:>6} {:>6} {:>6} {:>6} {:>6} {:>6} {:>7}\n",
         path.display(),
         "function",
         "mul",
@@ -686,10 +698,10 @@ fn stats(path: &Path, how: &LoadOptions, out: &mut dyn Write) -> Result<(), Fail
         "sqrt",
         "total"
     );
-    for t in system.trace() {
+    for t in traced {
         let c = crate::generate::Counts::of(&t.graph, &t.roots(&t.outputs));
         text.push_str(&format!(
-            "{:<18} {:>6} {:>6} {:>6} {:>6} {:>6} {:>6} {:>7}\n",
+            "{:<w$} {:>6} {:>6} {:>6} {:>6} {:>6} {:>6} {:>7}\n",
             t.name,
             c.mul,
             c.add,
