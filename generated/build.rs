@@ -76,13 +76,16 @@ fn main() -> Result<(), dyngen::build::BuildError> {
             .generate()?,
     );
     if bench {
-        // A humanoid on a floating base (Talos, 32 joints, NV 38), for the floating benchmark.
+        // A humanoid on a floating base (Talos, 32 joints, NV 38), for the floating benchmark;
+        // without the cargo directives, so that the loader's 12 warnings (the `<mimic>`s on
+        // its fixed gripper joints, ignored) do not fill every build's output.
         let talos = PathBuf::from(
             "../tests/fixtures/example-robot-data/talos_data/robots/talos_reduced.urdf",
         );
         println!("cargo:rerun-if-changed={}", talos.display());
         files.extend(
             dyngen::build::Builder::new()
+                .cargo_directives(false)
                 .robot(&talos)
                 .module("talos_floating")
                 .floating_base()

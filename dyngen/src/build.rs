@@ -216,7 +216,8 @@ impl Builder {
         self
     }
 
-    /// `false` stops the `cargo:rerun-if-changed` lines (outside cargo).
+    /// `false` stops the `cargo:rerun-if-changed` and `cargo:warning` lines (outside cargo,
+    /// or to keep a description's known warnings out of the build's output).
     pub fn cargo_directives(mut self, print: bool) -> Self {
         self.cargo_directives = print;
         self

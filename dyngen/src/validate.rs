@@ -1425,7 +1425,8 @@ fn build(
     }
     couple_mimics(desc, &mut model_joints, r);
     let base = if floating {
-        refuse_floating_drives(desc, &model_joints, r);
+        let why = "on a floating-base robot";
+        refuse_drives(desc, &model_joints, why, "give the robot a fixed base", r);
         if base_body.mass <= 0.0 {
             let root = &desc.links[tree.root];
             r.error(
@@ -1555,27 +1556,18 @@ fn couple_mimics(desc: &Description, joints: &mut [Joint], r: &mut Reporter) {
         }
     }
     if let Some(&(first, _)) = coupled.first() {
-        for joint in joints.iter().filter(|j| j.actuator.drive != Drive::Torque) {
-            let span = desc
-                .joints
-                .iter()
-                .find(|j| j.name.value == joint.name)
-                .map_or(desc.name.span.clone(), |j| j.name.span.clone());
-            r.error(
-                span,
-                format!("joint {:?} names a drive; with mimic joints (here {:?}) drives are not supported yet", joint.name, joints[first].name),
-            )
-            .with_hint("leave out the drive (the joint is then torque-driven), or remove the mimics");
-        }
+        let why = format!("with mimic joints (here {:?})", joints[first].name);
+        refuse_drives(desc, joints, &why, "remove the mimics", r);
     }
     for (this, mimic) in coupled {
         joints[this].mimic = Some(mimic);
     }
 }
 
-/// A floating base drives its joints by torque: the drive models (paper 004's state
-/// `x = (q, qd, p)`) are written for a fixed base.
-fn refuse_floating_drives(desc: &Description, joints: &[Joint], r: &mut Reporter) {
+/// Every joint that names a drive, refused: the drive models (paper 004's state
+/// `x = (q, qd, p)`) are written for a fixed base without mimics; `why` says what the robot
+/// has, `instead` the other way out.
+fn refuse_drives(desc: &Description, joints: &[Joint], why: &str, instead: &str, r: &mut Reporter) {
     for joint in joints.iter().filter(|j| j.actuator.drive != Drive::Torque) {
         let span = desc
             .joints
@@ -1585,12 +1577,12 @@ fn refuse_floating_drives(desc: &Description, joints: &[Joint], r: &mut Reporter
         r.error(
             span,
             format!(
-                "joint {:?} names a drive; on a floating-base robot drives are not supported yet",
+                "joint {:?} names a drive; {why} drives are not supported yet",
                 joint.name
             ),
         )
-        .with_hint(
-            "leave out the drive (the joint is then torque-driven), or give the robot a fixed base",
-        );
+        .with_hint(format!(
+            "leave out the drive (the joint is then torque-driven), or {instead}"
+        ));
     }
 }
