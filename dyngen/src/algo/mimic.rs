@@ -96,31 +96,10 @@ pub fn columns<C: Context>(cx: &C, m: &Model, x: Vec<C::S>, lead: usize) -> Vec<
         .collect()
 }
 
-/// `G^T Y` of a row-major matrix whose rows are every joint's forces (a regressor).
-pub fn rows<C: Context>(cx: &C, m: &Model, y: Vec<C::S>, lead: usize) -> Vec<C::S> {
-    if !m.coupled() {
-        return y;
-    }
-    let width = y.len() / (lead + m.dof());
-    let projected: Matrix<C::S> = (0..width)
-        .map(|c| {
-            forces(
-                cx,
-                m,
-                y.iter().skip(c).step_by(width).copied().collect(),
-                lead,
-            )
-        })
-        .collect();
-    (0..projected[0].len())
-        .flat_map(|r| projected.iter().map(move |c| c[r]))
-        .collect()
-}
-
 /// The coordinates' accelerations: `(G^T M G)^-1 (tau - G^T b)` for every joint's mass matrix
 /// `h` and bias forces `b` (inverse dynamics at zero acceleration), by a dense `L^T D L`
 /// solve: a mimic couples coordinates on different branches, so the tree's sparsity is gone.
-pub fn solve<C: Context>(
+fn solve<C: Context>(
     cx: &C,
     m: &Model,
     h: Matrix<C::S>,

@@ -483,9 +483,8 @@ fn simulate(mut args: Args<'_>, how: &LoadOptions, out: &mut dyn Write) -> Resul
     analyze::simulate(&inputs, &options, out)
 }
 
-/// Refuses a floating-base robot for `command`, whose analyses are written for a fixed base.
-/// The analyses, simulation and identification work on fixed-base robots without mimic
-/// joints, and on mechanisms.
+/// Refuses a robot with a floating base or mimic joints for `command`: the analyses,
+/// simulation and identification work on fixed-base robots without mimics, and on mechanisms.
 fn fixed_base_only(system: &System, path: &Path, command: &str) -> Result<(), Failure> {
     let Some(robot) = system.robot() else {
         return Ok(());

@@ -691,12 +691,8 @@ pub fn trace_all(model: &Model, keep: &[&str], parameters: Parameters) -> Vec<Tr
     };
     let frames = frame_variants(model);
     let values: Vec<f64> = model.parameters.iter().map(|p| p.value).collect();
-    let kinds = (
-        model.floating.is_some(),
-        model.has_drives(),
-        model.coupled(),
-    );
-    rows(kinds.0, kinds.1, kinds.2, parameters)
+    let floating = model.floating.is_some();
+    rows(floating, model.has_drives(), model.coupled(), parameters)
         .filter(|row| keep.contains(&row.name))
         .map(|row| {
             let cases = if row.select.is_some() {
@@ -840,13 +836,13 @@ pub fn module(robot: &Robot, keep: &[&str], parameters: Parameters) -> Module {
 
 /// The header's words on the mimic joints, empty without them.
 fn mimic_summary(robot: &Robot) -> String {
-    let coupling = robot.coupling();
-    let mimics: Vec<String> = (robot.joints.iter().zip(&coupling))
-        .filter_map(|(j, &(_, k, c))| {
+    let mimics: Vec<String> = (robot.joints.iter())
+        .filter_map(|j| {
             let m = j.mimic?;
+            let master = &robot.joints[m.joint].name;
             Some(format!(
-                "{} = {k} * {} + {c}",
-                j.name, robot.joints[m.joint].name
+                "{} = {} * {master} + {}",
+                j.name, m.multiplier, m.offset
             ))
         })
         .collect();
