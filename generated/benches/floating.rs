@@ -30,6 +30,22 @@ fn states<const NQ: usize, const NV: usize>() -> Vec<State<NQ, NV>> {
         .collect()
 }
 
+/// One function's benchmark: its result is kept in a local and only its address escapes
+/// (`black_box(&out)`), so every store happens where a caller keeps the result, as
+/// Pinocchio's go into its `data`, without the copy a by-value `black_box` of an NV x NV
+/// array costs (11.5 KB for Talos).
+macro_rules! measure {
+    ($group:expr, $next:expr, $name:literal, |$s:pat_param| $call:expr) => {
+        $group.bench_function(BenchmarkId::from_parameter($name), |b| {
+            b.iter(|| {
+                let $s = $next();
+                let out = $call;
+                black_box(&out);
+            })
+        });
+    };
+}
+
 macro_rules! bench_floating {
     ($c:expr, $m:ident, $name:literal, $foot:ident) => {{
         use generated::$m as m;
@@ -38,52 +54,27 @@ macro_rules! bench_floating {
         let mut k = 0;
         let mut next = || {
             k = (k + 1) % STATES;
-            &s[k]
+            black_box(&s[k])
         };
-        group.bench_function(BenchmarkId::from_parameter("mass_matrix"), |b| {
-            b.iter(|| black_box(m::mass_matrix(black_box(&next().0))))
+        measure!(group, next, "mass_matrix", |(q, ..)| m::mass_matrix(q));
+        measure!(group, next, "inverse_dynamics", |(q, v, a, _)| {
+            m::inverse_dynamics(q, v, a)
         });
-        group.bench_function(BenchmarkId::from_parameter("inverse_dynamics"), |b| {
-            b.iter(|| {
-                let (q, v, a, _) = next();
-                black_box(m::inverse_dynamics(
-                    black_box(q),
-                    black_box(v),
-                    black_box(a),
-                ))
-            })
+        measure!(group, next, "forward_dynamics", |(q, v, _, tau)| {
+            m::forward_dynamics(q, v, tau)
         });
-        group.bench_function(BenchmarkId::from_parameter("forward_dynamics"), |b| {
-            b.iter(|| {
-                let (q, v, _, tau) = next();
-                black_box(m::forward_dynamics(
-                    black_box(q),
-                    black_box(v),
-                    black_box(tau),
-                ))
-            })
+        measure!(group, next, "coriolis_matrix", |(q, v, ..)| {
+            m::coriolis_matrix(q, v)
         });
-        group.bench_function(BenchmarkId::from_parameter("coriolis_matrix"), |b| {
-            b.iter(|| {
-                let (q, v, _, _) = next();
-                black_box(m::coriolis_matrix(black_box(q), black_box(v)))
-            })
+        measure!(group, next, "gravity", |(q, ..)| m::gravity(q));
+        measure!(group, next, "coriolis_vector", |(q, v, ..)| {
+            m::coriolis_vector(q, v)
         });
-        group.bench_function(BenchmarkId::from_parameter("gravity"), |b| {
-            b.iter(|| black_box(m::gravity(black_box(&next().0))))
+        measure!(group, next, "centroidal_momentum_matrix", |(q, ..)| {
+            m::centroidal_momentum_matrix(q)
         });
-        group.bench_function(BenchmarkId::from_parameter("coriolis_vector"), |b| {
-            b.iter(|| {
-                let (q, v, _, _) = next();
-                black_box(m::coriolis_vector(black_box(q), black_box(v)))
-            })
-        });
-        group.bench_function(
-            BenchmarkId::from_parameter("centroidal_momentum_matrix"),
-            |b| b.iter(|| black_box(m::centroidal_momentum_matrix(black_box(&next().0)))),
-        );
-        group.bench_function(BenchmarkId::from_parameter("frame_jacobian"), |b| {
-            b.iter(|| black_box(m::frame_jacobian(black_box(&next().0), m::Frame::$foot)))
+        measure!(group, next, "frame_jacobian", |(q, ..)| {
+            m::frame_jacobian(q, m::Frame::$foot)
         });
         group.finish();
     }};

@@ -162,9 +162,9 @@ pub mod lift1 {
                 return Err(PoseError::Unreachable { leg: 0 });
             }
             let x2 = 1.0 / x1;
-            let x3 = x2 + x[0] * (-(x2 * (2.0 * x[0] / (2.0 * x1))) / x1);
-            let x4 = 1.0 - 0.1 * x3;
-            let x5 = 2.0 + 0.5 * (x4 * x4);
+            let x3 = fma(x[0], -(x2 * (2.0 * x[0] / (2.0 * x1))) / x1, x2);
+            let x4 = fma(-0.1, x3, 1.0);
+            let x5 = fma(0.5, x4 * x4, 2.0);
             Ok([[x5]])
         }
     }
@@ -190,9 +190,13 @@ pub mod lift1 {
             let x5 = -(x2 * x4) / x1;
             let x6 = 2.0 * (x[0] * xd[0]) / x3;
             let x7 = -(x2 * x6) / x1;
-            let x8 = x4 * x7 + x2 * ((2.0 * xd[0] - x4 * (2.0 * x6)) / x3) + x5 * x6;
-            let x9 = (1.0 - 0.1 * (x2 + x[0] * x5))
-                * (0.1 * (x7 + (xd[0] * x5 + x[0] * (-x8 / x1))));
+            let x8 = fma(
+                x5,
+                x6,
+                fma(x4, x7, x2 * (fma(2.0, xd[0], -(x4 * (2.0 * x6))) / x3)),
+            );
+            let x9 = fma(-0.1, fma(x[0], x5, x2), 1.0)
+                * (0.1 * (x7 + fma(xd[0], x5, x[0] * (-x8 / x1))));
             let x10 = -0.5 * x9;
             Ok([[x10]])
         }
@@ -212,7 +216,7 @@ pub mod lift1 {
             }
             let x2 = 1.0 / x1;
             let x3 = x[0] * (-(x2 * (-0.49050000000000005 * x[0] / x1)) / (2.0 * x1));
-            let x4 = x3 + (24.525000000000002 - 0.49050000000000005 * x2 + x3);
+            let x4 = x3 + (fma(-0.49050000000000005, x2, 24.525000000000002) + x3);
             Ok([x4])
         }
     }
@@ -254,14 +258,17 @@ pub mod lift1 {
             let x4 = 2.0 * (x[0] * xd[0]) / x3;
             let x5 = -(x2 * x4) / x1;
             let x6 = x4 * x5;
-            let x7 = x6
-                + x2 * ((2.0 * (xd[0] * xd[0] + x[0] * xdd[0]) - x4 * (2.0 * x4)) / x3);
+            let x7 = fma(
+                x2,
+                fma(2.0, fma(xd[0], xd[0], x[0] * xdd[0]), -(x4 * (2.0 * x4))) / x3,
+                x6,
+            );
             let x8 = xd[0] * x5;
-            let x9 = 0.1 * (xdd[0] * x2 + x8 + (x8 + x[0] * (-(x6 + x7) / x1)));
+            let x9 = 0.1 * (fma(xdd[0], x2, x8) + fma(x[0], -(x6 + x7) / x1, x8));
             let x10 = xdd[0] - x9 + 9.81;
             let x11 = -0.05 * x10;
             let x12 = x[0] * (-(x2 * (x[0] * x11 / x1)) / x3);
-            let x13 = x12 + (2.0 * (xdd[0] + 9.81) + 0.5 * x10 + x2 * x11 + x12);
+            let x13 = x12 + (fma(x2, x11, fma(2.0, xdd[0] + 9.81, 0.5 * x10)) + x12);
             Ok([x13])
         }
     }
@@ -289,38 +296,43 @@ pub mod lift1 {
             let x6 = 2.0 * (x[0] * xd[0]) / x3;
             let x7 = -(x2 * x6) / x1;
             let x8 = 2.0 * x6;
-            let x9 = (2.0 * (xd[0] * xd[0] + x[0] * xdd[0]) - x6 * x8) / x3;
+            let x9 = fma(2.0, fma(xd[0], xd[0], x[0] * xdd[0]), -(x6 * x8)) / x3;
             let x10 = x6 * x7;
-            let x11 = -(x10 + (x10 + x2 * x9)) / x1;
+            let x11 = -(x10 + fma(x2, x9, x10)) / x1;
             let x12 = xd[0] * x7;
-            let x13 = xdd[0] - 0.1 * (xdd[0] * x2 + x12 + (x12 + x[0] * x11)) + 9.81;
+            let x13 = fma(-0.1, fma(xdd[0], x2, x12) + fma(x[0], x11, x12), xdd[0])
+                + 9.81;
             let x14 = -0.05 * x13;
             let x15 = x[0] * x14 / x1;
             let x16 = -(x2 * x15) / x3;
             let x17 = 2.0 * x4;
             let x18 = x6 * x17;
-            let x19 = (2.0 * xd[0] - x18) / x3;
+            let x19 = fma(2.0, xd[0], -x18) / x3;
             let x20 = x5 * x6;
             let x21 = x4 * x7;
-            let x22 = -(x20 + x2 * x19 + x21) / x1;
-            let x23 = x7 * x19 + x6 * x22;
+            let x22 = -(fma(x2, x19, x20) + x21) / x1;
+            let x23 = fma(x7, x19, x6 * x22);
             let x24 = x2
-                * ((2.0 * xdd[0] - (x8 * x19 + x6 * (2.0 * x19)) - x9 * x17) / x3);
-            let x25 = -(x23 + (x23 + (x5 * x9 + x24)) + x4 * x11) / x1;
+                * (fma(-x9, x17, fma(2.0, xdd[0], -fma(x8, x19, x6 * (2.0 * x19))))
+                    / x3);
+            let x25 = -fma(x4, x11, x23 + (x23 + fma(x5, x9, x24))) / x1;
             let x26 = xd[0] * x22;
-            let x27 = xdd[0] * x5 + x26 + (x26 + (x11 + x[0] * x25));
+            let x27 = fma(xdd[0], x5, x26) + (x26 + fma(x[0], x25, x11));
             let x28 = 0.005000000000000001 * x27;
-            let x29 = x5 * x15 + x2 * ((x[0] * x28 - 0.05 * x13 - x4 * x15) / x1)
-                + x16 * x17;
-            let x30 = x16 + x[0] * (-x29 / x3);
-            let x31 = x30 + (x5 * x14 + x2 * x28 - 0.05 * x27 + x30);
+            let x29 = fma(
+                x16,
+                x17,
+                fma(x5, x15, x2 * (fma(-x4, x15, fma(x[0], x28, -(0.05 * x13))) / x1)),
+            );
+            let x30 = fma(x[0], -x29 / x3, x16);
+            let x31 = x30 + (fma(-0.05, x27, fma(x5, x14, x2 * x28)) + x30);
             let x32 = x20 + x21;
-            let x33 = x32 + (x32 + x2 * ((4.0 * xd[0] - (x18 + x4 * x8)) / x3));
-            let x34 = x7 + xd[0] * x5;
-            let x35 = x34 + (x34 + x[0] * (-x33 / x1));
+            let x33 = x32 + fma(x2, fma(4.0, xd[0], -fma(x4, x8, x18)) / x3, x32);
+            let x34 = fma(xd[0], x5, x7);
+            let x35 = x34 + fma(x[0], -x33 / x1, x34);
             let x36 = 0.005000000000000001 * x35;
             let x37 = x[0] * (-(x2 * (x[0] * x36 / x1)) / x3);
-            let x38 = x37 + (x2 * x36 - 0.05 * x35 + x37);
+            let x38 = x37 + (fma(x2, x36, -(0.05 * x35)) + x37);
             Ok(([[x31]], [[x38]]))
         }
     }
@@ -347,10 +359,13 @@ pub mod lift1 {
             let x5 = 2.0 * (x[0] * xd[0]) / x3;
             let x6 = -(x2 * x5) / x1;
             let x7 = x5 * x6;
-            let x8 = x7
-                + x2 * ((2.0 * (xd[0] * xd[0] + x[0] * xdd[0]) - x5 * (2.0 * x5)) / x3);
+            let x8 = fma(
+                x2,
+                fma(2.0, fma(xd[0], xd[0], x[0] * xdd[0]), -(x5 * (2.0 * x5))) / x3,
+                x7,
+            );
             let x9 = xd[0] * x6;
-            let x10 = 0.1 * (xdd[0] * x2 + x9 + (x9 + x[0] * (-(x7 + x8) / x1)));
+            let x10 = 0.1 * (fma(xdd[0], x2, x9) + fma(x[0], -(x7 + x8) / x1, x9));
             let x11 = xdd[0] - x10 + 9.81;
             let x12 = -0.05 * x11;
             let x13 = x[0] * (-(x2 * (x[0] * x12 / x1)) / x3);
@@ -358,7 +373,8 @@ pub mod lift1 {
             if !(0.000000000000000000000000000001..).contains(&x14) {
                 return Err(PoseError::ActuationSingular);
             }
-            let x15 = (x13 + (2.0 * (xdd[0] + 9.81) + 0.5 * x11 + x2 * x12 + x13)) / x14;
+            let x15 = (x13 + (fma(x2, x12, fma(2.0, xdd[0] + 9.81, 0.5 * x11)) + x13))
+                / x14;
             let x16 = x4 * x15;
             Ok([x16])
         }
@@ -383,20 +399,21 @@ pub mod lift1 {
             let x2 = 1.0 / x1;
             let x3 = 2.0 * x1;
             let x4 = 2.0 * x[0] / x3;
-            let x5 = 1.0 - 0.1 * (x2 + x[0] * (-(x2 * x4) / x1));
+            let x5 = fma(-0.1, fma(x[0], -(x2 * x4) / x1, x2), 1.0);
             let x6 = 2.0 * (x[0] * xd[0]) / x3;
             let x7 = -(x2 * x6) / x1;
             let x8 = x6 * x7;
-            let x9 = x8 + (x8 + x2 * ((2.0 * (xd[0] * xd[0]) - x6 * (2.0 * x6)) / x3));
+            let x9 = x8 + fma(x2, fma(2.0, xd[0] * xd[0], -(x6 * (2.0 * x6))) / x3, x8);
             let x10 = xd[0] * x7;
-            let x11 = -9.81 + 0.1 * (x10 + (x10 + x[0] * (-x9 / x1)));
+            let x11 = fma(0.1, x10 + fma(x[0], -x9 / x1, x10), -9.81);
             let x12 = 0.05 * x11;
             let x13 = x[0] * (-(x2 * (x[0] * x12 / x1)) / x3);
-            let x14 = 2.0 + 0.5 * (x5 * x5);
+            let x14 = fma(0.5, x5 * x5, 2.0);
             if !(0.000000000000000000000000000001..).contains(&x14) {
                 return Err(PoseError::MassSingular);
             }
-            let x15 = (f[0] * x4 - (x13 + (19.62 - 0.5 * x11 + x2 * x12 + x13))) / x14;
+            let x15 = fma(f[0], x4, -(x13 + (fma(x2, x12, fma(-0.5, x11, 19.62)) + x13)))
+                / x14;
             Ok([x15])
         }
     }
@@ -418,9 +435,9 @@ pub mod lift1 {
             }
             let x2 = 1.0 / x1;
             let x3 = x[0] * (-(x2 * (2.0 * (x[0] * xd[0]) / (2.0 * x1))) / x1);
-            let x4 = xd[0] * x2 + x3;
-            let x5 = xd[0] - 0.1 * x4;
-            Ok(xd[0] * xd[0] + 0.5 * (0.001 * (x4 * x4) + 0.5 * (x5 * x5)))
+            let x4 = fma(xd[0], x2, x3);
+            let x5 = fma(-0.1, x4, xd[0]);
+            Ok(fma(xd[0], xd[0], 0.5 * fma(0.001, x4 * x4, 0.5 * (x5 * x5))))
         }
     }
     #[allow(unused_imports)]
@@ -436,7 +453,17 @@ pub mod lift1 {
             if !(0.3..=0.7).contains(&x1) {
                 return Err(PoseError::Unreachable { leg: 0 });
             }
-            Ok(19.62 * x[0] + 4.905 * (x[0] - 0.1 * (x[0] * (1.0 / x1))))
+            Ok(fma(19.62, x[0], 4.905 * fma(-0.1, x[0] * (1.0 / x1), x[0])))
         }
+    }
+    /// `x * y + z`, in one rounding where the build has fused multiply-add.
+    #[inline(always)]
+    fn fma(x: f64, y: f64, z: f64) -> f64 {
+        #[cfg(all(target_arch = "x86_64", target_feature = "fma"))]
+        unsafe {
+            use core::arch::x86_64::{_mm_set_sd, _mm_fmadd_sd, _mm_cvtsd_f64};
+            _mm_cvtsd_f64(_mm_fmadd_sd(_mm_set_sd(x), _mm_set_sd(y), _mm_set_sd(z)))
+        }
+        #[cfg(not(all(target_arch = "x86_64", target_feature = "fma")))] { x * y + z }
     }
 }

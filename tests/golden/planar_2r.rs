@@ -168,7 +168,7 @@ pub mod planar_2r {
         pub fn mass_matrix(q: &[f64; DOF]) -> [[f64; DOF]; DOF] {
             let c1 = super::math::cos(q[1]);
             let x1 = 0.6000000000000001 * c1;
-            let x2 = 2.0 * x1 + 2.736666666666667;
+            let x2 = fma(2.0, x1, 2.736666666666667);
             let x3 = 0.32000000000000006 + x1;
             [[x2, x3], [x3, 0.44500000000000006]]
         }
@@ -206,10 +206,14 @@ pub mod planar_2r {
             let x3 = qd[0] + qd[1];
             let x4 = qd[1] * x1;
             let x5 = 1.5 * x1;
-            let x6 = 1.5 * x2 + 0.6000000000000001 * x3;
-            let x7 = x1 * x6 - x2 * x5 - 0.6000000000000001 * x4;
+            let x6 = fma(1.5, x2, 0.6000000000000001 * x3);
+            let x7 = fma(-0.6000000000000001, x4, fma(x1, x6, -(x2 * x5)));
             let x8 = x7
-                + (s1 * (1.5 * (qd[1] * x2) - x3 * x6) + c1 * (x3 * x5 - 1.5 * x4));
+                + fma(
+                    s1,
+                    fma(1.5, qd[1] * x2, -(x3 * x6)),
+                    c1 * fma(x3, x5, -(1.5 * x4)),
+                );
             [x8, x7]
         }
     }
@@ -226,9 +230,9 @@ pub mod planar_2r {
             let (s1, c1) = super::math::sincos(q[1]);
             let x1 = 9.81 * s0;
             let x2 = 9.81 * c0;
-            let x3 = c1 * x2 - s1 * x1;
+            let x3 = fma(c1, x2, -(s1 * x1));
             let x4 = 0.6000000000000001 * x3;
-            let x5 = x2 + (x4 + (s1 * (1.5 * (c1 * x1 + s1 * x2)) + c1 * (1.5 * x3)));
+            let x5 = x2 + (x4 + fma(s1, 1.5 * fma(c1, x1, s1 * x2), c1 * (1.5 * x3)));
             [x5, x4]
         }
     }
@@ -254,15 +258,22 @@ pub mod planar_2r {
             let x5 = qd[0] + qd[1];
             let x6 = qdd[0] + x2;
             let x7 = qdd[0] + qdd[1];
-            let x8 = c1 * x6 - s1 * x1 - qd[1] * x3;
+            let x8 = fma(-qd[1], x3, fma(c1, x6, -(s1 * x1)));
             let x9 = 1.5 * x3;
-            let x10 = 1.5 * x4 + 0.6000000000000001 * x5;
-            let x11 = 0.32000000000000006 * x7 + 0.6000000000000001 * x8
-                + (x3 * x10 - x4 * x9);
-            let x12 = s1 * (1.5 * (c1 * x1 + s1 * x6 + qd[1] * x4) - x5 * x10)
-                + c1 * (1.5 * x8 + 0.6000000000000001 * x7 + x5 * x9);
-            let x13 = x2 + 0.6666666666666666 * qdd[0] + (x11 + x12) + 0.25 * qdd[0];
-            let x14 = x11 + 0.125 * qdd[1];
+            let x10 = fma(1.5, x4, 0.6000000000000001 * x5);
+            let x11 = fma(0.32000000000000006, x7, 0.6000000000000001 * x8)
+                + fma(x3, x10, -(x4 * x9));
+            let x12 = fma(
+                s1,
+                fma(1.5, fma(qd[1], x4, fma(c1, x1, s1 * x6)), -(x5 * x10)),
+                c1 * fma(x5, x9, fma(1.5, x8, 0.6000000000000001 * x7)),
+            );
+            let x13 = fma(
+                0.25,
+                qdd[0],
+                fma(0.6666666666666666, qdd[0], x2) + (x11 + x12),
+            );
+            let x14 = fma(0.125, qdd[1], x11);
             [x13, x14]
         }
     }
@@ -288,17 +299,20 @@ pub mod planar_2r {
             let x5 = qd[0] * s1;
             let x6 = qd[0] * c1;
             let x7 = qd[0] + qd[1];
-            let x8 = c1 * x4 - s1 * x3 - qd[1] * x5;
+            let x8 = fma(-qd[1], x5, fma(c1, x4, -(s1 * x3)));
             let x9 = 1.5 * x5;
-            let x10 = 1.5 * x6 + 0.6000000000000001 * x7;
-            let x11 = 0.6000000000000001 * x8 + (x5 * x10 - x6 * x9);
-            let x12 = s1 * (1.5 * (c1 * x3 + s1 * x4 + qd[1] * x6) - x7 * x10)
-                + c1 * (1.5 * x8 + x7 * x9);
+            let x10 = fma(1.5, x6, 0.6000000000000001 * x7);
+            let x11 = fma(0.6000000000000001, x8, fma(x5, x10, -(x6 * x9)));
+            let x12 = fma(
+                s1,
+                fma(1.5, fma(qd[1], x6, fma(c1, x3, s1 * x4)), -(x7 * x10)),
+                c1 * fma(1.5, x8, x7 * x9),
+            );
             let x13 = tau[1] - x11;
             let x14 = 2.2471910112359548 * x2;
-            let x15 = 1.0 / (2.0 * x1 + 2.736666666666667 - x2 * x14)
-                * (tau[0] - (x4 + (x11 + x12)) - x13 * x14);
-            let x16 = 2.2471910112359548 * x13 - x14 * x15;
+            let x15 = 1.0 / fma(-x2, x14, fma(2.0, x1, 2.736666666666667))
+                * fma(-x13, x14, tau[0] - (x4 + (x11 + x12)));
+            let x16 = fma(2.2471910112359548, x13, -(x14 * x15));
             [x15, x16]
         }
     }
@@ -315,10 +329,16 @@ pub mod planar_2r {
             let x1 = qd[0] * s1;
             let x2 = qd[0] * c1;
             let x3 = qd[0] + qd[1];
-            let x4 = qd[0] * (0.6666666666666666 * qd[0]) + qd[0] * (0.25 * qd[0])
-                + (x3 * (0.32000000000000006 * x3 + 0.6000000000000001 * x2)
-                    + (x1 * (1.5 * x1) + x2 * (1.5 * x2 + 0.6000000000000001 * x3)))
-                + qd[1] * (0.125 * qd[1]);
+            let x4 = fma(
+                qd[1],
+                0.125 * qd[1],
+                fma(qd[0], 0.6666666666666666 * qd[0], qd[0] * (0.25 * qd[0]))
+                    + fma(
+                        x3,
+                        fma(0.32000000000000006, x3, 0.6000000000000001 * x2),
+                        fma(x1, 1.5 * x1, x2 * fma(1.5, x2, 0.6000000000000001 * x3)),
+                    ),
+            );
             0.5 * x4
         }
     }
@@ -334,7 +354,11 @@ pub mod planar_2r {
             let (s0, c0) = super::math::sincos(q[0]);
             let (s1, c1) = super::math::sincos(q[1]);
             let x1 = -9.81 * s0;
-            -(x1 - 14.715 * s0 + 0.6000000000000001 * (c1 * x1 + s1 * (-9.81 * c0)))
+            -fma(
+                0.6000000000000001,
+                fma(c1, x1, s1 * (-9.81 * c0)),
+                fma(-14.715, s0, x1),
+            )
         }
     }
     #[allow(unused_imports)]
@@ -359,23 +383,23 @@ pub mod planar_2r {
             let x5 = qd[0] + qd[1];
             let x6 = qdd[0] + x2;
             let x7 = qdd[0] + qdd[1];
-            let x8 = c1 * x6 - s1 * x1 - qd[1] * x3;
+            let x8 = fma(-qd[1], x3, fma(c1, x6, -(s1 * x1)));
             let x9 = 1.5 * x3;
-            let x10 = 1.5 * x4 + 0.6000000000000001 * x5;
-            let x11 = 0.32000000000000006 * x7 + 0.6000000000000001 * x8
-                + (x3 * x10 - x4 * x9);
-            let x12 = 1.5 * (c1 * x1 + s1 * x6 + qd[1] * x4) - x5 * x10;
-            let x13 = 1.5 * x8 + 0.6000000000000001 * x7 + x5 * x9;
-            let x14 = s1 * x12 + c1 * x13;
-            let x15 = x2 + 0.6666666666666666 * qdd[0] + (x11 + x14);
-            let x16 = 19.62 * s0 - qd[0] * qd[0] + (c1 * x12 - s1 * x13);
-            let x17 = qdd[0] + 19.62 * c0 + x14;
-            let x18 = c0 * x16 - s0 * x17;
-            let x19 = s0 * x16 + c0 * x17;
-            let x20 = c0 * c1 - s0 * s1;
-            let x21 = s0 * c1 + c0 * s1;
-            let x22 = x12 * x20 - x13 * x21;
-            let x23 = x12 * x21 + x13 * x20;
+            let x10 = fma(1.5, x4, 0.6000000000000001 * x5);
+            let x11 = fma(0.32000000000000006, x7, 0.6000000000000001 * x8)
+                + fma(x3, x10, -(x4 * x9));
+            let x12 = fma(1.5, fma(qd[1], x4, fma(c1, x1, s1 * x6)), -(x5 * x10));
+            let x13 = fma(x5, x9, fma(1.5, x8, 0.6000000000000001 * x7));
+            let x14 = fma(s1, x12, c1 * x13);
+            let x15 = fma(0.6666666666666666, qdd[0], x2) + (x11 + x14);
+            let x16 = fma(19.62, s0, -(qd[0] * qd[0])) + fma(c1, x12, -(s1 * x13));
+            let x17 = fma(19.62, c0, qdd[0]) + x14;
+            let x18 = fma(c0, x16, -(s0 * x17));
+            let x19 = fma(s0, x16, c0 * x17);
+            let x20 = fma(c0, c1, -(s0 * s1));
+            let x21 = fma(s0, c1, c0 * s1);
+            let x22 = fma(x12, x20, -(x13 * x21));
+            let x23 = fma(x12, x21, x13 * x20);
             [[x18, x19, 0.0, 0.0, 0.0, x15], [x22, x23, 0.0, 0.0, 0.0, x11]]
         }
     }
@@ -400,23 +424,30 @@ pub mod planar_2r {
             let x4 = qd[0] * c1;
             let x5 = qd[0] + qd[1];
             let x6 = qdd[0] + x2;
-            let x7 = c1 * x1 + s1 * x6 + qd[1] * x4;
+            let x7 = fma(qd[1], x4, fma(c1, x1, s1 * x6));
             let x8 = 1.5 * x7;
-            let x9 = 1.5 * (c1 * x6 - s1 * x1 - qd[1] * x3);
+            let x9 = 1.5 * fma(-qd[1], x3, fma(c1, x6, -(s1 * x1)));
             let x10 = 1.5 * x3;
             let x11 = 1.5 * x4;
             let x12 = 0.6000000000000001 * x5;
             let x13 = x11 + x12;
             let x14 = x5 * x10;
             let x15 = -9.81 * s0;
-            let x16 = c1 * x15 - s1 * x2;
+            let x16 = fma(c1, x15, -(s1 * x2));
             let x17 = 0.6000000000000001 * x16;
-            let x18 = x17 + (s1 * (1.5 * (c1 * x2 + s1 * x15)) + c1 * (1.5 * x16)) - x1;
+            let x18 = x17 + fma(s1, 1.5 * fma(c1, x2, s1 * x15), c1 * (1.5 * x16)) - x1;
             let x19 = x3 * x10;
-            let x20 = x4 * x13 - x19 - (x4 * x11 - x19) - 0.6000000000000001 * x7;
-            let x21 = c1 * (x8 - x5 * x13) + s1 * (x9 + x14)
-                + (c1 * (x5 * x11 - x8)
-                    - s1 * (x9 + 0.6000000000000001 * (qdd[0] + qdd[1]) + x14));
+            let x20 = fma(
+                -0.6000000000000001,
+                x7,
+                fma(x4, x13, -x19) - fma(x4, x11, -x19),
+            );
+            let x21 = fma(c1, fma(-x5, x13, x8), s1 * (x9 + x14))
+                + fma(
+                    c1,
+                    fma(x5, x11, -x8),
+                    -(s1 * (fma(0.6000000000000001, qdd[0] + qdd[1], x9) + x14)),
+                );
             let x22 = x20 + x21;
             let x23 = 2.0 * (0.6000000000000001 * x3);
             let x24 = -2.0 * (s1 * (0.6000000000000001 * qd[1]));
@@ -459,43 +490,50 @@ pub mod planar_2r {
             let x18 = x16 + x17;
             let x19 = x7 * x18;
             let x20 = x7 * x15;
-            let x21 = 0.6000000000000001 * x14 + (x5 * x18 - x6 * x15);
+            let x21 = fma(0.6000000000000001, x14, fma(x5, x18, -(x6 * x15)));
             let x22 = x21
-                + (s1 * (1.5 * (x8 + x9 + x12) - x19) + c1 * (1.5 * x14 + x20));
+                + fma(s1, fma(1.5, x8 + x9 + x12, -x19), c1 * fma(1.5, x14, x20));
             let x23 = tau[1] - x21;
             let x24 = 2.2471910112359548 * x2;
-            let x25 = 1.0 / (2.0 * x1 + 2.736666666666667 - x2 * x24);
-            let x26 = x25 * (tau[0] - (x4 + x22) - x23 * x24);
+            let x25 = 1.0 / fma(-x2, x24, fma(2.0, x1, 2.736666666666667));
+            let x26 = x25 * fma(-x23, x24, tau[0] - (x4 + x22));
             let x27 = x24 * x25;
             let x28 = -x27;
-            let x29 = 2.2471910112359548 + x24 * x27;
+            let x29 = fma(x24, x27, 2.2471910112359548);
             let x30 = -9.81 * s0;
-            let x31 = c1 * x30 - x9;
+            let x31 = fma(c1, x30, -x9);
             let x32 = 0.6000000000000001 * x31;
-            let x33 = x32 + (s1 * (1.5 * (x10 + s1 * x30)) + c1 * (1.5 * x31)) - x3;
+            let x33 = x32 + fma(s1, 1.5 * fma(s1, x30, x10), c1 * (1.5 * x31)) - x3;
             let x34 = x5 * x15;
             let x35 = x4 + x26;
-            let x36 = x12 + (x8 + s1 * x35);
+            let x36 = x12 + fma(s1, x35, x8);
             let x37 = 1.5 * x36;
-            let x38 = 1.5 * (c1 * x35 - x11 - x13);
+            let x38 = 1.5 * (fma(c1, x35, -x11) - x13);
             let x39 = s1
                 * (x20
-                    + (x38
-                        + 0.6000000000000001
-                            * (x26 + (2.2471910112359548 * x23 - x24 * x26))));
-            let x40 = x6 * x18 - x34 - (x6 * x16 - x34) - 0.6000000000000001 * x36;
+                    + fma(
+                        0.6000000000000001,
+                        x26 + fma(2.2471910112359548, x23, -(x24 * x26)),
+                        x38,
+                    ));
+            let x40 = fma(
+                -0.6000000000000001,
+                x36,
+                fma(x6, x18, -x34) - fma(x6, x16, -x34),
+            );
             let x41 = x40
-                + (c1 * (x37 - x19) + s1 * (x20 + x38) + (c1 * (x7 * x16 - x37) - x39));
+                + (fma(c1, x37 - x19, s1 * (x20 + x38))
+                    + fma(c1, fma(x7, x16, -x37), -x39));
             let x42 = 2.0 * (0.6000000000000001 * x5);
             let x43 = -2.0 * (s1 * (0.6000000000000001 * qd[1]));
             let x44 = 2.0 * (s1 * (0.5 * (x16 - x17 - x18)));
-            let x45 = x27 * x32 - x25 * x33;
-            let x46 = x27 * x40 - x25 * x41;
-            let x47 = x27 * x33 - x29 * x32;
-            let x48 = x27 * x41 - x29 * x40;
-            let x49 = x27 * x42 - x25 * x43;
+            let x45 = fma(x27, x32, -(x25 * x33));
+            let x46 = fma(x27, x40, -(x25 * x41));
+            let x47 = fma(x27, x33, -(x29 * x32));
+            let x48 = fma(x27, x41, -(x29 * x40));
+            let x49 = fma(x27, x42, -(x25 * x43));
             let x50 = -(x25 * x44);
-            let x51 = x27 * x43 - x29 * x42;
+            let x51 = fma(x27, x43, -(x29 * x42));
             let x52 = x27 * x44;
             (
                 [[x45, x46], [x47, x48]],
@@ -526,15 +564,15 @@ pub mod planar_2r {
             let x5 = qd[0] + qd[1];
             let x6 = qdd[0] + x2;
             let x7 = qdd[0] + qdd[1];
-            let x8 = c1 * x1 + s1 * x6 + qd[1] * x4;
+            let x8 = fma(qd[1], x4, fma(c1, x1, s1 * x6));
             let x9 = -x1;
             let x10 = x4 * x5;
-            let x11 = c1 * x6 - s1 * x1 - qd[1] * x3 + x3 * x5;
-            let x12 = s1 * (x8 - x10) + c1 * x11;
+            let x11 = fma(x3, x5, fma(-qd[1], x3, fma(c1, x6, -(s1 * x1))));
+            let x12 = fma(s1, x8 - x10, c1 * x11);
             let x13 = x5 * x5;
-            let x14 = x11 + (c1 * x7 - s1 * x13);
+            let x14 = x11 + fma(c1, x7, -(s1 * x13));
             let x15 = x10 - x8;
-            let x16 = x15 - (s1 * x7 + c1 * x13);
+            let x16 = x15 - fma(s1, x7, c1 * x13);
             [
                 [
                     0.0,
@@ -611,10 +649,10 @@ pub mod planar_2r {
             let x7 = qdd[0] + qdd[1];
             let x8 = -x1;
             let x9 = x5 * x5;
-            let x10 = c1 * x6 - s1 * x1 - qd[1] * x3 + x3 * x5;
-            let x11 = x10 + (c1 * x7 - s1 * x9);
-            let x12 = x4 * x5 - (c1 * x1 + s1 * x6 + qd[1] * x4);
-            let x13 = x12 - (s1 * x7 + c1 * x9);
+            let x10 = fma(x3, x5, fma(-qd[1], x3, fma(c1, x6, -(s1 * x1))));
+            let x11 = x10 + fma(c1, x7, -(s1 * x9));
+            let x12 = fma(x4, x5, -fma(qd[1], x4, fma(c1, x1, s1 * x6)));
+            let x13 = x12 - fma(s1, x7, c1 * x9);
             [[qdd[0], x2, x8, x7, x11, x13, 0.0], [0.0, 0.0, 0.0, x7, x10, x12, qdd[1]]]
         }
     }
@@ -642,8 +680,8 @@ pub mod planar_2r {
                 Frame::Link2 => {
                     let (s0, c0) = super::math::sincos(q[0]);
                     let (s1, c1) = super::math::sincos(q[1]);
-                    let x1 = c0 * c1 - s0 * s1;
-                    let x2 = s0 * c1 + c0 * s1;
+                    let x1 = fma(c0, c1, -(s0 * s1));
+                    let x2 = fma(s0, c1, c0 * s1);
                     let x3 = -x2;
                     ([[x1, x3, 0.0], [x2, x1, 0.0], [0.0, 0.0, 1.0]], [c0, s0, 0.0])
                 }
@@ -742,6 +780,16 @@ pub mod planar_2r {
             }
         }
     }
+    /// `x * y + z`, in one rounding where the build has fused multiply-add.
+    #[inline(always)]
+    fn fma(x: f64, y: f64, z: f64) -> f64 {
+        #[cfg(all(target_arch = "x86_64", target_feature = "fma"))]
+        unsafe {
+            use core::arch::x86_64::{_mm_set_sd, _mm_fmadd_sd, _mm_cvtsd_f64};
+            _mm_cvtsd_f64(_mm_fmadd_sd(_mm_set_sd(x), _mm_set_sd(y), _mm_set_sd(z)))
+        }
+        #[cfg(not(all(target_arch = "x86_64", target_feature = "fma")))] { x * y + z }
+    }
     /// The same functions in single precision.
     pub mod f32 {
         pub use super::{DOF, Frame, NPARAMS, NBASE};
@@ -791,7 +839,7 @@ pub mod planar_2r {
             pub fn mass_matrix(q: &[f32; DOF]) -> [[f32; DOF]; DOF] {
                 let c1 = super::super::math::cosf(q[1]);
                 let x1 = 0.6 * c1;
-                let x2 = 2.0 * x1 + 2.7366667;
+                let x2 = fma(2.0, x1, 2.7366667);
                 let x3 = 0.32 + x1;
                 [[x2, x3], [x3, 0.445]]
             }
@@ -832,10 +880,14 @@ pub mod planar_2r {
                 let x3 = qd[0] + qd[1];
                 let x4 = qd[1] * x1;
                 let x5 = 1.5 * x1;
-                let x6 = 1.5 * x2 + 0.6 * x3;
-                let x7 = x1 * x6 - x2 * x5 - 0.6 * x4;
+                let x6 = fma(1.5, x2, 0.6 * x3);
+                let x7 = fma(-0.6, x4, fma(x1, x6, -(x2 * x5)));
                 let x8 = x7
-                    + (s1 * (1.5 * (qd[1] * x2) - x3 * x6) + c1 * (x3 * x5 - 1.5 * x4));
+                    + fma(
+                        s1,
+                        fma(1.5, qd[1] * x2, -(x3 * x6)),
+                        c1 * fma(x3, x5, -(1.5 * x4)),
+                    );
                 [x8, x7]
             }
         }
@@ -852,10 +904,10 @@ pub mod planar_2r {
                 let (s1, c1) = super::super::math::sincosf(q[1]);
                 let x1 = 9.81 * s0;
                 let x2 = 9.81 * c0;
-                let x3 = c1 * x2 - s1 * x1;
+                let x3 = fma(c1, x2, -(s1 * x1));
                 let x4 = 0.6 * x3;
                 let x5 = x2
-                    + (x4 + (s1 * (1.5 * (c1 * x1 + s1 * x2)) + c1 * (1.5 * x3)));
+                    + (x4 + fma(s1, 1.5 * fma(c1, x1, s1 * x2), c1 * (1.5 * x3)));
                 [x5, x4]
             }
         }
@@ -881,14 +933,17 @@ pub mod planar_2r {
                 let x5 = qd[0] + qd[1];
                 let x6 = qdd[0] + x2;
                 let x7 = qdd[0] + qdd[1];
-                let x8 = c1 * x6 - s1 * x1 - qd[1] * x3;
+                let x8 = fma(-qd[1], x3, fma(c1, x6, -(s1 * x1)));
                 let x9 = 1.5 * x3;
-                let x10 = 1.5 * x4 + 0.6 * x5;
-                let x11 = 0.32 * x7 + 0.6 * x8 + (x3 * x10 - x4 * x9);
-                let x12 = s1 * (1.5 * (c1 * x1 + s1 * x6 + qd[1] * x4) - x5 * x10)
-                    + c1 * (1.5 * x8 + 0.6 * x7 + x5 * x9);
-                let x13 = x2 + 0.6666667 * qdd[0] + (x11 + x12) + 0.25 * qdd[0];
-                let x14 = x11 + 0.125 * qdd[1];
+                let x10 = fma(1.5, x4, 0.6 * x5);
+                let x11 = fma(0.32, x7, 0.6 * x8) + fma(x3, x10, -(x4 * x9));
+                let x12 = fma(
+                    s1,
+                    fma(1.5, fma(qd[1], x4, fma(c1, x1, s1 * x6)), -(x5 * x10)),
+                    c1 * fma(x5, x9, fma(1.5, x8, 0.6 * x7)),
+                );
+                let x13 = fma(0.25, qdd[0], fma(0.6666667, qdd[0], x2) + (x11 + x12));
+                let x14 = fma(0.125, qdd[1], x11);
                 [x13, x14]
             }
         }
@@ -914,17 +969,20 @@ pub mod planar_2r {
                 let x5 = qd[0] * s1;
                 let x6 = qd[0] * c1;
                 let x7 = qd[0] + qd[1];
-                let x8 = c1 * x4 - s1 * x3 - qd[1] * x5;
+                let x8 = fma(-qd[1], x5, fma(c1, x4, -(s1 * x3)));
                 let x9 = 1.5 * x5;
-                let x10 = 1.5 * x6 + 0.6 * x7;
-                let x11 = 0.6 * x8 + (x5 * x10 - x6 * x9);
-                let x12 = s1 * (1.5 * (c1 * x3 + s1 * x4 + qd[1] * x6) - x7 * x10)
-                    + c1 * (1.5 * x8 + x7 * x9);
+                let x10 = fma(1.5, x6, 0.6 * x7);
+                let x11 = fma(0.6, x8, fma(x5, x10, -(x6 * x9)));
+                let x12 = fma(
+                    s1,
+                    fma(1.5, fma(qd[1], x6, fma(c1, x3, s1 * x4)), -(x7 * x10)),
+                    c1 * fma(1.5, x8, x7 * x9),
+                );
                 let x13 = tau[1] - x11;
                 let x14 = 2.247191 * x2;
-                let x15 = 1.0 / (2.0 * x1 + 2.7366667 - x2 * x14)
-                    * (tau[0] - (x4 + (x11 + x12)) - x13 * x14);
-                let x16 = 2.247191 * x13 - x14 * x15;
+                let x15 = 1.0 / fma(-x2, x14, fma(2.0, x1, 2.7366667))
+                    * fma(-x13, x14, tau[0] - (x4 + (x11 + x12)));
+                let x16 = fma(2.247191, x13, -(x14 * x15));
                 [x15, x16]
             }
         }
@@ -941,10 +999,16 @@ pub mod planar_2r {
                 let x1 = qd[0] * s1;
                 let x2 = qd[0] * c1;
                 let x3 = qd[0] + qd[1];
-                let x4 = qd[0] * (0.6666667 * qd[0]) + qd[0] * (0.25 * qd[0])
-                    + (x3 * (0.32 * x3 + 0.6 * x2)
-                        + (x1 * (1.5 * x1) + x2 * (1.5 * x2 + 0.6 * x3)))
-                    + qd[1] * (0.125 * qd[1]);
+                let x4 = fma(
+                    qd[1],
+                    0.125 * qd[1],
+                    fma(qd[0], 0.6666667 * qd[0], qd[0] * (0.25 * qd[0]))
+                        + fma(
+                            x3,
+                            fma(0.32, x3, 0.6 * x2),
+                            fma(x1, 1.5 * x1, x2 * fma(1.5, x2, 0.6 * x3)),
+                        ),
+                );
                 0.5 * x4
             }
         }
@@ -960,7 +1024,7 @@ pub mod planar_2r {
                 let (s0, c0) = super::super::math::sincosf(q[0]);
                 let (s1, c1) = super::super::math::sincosf(q[1]);
                 let x1 = -9.81 * s0;
-                -(x1 - 14.715 * s0 + 0.6 * (c1 * x1 + s1 * (-9.81 * c0)))
+                -fma(0.6, fma(c1, x1, s1 * (-9.81 * c0)), fma(-14.715, s0, x1))
             }
         }
         #[allow(unused_imports)]
@@ -985,22 +1049,22 @@ pub mod planar_2r {
                 let x5 = qd[0] + qd[1];
                 let x6 = qdd[0] + x2;
                 let x7 = qdd[0] + qdd[1];
-                let x8 = c1 * x6 - s1 * x1 - qd[1] * x3;
+                let x8 = fma(-qd[1], x3, fma(c1, x6, -(s1 * x1)));
                 let x9 = 1.5 * x3;
-                let x10 = 1.5 * x4 + 0.6 * x5;
-                let x11 = 0.32 * x7 + 0.6 * x8 + (x3 * x10 - x4 * x9);
-                let x12 = 1.5 * (c1 * x1 + s1 * x6 + qd[1] * x4) - x5 * x10;
-                let x13 = 1.5 * x8 + 0.6 * x7 + x5 * x9;
-                let x14 = s1 * x12 + c1 * x13;
-                let x15 = x2 + 0.6666667 * qdd[0] + (x11 + x14);
-                let x16 = 19.62 * s0 - qd[0] * qd[0] + (c1 * x12 - s1 * x13);
-                let x17 = qdd[0] + 19.62 * c0 + x14;
-                let x18 = c0 * x16 - s0 * x17;
-                let x19 = s0 * x16 + c0 * x17;
-                let x20 = c0 * c1 - s0 * s1;
-                let x21 = s0 * c1 + c0 * s1;
-                let x22 = x12 * x20 - x13 * x21;
-                let x23 = x12 * x21 + x13 * x20;
+                let x10 = fma(1.5, x4, 0.6 * x5);
+                let x11 = fma(0.32, x7, 0.6 * x8) + fma(x3, x10, -(x4 * x9));
+                let x12 = fma(1.5, fma(qd[1], x4, fma(c1, x1, s1 * x6)), -(x5 * x10));
+                let x13 = fma(x5, x9, fma(1.5, x8, 0.6 * x7));
+                let x14 = fma(s1, x12, c1 * x13);
+                let x15 = fma(0.6666667, qdd[0], x2) + (x11 + x14);
+                let x16 = fma(19.62, s0, -(qd[0] * qd[0])) + fma(c1, x12, -(s1 * x13));
+                let x17 = fma(19.62, c0, qdd[0]) + x14;
+                let x18 = fma(c0, x16, -(s0 * x17));
+                let x19 = fma(s0, x16, c0 * x17);
+                let x20 = fma(c0, c1, -(s0 * s1));
+                let x21 = fma(s0, c1, c0 * s1);
+                let x22 = fma(x12, x20, -(x13 * x21));
+                let x23 = fma(x12, x21, x13 * x20);
                 [[x18, x19, 0.0, 0.0, 0.0, x15], [x22, x23, 0.0, 0.0, 0.0, x11]]
             }
         }
@@ -1025,23 +1089,27 @@ pub mod planar_2r {
                 let x4 = qd[0] * c1;
                 let x5 = qd[0] + qd[1];
                 let x6 = qdd[0] + x2;
-                let x7 = c1 * x1 + s1 * x6 + qd[1] * x4;
+                let x7 = fma(qd[1], x4, fma(c1, x1, s1 * x6));
                 let x8 = 1.5 * x7;
-                let x9 = 1.5 * (c1 * x6 - s1 * x1 - qd[1] * x3);
+                let x9 = 1.5 * fma(-qd[1], x3, fma(c1, x6, -(s1 * x1)));
                 let x10 = 1.5 * x3;
                 let x11 = 1.5 * x4;
                 let x12 = 0.6 * x5;
                 let x13 = x11 + x12;
                 let x14 = x5 * x10;
                 let x15 = -9.81 * s0;
-                let x16 = c1 * x15 - s1 * x2;
+                let x16 = fma(c1, x15, -(s1 * x2));
                 let x17 = 0.6 * x16;
-                let x18 = x17 + (s1 * (1.5 * (c1 * x2 + s1 * x15)) + c1 * (1.5 * x16))
+                let x18 = x17 + fma(s1, 1.5 * fma(c1, x2, s1 * x15), c1 * (1.5 * x16))
                     - x1;
                 let x19 = x3 * x10;
-                let x20 = x4 * x13 - x19 - (x4 * x11 - x19) - 0.6 * x7;
-                let x21 = c1 * (x8 - x5 * x13) + s1 * (x9 + x14)
-                    + (c1 * (x5 * x11 - x8) - s1 * (x9 + 0.6 * (qdd[0] + qdd[1]) + x14));
+                let x20 = fma(-0.6, x7, fma(x4, x13, -x19) - fma(x4, x11, -x19));
+                let x21 = fma(c1, fma(-x5, x13, x8), s1 * (x9 + x14))
+                    + fma(
+                        c1,
+                        fma(x5, x11, -x8),
+                        -(s1 * (fma(0.6, qdd[0] + qdd[1], x9) + x14)),
+                    );
                 let x22 = x20 + x21;
                 let x23 = 2.0 * (0.6 * x3);
                 let x24 = -2.0 * (s1 * (0.6 * qd[1]));
@@ -1084,41 +1152,41 @@ pub mod planar_2r {
                 let x18 = x16 + x17;
                 let x19 = x7 * x18;
                 let x20 = x7 * x15;
-                let x21 = 0.6 * x14 + (x5 * x18 - x6 * x15);
+                let x21 = fma(0.6, x14, fma(x5, x18, -(x6 * x15)));
                 let x22 = x21
-                    + (s1 * (1.5 * (x8 + x9 + x12) - x19) + c1 * (1.5 * x14 + x20));
+                    + fma(s1, fma(1.5, x8 + x9 + x12, -x19), c1 * fma(1.5, x14, x20));
                 let x23 = tau[1] - x21;
                 let x24 = 2.247191 * x2;
-                let x25 = 1.0 / (2.0 * x1 + 2.7366667 - x2 * x24);
-                let x26 = x25 * (tau[0] - (x4 + x22) - x23 * x24);
+                let x25 = 1.0 / fma(-x2, x24, fma(2.0, x1, 2.7366667));
+                let x26 = x25 * fma(-x23, x24, tau[0] - (x4 + x22));
                 let x27 = x24 * x25;
                 let x28 = -x27;
-                let x29 = 2.247191 + x24 * x27;
+                let x29 = fma(x24, x27, 2.247191);
                 let x30 = -9.81 * s0;
-                let x31 = c1 * x30 - x9;
+                let x31 = fma(c1, x30, -x9);
                 let x32 = 0.6 * x31;
-                let x33 = x32 + (s1 * (1.5 * (x10 + s1 * x30)) + c1 * (1.5 * x31)) - x3;
+                let x33 = x32 + fma(s1, 1.5 * fma(s1, x30, x10), c1 * (1.5 * x31)) - x3;
                 let x34 = x5 * x15;
                 let x35 = x4 + x26;
-                let x36 = x12 + (x8 + s1 * x35);
+                let x36 = x12 + fma(s1, x35, x8);
                 let x37 = 1.5 * x36;
-                let x38 = 1.5 * (c1 * x35 - x11 - x13);
+                let x38 = 1.5 * (fma(c1, x35, -x11) - x13);
                 let x39 = s1
-                    * (x20 + (x38 + 0.6 * (x26 + (2.247191 * x23 - x24 * x26))));
-                let x40 = x6 * x18 - x34 - (x6 * x16 - x34) - 0.6 * x36;
+                    * (x20 + fma(0.6, x26 + fma(2.247191, x23, -(x24 * x26)), x38));
+                let x40 = fma(-0.6, x36, fma(x6, x18, -x34) - fma(x6, x16, -x34));
                 let x41 = x40
-                    + (c1 * (x37 - x19) + s1 * (x20 + x38)
-                        + (c1 * (x7 * x16 - x37) - x39));
+                    + (fma(c1, x37 - x19, s1 * (x20 + x38))
+                        + fma(c1, fma(x7, x16, -x37), -x39));
                 let x42 = 2.0 * (0.6 * x5);
                 let x43 = -2.0 * (s1 * (0.6 * qd[1]));
                 let x44 = 2.0 * (s1 * (0.5 * (x16 - x17 - x18)));
-                let x45 = x27 * x32 - x25 * x33;
-                let x46 = x27 * x40 - x25 * x41;
-                let x47 = x27 * x33 - x29 * x32;
-                let x48 = x27 * x41 - x29 * x40;
-                let x49 = x27 * x42 - x25 * x43;
+                let x45 = fma(x27, x32, -(x25 * x33));
+                let x46 = fma(x27, x40, -(x25 * x41));
+                let x47 = fma(x27, x33, -(x29 * x32));
+                let x48 = fma(x27, x41, -(x29 * x40));
+                let x49 = fma(x27, x42, -(x25 * x43));
                 let x50 = -(x25 * x44);
-                let x51 = x27 * x43 - x29 * x42;
+                let x51 = fma(x27, x43, -(x29 * x42));
                 let x52 = x27 * x44;
                 (
                     [[x45, x46], [x47, x48]],
@@ -1149,15 +1217,15 @@ pub mod planar_2r {
                 let x5 = qd[0] + qd[1];
                 let x6 = qdd[0] + x2;
                 let x7 = qdd[0] + qdd[1];
-                let x8 = c1 * x1 + s1 * x6 + qd[1] * x4;
+                let x8 = fma(qd[1], x4, fma(c1, x1, s1 * x6));
                 let x9 = -x1;
                 let x10 = x4 * x5;
-                let x11 = c1 * x6 - s1 * x1 - qd[1] * x3 + x3 * x5;
-                let x12 = s1 * (x8 - x10) + c1 * x11;
+                let x11 = fma(x3, x5, fma(-qd[1], x3, fma(c1, x6, -(s1 * x1))));
+                let x12 = fma(s1, x8 - x10, c1 * x11);
                 let x13 = x5 * x5;
-                let x14 = x11 + (c1 * x7 - s1 * x13);
+                let x14 = x11 + fma(c1, x7, -(s1 * x13));
                 let x15 = x10 - x8;
-                let x16 = x15 - (s1 * x7 + c1 * x13);
+                let x16 = x15 - fma(s1, x7, c1 * x13);
                 [
                     [
                         0.0,
@@ -1234,10 +1302,10 @@ pub mod planar_2r {
                 let x7 = qdd[0] + qdd[1];
                 let x8 = -x1;
                 let x9 = x5 * x5;
-                let x10 = c1 * x6 - s1 * x1 - qd[1] * x3 + x3 * x5;
-                let x11 = x10 + (c1 * x7 - s1 * x9);
-                let x12 = x4 * x5 - (c1 * x1 + s1 * x6 + qd[1] * x4);
-                let x13 = x12 - (s1 * x7 + c1 * x9);
+                let x10 = fma(x3, x5, fma(-qd[1], x3, fma(c1, x6, -(s1 * x1))));
+                let x11 = x10 + fma(c1, x7, -(s1 * x9));
+                let x12 = fma(x4, x5, -fma(qd[1], x4, fma(c1, x1, s1 * x6)));
+                let x13 = x12 - fma(s1, x7, c1 * x9);
                 [
                     [qdd[0], x2, x8, x7, x11, x13, 0.0],
                     [0.0, 0.0, 0.0, x7, x10, x12, qdd[1]],
@@ -1271,8 +1339,8 @@ pub mod planar_2r {
                     Frame::Link2 => {
                         let (s0, c0) = super::super::math::sincosf(q[0]);
                         let (s1, c1) = super::super::math::sincosf(q[1]);
-                        let x1 = c0 * c1 - s0 * s1;
-                        let x2 = s0 * c1 + c0 * s1;
+                        let x1 = fma(c0, c1, -(s0 * s1));
+                        let x2 = fma(s0, c1, c0 * s1);
                         let x3 = -x2;
                         ([[x1, x3, 0.0], [x2, x1, 0.0], [0.0, 0.0, 1.0]], [c0, s0, 0.0])
                     }
@@ -1374,6 +1442,17 @@ pub mod planar_2r {
                     }
                 }
             }
+        }
+        /// `x * y + z`, in one rounding where the build has fused multiply-add.
+        #[inline(always)]
+        fn fma(x: f32, y: f32, z: f32) -> f32 {
+            #[cfg(all(target_arch = "x86_64", target_feature = "fma"))]
+            unsafe {
+                use core::arch::x86_64::{_mm_set_ss, _mm_fmadd_ss, _mm_cvtss_f32};
+                _mm_cvtss_f32(_mm_fmadd_ss(_mm_set_ss(x), _mm_set_ss(y), _mm_set_ss(z)))
+            }
+            #[cfg(not(all(target_arch = "x86_64", target_feature = "fma")))]
+            { x * y + z }
         }
     }
 }

@@ -220,8 +220,8 @@ pub mod scara_rrp {
         pub fn mass_matrix(q: &[f64; DOF]) -> [[f64; DOF]; DOF] {
             let c1 = super::math::cos(q[1]);
             let x1 = 3.11 * c1;
-            let x2 = 0.8 * x1 + 9.61425;
-            let x3 = 1.91025 + 0.4 * x1;
+            let x2 = fma(0.8, x1, 9.61425);
+            let x3 = fma(0.4, x1, 1.91025);
             [[x2, x3, 0.0], [x3, 7.35525, 0.0], [0.0, 0.0, 1.15]]
         }
     }
@@ -239,14 +239,17 @@ pub mod scara_rrp {
             let x2 = s1 * x1;
             let x3 = c1 * x1;
             let x4 = qd[0] + qd[1];
-            let x5 = 11.0 * x2 + 1.15 * x2;
-            let x6 = 11.0 * x3 + 2.65 * x4 + 1.15 * (x3 + 0.4 * x4);
+            let x5 = fma(11.0, x2, 1.15 * x2);
+            let x6 = fma(1.15, fma(0.4, x4, x3), fma(11.0, x3, 2.65 * x4));
             let x7 = 12.15 * x3;
             let x8 = 12.15 * x2;
             let x9 = 3.11 * x4;
-            let x10 = 0.4 * (s1 * (0.5 * (x7 - x9 - x6)) + c1 * (0.5 * (x5 - x8)));
-            let x11 = 3.11 * x2
-                + 0.4 * (s1 * (0.5 * (x6 - (x7 + x9))) + c1 * (0.5 * (x8 - x5)));
+            let x10 = 0.4 * fma(s1, 0.5 * (x7 - x9 - x6), c1 * (0.5 * (x5 - x8)));
+            let x11 = fma(
+                3.11,
+                x2,
+                0.4 * fma(s1, 0.5 * (x6 - (x7 + x9)), c1 * (0.5 * (x8 - x5))),
+            );
             let x12 = -0.4 * (s1 * (3.11 * qd[1]));
             [[x12, x10, 0.0], [x11, 0.0, 0.0], [0.0, 0.0, 0.0]]
         }
@@ -268,16 +271,22 @@ pub mod scara_rrp {
             let x5 = qd[1] * x3;
             let x6 = qd[1] * x2;
             let x7 = 11.0 * x2;
-            let x8 = 11.0 * x3 + 2.65 * x4;
-            let x9 = x3 + 0.4 * x4;
+            let x8 = fma(11.0, x3, 2.65 * x4);
+            let x9 = fma(0.4, x4, x3);
             let x10 = 1.15 * x2;
             let x11 = 1.15 * x9;
-            let x12 = x4 * x10 - 1.15 * x6;
-            let x13 = x2 * x8 - x3 * x7 - 2.65 * x6 + (x2 * x11 - x9 * x10 + 0.4 * x12);
-            let x14 = x13
-                + 0.4
-                    * (s1 * (11.0 * x5 - x4 * x8 + (1.15 * x5 - x4 * x11))
-                        + c1 * (x4 * x7 - 11.0 * x6 + x12));
+            let x12 = fma(x4, x10, -(1.15 * x6));
+            let x13 = fma(-2.65, x6, fma(x2, x8, -(x3 * x7)))
+                + fma(0.4, x12, fma(x2, x11, -(x9 * x10)));
+            let x14 = fma(
+                0.4,
+                fma(
+                    s1,
+                    fma(11.0, x5, -(x4 * x8)) + fma(1.15, x5, -(x4 * x11)),
+                    c1 * (fma(x4, x7, -(11.0 * x6)) + x12),
+                ),
+                x13,
+            );
             [x14, x13, 0.0]
         }
     }
@@ -314,26 +323,29 @@ pub mod scara_rrp {
             let x4 = qd[0] + qd[1];
             let x5 = 0.4 * qdd[0];
             let x6 = qdd[0] + qdd[1];
-            let x7 = s1 * x5 + qd[1] * x3;
-            let x8 = c1 * x5 - qd[1] * x2;
+            let x7 = fma(s1, x5, qd[1] * x3);
+            let x8 = fma(c1, x5, -(qd[1] * x2));
             let x9 = 11.0 * x2;
-            let x10 = 11.0 * x3 + 2.65 * x4;
-            let x11 = x3 + 0.4 * x4;
+            let x10 = fma(11.0, x3, 2.65 * x4);
+            let x11 = fma(0.4, x4, x3);
             let x12 = 1.15 * x2;
             let x13 = 1.15 * x11;
-            let x14 = 1.15 * (x8 + 0.4 * x6) + x4 * x12;
-            let x15 = 0.96625 * x6 + 2.65 * x8 + (x2 * x10 - x3 * x9)
-                + (0.76 * x6 + (x2 * x13 - x11 * x12) + 0.4 * x14);
+            let x14 = fma(1.15, fma(0.4, x6, x8), x4 * x12);
+            let x15 = fma(0.96625, x6, 2.65 * x8) + fma(x2, x10, -(x3 * x9))
+                + fma(0.4, x14, fma(0.76, x6, fma(x2, x13, -(x11 * x12))));
             let x16 = 0.4
-                * (s1 * (11.0 * x7 - x4 * x10 + (1.15 * x7 - x4 * x13))
-                    + c1 * (11.0 * x8 + 2.65 * x6 + x4 * x9 + x14));
+                * fma(
+                    s1,
+                    fma(11.0, x7, -(x4 * x10)) + fma(1.15, x7, -(x4 * x13)),
+                    c1 * (fma(x4, x9, fma(11.0, x8, 2.65 * x6)) + x14),
+                );
             let x17 = sign(qd[0]);
             let x18 = sign(qd[1]);
             let x19 = sign(qd[2]);
-            let x20 = 2.0 * qd[0] + 3.0 * x17
-                + (1.26 * qdd[0] + (x15 + x16) + 4.5 * qdd[0]);
-            let x21 = 1.5 * qd[1] + 2.0 * x18 + (x15 + 5.445 * qdd[1]);
-            let x22 = 1.15 * (qdd[2] + 9.81) + (60.0 * qd[2] + 10.0 * x19);
+            let x20 = fma(2.0, qd[0], 3.0 * x17)
+                + fma(4.5, qdd[0], fma(1.26, qdd[0], x15 + x16));
+            let x21 = fma(1.5, qd[1], 2.0 * x18) + fma(5.445, qdd[1], x15);
+            let x22 = fma(1.15, qdd[2] + 9.81, fma(60.0, qd[2], 10.0 * x19));
             [x20, x21, x22]
         }
     }
@@ -352,7 +364,7 @@ pub mod scara_rrp {
         ) -> [f64; DOF] {
             let (s1, c1) = super::math::sincos(q[1]);
             let x1 = 3.11 * c1;
-            let x2 = 1.91025 + 0.4 * x1;
+            let x2 = fma(0.4, x1, 1.91025);
             let x3 = 0.4 * qd[0];
             let x4 = s1 * x3;
             let x5 = c1 * x3;
@@ -360,27 +372,32 @@ pub mod scara_rrp {
             let x7 = qd[1] * x5;
             let x8 = qd[1] * x4;
             let x9 = 11.0 * x4;
-            let x10 = 11.0 * x5 + 2.65 * x6;
-            let x11 = x5 + 0.4 * x6;
+            let x10 = fma(11.0, x5, 2.65 * x6);
+            let x11 = fma(0.4, x6, x5);
             let x12 = 1.15 * x4;
             let x13 = 1.15 * x11;
-            let x14 = x6 * x12 - 1.15 * x8;
-            let x15 = x4 * x10 - x5 * x9 - 2.65 * x8
-                + (x4 * x13 - x11 * x12 + 0.4 * x14);
-            let x16 = x15
-                + 0.4
-                    * (s1 * (11.0 * x7 - x6 * x10 + (1.15 * x7 - x6 * x13))
-                        + c1 * (x6 * x9 - 11.0 * x8 + x14));
+            let x14 = fma(x6, x12, -(1.15 * x8));
+            let x15 = fma(-2.65, x8, fma(x4, x10, -(x5 * x9)))
+                + fma(0.4, x14, fma(x4, x13, -(x11 * x12)));
+            let x16 = fma(
+                0.4,
+                fma(
+                    s1,
+                    fma(11.0, x7, -(x6 * x10)) + fma(1.15, x7, -(x6 * x13)),
+                    c1 * (fma(x6, x9, -(11.0 * x8)) + x14),
+                ),
+                x15,
+            );
             let x17 = sign(qd[0]);
             let x18 = sign(qd[1]);
             let x19 = sign(qd[2]);
-            let x20 = tau[1] - x15 - (1.5 * qd[1] + 2.0 * x18);
+            let x20 = tau[1] - x15 - fma(1.5, qd[1], 2.0 * x18);
             let x21 = 0.13595730940484688 * x2;
-            let x22 = 1.0 / (0.8 * x1 + 9.61425 - x2 * x21)
-                * (tau[0] - x16 - (2.0 * qd[0] + 3.0 * x17) - x20 * x21);
+            let x22 = 1.0 / fma(-x2, x21, fma(0.8, x1, 9.61425))
+                * fma(-x20, x21, tau[0] - x16 - fma(2.0, qd[0], 3.0 * x17));
             let x23 = 0.8695652173913044
-                * (tau[2] - 11.2815 - (60.0 * qd[2] + 10.0 * x19));
-            let x24 = 0.13595730940484688 * x20 - x21 * x22;
+                * (tau[2] - 11.2815 - fma(60.0, qd[2], 10.0 * x19));
+            let x24 = fma(0.13595730940484688, x20, -(x21 * x22));
             [x22, x24, x23]
         }
     }
@@ -398,16 +415,24 @@ pub mod scara_rrp {
             let x2 = s1 * x1;
             let x3 = c1 * x1;
             let x4 = qd[0] + qd[1];
-            let x5 = qd[0] * (1.26 * qd[0]) + qd[0] * (4.5 * qd[0])
-                + (x4 * (0.96625 * x4 + 2.65 * x3)
-                    + (x2 * (11.0 * x2) + x3 * (11.0 * x3 + 2.65 * x4)))
-                + qd[1] * (5.445 * qd[1]);
-            let x6 = x3 + 0.4 * x4;
+            let x5 = fma(
+                qd[1],
+                5.445 * qd[1],
+                fma(qd[0], 1.26 * qd[0], qd[0] * (4.5 * qd[0]))
+                    + fma(
+                        x4,
+                        fma(0.96625, x4, 2.65 * x3),
+                        fma(x2, 11.0 * x2, x3 * fma(11.0, x3, 2.65 * x4)),
+                    ),
+            );
+            let x6 = fma(0.4, x4, x3);
             0.5
                 * (x5
-                    + (x4 * (0.76 * x4)
-                        + (x2 * (1.15 * x2) + x6 * (1.15 * x6)
-                            + qd[2] * (1.15 * qd[2]))))
+                    + fma(
+                        x4,
+                        0.76 * x4,
+                        fma(qd[2], 1.15 * qd[2], fma(x2, 1.15 * x2, x6 * (1.15 * x6))),
+                    ))
         }
     }
     #[allow(unused_imports)]
@@ -443,49 +468,49 @@ pub mod scara_rrp {
             let x4 = qd[0] + qd[1];
             let x5 = 0.4 * qdd[0];
             let x6 = qdd[0] + qdd[1];
-            let x7 = s1 * x5 + qd[1] * x3;
-            let x8 = c1 * x5 - qd[1] * x2;
+            let x7 = fma(s1, x5, qd[1] * x3);
+            let x8 = fma(c1, x5, -(qd[1] * x2));
             let x9 = 11.0 * x2;
-            let x10 = 11.0 * x3 + 2.65 * x4;
-            let x11 = x3 + 0.4 * x4;
+            let x10 = fma(11.0, x3, 2.65 * x4);
+            let x11 = fma(0.4, x4, x3);
             let x12 = qdd[2] + 9.81;
             let x13 = 1.15 * x12;
             let x14 = 1.15 * x2;
             let x15 = 1.15 * x11;
             let x16 = 1.15 * qd[2];
-            let x17 = x11 * x16 - qd[2] * x15;
-            let x18 = qd[2] * x14 - x2 * x16;
-            let x19 = 0.76 * x6 + (x2 * x15 - x11 * x14);
-            let x20 = 1.15 * x7 - x4 * x15;
-            let x21 = 1.15 * (x8 + 0.4 * x6) + x4 * x14;
-            let x22 = x17 - q[2] * x21;
-            let x23 = -25.9965 + (x18 + q[2] * x20 - 0.45999999999999996 * x12);
-            let x24 = 0.96625 * x6 + 2.65 * x8 + (x2 * x10 - x3 * x9)
-                + (x19 + 0.4 * x21);
-            let x25 = 11.0 * x7 - x4 * x10 + x20;
-            let x26 = 11.0 * x8 + 2.65 * x6 + x4 * x9 + x21;
+            let x17 = fma(x11, x16, -(qd[2] * x15));
+            let x18 = fma(qd[2], x14, -(x2 * x16));
+            let x19 = fma(0.76, x6, fma(x2, x15, -(x11 * x14)));
+            let x20 = fma(1.15, x7, -(x4 * x15));
+            let x21 = fma(1.15, fma(0.4, x6, x8), x4 * x14);
+            let x22 = fma(-q[2], x21, x17);
+            let x23 = -25.9965 + fma(-0.45999999999999996, x12, fma(q[2], x20, x18));
+            let x24 = fma(0.96625, x6, 2.65 * x8) + fma(x2, x10, -(x3 * x9))
+                + fma(0.4, x21, x19);
+            let x25 = fma(11.0, x7, -(x4 * x10)) + x20;
+            let x26 = fma(x4, x9, fma(11.0, x8, 2.65 * x6)) + x21;
             let x27 = 107.91000000000001 + x13;
-            let x28 = s1 * x25 + c1 * x26;
-            let x29 = c1 * x22 - s1 * x23;
-            let x30 = -13.734 + (s1 * x22 + c1 * x23 - 0.4 * x27);
-            let x31 = 1.26 * qdd[0] + (x24 + 0.4 * x28);
-            let x32 = c1 * x25 - s1 * x26 - qd[0] * (1.4 * qd[0]);
-            let x33 = 1.4 * qdd[0] + x28;
+            let x28 = fma(s1, x25, c1 * x26);
+            let x29 = fma(c1, x22, -(s1 * x23));
+            let x30 = -13.734 + fma(-0.4, x27, fma(s1, x22, c1 * x23));
+            let x31 = fma(1.26, qdd[0], fma(0.4, x28, x24));
+            let x32 = fma(-qd[0], 1.4 * qd[0], fma(c1, x25, -(s1 * x26)));
+            let x33 = fma(1.4, qdd[0], x28);
             let x34 = x13 + 166.77;
-            let x35 = c0 * x32 - s0 * x33;
-            let x36 = s0 * x32 + c0 * x33;
-            let x37 = c0 * x29 - s0 * x30;
-            let x38 = s0 * x29 + c0 * x30;
-            let x39 = c0 * c1 - s0 * s1;
-            let x40 = s0 * c1 + c0 * s1;
-            let x41 = x25 * x39 - x26 * x40;
-            let x42 = x25 * x40 + x26 * x39;
-            let x43 = x22 * x39 - x23 * x40;
-            let x44 = x22 * x40 + x23 * x39;
-            let x45 = x20 * x39 - x21 * x40;
-            let x46 = x20 * x40 + x21 * x39;
-            let x47 = x17 * x39 - x18 * x40;
-            let x48 = x17 * x40 + x18 * x39;
+            let x35 = fma(c0, x32, -(s0 * x33));
+            let x36 = fma(s0, x32, c0 * x33);
+            let x37 = fma(c0, x29, -(s0 * x30));
+            let x38 = fma(s0, x29, c0 * x30);
+            let x39 = fma(c0, c1, -(s0 * s1));
+            let x40 = fma(s0, c1, c0 * s1);
+            let x41 = fma(x25, x39, -(x26 * x40));
+            let x42 = fma(x25, x40, x26 * x39);
+            let x43 = fma(x22, x39, -(x23 * x40));
+            let x44 = fma(x22, x40, x23 * x39);
+            let x45 = fma(x20, x39, -(x21 * x40));
+            let x46 = fma(x20, x40, x21 * x39);
+            let x47 = fma(x17, x39, -(x18 * x40));
+            let x48 = fma(x17, x40, x18 * x39);
             [
                 [x35, x36, x34, x37, x38, x31],
                 [x41, x42, x27, x43, x44, x24],
@@ -513,15 +538,15 @@ pub mod scara_rrp {
             let x4 = qd[0] + qd[1];
             let x5 = 0.4 * qdd[0];
             let x6 = qdd[0] + qdd[1];
-            let x7 = s1 * x5 + qd[1] * x3;
-            let x8 = c1 * x5 - qd[1] * x2;
+            let x7 = fma(s1, x5, qd[1] * x3);
+            let x8 = fma(c1, x5, -(qd[1] * x2));
             let x9 = 11.0 * x7;
             let x10 = 11.0 * x8;
             let x11 = 11.0 * x2;
             let x12 = 11.0 * x3;
-            let x13 = x12 + 2.65 * x4;
+            let x13 = fma(2.65, x4, x12);
             let x14 = x4 * x11;
-            let x15 = x3 + 0.4 * x4;
+            let x15 = fma(0.4, x4, x3);
             let x16 = 1.15 * x7;
             let x17 = 1.15 * x2;
             let x18 = 1.15 * x15;
@@ -529,24 +554,33 @@ pub mod scara_rrp {
             let x20 = x2 * x11;
             let x21 = 1.15 * x3;
             let x22 = x2 * x17;
-            let x23 = x4 * x21 - x16;
-            let x24 = x3 * x13 - x20 - (x3 * x12 - x20) - 2.65 * x7
-                + (x3 * x18 - x22 - (x15 * x21 - x22) + 0.4 * x23);
-            let x25 = c1 * (x4 * x12 - x9 + x23)
-                - s1 * (x10 + 2.65 * x6 + x14 + (1.15 * (x8 + 0.4 * x6) + x19));
+            let x23 = fma(x4, x21, -x16);
+            let x24 = fma(-2.65, x7, fma(x3, x13, -x20) - fma(x3, x12, -x20))
+                + fma(0.4, x23, fma(x3, x18, -x22) - fma(x15, x21, -x22));
+            let x25 = fma(
+                c1,
+                fma(x4, x12, -x9) + x23,
+                -(s1 * (fma(2.65, x6, x10) + x14 + fma(1.15, fma(0.4, x6, x8), x19))),
+            );
             let x26 = 0.4
-                * (c1 * (x9 - x4 * x13 + (x16 - x4 * x18))
-                    + s1 * (x10 + x14 + (x19 + 1.15 * x8)) + x25);
+                * (fma(
+                    c1,
+                    fma(-x4, x13, x9) + fma(-x4, x18, x16),
+                    s1 * (x10 + x14 + fma(1.15, x8, x19)),
+                ) + x25);
             let x27 = x24 + x26;
             let x28 = x11 + x17;
             let x29 = x13 + x18;
             let x30 = 12.15 * x3;
             let x31 = 12.15 * x2;
             let x32 = 3.11 * x4;
-            let x33 = 3.11 * x2
-                + 0.4 * (s1 * (0.5 * (x29 - (x30 + x32))) + c1 * (0.5 * (x31 - x28)));
-            let x34 = 2.0 - 0.8 * (s1 * (3.11 * qd[1]));
-            let x35 = 0.8 * (s1 * (0.5 * (x30 - x32 - x29)) + c1 * (0.5 * (x28 - x31)));
+            let x33 = fma(
+                3.11,
+                x2,
+                0.4 * fma(s1, 0.5 * (x29 - (x30 + x32)), c1 * (0.5 * (x31 - x28))),
+            );
+            let x34 = fma(-0.8, s1 * (3.11 * qd[1]), 2.0);
+            let x35 = 0.8 * fma(s1, 0.5 * (x30 - x32 - x29), c1 * (0.5 * (x28 - x31)));
             let x36 = 2.0 * x33;
             (
                 [[0.0, x27, 0.0], [0.0, x24, 0.0], [0.0, 0.0, 0.0]],
@@ -569,7 +603,7 @@ pub mod scara_rrp {
         ) -> ([[f64; DOF]; DOF], [[f64; DOF]; DOF], [[f64; DOF]; DOF]) {
             let (s1, c1) = super::math::sincos(q[1]);
             let x1 = 3.11 * c1;
-            let x2 = 1.91025 + 0.4 * x1;
+            let x2 = fma(0.4, x1, 1.91025);
             let x3 = 0.4 * qd[0];
             let x4 = s1 * x3;
             let x5 = c1 * x3;
@@ -578,65 +612,79 @@ pub mod scara_rrp {
             let x8 = qd[1] * x4;
             let x9 = 11.0 * x4;
             let x10 = 11.0 * x5;
-            let x11 = x10 + 2.65 * x6;
+            let x11 = fma(2.65, x6, x10);
             let x12 = x6 * x11;
             let x13 = x6 * x9;
-            let x14 = x5 + 0.4 * x6;
+            let x14 = fma(0.4, x6, x5);
             let x15 = 1.15 * x4;
             let x16 = 1.15 * x14;
             let x17 = x6 * x16;
             let x18 = x6 * x15;
-            let x19 = x18 - 1.15 * x8;
-            let x20 = x4 * x11 - x5 * x9 - 2.65 * x8
-                + (x4 * x16 - x14 * x15 + 0.4 * x19);
-            let x21 = x20
-                + 0.4
-                    * (s1 * (11.0 * x7 - x12 + (1.15 * x7 - x17))
-                        + c1 * (x13 - 11.0 * x8 + x19));
+            let x19 = fma(-1.15, x8, x18);
+            let x20 = fma(-2.65, x8, fma(x4, x11, -(x5 * x9)))
+                + fma(0.4, x19, fma(x4, x16, -(x14 * x15)));
+            let x21 = fma(
+                0.4,
+                fma(
+                    s1,
+                    fma(11.0, x7, -x12) + fma(1.15, x7, -x17),
+                    c1 * (fma(-11.0, x8, x13) + x19),
+                ),
+                x20,
+            );
             let x22 = sign(qd[0]);
             let x23 = sign(qd[1]);
-            let x24 = tau[1] - x20 - (1.5 * qd[1] + 2.0 * x23);
+            let x24 = tau[1] - x20 - fma(1.5, qd[1], 2.0 * x23);
             let x25 = 0.13595730940484688 * x2;
-            let x26 = 1.0 / (0.8 * x1 + 9.61425 - x2 * x25);
-            let x27 = x26 * (tau[0] - x21 - (2.0 * qd[0] + 3.0 * x22) - x24 * x25);
+            let x26 = 1.0 / fma(-x2, x25, fma(0.8, x1, 9.61425));
+            let x27 = x26 * fma(-x24, x25, tau[0] - x21 - fma(2.0, qd[0], 3.0 * x22));
             let x28 = x25 * x26;
             let x29 = -x28;
-            let x30 = 0.13595730940484688 + x25 * x28;
+            let x30 = fma(x25, x28, 0.13595730940484688);
             let x31 = x4 * x9;
             let x32 = 1.15 * x5;
             let x33 = x4 * x15;
             let x34 = 0.4 * x27;
-            let x35 = x27 + (0.13595730940484688 * x24 - x25 * x27);
-            let x36 = x7 + s1 * x34;
-            let x37 = c1 * x34 - x8;
+            let x35 = x27 + fma(0.13595730940484688, x24, -(x25 * x27));
+            let x36 = fma(s1, x34, x7);
+            let x37 = fma(c1, x34, -x8);
             let x38 = 11.0 * x36;
             let x39 = 11.0 * x37;
             let x40 = 1.15 * x36;
-            let x41 = x6 * x32 - x40;
-            let x42 = x5 * x11 - x31 - (x5 * x10 - x31) - 2.65 * x36
-                + (x5 * x16 - x33 - (x14 * x32 - x33) + 0.4 * x41);
-            let x43 = c1 * (x6 * x10 - x38 + x41)
-                - s1 * (x13 + (x39 + 2.65 * x35) + (x18 + 1.15 * (x37 + 0.4 * x35)));
+            let x41 = fma(x6, x32, -x40);
+            let x42 = fma(-2.65, x36, fma(x5, x11, -x31) - fma(x5, x10, -x31))
+                + fma(0.4, x41, fma(x5, x16, -x33) - fma(x14, x32, -x33));
+            let x43 = fma(
+                c1,
+                fma(x6, x10, -x38) + x41,
+                -(s1 * (x13 + fma(2.65, x35, x39) + fma(1.15, fma(0.4, x35, x37), x18))),
+            );
             let x44 = 0.4
-                * (c1 * (x38 - x12 + (x40 - x17)) + s1 * (x13 + x39 + (x18 + 1.15 * x37))
-                    + x43);
+                * (fma(
+                    c1,
+                    x38 - x12 + (x40 - x17),
+                    s1 * (x13 + x39 + fma(1.15, x37, x18)),
+                ) + x43);
             let x45 = x42 + x44;
             let x46 = x9 + x15;
             let x47 = x11 + x16;
             let x48 = 12.15 * x5;
             let x49 = 12.15 * x4;
             let x50 = 3.11 * x6;
-            let x51 = 3.11 * x4
-                + 0.4 * (s1 * (0.5 * (x47 - (x48 + x50))) + c1 * (0.5 * (x49 - x46)));
-            let x52 = 2.0 - 0.8 * (s1 * (3.11 * qd[1]));
-            let x53 = 0.8 * (s1 * (0.5 * (x48 - x50 - x47)) + c1 * (0.5 * (x46 - x49)));
+            let x51 = fma(
+                3.11,
+                x4,
+                0.4 * fma(s1, 0.5 * (x47 - (x48 + x50)), c1 * (0.5 * (x49 - x46))),
+            );
+            let x52 = fma(-0.8, s1 * (3.11 * qd[1]), 2.0);
+            let x53 = 0.8 * fma(s1, 0.5 * (x48 - x50 - x47), c1 * (0.5 * (x46 - x49)));
             let x54 = 2.0 * x51;
-            let x55 = x28 * x42 - x26 * x45;
-            let x56 = x28 * x45 - x30 * x42;
-            let x57 = x28 * x54 - x26 * x52;
-            let x58 = 1.5 * x28 - x26 * x53;
-            let x59 = x28 * x52 - x30 * x54;
-            let x60 = x28 * x53 - 1.5 * x30;
+            let x55 = fma(x28, x42, -(x26 * x45));
+            let x56 = fma(x28, x45, -(x30 * x42));
+            let x57 = fma(x28, x54, -(x26 * x52));
+            let x58 = fma(1.5, x28, -(x26 * x53));
+            let x59 = fma(x28, x52, -(x30 * x54));
+            let x60 = fma(x28, x53, -(1.5 * x30));
             (
                 [[0.0, x55, 0.0], [0.0, x56, 0.0], [0.0, 0.0, 0.0]],
                 [[x57, x58, 0.0], [x59, x60, 0.0], [0.0, 0.0, -52.173913043478265]],
@@ -664,8 +712,8 @@ pub mod scara_rrp {
             let x4 = qd[0] + qd[1];
             let x5 = 0.4 * qdd[0];
             let x6 = qdd[0] + qdd[1];
-            let x7 = s1 * x5 + qd[1] * x3;
-            let x8 = c1 * x5 - qd[1] * x2;
+            let x7 = fma(s1, x5, qd[1] * x3);
+            let x8 = fma(c1, x5, -(qd[1] * x2));
             let x9 = 0.4 * x6;
             let x10 = qdd[2] + 9.81;
             let x11 = sign(qd[0]);
@@ -674,20 +722,20 @@ pub mod scara_rrp {
             let x14 = x3 * x4;
             let x15 = x2 * x4;
             let x16 = x8 + x15;
-            let x17 = 0.4 * (s1 * (x7 - x14) + c1 * x16);
+            let x17 = 0.4 * fma(s1, x7 - x14, c1 * x16);
             let x18 = x4 * x4;
-            let x19 = 0.4 * (c1 * x6 - s1 * x18);
+            let x19 = 0.4 * fma(c1, x6, -(s1 * x18));
             let x20 = x16 + x19;
             let x21 = x14 - x7;
-            let x22 = 0.4 * (s1 * x6 + c1 * x18);
+            let x22 = 0.4 * fma(s1, x6, c1 * x18);
             let x23 = x21 - x22;
-            let x24 = x4 * (x3 + 0.4 * x4);
+            let x24 = x4 * fma(0.4, x4, x3);
             let x25 = x8 + x9 + x15;
             let x26 = 0.4 * x25;
-            let x27 = x26 + 0.4 * (s1 * (x7 - x24) + c1 * x25);
+            let x27 = fma(0.4, fma(s1, x7 - x24, c1 * x25), x26);
             let x28 = x9 + x25;
             let x29 = x19 + x28;
-            let x30 = x24 - x7 - 0.4 * x18;
+            let x30 = fma(-0.4, x18, x24 - x7);
             let x31 = x30 - x22;
             [
                 [
@@ -833,8 +881,8 @@ pub mod scara_rrp {
             let x4 = qd[0] + qd[1];
             let x5 = 0.4 * qdd[0];
             let x6 = qdd[0] + qdd[1];
-            let x7 = s1 * x5 + qd[1] * x3;
-            let x8 = c1 * x5 - qd[1] * x2;
+            let x7 = fma(s1, x5, qd[1] * x3);
+            let x8 = fma(c1, x5, -(qd[1] * x2));
             let x9 = qdd[2] + 9.81;
             let x10 = sign(qd[0]);
             let x11 = sign(qd[1]);
@@ -842,12 +890,12 @@ pub mod scara_rrp {
             let x13 = x2 * x4;
             let x14 = x4 * x4;
             let x15 = x8 + x13;
-            let x16 = x15 + 0.4 * (c1 * x6 - s1 * x14);
-            let x17 = x3 * x4 - x7;
-            let x18 = x17 - 0.4 * (s1 * x6 + c1 * x14);
-            let x19 = x8 + 0.4 * x6 + x13;
+            let x16 = fma(0.4, fma(c1, x6, -(s1 * x14)), x15);
+            let x17 = fma(x3, x4, -x7);
+            let x18 = fma(-0.4, fma(s1, x6, c1 * x14), x17);
+            let x19 = fma(0.4, x6, x8) + x13;
             let x20 = 0.4 * x19;
-            let x21 = 0.4 * (s1 * (x7 - x4 * (x3 + 0.4 * x4)) + c1 * x19);
+            let x21 = 0.4 * fma(s1, fma(-x4, fma(0.4, x4, x3), x7), c1 * x19);
             let x22 = x20 + x21;
             [
                 [qdd[0], x6, x16, x18, x22, qd[0], x10, 0.0, 0.0, 0.0, 0.0, 0.0],
@@ -882,19 +930,19 @@ pub mod scara_rrp {
                     let x1 = 0.4 * c0;
                     let x2 = 0.4 * s0;
                     let (s1, c1) = super::math::sincos(q[1]);
-                    let x3 = c0 * c1 - s0 * s1;
-                    let x4 = s0 * c1 + c0 * s1;
+                    let x3 = fma(c0, c1, -(s0 * s1));
+                    let x4 = fma(s0, c1, c0 * s1);
                     let x5 = -x4;
                     ([[x3, x5, 0.0], [x4, x3, 0.0], [0.0, 0.0, 1.0]], [x1, x2, 0.0])
                 }
                 Frame::Quill => {
                     let (s0, c0) = super::math::sincos(q[0]);
                     let (s1, c1) = super::math::sincos(q[1]);
-                    let x1 = c0 * c1 - s0 * s1;
-                    let x2 = s0 * c1 + c0 * s1;
+                    let x1 = fma(c0, c1, -(s0 * s1));
+                    let x2 = fma(s0, c1, c0 * s1);
                     let x3 = -x2;
-                    let x4 = 0.4 * c0 + 0.4 * x1;
-                    let x5 = 0.4 * s0 + 0.4 * x2;
+                    let x4 = fma(0.4, c0, 0.4 * x1);
+                    let x5 = fma(0.4, s0, 0.4 * x2);
                     ([[x1, x3, 0.0], [x2, x1, 0.0], [0.0, 0.0, 1.0]], [x4, x5, q[2]])
                 }
             }
@@ -948,8 +996,8 @@ pub mod scara_rrp {
                     let x1 = 0.4 * c0;
                     let x2 = 0.4 * s0;
                     let (s1, c1) = super::math::sincos(q[1]);
-                    let x3 = x1 + 0.4 * (c0 * c1 - s0 * s1);
-                    let x4 = x2 + 0.4 * (s0 * c1 + c0 * s1);
+                    let x3 = fma(0.4, fma(c0, c1, -(s0 * s1)), x1);
+                    let x4 = fma(0.4, fma(s0, c1, c0 * s1), x2);
                     let x5 = -x4;
                     let x6 = x3 - x1;
                     let x7 = x2 - x4;
@@ -990,9 +1038,17 @@ pub mod scara_rrp {
                     let x2 = 0.4 * s0;
                     let (s1, c1) = super::math::sincos(q[1]);
                     let x3 = qd[0] + qd[1];
-                    let x4 = qd[0] * x2 + x3 * (x2 + 0.4 * (s0 * c1 + c0 * s1) - x2);
+                    let x4 = fma(
+                        qd[0],
+                        x2,
+                        x3 * (fma(0.4, fma(s0, c1, c0 * s1), x2) - x2),
+                    );
                     let x5 = -x4;
-                    let x6 = qd[0] * x1 + x3 * (x1 + 0.4 * (c0 * c1 - s0 * s1) - x1);
+                    let x6 = fma(
+                        qd[0],
+                        x1,
+                        x3 * (fma(0.4, fma(c0, c1, -(s0 * s1)), x1) - x1),
+                    );
                     [x5, x6, qd[2], 0.0, 0.0, x3]
                 }
             }
@@ -1026,10 +1082,10 @@ pub mod scara_rrp {
                     let x2 = 0.4 * s0;
                     let (s1, c1) = super::math::sincos(q[1]);
                     let x3 = qd[0] + qd[1];
-                    let x4 = x3 * (x3 * (x1 + 0.4 * (c0 * c1 - s0 * s1) - x1));
-                    let x5 = x3 * (x3 * (x2 + 0.4 * (s0 * c1 + c0 * s1) - x2));
-                    let x6 = -(qd[0] * (qd[0] * x1) + x4);
-                    let x7 = -(qd[0] * (qd[0] * x2) + x5);
+                    let x4 = x3 * (x3 * (fma(0.4, fma(c0, c1, -(s0 * s1)), x1) - x1));
+                    let x5 = x3 * (x3 * (fma(0.4, fma(s0, c1, c0 * s1), x2) - x2));
+                    let x6 = -fma(qd[0], qd[0] * x1, x4);
+                    let x7 = -fma(qd[0], qd[0] * x2, x5);
                     [x6, x7, 0.0, 0.0, 0.0, 0.0]
                 }
             }
@@ -1039,6 +1095,16 @@ pub mod scara_rrp {
     #[inline]
     fn sign(x: f64) -> f64 {
         if x > 0.0 { 1.0 } else if x < 0.0 { -1.0 } else { 0.0 }
+    }
+    /// `x * y + z`, in one rounding where the build has fused multiply-add.
+    #[inline(always)]
+    fn fma(x: f64, y: f64, z: f64) -> f64 {
+        #[cfg(all(target_arch = "x86_64", target_feature = "fma"))]
+        unsafe {
+            use core::arch::x86_64::{_mm_set_sd, _mm_fmadd_sd, _mm_cvtsd_f64};
+            _mm_cvtsd_f64(_mm_fmadd_sd(_mm_set_sd(x), _mm_set_sd(y), _mm_set_sd(z)))
+        }
+        #[cfg(not(all(target_arch = "x86_64", target_feature = "fma")))] { x * y + z }
     }
     /// The same functions in single precision.
     pub mod f32 {
@@ -1110,8 +1176,8 @@ pub mod scara_rrp {
             pub fn mass_matrix(q: &[f32; DOF]) -> [[f32; DOF]; DOF] {
                 let c1 = super::super::math::cosf(q[1]);
                 let x1 = 3.1100001 * c1;
-                let x2 = 0.8 * x1 + 9.61425;
-                let x3 = 1.91025 + 0.4 * x1;
+                let x2 = fma(0.8, x1, 9.61425);
+                let x3 = fma(0.4, x1, 1.91025);
                 [[x2, x3, 0.0], [x3, 7.3552504, 0.0], [0.0, 0.0, 1.15]]
             }
         }
@@ -1132,14 +1198,17 @@ pub mod scara_rrp {
                 let x2 = s1 * x1;
                 let x3 = c1 * x1;
                 let x4 = qd[0] + qd[1];
-                let x5 = 11.0 * x2 + 1.15 * x2;
-                let x6 = 11.0 * x3 + 2.65 * x4 + 1.15 * (x3 + 0.4 * x4);
+                let x5 = fma(11.0, x2, 1.15 * x2);
+                let x6 = fma(1.15, fma(0.4, x4, x3), fma(11.0, x3, 2.65 * x4));
                 let x7 = 12.15 * x3;
                 let x8 = 12.15 * x2;
                 let x9 = 3.1100001 * x4;
-                let x10 = 0.4 * (s1 * (0.5 * (x7 - x9 - x6)) + c1 * (0.5 * (x5 - x8)));
-                let x11 = 3.1100001 * x2
-                    + 0.4 * (s1 * (0.5 * (x6 - (x7 + x9))) + c1 * (0.5 * (x8 - x5)));
+                let x10 = 0.4 * fma(s1, 0.5 * (x7 - x9 - x6), c1 * (0.5 * (x5 - x8)));
+                let x11 = fma(
+                    3.1100001,
+                    x2,
+                    0.4 * fma(s1, 0.5 * (x6 - (x7 + x9)), c1 * (0.5 * (x8 - x5))),
+                );
                 let x12 = -0.4 * (s1 * (3.1100001 * qd[1]));
                 [[x12, x10, 0.0], [x11, 0.0, 0.0], [0.0, 0.0, 0.0]]
             }
@@ -1161,17 +1230,22 @@ pub mod scara_rrp {
                 let x5 = qd[1] * x3;
                 let x6 = qd[1] * x2;
                 let x7 = 11.0 * x2;
-                let x8 = 11.0 * x3 + 2.65 * x4;
-                let x9 = x3 + 0.4 * x4;
+                let x8 = fma(11.0, x3, 2.65 * x4);
+                let x9 = fma(0.4, x4, x3);
                 let x10 = 1.15 * x2;
                 let x11 = 1.15 * x9;
-                let x12 = x4 * x10 - 1.15 * x6;
-                let x13 = x2 * x8 - x3 * x7 - 2.65 * x6
-                    + (x2 * x11 - x9 * x10 + 0.4 * x12);
-                let x14 = x13
-                    + 0.4
-                        * (s1 * (11.0 * x5 - x4 * x8 + (1.15 * x5 - x4 * x11))
-                            + c1 * (x4 * x7 - 11.0 * x6 + x12));
+                let x12 = fma(x4, x10, -(1.15 * x6));
+                let x13 = fma(-2.65, x6, fma(x2, x8, -(x3 * x7)))
+                    + fma(0.4, x12, fma(x2, x11, -(x9 * x10)));
+                let x14 = fma(
+                    0.4,
+                    fma(
+                        s1,
+                        fma(11.0, x5, -(x4 * x8)) + fma(1.15, x5, -(x4 * x11)),
+                        c1 * (fma(x4, x7, -(11.0 * x6)) + x12),
+                    ),
+                    x13,
+                );
                 [x14, x13, 0.0]
             }
         }
@@ -1208,26 +1282,29 @@ pub mod scara_rrp {
                 let x4 = qd[0] + qd[1];
                 let x5 = 0.4 * qdd[0];
                 let x6 = qdd[0] + qdd[1];
-                let x7 = s1 * x5 + qd[1] * x3;
-                let x8 = c1 * x5 - qd[1] * x2;
+                let x7 = fma(s1, x5, qd[1] * x3);
+                let x8 = fma(c1, x5, -(qd[1] * x2));
                 let x9 = 11.0 * x2;
-                let x10 = 11.0 * x3 + 2.65 * x4;
-                let x11 = x3 + 0.4 * x4;
+                let x10 = fma(11.0, x3, 2.65 * x4);
+                let x11 = fma(0.4, x4, x3);
                 let x12 = 1.15 * x2;
                 let x13 = 1.15 * x11;
-                let x14 = 1.15 * (x8 + 0.4 * x6) + x4 * x12;
-                let x15 = 0.96625 * x6 + 2.65 * x8 + (x2 * x10 - x3 * x9)
-                    + (0.76 * x6 + (x2 * x13 - x11 * x12) + 0.4 * x14);
+                let x14 = fma(1.15, fma(0.4, x6, x8), x4 * x12);
+                let x15 = fma(0.96625, x6, 2.65 * x8) + fma(x2, x10, -(x3 * x9))
+                    + fma(0.4, x14, fma(0.76, x6, fma(x2, x13, -(x11 * x12))));
                 let x16 = 0.4
-                    * (s1 * (11.0 * x7 - x4 * x10 + (1.15 * x7 - x4 * x13))
-                        + c1 * (11.0 * x8 + 2.65 * x6 + x4 * x9 + x14));
+                    * fma(
+                        s1,
+                        fma(11.0, x7, -(x4 * x10)) + fma(1.15, x7, -(x4 * x13)),
+                        c1 * (fma(x4, x9, fma(11.0, x8, 2.65 * x6)) + x14),
+                    );
                 let x17 = sign(qd[0]);
                 let x18 = sign(qd[1]);
                 let x19 = sign(qd[2]);
-                let x20 = 2.0 * qd[0] + 3.0 * x17
-                    + (1.26 * qdd[0] + (x15 + x16) + 4.5 * qdd[0]);
-                let x21 = 1.5 * qd[1] + 2.0 * x18 + (x15 + 5.445 * qdd[1]);
-                let x22 = 1.15 * (qdd[2] + 9.81) + (60.0 * qd[2] + 10.0 * x19);
+                let x20 = fma(2.0, qd[0], 3.0 * x17)
+                    + fma(4.5, qdd[0], fma(1.26, qdd[0], x15 + x16));
+                let x21 = fma(1.5, qd[1], 2.0 * x18) + fma(5.445, qdd[1], x15);
+                let x22 = fma(1.15, qdd[2] + 9.81, fma(60.0, qd[2], 10.0 * x19));
                 [x20, x21, x22]
             }
         }
@@ -1246,7 +1323,7 @@ pub mod scara_rrp {
             ) -> [f32; DOF] {
                 let (s1, c1) = super::super::math::sincosf(q[1]);
                 let x1 = 3.1100001 * c1;
-                let x2 = 1.91025 + 0.4 * x1;
+                let x2 = fma(0.4, x1, 1.91025);
                 let x3 = 0.4 * qd[0];
                 let x4 = s1 * x3;
                 let x5 = c1 * x3;
@@ -1254,26 +1331,31 @@ pub mod scara_rrp {
                 let x7 = qd[1] * x5;
                 let x8 = qd[1] * x4;
                 let x9 = 11.0 * x4;
-                let x10 = 11.0 * x5 + 2.65 * x6;
-                let x11 = x5 + 0.4 * x6;
+                let x10 = fma(11.0, x5, 2.65 * x6);
+                let x11 = fma(0.4, x6, x5);
                 let x12 = 1.15 * x4;
                 let x13 = 1.15 * x11;
-                let x14 = x6 * x12 - 1.15 * x8;
-                let x15 = x4 * x10 - x5 * x9 - 2.65 * x8
-                    + (x4 * x13 - x11 * x12 + 0.4 * x14);
-                let x16 = x15
-                    + 0.4
-                        * (s1 * (11.0 * x7 - x6 * x10 + (1.15 * x7 - x6 * x13))
-                            + c1 * (x6 * x9 - 11.0 * x8 + x14));
+                let x14 = fma(x6, x12, -(1.15 * x8));
+                let x15 = fma(-2.65, x8, fma(x4, x10, -(x5 * x9)))
+                    + fma(0.4, x14, fma(x4, x13, -(x11 * x12)));
+                let x16 = fma(
+                    0.4,
+                    fma(
+                        s1,
+                        fma(11.0, x7, -(x6 * x10)) + fma(1.15, x7, -(x6 * x13)),
+                        c1 * (fma(x6, x9, -(11.0 * x8)) + x14),
+                    ),
+                    x15,
+                );
                 let x17 = sign(qd[0]);
                 let x18 = sign(qd[1]);
                 let x19 = sign(qd[2]);
-                let x20 = tau[1] - x15 - (1.5 * qd[1] + 2.0 * x18);
+                let x20 = tau[1] - x15 - fma(1.5, qd[1], 2.0 * x18);
                 let x21 = 0.1359573 * x2;
-                let x22 = 1.0 / (0.8 * x1 + 9.61425 - x2 * x21)
-                    * (tau[0] - x16 - (2.0 * qd[0] + 3.0 * x17) - x20 * x21);
-                let x23 = 0.86956525 * (tau[2] - 11.2815 - (60.0 * qd[2] + 10.0 * x19));
-                let x24 = 0.1359573 * x20 - x21 * x22;
+                let x22 = 1.0 / fma(-x2, x21, fma(0.8, x1, 9.61425))
+                    * fma(-x20, x21, tau[0] - x16 - fma(2.0, qd[0], 3.0 * x17));
+                let x23 = 0.86956525 * (tau[2] - 11.2815 - fma(60.0, qd[2], 10.0 * x19));
+                let x24 = fma(0.1359573, x20, -(x21 * x22));
                 [x22, x24, x23]
             }
         }
@@ -1291,16 +1373,28 @@ pub mod scara_rrp {
                 let x2 = s1 * x1;
                 let x3 = c1 * x1;
                 let x4 = qd[0] + qd[1];
-                let x5 = qd[0] * (1.26 * qd[0]) + qd[0] * (4.5 * qd[0])
-                    + (x4 * (0.96625 * x4 + 2.65 * x3)
-                        + (x2 * (11.0 * x2) + x3 * (11.0 * x3 + 2.65 * x4)))
-                    + qd[1] * (5.445 * qd[1]);
-                let x6 = x3 + 0.4 * x4;
+                let x5 = fma(
+                    qd[1],
+                    5.445 * qd[1],
+                    fma(qd[0], 1.26 * qd[0], qd[0] * (4.5 * qd[0]))
+                        + fma(
+                            x4,
+                            fma(0.96625, x4, 2.65 * x3),
+                            fma(x2, 11.0 * x2, x3 * fma(11.0, x3, 2.65 * x4)),
+                        ),
+                );
+                let x6 = fma(0.4, x4, x3);
                 0.5
                     * (x5
-                        + (x4 * (0.76 * x4)
-                            + (x2 * (1.15 * x2) + x6 * (1.15 * x6)
-                                + qd[2] * (1.15 * qd[2]))))
+                        + fma(
+                            x4,
+                            0.76 * x4,
+                            fma(
+                                qd[2],
+                                1.15 * qd[2],
+                                fma(x2, 1.15 * x2, x6 * (1.15 * x6)),
+                            ),
+                        ))
             }
         }
         #[allow(unused_imports)]
@@ -1336,49 +1430,49 @@ pub mod scara_rrp {
                 let x4 = qd[0] + qd[1];
                 let x5 = 0.4 * qdd[0];
                 let x6 = qdd[0] + qdd[1];
-                let x7 = s1 * x5 + qd[1] * x3;
-                let x8 = c1 * x5 - qd[1] * x2;
+                let x7 = fma(s1, x5, qd[1] * x3);
+                let x8 = fma(c1, x5, -(qd[1] * x2));
                 let x9 = 11.0 * x2;
-                let x10 = 11.0 * x3 + 2.65 * x4;
-                let x11 = x3 + 0.4 * x4;
+                let x10 = fma(11.0, x3, 2.65 * x4);
+                let x11 = fma(0.4, x4, x3);
                 let x12 = qdd[2] + 9.81;
                 let x13 = 1.15 * x12;
                 let x14 = 1.15 * x2;
                 let x15 = 1.15 * x11;
                 let x16 = 1.15 * qd[2];
-                let x17 = x11 * x16 - qd[2] * x15;
-                let x18 = qd[2] * x14 - x2 * x16;
-                let x19 = 0.76 * x6 + (x2 * x15 - x11 * x14);
-                let x20 = 1.15 * x7 - x4 * x15;
-                let x21 = 1.15 * (x8 + 0.4 * x6) + x4 * x14;
-                let x22 = x17 - q[2] * x21;
-                let x23 = -25.996502 + (x18 + q[2] * x20 - 0.46 * x12);
-                let x24 = 0.96625 * x6 + 2.65 * x8 + (x2 * x10 - x3 * x9)
-                    + (x19 + 0.4 * x21);
-                let x25 = 11.0 * x7 - x4 * x10 + x20;
-                let x26 = 11.0 * x8 + 2.65 * x6 + x4 * x9 + x21;
+                let x17 = fma(x11, x16, -(qd[2] * x15));
+                let x18 = fma(qd[2], x14, -(x2 * x16));
+                let x19 = fma(0.76, x6, fma(x2, x15, -(x11 * x14)));
+                let x20 = fma(1.15, x7, -(x4 * x15));
+                let x21 = fma(1.15, fma(0.4, x6, x8), x4 * x14);
+                let x22 = fma(-q[2], x21, x17);
+                let x23 = -25.996502 + fma(-0.46, x12, fma(q[2], x20, x18));
+                let x24 = fma(0.96625, x6, 2.65 * x8) + fma(x2, x10, -(x3 * x9))
+                    + fma(0.4, x21, x19);
+                let x25 = fma(11.0, x7, -(x4 * x10)) + x20;
+                let x26 = fma(x4, x9, fma(11.0, x8, 2.65 * x6)) + x21;
                 let x27 = 107.91 + x13;
-                let x28 = s1 * x25 + c1 * x26;
-                let x29 = c1 * x22 - s1 * x23;
-                let x30 = -13.734 + (s1 * x22 + c1 * x23 - 0.4 * x27);
-                let x31 = 1.26 * qdd[0] + (x24 + 0.4 * x28);
-                let x32 = c1 * x25 - s1 * x26 - qd[0] * (1.4 * qd[0]);
-                let x33 = 1.4 * qdd[0] + x28;
+                let x28 = fma(s1, x25, c1 * x26);
+                let x29 = fma(c1, x22, -(s1 * x23));
+                let x30 = -13.734 + fma(-0.4, x27, fma(s1, x22, c1 * x23));
+                let x31 = fma(1.26, qdd[0], fma(0.4, x28, x24));
+                let x32 = fma(-qd[0], 1.4 * qd[0], fma(c1, x25, -(s1 * x26)));
+                let x33 = fma(1.4, qdd[0], x28);
                 let x34 = x13 + 166.77;
-                let x35 = c0 * x32 - s0 * x33;
-                let x36 = s0 * x32 + c0 * x33;
-                let x37 = c0 * x29 - s0 * x30;
-                let x38 = s0 * x29 + c0 * x30;
-                let x39 = c0 * c1 - s0 * s1;
-                let x40 = s0 * c1 + c0 * s1;
-                let x41 = x25 * x39 - x26 * x40;
-                let x42 = x25 * x40 + x26 * x39;
-                let x43 = x22 * x39 - x23 * x40;
-                let x44 = x22 * x40 + x23 * x39;
-                let x45 = x20 * x39 - x21 * x40;
-                let x46 = x20 * x40 + x21 * x39;
-                let x47 = x17 * x39 - x18 * x40;
-                let x48 = x17 * x40 + x18 * x39;
+                let x35 = fma(c0, x32, -(s0 * x33));
+                let x36 = fma(s0, x32, c0 * x33);
+                let x37 = fma(c0, x29, -(s0 * x30));
+                let x38 = fma(s0, x29, c0 * x30);
+                let x39 = fma(c0, c1, -(s0 * s1));
+                let x40 = fma(s0, c1, c0 * s1);
+                let x41 = fma(x25, x39, -(x26 * x40));
+                let x42 = fma(x25, x40, x26 * x39);
+                let x43 = fma(x22, x39, -(x23 * x40));
+                let x44 = fma(x22, x40, x23 * x39);
+                let x45 = fma(x20, x39, -(x21 * x40));
+                let x46 = fma(x20, x40, x21 * x39);
+                let x47 = fma(x17, x39, -(x18 * x40));
+                let x48 = fma(x17, x40, x18 * x39);
                 [
                     [x35, x36, x34, x37, x38, x31],
                     [x41, x42, x27, x43, x44, x24],
@@ -1406,15 +1500,15 @@ pub mod scara_rrp {
                 let x4 = qd[0] + qd[1];
                 let x5 = 0.4 * qdd[0];
                 let x6 = qdd[0] + qdd[1];
-                let x7 = s1 * x5 + qd[1] * x3;
-                let x8 = c1 * x5 - qd[1] * x2;
+                let x7 = fma(s1, x5, qd[1] * x3);
+                let x8 = fma(c1, x5, -(qd[1] * x2));
                 let x9 = 11.0 * x7;
                 let x10 = 11.0 * x8;
                 let x11 = 11.0 * x2;
                 let x12 = 11.0 * x3;
-                let x13 = x12 + 2.65 * x4;
+                let x13 = fma(2.65, x4, x12);
                 let x14 = x4 * x11;
-                let x15 = x3 + 0.4 * x4;
+                let x15 = fma(0.4, x4, x3);
                 let x16 = 1.15 * x7;
                 let x17 = 1.15 * x2;
                 let x18 = 1.15 * x15;
@@ -1422,26 +1516,34 @@ pub mod scara_rrp {
                 let x20 = x2 * x11;
                 let x21 = 1.15 * x3;
                 let x22 = x2 * x17;
-                let x23 = x4 * x21 - x16;
-                let x24 = x3 * x13 - x20 - (x3 * x12 - x20) - 2.65 * x7
-                    + (x3 * x18 - x22 - (x15 * x21 - x22) + 0.4 * x23);
-                let x25 = c1 * (x4 * x12 - x9 + x23)
-                    - s1 * (x10 + 2.65 * x6 + x14 + (1.15 * (x8 + 0.4 * x6) + x19));
+                let x23 = fma(x4, x21, -x16);
+                let x24 = fma(-2.65, x7, fma(x3, x13, -x20) - fma(x3, x12, -x20))
+                    + fma(0.4, x23, fma(x3, x18, -x22) - fma(x15, x21, -x22));
+                let x25 = fma(
+                    c1,
+                    fma(x4, x12, -x9) + x23,
+                    -(s1 * (fma(2.65, x6, x10) + x14 + fma(1.15, fma(0.4, x6, x8), x19))),
+                );
                 let x26 = 0.4
-                    * (c1 * (x9 - x4 * x13 + (x16 - x4 * x18))
-                        + s1 * (x10 + x14 + (x19 + 1.15 * x8)) + x25);
+                    * (fma(
+                        c1,
+                        fma(-x4, x13, x9) + fma(-x4, x18, x16),
+                        s1 * (x10 + x14 + fma(1.15, x8, x19)),
+                    ) + x25);
                 let x27 = x24 + x26;
                 let x28 = x11 + x17;
                 let x29 = x13 + x18;
                 let x30 = 12.15 * x3;
                 let x31 = 12.15 * x2;
                 let x32 = 3.1100001 * x4;
-                let x33 = 3.1100001 * x2
-                    + 0.4
-                        * (s1 * (0.5 * (x29 - (x30 + x32))) + c1 * (0.5 * (x31 - x28)));
-                let x34 = 2.0 - 0.8 * (s1 * (3.1100001 * qd[1]));
+                let x33 = fma(
+                    3.1100001,
+                    x2,
+                    0.4 * fma(s1, 0.5 * (x29 - (x30 + x32)), c1 * (0.5 * (x31 - x28))),
+                );
+                let x34 = fma(-0.8, s1 * (3.1100001 * qd[1]), 2.0);
                 let x35 = 0.8
-                    * (s1 * (0.5 * (x30 - x32 - x29)) + c1 * (0.5 * (x28 - x31)));
+                    * fma(s1, 0.5 * (x30 - x32 - x29), c1 * (0.5 * (x28 - x31)));
                 let x36 = 2.0 * x33;
                 (
                     [[0.0, x27, 0.0], [0.0, x24, 0.0], [0.0, 0.0, 0.0]],
@@ -1464,7 +1566,7 @@ pub mod scara_rrp {
             ) -> ([[f32; DOF]; DOF], [[f32; DOF]; DOF], [[f32; DOF]; DOF]) {
                 let (s1, c1) = super::super::math::sincosf(q[1]);
                 let x1 = 3.1100001 * c1;
-                let x2 = 1.91025 + 0.4 * x1;
+                let x2 = fma(0.4, x1, 1.91025);
                 let x3 = 0.4 * qd[0];
                 let x4 = s1 * x3;
                 let x5 = c1 * x3;
@@ -1473,67 +1575,83 @@ pub mod scara_rrp {
                 let x8 = qd[1] * x4;
                 let x9 = 11.0 * x4;
                 let x10 = 11.0 * x5;
-                let x11 = x10 + 2.65 * x6;
+                let x11 = fma(2.65, x6, x10);
                 let x12 = x6 * x11;
                 let x13 = x6 * x9;
-                let x14 = x5 + 0.4 * x6;
+                let x14 = fma(0.4, x6, x5);
                 let x15 = 1.15 * x4;
                 let x16 = 1.15 * x14;
                 let x17 = x6 * x16;
                 let x18 = x6 * x15;
-                let x19 = x18 - 1.15 * x8;
-                let x20 = x4 * x11 - x5 * x9 - 2.65 * x8
-                    + (x4 * x16 - x14 * x15 + 0.4 * x19);
-                let x21 = x20
-                    + 0.4
-                        * (s1 * (11.0 * x7 - x12 + (1.15 * x7 - x17))
-                            + c1 * (x13 - 11.0 * x8 + x19));
+                let x19 = fma(-1.15, x8, x18);
+                let x20 = fma(-2.65, x8, fma(x4, x11, -(x5 * x9)))
+                    + fma(0.4, x19, fma(x4, x16, -(x14 * x15)));
+                let x21 = fma(
+                    0.4,
+                    fma(
+                        s1,
+                        fma(11.0, x7, -x12) + fma(1.15, x7, -x17),
+                        c1 * (fma(-11.0, x8, x13) + x19),
+                    ),
+                    x20,
+                );
                 let x22 = sign(qd[0]);
                 let x23 = sign(qd[1]);
-                let x24 = tau[1] - x20 - (1.5 * qd[1] + 2.0 * x23);
+                let x24 = tau[1] - x20 - fma(1.5, qd[1], 2.0 * x23);
                 let x25 = 0.1359573 * x2;
-                let x26 = 1.0 / (0.8 * x1 + 9.61425 - x2 * x25);
-                let x27 = x26 * (tau[0] - x21 - (2.0 * qd[0] + 3.0 * x22) - x24 * x25);
+                let x26 = 1.0 / fma(-x2, x25, fma(0.8, x1, 9.61425));
+                let x27 = x26
+                    * fma(-x24, x25, tau[0] - x21 - fma(2.0, qd[0], 3.0 * x22));
                 let x28 = x25 * x26;
                 let x29 = -x28;
-                let x30 = 0.1359573 + x25 * x28;
+                let x30 = fma(x25, x28, 0.1359573);
                 let x31 = x4 * x9;
                 let x32 = 1.15 * x5;
                 let x33 = x4 * x15;
                 let x34 = 0.4 * x27;
-                let x35 = x27 + (0.1359573 * x24 - x25 * x27);
-                let x36 = x7 + s1 * x34;
-                let x37 = c1 * x34 - x8;
+                let x35 = x27 + fma(0.1359573, x24, -(x25 * x27));
+                let x36 = fma(s1, x34, x7);
+                let x37 = fma(c1, x34, -x8);
                 let x38 = 11.0 * x36;
                 let x39 = 11.0 * x37;
                 let x40 = 1.15 * x36;
-                let x41 = x6 * x32 - x40;
-                let x42 = x5 * x11 - x31 - (x5 * x10 - x31) - 2.65 * x36
-                    + (x5 * x16 - x33 - (x14 * x32 - x33) + 0.4 * x41);
-                let x43 = c1 * (x6 * x10 - x38 + x41)
-                    - s1 * (x13 + (x39 + 2.65 * x35) + (x18 + 1.15 * (x37 + 0.4 * x35)));
+                let x41 = fma(x6, x32, -x40);
+                let x42 = fma(-2.65, x36, fma(x5, x11, -x31) - fma(x5, x10, -x31))
+                    + fma(0.4, x41, fma(x5, x16, -x33) - fma(x14, x32, -x33));
+                let x43 = fma(
+                    c1,
+                    fma(x6, x10, -x38) + x41,
+                    -(s1
+                        * (x13 + fma(2.65, x35, x39)
+                            + fma(1.15, fma(0.4, x35, x37), x18))),
+                );
                 let x44 = 0.4
-                    * (c1 * (x38 - x12 + (x40 - x17))
-                        + s1 * (x13 + x39 + (x18 + 1.15 * x37)) + x43);
+                    * (fma(
+                        c1,
+                        x38 - x12 + (x40 - x17),
+                        s1 * (x13 + x39 + fma(1.15, x37, x18)),
+                    ) + x43);
                 let x45 = x42 + x44;
                 let x46 = x9 + x15;
                 let x47 = x11 + x16;
                 let x48 = 12.15 * x5;
                 let x49 = 12.15 * x4;
                 let x50 = 3.1100001 * x6;
-                let x51 = 3.1100001 * x4
-                    + 0.4
-                        * (s1 * (0.5 * (x47 - (x48 + x50))) + c1 * (0.5 * (x49 - x46)));
-                let x52 = 2.0 - 0.8 * (s1 * (3.1100001 * qd[1]));
+                let x51 = fma(
+                    3.1100001,
+                    x4,
+                    0.4 * fma(s1, 0.5 * (x47 - (x48 + x50)), c1 * (0.5 * (x49 - x46))),
+                );
+                let x52 = fma(-0.8, s1 * (3.1100001 * qd[1]), 2.0);
                 let x53 = 0.8
-                    * (s1 * (0.5 * (x48 - x50 - x47)) + c1 * (0.5 * (x46 - x49)));
+                    * fma(s1, 0.5 * (x48 - x50 - x47), c1 * (0.5 * (x46 - x49)));
                 let x54 = 2.0 * x51;
-                let x55 = x28 * x42 - x26 * x45;
-                let x56 = x28 * x45 - x30 * x42;
-                let x57 = x28 * x54 - x26 * x52;
-                let x58 = 1.5 * x28 - x26 * x53;
-                let x59 = x28 * x52 - x30 * x54;
-                let x60 = x28 * x53 - 1.5 * x30;
+                let x55 = fma(x28, x42, -(x26 * x45));
+                let x56 = fma(x28, x45, -(x30 * x42));
+                let x57 = fma(x28, x54, -(x26 * x52));
+                let x58 = fma(1.5, x28, -(x26 * x53));
+                let x59 = fma(x28, x52, -(x30 * x54));
+                let x60 = fma(x28, x53, -(1.5 * x30));
                 (
                     [[0.0, x55, 0.0], [0.0, x56, 0.0], [0.0, 0.0, 0.0]],
                     [[x57, x58, 0.0], [x59, x60, 0.0], [0.0, 0.0, -52.173916]],
@@ -1561,8 +1679,8 @@ pub mod scara_rrp {
                 let x4 = qd[0] + qd[1];
                 let x5 = 0.4 * qdd[0];
                 let x6 = qdd[0] + qdd[1];
-                let x7 = s1 * x5 + qd[1] * x3;
-                let x8 = c1 * x5 - qd[1] * x2;
+                let x7 = fma(s1, x5, qd[1] * x3);
+                let x8 = fma(c1, x5, -(qd[1] * x2));
                 let x9 = 0.4 * x6;
                 let x10 = qdd[2] + 9.81;
                 let x11 = sign(qd[0]);
@@ -1571,20 +1689,20 @@ pub mod scara_rrp {
                 let x14 = x3 * x4;
                 let x15 = x2 * x4;
                 let x16 = x8 + x15;
-                let x17 = 0.4 * (s1 * (x7 - x14) + c1 * x16);
+                let x17 = 0.4 * fma(s1, x7 - x14, c1 * x16);
                 let x18 = x4 * x4;
-                let x19 = 0.4 * (c1 * x6 - s1 * x18);
+                let x19 = 0.4 * fma(c1, x6, -(s1 * x18));
                 let x20 = x16 + x19;
                 let x21 = x14 - x7;
-                let x22 = 0.4 * (s1 * x6 + c1 * x18);
+                let x22 = 0.4 * fma(s1, x6, c1 * x18);
                 let x23 = x21 - x22;
-                let x24 = x4 * (x3 + 0.4 * x4);
+                let x24 = x4 * fma(0.4, x4, x3);
                 let x25 = x8 + x9 + x15;
                 let x26 = 0.4 * x25;
-                let x27 = x26 + 0.4 * (s1 * (x7 - x24) + c1 * x25);
+                let x27 = fma(0.4, fma(s1, x7 - x24, c1 * x25), x26);
                 let x28 = x9 + x25;
                 let x29 = x19 + x28;
-                let x30 = x24 - x7 - 0.4 * x18;
+                let x30 = fma(-0.4, x18, x24 - x7);
                 let x31 = x30 - x22;
                 [
                     [
@@ -1730,8 +1848,8 @@ pub mod scara_rrp {
                 let x4 = qd[0] + qd[1];
                 let x5 = 0.4 * qdd[0];
                 let x6 = qdd[0] + qdd[1];
-                let x7 = s1 * x5 + qd[1] * x3;
-                let x8 = c1 * x5 - qd[1] * x2;
+                let x7 = fma(s1, x5, qd[1] * x3);
+                let x8 = fma(c1, x5, -(qd[1] * x2));
                 let x9 = qdd[2] + 9.81;
                 let x10 = sign(qd[0]);
                 let x11 = sign(qd[1]);
@@ -1739,12 +1857,12 @@ pub mod scara_rrp {
                 let x13 = x2 * x4;
                 let x14 = x4 * x4;
                 let x15 = x8 + x13;
-                let x16 = x15 + 0.4 * (c1 * x6 - s1 * x14);
-                let x17 = x3 * x4 - x7;
-                let x18 = x17 - 0.4 * (s1 * x6 + c1 * x14);
-                let x19 = x8 + 0.4 * x6 + x13;
+                let x16 = fma(0.4, fma(c1, x6, -(s1 * x14)), x15);
+                let x17 = fma(x3, x4, -x7);
+                let x18 = fma(-0.4, fma(s1, x6, c1 * x14), x17);
+                let x19 = fma(0.4, x6, x8) + x13;
                 let x20 = 0.4 * x19;
-                let x21 = 0.4 * (s1 * (x7 - x4 * (x3 + 0.4 * x4)) + c1 * x19);
+                let x21 = 0.4 * fma(s1, fma(-x4, fma(0.4, x4, x3), x7), c1 * x19);
                 let x22 = x20 + x21;
                 [
                     [qdd[0], x6, x16, x18, x22, qd[0], x10, 0.0, 0.0, 0.0, 0.0, 0.0],
@@ -1782,19 +1900,19 @@ pub mod scara_rrp {
                         let x1 = 0.4 * c0;
                         let x2 = 0.4 * s0;
                         let (s1, c1) = super::super::math::sincosf(q[1]);
-                        let x3 = c0 * c1 - s0 * s1;
-                        let x4 = s0 * c1 + c0 * s1;
+                        let x3 = fma(c0, c1, -(s0 * s1));
+                        let x4 = fma(s0, c1, c0 * s1);
                         let x5 = -x4;
                         ([[x3, x5, 0.0], [x4, x3, 0.0], [0.0, 0.0, 1.0]], [x1, x2, 0.0])
                     }
                     Frame::Quill => {
                         let (s0, c0) = super::super::math::sincosf(q[0]);
                         let (s1, c1) = super::super::math::sincosf(q[1]);
-                        let x1 = c0 * c1 - s0 * s1;
-                        let x2 = s0 * c1 + c0 * s1;
+                        let x1 = fma(c0, c1, -(s0 * s1));
+                        let x2 = fma(s0, c1, c0 * s1);
                         let x3 = -x2;
-                        let x4 = 0.4 * c0 + 0.4 * x1;
-                        let x5 = 0.4 * s0 + 0.4 * x2;
+                        let x4 = fma(0.4, c0, 0.4 * x1);
+                        let x5 = fma(0.4, s0, 0.4 * x2);
                         ([[x1, x3, 0.0], [x2, x1, 0.0], [0.0, 0.0, 1.0]], [x4, x5, q[2]])
                     }
                 }
@@ -1848,8 +1966,8 @@ pub mod scara_rrp {
                         let x1 = 0.4 * c0;
                         let x2 = 0.4 * s0;
                         let (s1, c1) = super::super::math::sincosf(q[1]);
-                        let x3 = x1 + 0.4 * (c0 * c1 - s0 * s1);
-                        let x4 = x2 + 0.4 * (s0 * c1 + c0 * s1);
+                        let x3 = fma(0.4, fma(c0, c1, -(s0 * s1)), x1);
+                        let x4 = fma(0.4, fma(s0, c1, c0 * s1), x2);
                         let x5 = -x4;
                         let x6 = x3 - x1;
                         let x7 = x2 - x4;
@@ -1894,9 +2012,17 @@ pub mod scara_rrp {
                         let x2 = 0.4 * s0;
                         let (s1, c1) = super::super::math::sincosf(q[1]);
                         let x3 = qd[0] + qd[1];
-                        let x4 = qd[0] * x2 + x3 * (x2 + 0.4 * (s0 * c1 + c0 * s1) - x2);
+                        let x4 = fma(
+                            qd[0],
+                            x2,
+                            x3 * (fma(0.4, fma(s0, c1, c0 * s1), x2) - x2),
+                        );
                         let x5 = -x4;
-                        let x6 = qd[0] * x1 + x3 * (x1 + 0.4 * (c0 * c1 - s0 * s1) - x1);
+                        let x6 = fma(
+                            qd[0],
+                            x1,
+                            x3 * (fma(0.4, fma(c0, c1, -(s0 * s1)), x1) - x1),
+                        );
                         [x5, x6, qd[2], 0.0, 0.0, x3]
                     }
                 }
@@ -1930,10 +2056,11 @@ pub mod scara_rrp {
                         let x2 = 0.4 * s0;
                         let (s1, c1) = super::super::math::sincosf(q[1]);
                         let x3 = qd[0] + qd[1];
-                        let x4 = x3 * (x3 * (x1 + 0.4 * (c0 * c1 - s0 * s1) - x1));
-                        let x5 = x3 * (x3 * (x2 + 0.4 * (s0 * c1 + c0 * s1) - x2));
-                        let x6 = -(qd[0] * (qd[0] * x1) + x4);
-                        let x7 = -(qd[0] * (qd[0] * x2) + x5);
+                        let x4 = x3
+                            * (x3 * (fma(0.4, fma(c0, c1, -(s0 * s1)), x1) - x1));
+                        let x5 = x3 * (x3 * (fma(0.4, fma(s0, c1, c0 * s1), x2) - x2));
+                        let x6 = -fma(qd[0], qd[0] * x1, x4);
+                        let x7 = -fma(qd[0], qd[0] * x2, x5);
                         [x6, x7, 0.0, 0.0, 0.0, 0.0]
                     }
                 }
@@ -1943,6 +2070,17 @@ pub mod scara_rrp {
         #[inline]
         fn sign(x: f32) -> f32 {
             if x > 0.0 { 1.0 } else if x < 0.0 { -1.0 } else { 0.0 }
+        }
+        /// `x * y + z`, in one rounding where the build has fused multiply-add.
+        #[inline(always)]
+        fn fma(x: f32, y: f32, z: f32) -> f32 {
+            #[cfg(all(target_arch = "x86_64", target_feature = "fma"))]
+            unsafe {
+                use core::arch::x86_64::{_mm_set_ss, _mm_fmadd_ss, _mm_cvtss_f32};
+                _mm_cvtss_f32(_mm_fmadd_ss(_mm_set_ss(x), _mm_set_ss(y), _mm_set_ss(z)))
+            }
+            #[cfg(not(all(target_arch = "x86_64", target_feature = "fma")))]
+            { x * y + z }
         }
     }
 }

@@ -164,8 +164,8 @@ pub mod scara_simple {
         pub fn mass_matrix(q: &[f64; DOF]) -> [[f64; DOF]; DOF] {
             let c1 = super::math::cos(q[1]);
             let x1 = 2.73375 * c1;
-            let x2 = 0.8 * x1 + 8.719093749999999;
-            let x3 = 1.0150937500000001 + 0.4 * x1;
+            let x2 = fma(0.8, x1, 8.719093749999999);
+            let x3 = fma(0.4, x1, 1.0150937500000001);
             [[x2, x3], [x3, 6.46009375]]
         }
     }
@@ -204,12 +204,17 @@ pub mod scara_simple {
             let x4 = qd[0] + qd[1];
             let x5 = qd[1] * x2;
             let x6 = 12.15 * x2;
-            let x7 = 12.15 * x3 + 2.73375 * x4;
-            let x8 = x2 * x7 - x3 * x6 - 2.73375 * x5;
-            let x9 = x8
-                + 0.4
-                    * (s1 * (12.15 * (qd[1] * x3) - x4 * x7)
-                        + c1 * (x4 * x6 - 12.15 * x5));
+            let x7 = fma(12.15, x3, 2.73375 * x4);
+            let x8 = fma(-2.73375, x5, fma(x2, x7, -(x3 * x6)));
+            let x9 = fma(
+                0.4,
+                fma(
+                    s1,
+                    fma(12.15, qd[1] * x3, -(x4 * x7)),
+                    c1 * fma(x4, x6, -(12.15 * x5)),
+                ),
+                x8,
+            );
             [x9, x8]
         }
     }
@@ -246,15 +251,19 @@ pub mod scara_simple {
             let x4 = qd[0] + qd[1];
             let x5 = 0.4 * qdd[0];
             let x6 = qdd[0] + qdd[1];
-            let x7 = c1 * x5 - qd[1] * x2;
+            let x7 = fma(c1, x5, -(qd[1] * x2));
             let x8 = 12.15 * x2;
-            let x9 = 12.15 * x3 + 2.73375 * x4;
-            let x10 = 1.0150937500000001 * x6 + 2.73375 * x7 + (x2 * x9 - x3 * x8);
+            let x9 = fma(12.15, x3, 2.73375 * x4);
+            let x10 = fma(1.0150937500000001, x6, 2.73375 * x7)
+                + fma(x2, x9, -(x3 * x8));
             let x11 = 0.4
-                * (s1 * (12.15 * (s1 * x5 + qd[1] * x3) - x4 * x9)
-                    + c1 * (12.15 * x7 + 2.73375 * x6 + x4 * x8));
-            let x12 = 1.26 * qdd[0] + (x10 + x11) + 4.5 * qdd[0];
-            let x13 = x10 + 5.445 * qdd[1];
+                * fma(
+                    s1,
+                    fma(12.15, fma(s1, x5, qd[1] * x3), -(x4 * x9)),
+                    c1 * fma(x4, x8, fma(12.15, x7, 2.73375 * x6)),
+                );
+            let x12 = fma(4.5, qdd[0], fma(1.26, qdd[0], x10 + x11));
+            let x13 = fma(5.445, qdd[1], x10);
             [x12, x13]
         }
     }
@@ -273,24 +282,29 @@ pub mod scara_simple {
         ) -> [f64; DOF] {
             let (s1, c1) = super::math::sincos(q[1]);
             let x1 = 2.73375 * c1;
-            let x2 = 1.0150937500000001 + 0.4 * x1;
+            let x2 = fma(0.4, x1, 1.0150937500000001);
             let x3 = 0.4 * qd[0];
             let x4 = s1 * x3;
             let x5 = c1 * x3;
             let x6 = qd[0] + qd[1];
             let x7 = qd[1] * x4;
             let x8 = 12.15 * x4;
-            let x9 = 12.15 * x5 + 2.73375 * x6;
-            let x10 = x4 * x9 - x5 * x8 - 2.73375 * x7;
-            let x11 = x10
-                + 0.4
-                    * (s1 * (12.15 * (qd[1] * x5) - x6 * x9)
-                        + c1 * (x6 * x8 - 12.15 * x7));
+            let x9 = fma(12.15, x5, 2.73375 * x6);
+            let x10 = fma(-2.73375, x7, fma(x4, x9, -(x5 * x8)));
+            let x11 = fma(
+                0.4,
+                fma(
+                    s1,
+                    fma(12.15, qd[1] * x5, -(x6 * x9)),
+                    c1 * fma(x6, x8, -(12.15 * x7)),
+                ),
+                x10,
+            );
             let x12 = tau[1] - x10;
             let x13 = 0.15479651514345283 * x2;
-            let x14 = 1.0 / (0.8 * x1 + 8.719093749999999 - x2 * x13)
-                * (tau[0] - x11 - x12 * x13);
-            let x15 = 0.15479651514345283 * x12 - x13 * x14;
+            let x14 = 1.0 / fma(-x2, x13, fma(0.8, x1, 8.719093749999999))
+                * fma(-x12, x13, tau[0] - x11);
+            let x15 = fma(0.15479651514345283, x12, -(x13 * x14));
             [x14, x15]
         }
     }
@@ -308,10 +322,16 @@ pub mod scara_simple {
             let x2 = s1 * x1;
             let x3 = c1 * x1;
             let x4 = qd[0] + qd[1];
-            let x5 = qd[0] * (1.26 * qd[0]) + qd[0] * (4.5 * qd[0])
-                + (x4 * (1.0150937500000001 * x4 + 2.73375 * x3)
-                    + (x2 * (12.15 * x2) + x3 * (12.15 * x3 + 2.73375 * x4)))
-                + qd[1] * (5.445 * qd[1]);
+            let x5 = fma(
+                qd[1],
+                5.445 * qd[1],
+                fma(qd[0], 1.26 * qd[0], qd[0] * (4.5 * qd[0]))
+                    + fma(
+                        x4,
+                        fma(1.0150937500000001, x4, 2.73375 * x3),
+                        fma(x2, 12.15 * x2, x3 * fma(12.15, x3, 2.73375 * x4)),
+                    ),
+            );
             0.5 * x5
         }
     }
@@ -349,26 +369,27 @@ pub mod scara_simple {
             let x4 = qd[0] + qd[1];
             let x5 = 0.4 * qdd[0];
             let x6 = qdd[0] + qdd[1];
-            let x7 = c1 * x5 - qd[1] * x2;
+            let x7 = fma(c1, x5, -(qd[1] * x2));
             let x8 = 12.15 * x2;
-            let x9 = 12.15 * x3 + 2.73375 * x4;
-            let x10 = 1.0150937500000001 * x6 + 2.73375 * x7 + (x2 * x9 - x3 * x8);
-            let x11 = 12.15 * (s1 * x5 + qd[1] * x3) - x4 * x9;
-            let x12 = 12.15 * x7 + 2.73375 * x6 + x4 * x8;
-            let x13 = s1 * x11 + c1 * x12;
+            let x9 = fma(12.15, x3, 2.73375 * x4);
+            let x10 = fma(1.0150937500000001, x6, 2.73375 * x7)
+                + fma(x2, x9, -(x3 * x8));
+            let x11 = fma(12.15, fma(s1, x5, qd[1] * x3), -(x4 * x9));
+            let x12 = fma(x4, x8, fma(12.15, x7, 2.73375 * x6));
+            let x13 = fma(s1, x11, c1 * x12);
             let x14 = 26.818087500000004 * s1;
-            let x15 = -13.734 + (-26.818087500000004 * c1 - 47.67660000000001);
-            let x16 = 1.26 * qdd[0] + (x10 + 0.4 * x13);
-            let x17 = c1 * x11 - s1 * x12 - qd[0] * (1.4 * qd[0]);
-            let x18 = 1.4 * qdd[0] + x13;
-            let x19 = c0 * x17 - s0 * x18;
-            let x20 = s0 * x17 + c0 * x18;
-            let x21 = c0 * x14 - s0 * x15;
-            let x22 = s0 * x14 + c0 * x15;
-            let x23 = c0 * c1 - s0 * s1;
-            let x24 = s0 * c1 + c0 * s1;
-            let x25 = x11 * x23 - x12 * x24;
-            let x26 = x11 * x24 + x12 * x23;
+            let x15 = -13.734 + fma(-26.818087500000004, c1, -47.67660000000001);
+            let x16 = fma(1.26, qdd[0], fma(0.4, x13, x10));
+            let x17 = fma(-qd[0], 1.4 * qd[0], fma(c1, x11, -(s1 * x12)));
+            let x18 = fma(1.4, qdd[0], x13);
+            let x19 = fma(c0, x17, -(s0 * x18));
+            let x20 = fma(s0, x17, c0 * x18);
+            let x21 = fma(c0, x14, -(s0 * x15));
+            let x22 = fma(s0, x14, c0 * x15);
+            let x23 = fma(c0, c1, -(s0 * s1));
+            let x24 = fma(s0, c1, c0 * s1);
+            let x25 = fma(x11, x23, -(x12 * x24));
+            let x26 = fma(x11, x24, x12 * x23);
             let x27 = 26.818087500000004 * x24;
             let x28 = -26.818087500000004 * x23;
             [[x19, x20, 178.0515, x21, x22, x16], [x25, x26, 119.1915, x27, x28, x10]]
@@ -393,19 +414,23 @@ pub mod scara_simple {
             let x3 = c1 * x1;
             let x4 = qd[0] + qd[1];
             let x5 = 0.4 * qdd[0];
-            let x6 = s1 * x5 + qd[1] * x3;
+            let x6 = fma(s1, x5, qd[1] * x3);
             let x7 = 12.15 * x6;
-            let x8 = 12.15 * (c1 * x5 - qd[1] * x2);
+            let x8 = 12.15 * fma(c1, x5, -(qd[1] * x2));
             let x9 = 12.15 * x2;
             let x10 = 12.15 * x3;
             let x11 = 2.73375 * x4;
             let x12 = x10 + x11;
             let x13 = x4 * x9;
             let x14 = x2 * x9;
-            let x15 = x3 * x12 - x14 - (x3 * x10 - x14) - 2.73375 * x6;
-            let x16 = c1 * (x7 - x4 * x12) + s1 * (x8 + x13)
-                + (c1 * (x4 * x10 - x7) - s1 * (x8 + 2.73375 * (qdd[0] + qdd[1]) + x13));
-            let x17 = x15 + 0.4 * x16;
+            let x15 = fma(-2.73375, x6, fma(x3, x12, -x14) - fma(x3, x10, -x14));
+            let x16 = fma(c1, fma(-x4, x12, x7), s1 * (x8 + x13))
+                + fma(
+                    c1,
+                    fma(x4, x10, -x7),
+                    -(s1 * (fma(2.73375, qdd[0] + qdd[1], x8) + x13)),
+                );
+            let x17 = fma(0.4, x16, x15);
             let x18 = 2.0 * (2.73375 * x2);
             let x19 = -0.8 * (s1 * (2.73375 * qd[1]));
             let x20 = 0.8 * (s1 * (0.5 * (x10 - x11 - x12)));
@@ -427,7 +452,7 @@ pub mod scara_simple {
         ) -> ([[f64; DOF]; DOF], [[f64; DOF]; DOF], [[f64; DOF]; DOF]) {
             let (s1, c1) = super::math::sincos(q[1]);
             let x1 = 2.73375 * c1;
-            let x2 = 1.0150937500000001 + 0.4 * x1;
+            let x2 = fma(0.4, x1, 1.0150937500000001);
             let x3 = 0.4 * qd[0];
             let x4 = s1 * x3;
             let x5 = c1 * x3;
@@ -440,37 +465,46 @@ pub mod scara_simple {
             let x12 = x10 + x11;
             let x13 = x6 * x12;
             let x14 = x6 * x9;
-            let x15 = x4 * x12 - x5 * x9 - 2.73375 * x8;
+            let x15 = fma(-2.73375, x8, fma(x4, x12, -(x5 * x9)));
             let x16 = tau[0]
-                - (x15 + 0.4 * (s1 * (12.15 * x7 - x13) + c1 * (x14 - 12.15 * x8)));
+                - fma(
+                    0.4,
+                    fma(s1, fma(12.15, x7, -x13), c1 * fma(-12.15, x8, x14)),
+                    x15,
+                );
             let x17 = tau[1] - x15;
             let x18 = 0.15479651514345283 * x2;
-            let x19 = 1.0 / (0.8 * x1 + 8.719093749999999 - x2 * x18);
-            let x20 = x19 * (x16 - x17 * x18);
+            let x19 = 1.0 / fma(-x2, x18, fma(0.8, x1, 8.719093749999999));
+            let x20 = x19 * fma(-x17, x18, x16);
             let x21 = x18 * x19;
             let x22 = -x21;
-            let x23 = 0.15479651514345283 + x18 * x21;
+            let x23 = fma(x18, x21, 0.15479651514345283);
             let x24 = x4 * x9;
             let x25 = 0.4 * x20;
-            let x26 = x7 + s1 * x25;
+            let x26 = fma(s1, x25, x7);
             let x27 = 12.15 * x26;
-            let x28 = 12.15 * (c1 * x25 - x8);
+            let x28 = 12.15 * fma(c1, x25, -x8);
             let x29 = s1
                 * (x14
-                    + (x28 + 2.73375 * (x20 + (0.15479651514345283 * x17 - x18 * x20))));
-            let x30 = x5 * x12 - x24 - (x5 * x10 - x24) - 2.73375 * x26;
-            let x31 = x30
-                + 0.4
-                    * (c1 * (x27 - x13) + s1 * (x14 + x28)
-                        + (c1 * (x6 * x10 - x27) - x29));
+                    + fma(
+                        2.73375,
+                        x20 + fma(0.15479651514345283, x17, -(x18 * x20)),
+                        x28,
+                    ));
+            let x30 = fma(-2.73375, x26, fma(x5, x12, -x24) - fma(x5, x10, -x24));
+            let x31 = fma(
+                0.4,
+                fma(c1, x27 - x13, s1 * (x14 + x28)) + fma(c1, fma(x6, x10, -x27), -x29),
+                x30,
+            );
             let x32 = 2.0 * (2.73375 * x4);
             let x33 = -0.8 * (s1 * (2.73375 * qd[1]));
             let x34 = 0.8 * (s1 * (0.5 * (x10 - x11 - x12)));
-            let x35 = x21 * x30 - x19 * x31;
-            let x36 = x21 * x31 - x23 * x30;
-            let x37 = x21 * x32 - x19 * x33;
+            let x35 = fma(x21, x30, -(x19 * x31));
+            let x36 = fma(x21, x31, -(x23 * x30));
+            let x37 = fma(x21, x32, -(x19 * x33));
             let x38 = -(x19 * x34);
-            let x39 = x21 * x33 - x23 * x32;
+            let x39 = fma(x21, x33, -(x23 * x32));
             let x40 = x21 * x34;
             (
                 [[0.0, x35], [0.0, x36]],
@@ -499,14 +533,14 @@ pub mod scara_simple {
             let x4 = qd[0] + qd[1];
             let x5 = 0.4 * qdd[0];
             let x6 = qdd[0] + qdd[1];
-            let x7 = s1 * x5 + qd[1] * x3;
+            let x7 = fma(s1, x5, qd[1] * x3);
             let x8 = x3 * x4;
-            let x9 = c1 * x5 - qd[1] * x2 + x2 * x4;
-            let x10 = 0.4 * (s1 * (x7 - x8) + c1 * x9);
+            let x9 = fma(x2, x4, fma(c1, x5, -(qd[1] * x2)));
+            let x10 = 0.4 * fma(s1, x7 - x8, c1 * x9);
             let x11 = x4 * x4;
-            let x12 = x9 + 0.4 * (c1 * x6 - s1 * x11);
+            let x12 = fma(0.4, fma(c1, x6, -(s1 * x11)), x9);
             let x13 = x8 - x7;
-            let x14 = x13 - 0.4 * (s1 * x6 + c1 * x11);
+            let x14 = fma(-0.4, fma(s1, x6, c1 * x11), x13);
             [
                 [
                     0.0,
@@ -580,10 +614,10 @@ pub mod scara_simple {
             let x5 = 0.4 * qdd[0];
             let x6 = qdd[0] + qdd[1];
             let x7 = x4 * x4;
-            let x8 = c1 * x5 - qd[1] * x2 + x2 * x4;
-            let x9 = x8 + 0.4 * (c1 * x6 - s1 * x7);
-            let x10 = x3 * x4 - (s1 * x5 + qd[1] * x3);
-            let x11 = x10 - 0.4 * (s1 * x6 + c1 * x7);
+            let x8 = fma(x2, x4, fma(c1, x5, -(qd[1] * x2)));
+            let x9 = fma(0.4, fma(c1, x6, -(s1 * x7)), x8);
+            let x10 = fma(x3, x4, -fma(s1, x5, qd[1] * x3));
+            let x11 = fma(-0.4, fma(s1, x6, c1 * x7), x10);
             [[qdd[0], x6, x9, x11, 0.0], [0.0, x6, x8, x10, qdd[1]]]
         }
     }
@@ -613,8 +647,8 @@ pub mod scara_simple {
                     let x1 = 0.4 * c0;
                     let x2 = 0.4 * s0;
                     let (s1, c1) = super::math::sincos(q[1]);
-                    let x3 = c0 * c1 - s0 * s1;
-                    let x4 = s0 * c1 + c0 * s1;
+                    let x3 = fma(c0, c1, -(s0 * s1));
+                    let x4 = fma(s0, c1, c0 * s1);
                     let x5 = -x4;
                     ([[x3, x5, 0.0], [x4, x3, 0.0], [0.0, 0.0, 1.0]], [x1, x2, 0.0])
                 }
@@ -714,6 +748,16 @@ pub mod scara_simple {
             }
         }
     }
+    /// `x * y + z`, in one rounding where the build has fused multiply-add.
+    #[inline(always)]
+    fn fma(x: f64, y: f64, z: f64) -> f64 {
+        #[cfg(all(target_arch = "x86_64", target_feature = "fma"))]
+        unsafe {
+            use core::arch::x86_64::{_mm_set_sd, _mm_fmadd_sd, _mm_cvtsd_f64};
+            _mm_cvtsd_f64(_mm_fmadd_sd(_mm_set_sd(x), _mm_set_sd(y), _mm_set_sd(z)))
+        }
+        #[cfg(not(all(target_arch = "x86_64", target_feature = "fma")))] { x * y + z }
+    }
     /// The same functions in single precision.
     pub mod f32 {
         pub use super::{DOF, Frame, NPARAMS, NBASE};
@@ -755,8 +799,8 @@ pub mod scara_simple {
             pub fn mass_matrix(q: &[f32; DOF]) -> [[f32; DOF]; DOF] {
                 let c1 = super::super::math::cosf(q[1]);
                 let x1 = 2.73375 * c1;
-                let x2 = 0.8 * x1 + 8.719094;
-                let x3 = 1.0150938 + 0.4 * x1;
+                let x2 = fma(0.8, x1, 8.719094);
+                let x3 = fma(0.4, x1, 1.0150938);
                 [[x2, x3], [x3, 6.460094]]
             }
         }
@@ -798,12 +842,17 @@ pub mod scara_simple {
                 let x4 = qd[0] + qd[1];
                 let x5 = qd[1] * x2;
                 let x6 = 12.15 * x2;
-                let x7 = 12.15 * x3 + 2.73375 * x4;
-                let x8 = x2 * x7 - x3 * x6 - 2.73375 * x5;
-                let x9 = x8
-                    + 0.4
-                        * (s1 * (12.15 * (qd[1] * x3) - x4 * x7)
-                            + c1 * (x4 * x6 - 12.15 * x5));
+                let x7 = fma(12.15, x3, 2.73375 * x4);
+                let x8 = fma(-2.73375, x5, fma(x2, x7, -(x3 * x6)));
+                let x9 = fma(
+                    0.4,
+                    fma(
+                        s1,
+                        fma(12.15, qd[1] * x3, -(x4 * x7)),
+                        c1 * fma(x4, x6, -(12.15 * x5)),
+                    ),
+                    x8,
+                );
                 [x9, x8]
             }
         }
@@ -840,15 +889,18 @@ pub mod scara_simple {
                 let x4 = qd[0] + qd[1];
                 let x5 = 0.4 * qdd[0];
                 let x6 = qdd[0] + qdd[1];
-                let x7 = c1 * x5 - qd[1] * x2;
+                let x7 = fma(c1, x5, -(qd[1] * x2));
                 let x8 = 12.15 * x2;
-                let x9 = 12.15 * x3 + 2.73375 * x4;
-                let x10 = 1.0150938 * x6 + 2.73375 * x7 + (x2 * x9 - x3 * x8);
+                let x9 = fma(12.15, x3, 2.73375 * x4);
+                let x10 = fma(1.0150938, x6, 2.73375 * x7) + fma(x2, x9, -(x3 * x8));
                 let x11 = 0.4
-                    * (s1 * (12.15 * (s1 * x5 + qd[1] * x3) - x4 * x9)
-                        + c1 * (12.15 * x7 + 2.73375 * x6 + x4 * x8));
-                let x12 = 1.26 * qdd[0] + (x10 + x11) + 4.5 * qdd[0];
-                let x13 = x10 + 5.445 * qdd[1];
+                    * fma(
+                        s1,
+                        fma(12.15, fma(s1, x5, qd[1] * x3), -(x4 * x9)),
+                        c1 * fma(x4, x8, fma(12.15, x7, 2.73375 * x6)),
+                    );
+                let x12 = fma(4.5, qdd[0], fma(1.26, qdd[0], x10 + x11));
+                let x13 = fma(5.445, qdd[1], x10);
                 [x12, x13]
             }
         }
@@ -867,24 +919,29 @@ pub mod scara_simple {
             ) -> [f32; DOF] {
                 let (s1, c1) = super::super::math::sincosf(q[1]);
                 let x1 = 2.73375 * c1;
-                let x2 = 1.0150938 + 0.4 * x1;
+                let x2 = fma(0.4, x1, 1.0150938);
                 let x3 = 0.4 * qd[0];
                 let x4 = s1 * x3;
                 let x5 = c1 * x3;
                 let x6 = qd[0] + qd[1];
                 let x7 = qd[1] * x4;
                 let x8 = 12.15 * x4;
-                let x9 = 12.15 * x5 + 2.73375 * x6;
-                let x10 = x4 * x9 - x5 * x8 - 2.73375 * x7;
-                let x11 = x10
-                    + 0.4
-                        * (s1 * (12.15 * (qd[1] * x5) - x6 * x9)
-                            + c1 * (x6 * x8 - 12.15 * x7));
+                let x9 = fma(12.15, x5, 2.73375 * x6);
+                let x10 = fma(-2.73375, x7, fma(x4, x9, -(x5 * x8)));
+                let x11 = fma(
+                    0.4,
+                    fma(
+                        s1,
+                        fma(12.15, qd[1] * x5, -(x6 * x9)),
+                        c1 * fma(x6, x8, -(12.15 * x7)),
+                    ),
+                    x10,
+                );
                 let x12 = tau[1] - x10;
                 let x13 = 0.15479651 * x2;
-                let x14 = 1.0 / (0.8 * x1 + 8.719094 - x2 * x13)
-                    * (tau[0] - x11 - x12 * x13);
-                let x15 = 0.15479651 * x12 - x13 * x14;
+                let x14 = 1.0 / fma(-x2, x13, fma(0.8, x1, 8.719094))
+                    * fma(-x12, x13, tau[0] - x11);
+                let x15 = fma(0.15479651, x12, -(x13 * x14));
                 [x14, x15]
             }
         }
@@ -902,10 +959,16 @@ pub mod scara_simple {
                 let x2 = s1 * x1;
                 let x3 = c1 * x1;
                 let x4 = qd[0] + qd[1];
-                let x5 = qd[0] * (1.26 * qd[0]) + qd[0] * (4.5 * qd[0])
-                    + (x4 * (1.0150938 * x4 + 2.73375 * x3)
-                        + (x2 * (12.15 * x2) + x3 * (12.15 * x3 + 2.73375 * x4)))
-                    + qd[1] * (5.445 * qd[1]);
+                let x5 = fma(
+                    qd[1],
+                    5.445 * qd[1],
+                    fma(qd[0], 1.26 * qd[0], qd[0] * (4.5 * qd[0]))
+                        + fma(
+                            x4,
+                            fma(1.0150938, x4, 2.73375 * x3),
+                            fma(x2, 12.15 * x2, x3 * fma(12.15, x3, 2.73375 * x4)),
+                        ),
+                );
                 0.5 * x5
             }
         }
@@ -943,26 +1006,26 @@ pub mod scara_simple {
                 let x4 = qd[0] + qd[1];
                 let x5 = 0.4 * qdd[0];
                 let x6 = qdd[0] + qdd[1];
-                let x7 = c1 * x5 - qd[1] * x2;
+                let x7 = fma(c1, x5, -(qd[1] * x2));
                 let x8 = 12.15 * x2;
-                let x9 = 12.15 * x3 + 2.73375 * x4;
-                let x10 = 1.0150938 * x6 + 2.73375 * x7 + (x2 * x9 - x3 * x8);
-                let x11 = 12.15 * (s1 * x5 + qd[1] * x3) - x4 * x9;
-                let x12 = 12.15 * x7 + 2.73375 * x6 + x4 * x8;
-                let x13 = s1 * x11 + c1 * x12;
+                let x9 = fma(12.15, x3, 2.73375 * x4);
+                let x10 = fma(1.0150938, x6, 2.73375 * x7) + fma(x2, x9, -(x3 * x8));
+                let x11 = fma(12.15, fma(s1, x5, qd[1] * x3), -(x4 * x9));
+                let x12 = fma(x4, x8, fma(12.15, x7, 2.73375 * x6));
+                let x13 = fma(s1, x11, c1 * x12);
                 let x14 = 26.81809 * s1;
-                let x15 = -13.734 + (-26.81809 * c1 - 47.6766);
-                let x16 = 1.26 * qdd[0] + (x10 + 0.4 * x13);
-                let x17 = c1 * x11 - s1 * x12 - qd[0] * (1.4 * qd[0]);
-                let x18 = 1.4 * qdd[0] + x13;
-                let x19 = c0 * x17 - s0 * x18;
-                let x20 = s0 * x17 + c0 * x18;
-                let x21 = c0 * x14 - s0 * x15;
-                let x22 = s0 * x14 + c0 * x15;
-                let x23 = c0 * c1 - s0 * s1;
-                let x24 = s0 * c1 + c0 * s1;
-                let x25 = x11 * x23 - x12 * x24;
-                let x26 = x11 * x24 + x12 * x23;
+                let x15 = -13.734 + fma(-26.81809, c1, -47.6766);
+                let x16 = fma(1.26, qdd[0], fma(0.4, x13, x10));
+                let x17 = fma(-qd[0], 1.4 * qd[0], fma(c1, x11, -(s1 * x12)));
+                let x18 = fma(1.4, qdd[0], x13);
+                let x19 = fma(c0, x17, -(s0 * x18));
+                let x20 = fma(s0, x17, c0 * x18);
+                let x21 = fma(c0, x14, -(s0 * x15));
+                let x22 = fma(s0, x14, c0 * x15);
+                let x23 = fma(c0, c1, -(s0 * s1));
+                let x24 = fma(s0, c1, c0 * s1);
+                let x25 = fma(x11, x23, -(x12 * x24));
+                let x26 = fma(x11, x24, x12 * x23);
                 let x27 = 26.81809 * x24;
                 let x28 = -26.81809 * x23;
                 [
@@ -990,20 +1053,23 @@ pub mod scara_simple {
                 let x3 = c1 * x1;
                 let x4 = qd[0] + qd[1];
                 let x5 = 0.4 * qdd[0];
-                let x6 = s1 * x5 + qd[1] * x3;
+                let x6 = fma(s1, x5, qd[1] * x3);
                 let x7 = 12.15 * x6;
-                let x8 = 12.15 * (c1 * x5 - qd[1] * x2);
+                let x8 = 12.15 * fma(c1, x5, -(qd[1] * x2));
                 let x9 = 12.15 * x2;
                 let x10 = 12.15 * x3;
                 let x11 = 2.73375 * x4;
                 let x12 = x10 + x11;
                 let x13 = x4 * x9;
                 let x14 = x2 * x9;
-                let x15 = x3 * x12 - x14 - (x3 * x10 - x14) - 2.73375 * x6;
-                let x16 = c1 * (x7 - x4 * x12) + s1 * (x8 + x13)
-                    + (c1 * (x4 * x10 - x7)
-                        - s1 * (x8 + 2.73375 * (qdd[0] + qdd[1]) + x13));
-                let x17 = x15 + 0.4 * x16;
+                let x15 = fma(-2.73375, x6, fma(x3, x12, -x14) - fma(x3, x10, -x14));
+                let x16 = fma(c1, fma(-x4, x12, x7), s1 * (x8 + x13))
+                    + fma(
+                        c1,
+                        fma(x4, x10, -x7),
+                        -(s1 * (fma(2.73375, qdd[0] + qdd[1], x8) + x13)),
+                    );
+                let x17 = fma(0.4, x16, x15);
                 let x18 = 2.0 * (2.73375 * x2);
                 let x19 = -0.8 * (s1 * (2.73375 * qd[1]));
                 let x20 = 0.8 * (s1 * (0.5 * (x10 - x11 - x12)));
@@ -1025,7 +1091,7 @@ pub mod scara_simple {
             ) -> ([[f32; DOF]; DOF], [[f32; DOF]; DOF], [[f32; DOF]; DOF]) {
                 let (s1, c1) = super::super::math::sincosf(q[1]);
                 let x1 = 2.73375 * c1;
-                let x2 = 1.0150938 + 0.4 * x1;
+                let x2 = fma(0.4, x1, 1.0150938);
                 let x3 = 0.4 * qd[0];
                 let x4 = s1 * x3;
                 let x5 = c1 * x3;
@@ -1038,36 +1104,43 @@ pub mod scara_simple {
                 let x12 = x10 + x11;
                 let x13 = x6 * x12;
                 let x14 = x6 * x9;
-                let x15 = x4 * x12 - x5 * x9 - 2.73375 * x8;
+                let x15 = fma(-2.73375, x8, fma(x4, x12, -(x5 * x9)));
                 let x16 = tau[0]
-                    - (x15 + 0.4 * (s1 * (12.15 * x7 - x13) + c1 * (x14 - 12.15 * x8)));
+                    - fma(
+                        0.4,
+                        fma(s1, fma(12.15, x7, -x13), c1 * fma(-12.15, x8, x14)),
+                        x15,
+                    );
                 let x17 = tau[1] - x15;
                 let x18 = 0.15479651 * x2;
-                let x19 = 1.0 / (0.8 * x1 + 8.719094 - x2 * x18);
-                let x20 = x19 * (x16 - x17 * x18);
+                let x19 = 1.0 / fma(-x2, x18, fma(0.8, x1, 8.719094));
+                let x20 = x19 * fma(-x17, x18, x16);
                 let x21 = x18 * x19;
                 let x22 = -x21;
-                let x23 = 0.15479651 + x18 * x21;
+                let x23 = fma(x18, x21, 0.15479651);
                 let x24 = x4 * x9;
                 let x25 = 0.4 * x20;
-                let x26 = x7 + s1 * x25;
+                let x26 = fma(s1, x25, x7);
                 let x27 = 12.15 * x26;
-                let x28 = 12.15 * (c1 * x25 - x8);
+                let x28 = 12.15 * fma(c1, x25, -x8);
                 let x29 = s1
-                    * (x14 + (x28 + 2.73375 * (x20 + (0.15479651 * x17 - x18 * x20))));
-                let x30 = x5 * x12 - x24 - (x5 * x10 - x24) - 2.73375 * x26;
-                let x31 = x30
-                    + 0.4
-                        * (c1 * (x27 - x13) + s1 * (x14 + x28)
-                            + (c1 * (x6 * x10 - x27) - x29));
+                    * (x14
+                        + fma(2.73375, x20 + fma(0.15479651, x17, -(x18 * x20)), x28));
+                let x30 = fma(-2.73375, x26, fma(x5, x12, -x24) - fma(x5, x10, -x24));
+                let x31 = fma(
+                    0.4,
+                    fma(c1, x27 - x13, s1 * (x14 + x28))
+                        + fma(c1, fma(x6, x10, -x27), -x29),
+                    x30,
+                );
                 let x32 = 2.0 * (2.73375 * x4);
                 let x33 = -0.8 * (s1 * (2.73375 * qd[1]));
                 let x34 = 0.8 * (s1 * (0.5 * (x10 - x11 - x12)));
-                let x35 = x21 * x30 - x19 * x31;
-                let x36 = x21 * x31 - x23 * x30;
-                let x37 = x21 * x32 - x19 * x33;
+                let x35 = fma(x21, x30, -(x19 * x31));
+                let x36 = fma(x21, x31, -(x23 * x30));
+                let x37 = fma(x21, x32, -(x19 * x33));
                 let x38 = -(x19 * x34);
-                let x39 = x21 * x33 - x23 * x32;
+                let x39 = fma(x21, x33, -(x23 * x32));
                 let x40 = x21 * x34;
                 (
                     [[0.0, x35], [0.0, x36]],
@@ -1096,14 +1169,14 @@ pub mod scara_simple {
                 let x4 = qd[0] + qd[1];
                 let x5 = 0.4 * qdd[0];
                 let x6 = qdd[0] + qdd[1];
-                let x7 = s1 * x5 + qd[1] * x3;
+                let x7 = fma(s1, x5, qd[1] * x3);
                 let x8 = x3 * x4;
-                let x9 = c1 * x5 - qd[1] * x2 + x2 * x4;
-                let x10 = 0.4 * (s1 * (x7 - x8) + c1 * x9);
+                let x9 = fma(x2, x4, fma(c1, x5, -(qd[1] * x2)));
+                let x10 = 0.4 * fma(s1, x7 - x8, c1 * x9);
                 let x11 = x4 * x4;
-                let x12 = x9 + 0.4 * (c1 * x6 - s1 * x11);
+                let x12 = fma(0.4, fma(c1, x6, -(s1 * x11)), x9);
                 let x13 = x8 - x7;
-                let x14 = x13 - 0.4 * (s1 * x6 + c1 * x11);
+                let x14 = fma(-0.4, fma(s1, x6, c1 * x11), x13);
                 [
                     [
                         0.0,
@@ -1177,10 +1250,10 @@ pub mod scara_simple {
                 let x5 = 0.4 * qdd[0];
                 let x6 = qdd[0] + qdd[1];
                 let x7 = x4 * x4;
-                let x8 = c1 * x5 - qd[1] * x2 + x2 * x4;
-                let x9 = x8 + 0.4 * (c1 * x6 - s1 * x7);
-                let x10 = x3 * x4 - (s1 * x5 + qd[1] * x3);
-                let x11 = x10 - 0.4 * (s1 * x6 + c1 * x7);
+                let x8 = fma(x2, x4, fma(c1, x5, -(qd[1] * x2)));
+                let x9 = fma(0.4, fma(c1, x6, -(s1 * x7)), x8);
+                let x10 = fma(x3, x4, -fma(s1, x5, qd[1] * x3));
+                let x11 = fma(-0.4, fma(s1, x6, c1 * x7), x10);
                 [[qdd[0], x6, x9, x11, 0.0], [0.0, x6, x8, x10, qdd[1]]]
             }
         }
@@ -1213,8 +1286,8 @@ pub mod scara_simple {
                         let x1 = 0.4 * c0;
                         let x2 = 0.4 * s0;
                         let (s1, c1) = super::super::math::sincosf(q[1]);
-                        let x3 = c0 * c1 - s0 * s1;
-                        let x4 = s0 * c1 + c0 * s1;
+                        let x3 = fma(c0, c1, -(s0 * s1));
+                        let x4 = fma(s0, c1, c0 * s1);
                         let x5 = -x4;
                         ([[x3, x5, 0.0], [x4, x3, 0.0], [0.0, 0.0, 1.0]], [x1, x2, 0.0])
                     }
@@ -1317,6 +1390,17 @@ pub mod scara_simple {
                     }
                 }
             }
+        }
+        /// `x * y + z`, in one rounding where the build has fused multiply-add.
+        #[inline(always)]
+        fn fma(x: f32, y: f32, z: f32) -> f32 {
+            #[cfg(all(target_arch = "x86_64", target_feature = "fma"))]
+            unsafe {
+                use core::arch::x86_64::{_mm_set_ss, _mm_fmadd_ss, _mm_cvtss_f32};
+                _mm_cvtss_f32(_mm_fmadd_ss(_mm_set_ss(x), _mm_set_ss(y), _mm_set_ss(z)))
+            }
+            #[cfg(not(all(target_arch = "x86_64", target_feature = "fma")))]
+            { x * y + z }
         }
     }
 }

@@ -267,6 +267,48 @@ fn every_bundled_robot_agrees_with_the_reference() {
     }
 }
 
+/// Angles far beyond the vectorised polynomial's bound (`sincos_all`, in every bundled
+/// robot with four angles or more) go through the math library's `sincos` instead: at
+/// 10^15 rad the polynomial's reduction would be off by far more than the tolerance.
+#[test]
+fn huge_angles_fall_back_to_the_math_library() {
+    let mut many_angles = 0;
+    for c in COMPILED
+        .iter()
+        .filter(|c| matches!(c.source, Source::File(_)))
+    {
+        let robot = robot_of(c);
+        let mut rng = Rng::new(23);
+        let mut q = random_q(&robot, &mut rng);
+        let revolute = |j: &&dyngen::model::Joint| j.kind == dyngen::model::JointKind::Revolute;
+        many_angles += usize::from(robot.joints.iter().filter(revolute).count() >= 4);
+        for (q, joint) in q.iter_mut().zip(&robot.joints) {
+            if joint.kind == dyngen::model::JointKind::Revolute {
+                *q += 1.0e15;
+            }
+        }
+        let qd = rng.vector(robot.dof(), -2.0, 2.0);
+        let qdd = rng.vector(robot.dof(), -5.0, 5.0);
+        let w = |f: &str| format!("{} at 1e15 rad: {f}", robot.name);
+        assert_close(
+            &w("mass_matrix"),
+            &(c.mass_matrix)(&q),
+            &row_major(&r::mass_matrix(&robot, &q)),
+            1e-9,
+        );
+        assert_close(
+            &w("inverse_dynamics"),
+            &(c.inverse_dynamics)(&q, &qd, &qdd),
+            r::inverse_dynamics(&robot, &q, &qd, &qdd).as_slice(),
+            1e-9,
+        );
+    }
+    assert!(
+        many_angles >= 3,
+        "{many_angles} bundled robots with four angles"
+    );
+}
+
 /// Descriptions with hostile names compile (they are in this binary) and only compute.
 #[test]
 fn sanitised_corpus_robots_compile_and_agree_with_the_reference() {

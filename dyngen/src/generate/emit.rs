@@ -3,9 +3,12 @@
 //! Nodes are visited in graph order (children first). A node gets a binding when it is used
 //! more than once, is a math call, is an output, or would otherwise nest too deeply;
 //! everything else is written inline into its one user. Sine and cosine of one angle come
-//! from one `sincos` call (in a batch's lane loop, the module's branch-free `sincos_kernel`).
-//! Parentheses follow precedence, and never reassociate: the emitted code computes exactly
-//! what the graph computes.
+//! from one `sincos` call (in a batch's lane loop, the module's branch-free `sincos_kernel`;
+//! in a single-state f64 function of [`TRIG_ALL`] angles or more, one `sincos_all` over all
+//! of them). Parentheses follow precedence, and never reassociate: the emitted code computes
+//! exactly what the graph computes, except that a sum with an inline product is written
+//! `fma(x, y, z)`, one rounding where the build has fused multiply-add and the same two
+//! operations elsewhere.
 
 use super::counts::Counts;
 pub use super::scalar::{Float, Math};
@@ -16,6 +19,17 @@ use proc_macro2::{Ident, Literal, Span, TokenStream};
 use quote::{format_ident, quote};
 
 const MAX_INLINE_DEPTH: usize = 6;
+
+/// Angles from which a single-state f64 function computes its sines and cosines all at once
+/// with the branch-free polynomial, vectorised across the angles (padded to a multiple of
+/// four lanes so none is left to a scalar tail), instead of one math-library `sincos`
+/// per angle; it also spares the spills around each opaque call. Measured in one process
+/// (docs/bench/fma-trig-ab): panda's gravity 54 -> 47 ns with its angles padded to 8 (54 ->
+/// 64 unpadded); with fused multiply-add, Talos's functions (32 angles) 5 to 44 % faster.
+pub const TRIG_ALL: usize = 4;
+
+/// The vector width the angles are padded to: four f64 lanes of AVX2.
+const TRIG_LANES: usize = 4;
 
 /// Live nodes above which bindings become slots of a scratch array: every `let` opens a
 /// debug-info scope nested in the previous one, and LLVM's DWARF writer recurses once per
@@ -56,6 +70,16 @@ struct Emitter<'a> {
     scalar: bool,
 }
 
+/// `x * y + z` in one rounding, with the signs of `x` and `z` flipped where asked.
+#[derive(Clone, Copy)]
+struct Fused {
+    x: Id,
+    y: Id,
+    z: Id,
+    negate_x: bool,
+    negate_z: bool,
+}
+
 /// How a batch function's lane loop computes sine and cosine.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 enum Lanes {
@@ -80,12 +104,18 @@ pub struct Helpers {
     pub sign: bool,
     /// `sincos_kernel` (the angles of a batch's vectorised lane loop).
     pub trig: bool,
+    /// `fma`: a product and a sum in one rounding where the target has the instruction.
+    pub fma: bool,
+    /// `sincos_all` (and the `sincos_kernel` it calls): a function's angles at once.
+    pub sincos_all: bool,
 }
 
 impl std::ops::BitOrAssign for Helpers {
     fn bitor_assign(&mut self, other: Helpers) {
         self.sign |= other.sign;
         self.trig |= other.trig;
+        self.fma |= other.fma;
+        self.sincos_all |= other.sincos_all;
     }
 }
 
@@ -644,7 +674,10 @@ impl<'a> Emitter<'a> {
             is_output[g.value as usize] = true;
         }
         let handed = |id: usize| piece.is_some_and(|(plan, _)| plan.handed[id].is_some());
-        let mut helpers = Helpers::default();
+        let mut helpers = Helpers {
+            sincos_all: self.trig_all(live, piece),
+            ..Helpers::default()
+        };
         for (id, op) in graph.ops().iter().enumerate() {
             if !live[id] || piece.is_some_and(|(plan, k)| plan.home[id] != k) {
                 continue;
@@ -665,6 +698,7 @@ impl<'a> Emitter<'a> {
                     self.bind(id);
                 }
                 _ => {
+                    helpers.fma |= self.fused(id).is_some();
                     let deep = op
                         .children()
                         .map(|c| self.inline_depth(c))
@@ -886,6 +920,72 @@ impl<'a> Emitter<'a> {
         self.names[id as usize] = Some(quote!(#name));
     }
 
+    /// Binds the sines and cosines of every angle that is an argument with one
+    /// `sincos_all` call, in single-state f64 code that needs at least [`TRIG_ALL`] of
+    /// them; true if it did.
+    fn trig_all(&mut self, live: &[bool], piece: Option<(&Plan, usize)>) -> bool {
+        if self.lanes.is_some() || self.float != Float::F64 {
+            return false;
+        }
+        let graph = self.graph;
+        let mine = |id: usize| live[id] && piece.is_none_or(|(plan, k)| plan.home[id] == k);
+        let mut angles: Vec<(u16, Option<usize>, Option<usize>)> = Vec::new();
+        for (id, op) in graph.ops().iter().enumerate() {
+            let (angle, is_sin) = match *op {
+                Op::Sin(a) => (a, true),
+                Op::Cos(a) => (a, false),
+                _ => continue,
+            };
+            let Op::Input(Input::Q(i)) = graph.op(angle) else {
+                continue;
+            };
+            if !mine(id) || self.names[id].is_some() {
+                continue;
+            }
+            let k = match angles.iter().position(|a| a.0 == i) {
+                Some(k) => k,
+                None => {
+                    angles.push((i, None, None));
+                    angles.len() - 1
+                }
+            };
+            if is_sin {
+                angles[k].1 = Some(id);
+            } else {
+                angles[k].2 = Some(id);
+            }
+        }
+        if angles.len() < TRIG_ALL {
+            return false;
+        }
+        angles.sort_by_key(|a| a.0);
+        let mut pattern = |id: Option<usize>, prefix: &str, i: u16| match id {
+            Some(id) => {
+                let name = format_ident!("{prefix}{i}");
+                self.names[id] = Some(quote!(#name));
+                quote!(#name)
+            }
+            None => quote!(_),
+        };
+        let padding = angles.len().next_multiple_of(TRIG_LANES) - angles.len();
+        let unused = std::iter::repeat_n(quote!(_), padding);
+        let sines: Vec<_> = angles.iter().map(|a| pattern(a.1, "s", a.0)).collect();
+        let sines = sines.into_iter().chain(unused.clone());
+        let cosines: Vec<_> = angles.iter().map(|a| pattern(a.2, "c", a.0)).collect();
+        let cosines = cosines.into_iter().chain(unused);
+        let zero = self.literal(0.0).0;
+        let args = angles.iter().map(|a| {
+            let i = Literal::usize_unsuffixed(a.0 as usize);
+            let name = self.args.iter().find(|arg| arg.holds(Input::Q(a.0)));
+            let name = Ident::new(name.map_or("_", |arg| arg.name), Span::call_site());
+            quote!(#name[#i])
+        });
+        let args = args.chain(std::iter::repeat_n(zero, padding));
+        self.statements
+            .push(quote!(let ([#(#sines),*], [#(#cosines),*]) = sincos_all([#(#args),*]);));
+        true
+    }
+
     /// The names of the sine and cosine of `angle`: `s3`, `c3` for `q[3]`.
     fn trig_names(&mut self, angle: Id) -> (Ident, Ident) {
         match self.graph.op(angle) {
@@ -968,7 +1068,75 @@ impl<'a> Emitter<'a> {
         if p >= parens_from { quote!((#e)) } else { e }
     }
 
+    /// `id` as `fma(x, y, z)` when it adds or subtracts a product written inline: `p + z`,
+    /// `z + p` and `p - z` fuse as `fma(x, y, +-z)`, `z - p` as `fma(-x, y, z)`, which
+    /// without the instruction compute the same bits as the unfused form. Not in a batch's
+    /// lane loops, which LLVM vectorises on plain arithmetic.
+    fn fused(&self, id: Id) -> Option<Fused> {
+        if self.lanes.is_some() {
+            return None;
+        }
+        let product = |p: Id| match self.graph.op(p) {
+            Op::Mul(x, y) if self.names[p as usize].is_none() && !self.unit_factor(p) => {
+                Some((x, y))
+            }
+            _ => None,
+        };
+        let fused = |(x, y), z, negate_x, negate_z| Fused {
+            x,
+            y,
+            z,
+            negate_x,
+            negate_z,
+        };
+        match self.graph.op(id) {
+            Op::Add(a, b) => match (product(a), product(b)) {
+                (Some(p), _) => Some(fused(p, b, false, false)),
+                (None, Some(p)) => Some(fused(p, a, false, false)),
+                _ => None,
+            },
+            Op::Sub(a, b) => match (product(a), product(b)) {
+                (Some(p), _) => Some(fused(p, b, false, true)),
+                (None, Some(p)) => Some(fused(p, a, true, false)),
+                _ => None,
+            },
+            _ => None,
+        }
+    }
+
+    /// A product by a constant that rounds to +-1 in f32, written as the other factor or
+    /// its negation.
+    fn unit_factor(&self, product: Id) -> bool {
+        match (self.graph.op(product), self.float) {
+            (Op::Mul(a, _), Float::F32) => self
+                .graph
+                .constant(a)
+                .is_some_and(|c| (c as f32).abs() == 1.0),
+            _ => false,
+        }
+    }
+
+    /// `id`, or its negation: a constant's negated literal, else `-x`.
+    fn signed(&self, id: Id, negate: bool) -> TokenStream {
+        match (negate, self.graph.constant(id)) {
+            (false, _) => self.expr(id).0,
+            (true, Some(c)) => self.literal(-c).0,
+            (true, None) => {
+                let x = self.operand(id, Prec::Mul);
+                quote!(-#x)
+            }
+        }
+    }
+
     fn expr_unbound(&self, id: Id) -> (TokenStream, Prec) {
+        if let Some(f) = self.fused(id) {
+            let (x, y, z) = (
+                self.signed(f.x, f.negate_x),
+                self.expr(f.y).0,
+                self.signed(f.z, f.negate_z),
+            );
+            return (quote!(fma(#x, #y, #z)), Prec::Atom);
+        }
         match self.graph.op(id) {
             Op::Const(bits) => self.literal(f64::from_bits(bits)),
             Op::Input(input) => {

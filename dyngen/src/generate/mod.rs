@@ -493,7 +493,7 @@ fn items(
         counts.push((t.name, f.counts));
         helpers |= f.helpers;
     }
-    (items, helper_functions(helpers, float), counts)
+    (items, helper_functions(helpers, float, math), counts)
 }
 
 /// `function` (and its pieces), named `name`, in a private module of its own, re-exported.
@@ -523,12 +523,85 @@ fn computed_in(t: &Traced, float: Float) -> &Traced {
 }
 
 /// The module-private functions the emitted ones call.
-fn helper_functions(helpers: emit::Helpers, float: Float) -> TokenStream {
+fn helper_functions(helpers: emit::Helpers, float: Float, math: Math) -> TokenStream {
     let mut items = TokenStream::new();
     if helpers.sign {
         items.extend(sign_function(float));
     }
+    if helpers.fma {
+        items.extend(fma_function(float));
+    }
+    if helpers.sincos_all {
+        items.extend(sincos_all_function(math));
+        items.extend(trig::kernel(float, false));
+    }
     items
+}
+
+/// The sines and cosines of all of a function's angles in one call (f64, single-state).
+fn sincos_all_function(math: Math) -> TokenStream {
+    let bound = emit::literal(Float::F64, trig::BOUND_F64);
+    let fallback = match math {
+        Math::Libm => quote!(math::sincos(x)),
+        Math::Std => quote!(f64::sin_cos(x)),
+    };
+    quote! {
+        /// The sines and cosines of `x`: the branch-free polynomial on every angle, a loop
+        /// LLVM vectorises, when all are within the polynomial's bound; else (one angle huge
+        /// or NaN) the math library's `sincos` on each.
+        #[inline(always)]
+        fn sincos_all<const N: usize>(x: [f64; N]) -> ([f64; N], [f64; N]) {
+            let (mut s, mut c) = ([0.0; N], [0.0; N]);
+            let lanes = s.iter_mut().zip(c.iter_mut()).zip(&x);
+            if x.iter().fold(true, |ok, a| ok & (a.abs() <= #bound)) {
+                for ((s, c), &x) in lanes {
+                    (*s, *c) = sincos_kernel(x);
+                }
+            } else {
+                for ((s, c), &x) in lanes {
+                    (*s, *c) = #fallback;
+                }
+            }
+            (s, c)
+        }
+    }
+}
+
+/// The fused multiply-add the emitted sums of products call. Rust never contracts `x * y + z`
+/// on its own; where the build enables the instruction (x86-64 with `fma`, as
+/// `-C target-cpu=native` on any recent CPU) this is one `vfmadd` and one rounding, and
+/// elsewhere (a Cortex-M, a generic x86-64 build) the same two operations as before.
+fn fma_function(float: Float) -> TokenStream {
+    let (ty, set, fmadd, get) = match float {
+        Float::F64 => (
+            quote!(f64),
+            quote!(_mm_set_sd),
+            quote!(_mm_fmadd_sd),
+            quote!(_mm_cvtsd_f64),
+        ),
+        Float::F32 => (
+            quote!(f32),
+            quote!(_mm_set_ss),
+            quote!(_mm_fmadd_ss),
+            quote!(_mm_cvtss_f32),
+        ),
+    };
+    quote! {
+        /// `x * y + z`, in one rounding where the build has fused multiply-add.
+        #[inline(always)]
+        fn fma(x: #ty, y: #ty, z: #ty) -> #ty {
+            #[cfg(all(target_arch = "x86_64", target_feature = "fma"))]
+            // SAFETY: the build enables the `fma` target feature these intrinsics need.
+            unsafe {
+                use core::arch::x86_64::{#set, #fmadd, #get};
+                #get(#fmadd(#set(x), #set(y), #set(z)))
+            }
+            #[cfg(not(all(target_arch = "x86_64", target_feature = "fma")))]
+            {
+                x * y + z
+            }
+        }
+    }
 }
 
 /// The sign function Coulomb friction calls.

@@ -1,4 +1,5 @@
-//! The sine and cosine of a batch's vectorised lane loop: a branch-free polynomial.
+//! The sine and cosine of vectorised loops (a batch's lanes, a function's angles): a
+//! branch-free polynomial.
 //!
 //! A `libm::sincos` call is opaque to LLVM, and a call in a loop stops it being vectorised.
 //! `sincos_kernel` is plain arithmetic with no branch (the quadrant chosen by selects on the
@@ -15,9 +16,11 @@
 //! (a Cortex-M4F) has no double-precision unit to borrow. Within [`BOUND_F64`] and
 //! [`BOUND_F32`] both are within 1 ulp of libm on 10^8 random angles (`tests/tests/trig.rs`).
 //!
-//! Single-state functions keep the math library's `sincos`: there the polynomial, called
-//! per angle or vectorised across a call's angles, measured no faster than libm's on this
-//! project's machine (docs/PERFORMANCE.md).
+//! Single-state f64 functions of [`super::emit::TRIG_ALL`] angles or more call it through
+//! `sincos_all`, vectorised across the angles padded to a multiple of four (unpadded, 7
+//! angles vectorised only in part and lost to libm's `sincos`, which skips the reduction
+//! below pi/4; docs/PERFORMANCE.md). Those with fewer angles, and f32 code (a Cortex-M4F has
+//! no vector unit), keep the math library's `sincos`.
 
 use super::emit::{Float, literal};
 use proc_macro2::TokenStream;
