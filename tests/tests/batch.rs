@@ -4,6 +4,8 @@
 //! the lanes agree to round-off: 1e-12 relative to the quantity's scale in f64 (1e-9 for
 //! forward dynamics, whose solve amplifies rounding by M's condition number), and bit for
 //! bit on the fallback that a lane beyond the polynomial's range sends the batch through.
+//! Built with fused multiply-add (`-C target-feature=+fma`), which single-state code uses
+//! and the lane loops do not, the lanes agree to round-off there too.
 
 #[allow(dead_code)]
 mod compiled {
@@ -60,7 +62,8 @@ macro_rules! check_precision {
                     joint[2] = 2.5e6;
                 }
             }
-            let tol = if trial == 0 { 0.0 } else { $tol };
+            let fused = cfg!(all(target_arch = "x86_64", target_feature = "fma"));
+            let tol = if trial == 0 && !fused { 0.0 } else { $tol };
             let m = g::batch::mass_matrix(&q);
             let c = g::batch::coriolis_matrix(&q, &qd);
             let cv = g::batch::coriolis_vector(&q, &qd);

@@ -6,7 +6,8 @@
 //! `base_inverse_dynamics(BASE_PARAMS, ..)` is `inverse_dynamics(PARAMS, ..)`; and with
 //! `PARAMS`, every function gives the same bits as the module with constant parameters, in
 //! f64 and in f32 (but the sign of an exact zero: `0 * x` is `-0` for a negative `x`, which
-//! the constant form folds to `0`; it happens, e.g. in arm5_dh's gravity).
+//! the constant form folds to `0`; it happens, e.g. in arm5_dh's gravity), or, built with
+//! fused multiply-add, the same to round-off.
 
 #[allow(dead_code)]
 mod compiled {
@@ -46,11 +47,17 @@ fn altered(robot: &dyngen::Robot, p: &[f64], rng: &mut Rng) -> Vec<f64> {
     out
 }
 
-/// The same bits, but the sign of a zero.
+/// The same bits, but the sign of a zero. Built with fused multiply-add, to round-off
+/// relative to the largest entry: where the constant form folded a product away, the two
+/// forms fuse different pairs.
 fn assert_same_bits(what: &str, got: &[f64], want: &[f64]) {
+    let fused = cfg!(all(target_arch = "x86_64", target_feature = "fma"));
+    let eps = if what.contains("f32 ") { 1e-5 } else { 1e-12 };
+    let scale = want.iter().fold(1.0f64, |m, v| m.max(v.abs()));
     for (k, (g, w)) in got.iter().zip(want).enumerate() {
+        let same = g.to_bits() == w.to_bits() || (*g == 0.0 && *w == 0.0);
         assert!(
-            g.to_bits() == w.to_bits() || (*g == 0.0 && *w == 0.0),
+            same || (fused && (g - w).abs() <= eps * scale),
             "{what}[{k}]: {g:e} against the constant module's {w:e}, not the same bits"
         );
     }
