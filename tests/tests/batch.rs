@@ -12,7 +12,7 @@ mod compiled {
     include!(concat!(env!("OUT_DIR"), "/batch.rs"));
 }
 
-use dyngen_tests::Rng;
+use dyngen_tests::{FUSED_MULTIPLY_ADD, Rng};
 
 /// Lane `l` of a lane array.
 fn lane<T: Copy, const N: usize, const L: usize>(x: &[[T; L]; N], l: usize) -> [T; N] {
@@ -62,8 +62,11 @@ macro_rules! check_precision {
                     joint[2] = 2.5e6;
                 }
             }
-            let fused = cfg!(all(target_arch = "x86_64", target_feature = "fma"));
-            let tol = if trial == 0 && !fused { 0.0 } else { $tol };
+            let tol = if trial == 0 && !FUSED_MULTIPLY_ADD {
+                0.0
+            } else {
+                $tol
+            };
             let m = g::batch::mass_matrix(&q);
             let c = g::batch::coriolis_matrix(&q, &qd);
             let cv = g::batch::coriolis_vector(&q, &qd);

@@ -15,7 +15,9 @@ mod compiled {
 }
 
 use dyngen::reference as r;
-use dyngen_tests::{Rng, assert_close, load, random_q, standard, with_parameters};
+use dyngen_tests::{
+    FUSED_MULTIPLY_ADD, Rng, assert_close, load, random_q, standard, with_parameters,
+};
 
 fn array<T: Copy, const N: usize>(v: &[T]) -> [T; N] {
     std::array::from_fn(|i| v[i])
@@ -51,13 +53,12 @@ fn altered(robot: &dyngen::Robot, p: &[f64], rng: &mut Rng) -> Vec<f64> {
 /// relative to the largest entry: where the constant form folded a product away, the two
 /// forms fuse different pairs.
 fn assert_same_bits(what: &str, got: &[f64], want: &[f64]) {
-    let fused = cfg!(all(target_arch = "x86_64", target_feature = "fma"));
     let eps = if what.contains("f32 ") { 1e-5 } else { 1e-12 };
     let scale = want.iter().fold(1.0f64, |m, v| m.max(v.abs()));
     for (k, (g, w)) in got.iter().zip(want).enumerate() {
         let same = g.to_bits() == w.to_bits() || (*g == 0.0 && *w == 0.0);
         assert!(
-            same || (fused && (g - w).abs() <= eps * scale),
+            same || (FUSED_MULTIPLY_ADD && (g - w).abs() <= eps * scale),
             "{what}[{k}]: {g:e} against the constant module's {w:e}, not the same bits"
         );
     }

@@ -929,7 +929,8 @@ impl<'a> Emitter<'a> {
         }
         let graph = self.graph;
         let mine = |id: usize| live[id] && piece.is_none_or(|(plan, k)| plan.home[id] == k);
-        let mut angles: Vec<(u16, Option<usize>, Option<usize>)> = Vec::new();
+        // Each angle `q[i]` with the nodes of its sine and cosine, in the order of `i`.
+        let mut angles: Vec<(u16, Id, Option<usize>, Option<usize>)> = Vec::new();
         for (id, op) in graph.ops().iter().enumerate() {
             let (angle, is_sin) = match *op {
                 Op::Sin(a) => (a, true),
@@ -945,42 +946,38 @@ impl<'a> Emitter<'a> {
             let k = match angles.iter().position(|a| a.0 == i) {
                 Some(k) => k,
                 None => {
-                    angles.push((i, None, None));
+                    angles.push((i, angle, None, None));
                     angles.len() - 1
                 }
             };
             if is_sin {
-                angles[k].1 = Some(id);
-            } else {
                 angles[k].2 = Some(id);
+            } else {
+                angles[k].3 = Some(id);
             }
         }
         if angles.len() < TRIG_ALL {
             return false;
         }
         angles.sort_by_key(|a| a.0);
-        let mut pattern = |id: Option<usize>, prefix: &str, i: u16| match id {
-            Some(id) => {
-                let name = format_ident!("{prefix}{i}");
-                self.names[id] = Some(quote!(#name));
-                quote!(#name)
-            }
-            None => quote!(_),
-        };
         let padding = angles.len().next_multiple_of(TRIG_LANES) - angles.len();
-        let unused = std::iter::repeat_n(quote!(_), padding);
-        let sines: Vec<_> = angles.iter().map(|a| pattern(a.1, "s", a.0)).collect();
-        let sines = sines.into_iter().chain(unused.clone());
-        let cosines: Vec<_> = angles.iter().map(|a| pattern(a.2, "c", a.0)).collect();
-        let cosines = cosines.into_iter().chain(unused);
-        let zero = self.literal(0.0).0;
-        let args = angles.iter().map(|a| {
-            let i = Literal::usize_unsuffixed(a.0 as usize);
-            let name = self.args.iter().find(|arg| arg.holds(Input::Q(a.0)));
-            let name = Ident::new(name.map_or("_", |arg| arg.name), Span::call_site());
-            quote!(#name[#i])
-        });
-        let args = args.chain(std::iter::repeat_n(zero, padding));
+        let (mut sines, mut cosines, mut args) = (Vec::new(), Vec::new(), Vec::new());
+        for &(_, angle, sin, cos) in &angles {
+            let (s, c) = self.trig_names(angle);
+            for (node, name, out) in [(sin, s, &mut sines), (cos, c, &mut cosines)] {
+                out.push(match node {
+                    Some(node) => {
+                        self.names[node] = Some(quote!(#name));
+                        quote!(#name)
+                    }
+                    None => quote!(_),
+                });
+            }
+            args.push(self.expr(angle).0);
+        }
+        sines.extend(std::iter::repeat_n(quote!(_), padding));
+        cosines.extend(std::iter::repeat_n(quote!(_), padding));
+        args.extend(std::iter::repeat_n(self.literal(0.0).0, padding));
         self.statements
             .push(quote!(let ([#(#sines),*], [#(#cosines),*]) = sincos_all([#(#args),*]);));
         true
@@ -1077,7 +1074,7 @@ impl<'a> Emitter<'a> {
             return None;
         }
         let product = |p: Id| match self.graph.op(p) {
-            Op::Mul(x, y) if self.names[p as usize].is_none() && !self.unit_factor(p) => {
+            Op::Mul(x, y) if self.names[p as usize].is_none() && self.unit_factor(p).is_none() => {
                 Some((x, y))
             }
             _ => None,
@@ -1104,15 +1101,17 @@ impl<'a> Emitter<'a> {
         }
     }
 
-    /// A product by a constant that rounds to +-1 in f32, written as the other factor or
-    /// its negation.
-    fn unit_factor(&self, product: Id) -> bool {
+    /// A product whose constant factor rounds to +-1 in f32 multiplies exactly as the
+    /// identity or a negation, and is written so (the same bits, and no `-1.0 * x` in the
+    /// code): `Some(negated)` for such a product.
+    fn unit_factor(&self, product: Id) -> Option<bool> {
         match (self.graph.op(product), self.float) {
-            (Op::Mul(a, _), Float::F32) => self
-                .graph
-                .constant(a)
-                .is_some_and(|c| (c as f32).abs() == 1.0),
-            _ => false,
+            (Op::Mul(a, _), Float::F32) => match self.graph.constant(a).map(|c| c as f32) {
+                Some(1.0) => Some(false),
+                Some(-1.0) => Some(true),
+                _ => None,
+            },
+            _ => None,
         }
     }
 
@@ -1175,18 +1174,13 @@ impl<'a> Emitter<'a> {
                 }
             }
             Op::Mul(a, b) | Op::Div(a, b) => {
-                // A factor that rounds to +-1 in f32 multiplies exactly as the identity or a
-                // negation: write it so (the same bits, and no `-1.0 * x` in the code).
-                if let (Op::Mul(..), Float::F32, Some(c)) =
-                    (self.graph.op(id), self.float, self.graph.constant(a))
-                {
-                    if c as f32 == 1.0 {
-                        return self.expr(b);
-                    }
-                    if c as f32 == -1.0 {
+                match self.unit_factor(id) {
+                    Some(false) => return self.expr(b),
+                    Some(true) => {
                         let x = self.operand(b, Prec::Mul);
                         return (quote!(-#x), Prec::Unary);
                     }
+                    None => {}
                 }
                 let l = self.operand(a, Prec::Add);
                 let r = self.operand(b, Prec::Mul);
