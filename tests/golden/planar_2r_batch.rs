@@ -226,7 +226,7 @@ pub mod planar_2r_batch {
             for l in 0..LANES {
                 let (_, c1) = sincos_kernel(q[1][l]);
                 let x1 = 0.6000000000000001 * c1;
-                let x2 = 2.0 * x1 + 2.736666666666667;
+                let x2 = fma(2.0, x1, 2.736666666666667);
                 let x3 = 0.32000000000000006 + x1;
                 out[0][0][l] = x2;
                 out[0][1][l] = x3;
@@ -254,10 +254,10 @@ pub mod planar_2r_batch {
                 let (s1, c1) = sincos_kernel(q[1][l]);
                 let x1 = 9.81 * s0;
                 let x2 = 9.81 * c0;
-                let x3 = c1 * x2 - s1 * x1;
+                let x3 = fma(c1, x2, -(s1 * x1));
                 let x4 = 0.6000000000000001 * x3;
                 let x5 = x2
-                    + (x4 + (s1 * (1.5 * (c1 * x1 + s1 * x2)) + c1 * (1.5 * x3)));
+                    + (x4 + fma(s1, 1.5 * fma(c1, x1, s1 * x2), c1 * (1.5 * x3)));
                 out[0][l] = x5;
                 out[1][l] = x4;
             }
@@ -295,17 +295,20 @@ pub mod planar_2r_batch {
                 let x5 = qd[0][l] * s1;
                 let x6 = qd[0][l] * c1;
                 let x7 = qd[0][l] + qd[1][l];
-                let x8 = c1 * x4 - s1 * x3 - qd[1][l] * x5;
+                let x8 = fma(-qd[1][l], x5, fma(c1, x4, -(s1 * x3)));
                 let x9 = 1.5 * x5;
-                let x10 = 1.5 * x6 + 0.6000000000000001 * x7;
-                let x11 = 0.6000000000000001 * x8 + (x5 * x10 - x6 * x9);
-                let x12 = s1 * (1.5 * (c1 * x3 + s1 * x4 + qd[1][l] * x6) - x7 * x10)
-                    + c1 * (1.5 * x8 + x7 * x9);
+                let x10 = fma(1.5, x6, 0.6000000000000001 * x7);
+                let x11 = fma(0.6000000000000001, x8, fma(x5, x10, -(x6 * x9)));
+                let x12 = fma(
+                    s1,
+                    fma(1.5, fma(qd[1][l], x6, fma(c1, x3, s1 * x4)), -(x7 * x10)),
+                    c1 * fma(1.5, x8, x7 * x9),
+                );
                 let x13 = tau[1][l] - x11;
                 let x14 = 2.2471910112359548 * x2;
-                let x15 = 1.0 / (2.0 * x1 + 2.736666666666667 - x2 * x14)
-                    * (tau[0][l] - (x4 + (x11 + x12)) - x13 * x14);
-                let x16 = 2.2471910112359548 * x13 - x14 * x15;
+                let x15 = 1.0 / fma(-x2, x14, fma(2.0, x1, 2.736666666666667))
+                    * fma(-x13, x14, tau[0][l] - (x4 + (x11 + x12)));
+                let x16 = fma(2.2471910112359548, x13, -(x14 * x15));
                 out[0][l] = x15;
                 out[1][l] = x16;
             }
@@ -381,6 +384,17 @@ pub mod planar_2r_batch {
             let c = h + (((1.0 - h) - hz) + (z * pc - y0 * y1));
             let (s, c) = if n & 1 == 0 { (s, c) } else { (c, -s) };
             if n & 2 == 0 { (s, c) } else { (-s, -c) }
+        }
+        /// `x * y + z`, in one rounding where the build has fused multiply-add.
+        #[inline(always)]
+        fn fma(x: f64, y: f64, z: f64) -> f64 {
+            #[cfg(all(target_arch = "x86_64", target_feature = "fma"))]
+            unsafe {
+                use core::arch::x86_64::{_mm_set_sd, _mm_fmadd_sd, _mm_cvtsd_f64};
+                _mm_cvtsd_f64(_mm_fmadd_sd(_mm_set_sd(x), _mm_set_sd(y), _mm_set_sd(z)))
+            }
+            #[cfg(not(all(target_arch = "x86_64", target_feature = "fma")))]
+            { x * y + z }
         }
     }
 }

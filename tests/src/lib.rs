@@ -9,8 +9,8 @@ use dyngen::{Robot, System};
 use std::path::Path;
 
 /// This build runs the generated code's `fma` as one fused multiply-add (x86-64 built with the
-/// `fma` feature): single-state results then differ by round-off, not bits, from computations
-/// that stay unfused (batch lane loops) or fuse other pairs (run-time parameters).
+/// `fma` feature): the run-time-parameter functions then differ by round-off, not bits, from
+/// the constant ones, whose folded constants leave other products to fuse.
 pub const FUSED_MULTIPLY_ADD: bool = cfg!(all(target_arch = "x86_64", target_feature = "fma"));
 
 /// Loads a description, panicking with the rendered diagnostics if it is invalid.

@@ -4,15 +4,15 @@
 //! the lanes agree to round-off: 1e-12 relative to the quantity's scale in f64 (1e-9 for
 //! forward dynamics, whose solve amplifies rounding by M's condition number), and bit for
 //! bit on the fallback that a lane beyond the polynomial's range sends the batch through.
-//! Built with fused multiply-add (`-C target-feature=+fma`), which single-state code uses
-//! and the lane loops do not, the lanes agree to round-off there too.
+//! Built with fused multiply-add (`-C target-feature=+fma`) the lane loops fuse the products
+//! the single-state code fuses, so all of this holds there too (CI runs both builds).
 
 #[allow(dead_code)]
 mod compiled {
     include!(concat!(env!("OUT_DIR"), "/batch.rs"));
 }
 
-use dyngen_tests::{FUSED_MULTIPLY_ADD, Rng};
+use dyngen_tests::Rng;
 
 /// Lane `l` of a lane array.
 fn lane<T: Copy, const N: usize, const L: usize>(x: &[[T; L]; N], l: usize) -> [T; N] {
@@ -62,11 +62,7 @@ macro_rules! check_precision {
                     joint[2] = 2.5e6;
                 }
             }
-            let tol = if trial == 0 && !FUSED_MULTIPLY_ADD {
-                0.0
-            } else {
-                $tol
-            };
+            let tol = if trial == 0 { 0.0 } else { $tol };
             let m = g::batch::mass_matrix(&q);
             let c = g::batch::coriolis_matrix(&q, &qd);
             let cv = g::batch::coriolis_vector(&q, &qd);

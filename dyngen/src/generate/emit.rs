@@ -1067,12 +1067,8 @@ impl<'a> Emitter<'a> {
 
     /// `id` as `fma(x, y, z)` when it adds or subtracts a product written inline: `p + z`,
     /// `z + p` and `p - z` fuse as `fma(x, y, +-z)`, `z - p` as `fma(-x, y, z)`, which
-    /// without the instruction compute the same bits as the unfused form. Not in a batch's
-    /// lane loops, which LLVM vectorises on plain arithmetic.
+    /// without the instruction compute the same bits as the unfused form.
     fn fused(&self, id: Id) -> Option<Fused> {
-        if self.lanes.is_some() {
-            return None;
-        }
         let product = |p: Id| match self.graph.op(p) {
             Op::Mul(x, y) if self.names[p as usize].is_none() && self.unit_factor(p).is_none() => {
                 Some((x, y))

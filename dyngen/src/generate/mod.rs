@@ -471,7 +471,7 @@ fn items(
 ) -> (Vec<TokenStream>, TokenStream, FunctionCounts) {
     let (mut items, mut counts) = (Vec::new(), Vec::new());
     if batch {
-        let (mut needs, mut trig) = (emit::BatchHelpers::default(), false);
+        let (mut needs, mut trig, mut fma) = (emit::BatchHelpers::default(), false, false);
         for f in traced
             .iter()
             .filter_map(|t| emit::batch_function(computed_in(t, float), float, math, depth))
@@ -479,10 +479,14 @@ fn items(
             items.push(f.tokens);
             needs |= f.batch;
             trig |= f.helpers.trig;
+            fma |= f.helpers.fma;
         }
         let mut helpers = batch::helpers(needs, float);
         if trig {
             helpers.extend(trig::kernel(float, false));
+        }
+        if fma {
+            helpers.extend(fma_function(float));
         }
         return (items, helpers, counts);
     }
