@@ -49,11 +49,10 @@ fn altered(robot: &dyngen::Robot, p: &[f64], rng: &mut Rng) -> Vec<f64> {
     out
 }
 
-/// The same bits, but the sign of a zero. Built with fused multiply-add, to round-off
-/// relative to the largest entry: where the constant form folded a product away, the two
-/// forms fuse different pairs.
-fn assert_same_bits(what: &str, got: &[f64], want: &[f64]) {
-    let eps = if what.contains("f32 ") { 1e-5 } else { 1e-12 };
+/// The same bits, but the sign of a zero. Built with fused multiply-add, to round-off (`eps`,
+/// that of the precision the values were computed in) relative to the largest entry: where
+/// the constant form folded a product away, the two forms fuse different pairs.
+fn assert_same_bits(what: &str, got: &[f64], want: &[f64], eps: f64) {
     let scale = want.iter().fold(1.0f64, |m, v| m.max(v.abs()));
     for (k, (g, w)) in got.iter().zip(want).enumerate() {
         let same = g.to_bits() == w.to_bits() || (*g == 0.0 && *w == 0.0);
@@ -133,7 +132,10 @@ macro_rules! check {
             );
             if sample % 2 == 0 {
                 let bits = |f: &str, got: Vec<f64>, want: Vec<f64>| {
-                    assert_same_bits(&w(&format!("{f} with PARAMS")), &got, &want)
+                    assert_same_bits(&w(&format!("{f} with PARAMS")), &got, &want, 1e-12)
+                };
+                let bits32 = |f: &str, got: Vec<f64>, want: Vec<f64>| {
+                    assert_same_bits(&w(&format!("f32 {f} with PARAMS")), &got, &want, 1e-5)
                 };
                 bits(
                     "mass_matrix",
@@ -167,33 +169,33 @@ macro_rules! check {
                 );
                 let ps = g::f32::PARAMS;
                 let (qs, qds, qdds, taus) = (narrow(&q), narrow(&qd), narrow(&qdd), narrow(&tau));
-                bits(
-                    "f32 mass_matrix",
+                bits32(
+                    "mass_matrix",
                     flat(&g::f32::mass_matrix(&ps, &qs)),
                     flat(&c::f32::mass_matrix(&qs)),
                 );
-                bits(
-                    "f32 gravity",
+                bits32(
+                    "gravity",
                     wide(&g::f32::gravity(&ps, &qs)),
                     wide(&c::f32::gravity(&qs)),
                 );
-                bits(
-                    "f32 inverse_dynamics",
+                bits32(
+                    "inverse_dynamics",
                     wide(&g::f32::inverse_dynamics(&ps, &qs, &qds, &qdds)),
                     wide(&c::f32::inverse_dynamics(&qs, &qds, &qdds)),
                 );
-                bits(
-                    "f32 forward_dynamics",
+                bits32(
+                    "forward_dynamics",
                     wide(&g::f32::forward_dynamics(&ps, &qs, &qds, &taus)),
                     wide(&c::f32::forward_dynamics(&qs, &qds, &taus)),
                 );
-                bits(
-                    "f32 kinetic_energy",
+                bits32(
+                    "kinetic_energy",
                     vec![f64::from(g::f32::kinetic_energy(&ps, &qs, &qds))],
                     vec![f64::from(c::f32::kinetic_energy(&qs, &qds))],
                 );
-                bits(
-                    "f32 potential_energy",
+                bits32(
+                    "potential_energy",
                     vec![f64::from(g::f32::potential_energy(&ps, &qs))],
                     vec![f64::from(c::f32::potential_energy(&qs))],
                 );

@@ -471,21 +471,20 @@ fn items(
 ) -> (Vec<TokenStream>, TokenStream, FunctionCounts) {
     let (mut items, mut counts) = (Vec::new(), Vec::new());
     if batch {
-        let (mut needs, mut trig, mut fma) = (emit::BatchHelpers::default(), false, false);
+        let (mut needs, mut used) = (emit::BatchHelpers::default(), emit::Helpers::default());
         for f in traced
             .iter()
             .filter_map(|t| emit::batch_function(computed_in(t, float), float, math, depth))
         {
             items.push(f.tokens);
             needs |= f.batch;
-            trig |= f.helpers.trig;
-            fma |= f.helpers.fma;
+            used |= f.helpers;
         }
         let mut helpers = batch::helpers(needs, float);
-        if trig {
+        if used.trig {
             helpers.extend(trig::kernel(float, false));
         }
-        if fma {
+        if used.fma {
             helpers.extend(fma_function(float));
         }
         return (items, helpers, counts);
