@@ -215,25 +215,24 @@ pub mod planar_2r_batch {
         ///
         /// Operations per state: 2 mul, 2 add, 0 neg, 0 div, 1 trig, 0 sqrt.
         pub fn mass_matrix(q: &[[f64; LANES]; DOF]) -> [[[f64; LANES]; DOF]; DOF] {
-            let mut out = [[[0.0f64; LANES]; DOF]; DOF];
             if !inside(&q[1]) {
-                for l in 0..LANES {
-                    let value = super::mass_matrix(&lane(q, l));
-                    put_matrix(&mut out, &value, l);
-                }
-                return out;
+                return each_matrix(|l| super::mass_matrix(&lane(q, l)));
             }
+            let mut out_0_0 = [0.0f64; LANES];
+            let mut out_0_1 = [0.0f64; LANES];
+            let mut out_1_0 = [0.0f64; LANES];
+            let mut out_1_1 = [0.0f64; LANES];
             for l in 0..LANES {
                 let (_, c1) = sincos_kernel(q[1][l]);
                 let x1 = 0.6000000000000001 * c1;
                 let x2 = fma(2.0, x1, 2.736666666666667);
                 let x3 = 0.32000000000000006 + x1;
-                out[0][0][l] = x2;
-                out[0][1][l] = x3;
-                out[1][0][l] = x3;
-                out[1][1][l] = 0.44500000000000006;
+                out_0_0[l] = x2;
+                out_0_1[l] = x3;
+                out_1_0[l] = x3;
+                out_1_1[l] = 0.44500000000000006;
             }
-            out
+            [[out_0_0, out_0_1], [out_1_0, out_1_1]]
         }
         /// G(q) = dV/dq: the torques that hold the robot still against gravity and the description's constant forces.
         ///
@@ -241,14 +240,11 @@ pub mod planar_2r_batch {
         ///
         /// Operations per state: 11 mul, 5 add, 0 neg, 0 div, 4 trig, 0 sqrt.
         pub fn gravity(q: &[[f64; LANES]; DOF]) -> [[f64; LANES]; DOF] {
-            let mut out = [[0.0f64; LANES]; DOF];
             if !(inside(&q[0]) & inside(&q[1])) {
-                for l in 0..LANES {
-                    let value = super::gravity(&lane(q, l));
-                    put_vector(&mut out, &value, l);
-                }
-                return out;
+                return each_vector(|l| super::gravity(&lane(q, l)));
             }
+            let mut out_0 = [0.0f64; LANES];
+            let mut out_1 = [0.0f64; LANES];
             for l in 0..LANES {
                 let (s0, c0) = sincos_kernel(q[0][l]);
                 let (s1, c1) = sincos_kernel(q[1][l]);
@@ -258,10 +254,10 @@ pub mod planar_2r_batch {
                 let x4 = 0.6000000000000001 * x3;
                 let x5 = x2
                     + (x4 + fma(s1, 1.5 * fma(c1, x1, s1 * x2), c1 * (1.5 * x3)));
-                out[0][l] = x5;
-                out[1][l] = x4;
+                out_0[l] = x5;
+                out_1[l] = x4;
             }
-            out
+            [out_0, out_1]
         }
         /// qdd = M(q)^-1 (tau - C(q, qd) qd - G(q) - friction(qd)), by a tree-sparse L^T D L factorisation of M. Where M is singular (a chain that moves no mass or rotor) the result is not finite.
         ///
@@ -273,18 +269,15 @@ pub mod planar_2r_batch {
             qd: &[[f64; LANES]; DOF],
             tau: &[[f64; LANES]; DOF],
         ) -> [[f64; LANES]; DOF] {
-            let mut out = [[0.0f64; LANES]; DOF];
             if !(inside(&q[0]) & inside(&q[1])) {
-                for l in 0..LANES {
-                    let value = super::forward_dynamics(
-                        &lane(q, l),
-                        &lane(qd, l),
-                        &lane(tau, l),
-                    );
-                    put_vector(&mut out, &value, l);
-                }
-                return out;
+                return each_vector(|l| super::forward_dynamics(
+                    &lane(q, l),
+                    &lane(qd, l),
+                    &lane(tau, l),
+                ));
             }
+            let mut out_0 = [0.0f64; LANES];
+            let mut out_1 = [0.0f64; LANES];
             for l in 0..LANES {
                 let (s0, c0) = sincos_kernel(q[0][l]);
                 let (s1, c1) = sincos_kernel(q[1][l]);
@@ -309,10 +302,10 @@ pub mod planar_2r_batch {
                 let x15 = 1.0 / fma(-x2, x14, fma(2.0, x1, 2.736666666666667))
                     * fma(-x13, x14, tau[0][l] - (x4 + (x11 + x12)));
                 let x16 = fma(2.2471910112359548, x13, -(x14 * x15));
-                out[0][l] = x15;
-                out[1][l] = x16;
+                out_0[l] = x15;
+                out_1[l] = x16;
             }
-            out
+            [out_0, out_1]
         }
         /// True when every lane of `angle` is within the sine polynomial's range.
         fn inside(angle: &[f64; LANES]) -> bool {
@@ -322,27 +315,35 @@ pub mod planar_2r_batch {
         fn lane<const N: usize>(x: &[[f64; LANES]; N], l: usize) -> [f64; N] {
             core::array::from_fn(|i| x[i][l])
         }
-        /// Stores one state's vector as lane `l`.
-        fn put_vector<const N: usize>(
-            out: &mut [[f64; LANES]; N],
-            v: &[f64; N],
-            l: usize,
-        ) {
-            for (o, v) in out.iter_mut().zip(v) {
-                o[l] = *v;
-            }
-        }
-        /// Stores one state's matrix as lane `l`.
-        fn put_matrix<const R: usize, const C: usize>(
-            out: &mut [[[f64; LANES]; C]; R],
-            m: &[[f64; C]; R],
-            l: usize,
-        ) {
-            for (o, m) in out.iter_mut().zip(m) {
-                for (o, m) in o.iter_mut().zip(m) {
-                    o[l] = *m;
+        /// The batch state by state: `by_state(l)` is lane `l`'s vector.
+        #[cold]
+        #[inline(never)]
+        fn each_vector<const N: usize>(
+            by_state: impl Fn(usize) -> [f64; N],
+        ) -> [[f64; LANES]; N] {
+            let mut out = [[0.0; LANES]; N];
+            for l in 0..LANES {
+                for (o, v) in out.iter_mut().zip(by_state(l)) {
+                    o[l] = v;
                 }
             }
+            out
+        }
+        /// The batch state by state: `by_state(l)` is lane `l`'s matrix.
+        #[cold]
+        #[inline(never)]
+        fn each_matrix<const R: usize, const C: usize>(
+            by_state: impl Fn(usize) -> [[f64; C]; R],
+        ) -> [[[f64; LANES]; C]; R] {
+            let mut out = [[[0.0; LANES]; C]; R];
+            for l in 0..LANES {
+                for (o, m) in out.iter_mut().zip(by_state(l)) {
+                    for (o, m) in o.iter_mut().zip(m) {
+                        o[l] = m;
+                    }
+                }
+            }
+            out
         }
         /// Sine and cosine for `|x| <= 1e6` without a branch: `x = k pi/2 + r` (Cody-Waite,
         /// pi/2 in three 33-bit parts, so each `k p` is exact, with the rounding of each

@@ -6,6 +6,9 @@
 //! operation on `LANES` adjacent numbers, which LLVM turns into vector instructions without
 //! intrinsics. What the loops share lives here: the angle range check and the gather and
 //! scatter of the fallback through the single-state functions.
+//! Each entry of a result is its own lane array, moved into the result at the end, so
+//! the result is neither zeroed first nor copied out (a 3 KB mass matrix spent a quarter
+//! of its time in `memset` and `memcpy` when the loop wrote one array in place).
 
 use super::emit::{BatchHelpers, Float, float_type, literal};
 use super::trig::{BOUND_F32, BOUND_F64};
@@ -59,29 +62,42 @@ pub fn helpers(needs: BatchHelpers, float: Float) -> TokenStream {
             }
         });
     }
-    if needs.put_vector {
+    let zero = literal(float, 0.0);
+    // Out of line and cold, so the lane loop's function holds no borrow of its result and
+    // builds it in place.
+    if needs.each_vector {
         items.extend(quote! {
-            /// Stores one state's vector as lane `l`.
-            fn put_vector<const N: usize>(out: &mut [[#ty; LANES]; N], v: &[#ty; N], l: usize) {
-                for (o, v) in out.iter_mut().zip(v) {
-                    o[l] = *v;
+            /// The batch state by state: `by_state(l)` is lane `l`'s vector.
+            #[cold]
+            #[inline(never)]
+            fn each_vector<const N: usize>(by_state: impl Fn(usize) -> [#ty; N]) -> [[#ty; LANES]; N] {
+                let mut out = [[#zero; LANES]; N];
+                for l in 0..LANES {
+                    for (o, v) in out.iter_mut().zip(by_state(l)) {
+                        o[l] = v;
+                    }
                 }
+                out
             }
         });
     }
-    if needs.put_matrix {
+    if needs.each_matrix {
         items.extend(quote! {
-            /// Stores one state's matrix as lane `l`.
-            fn put_matrix<const R: usize, const C: usize>(
-                out: &mut [[[#ty; LANES]; C]; R],
-                m: &[[#ty; C]; R],
-                l: usize,
-            ) {
-                for (o, m) in out.iter_mut().zip(m) {
-                    for (o, m) in o.iter_mut().zip(m) {
-                        o[l] = *m;
+            /// The batch state by state: `by_state(l)` is lane `l`'s matrix.
+            #[cold]
+            #[inline(never)]
+            fn each_matrix<const R: usize, const C: usize>(
+                by_state: impl Fn(usize) -> [[#ty; C]; R],
+            ) -> [[[#ty; LANES]; C]; R] {
+                let mut out = [[[#zero; LANES]; C]; R];
+                for l in 0..LANES {
+                    for (o, m) in out.iter_mut().zip(by_state(l)) {
+                        for (o, m) in o.iter_mut().zip(m) {
+                            o[l] = m;
+                        }
                     }
                 }
+                out
             }
         });
     }

@@ -286,17 +286,18 @@ pub struct BatchHelpers {
     pub inside: bool,
     /// `lane`: one state gathered from lane arrays (the out-of-range fallback).
     pub lane: bool,
-    /// `put_vector`/`put_matrix`: one state's result scattered into lane arrays.
-    pub put_vector: bool,
-    pub put_matrix: bool,
+    /// `each_vector`/`each_matrix`: the batch state by state through the single-state
+    /// function, out of line.
+    pub each_vector: bool,
+    pub each_matrix: bool,
 }
 
 impl std::ops::BitOrAssign for BatchHelpers {
     fn bitor_assign(&mut self, o: BatchHelpers) {
         self.inside |= o.inside;
         self.lane |= o.lane;
-        self.put_vector |= o.put_vector;
-        self.put_matrix |= o.put_matrix;
+        self.each_vector |= o.each_vector;
+        self.each_matrix |= o.each_matrix;
     }
 }
 
@@ -327,18 +328,15 @@ pub fn batch_function(
         Float::F64 => quote!(0.0f64),
         Float::F32 => quote!(0.0f32),
     };
-    let (ret, init) = match traced.shape {
-        Shape::Scalar => (quote!([#ty; LANES]), quote!([#zero; LANES])),
+    let ret = match traced.shape {
+        Shape::Scalar => quote!([#ty; LANES]),
         Shape::Vector(len) => {
             let len = len.tokens();
-            (quote!([[#ty; LANES]; #len]), quote!([[#zero; LANES]; #len]))
+            quote!([[#ty; LANES]; #len])
         }
         Shape::Matrix(rows, cols) => {
             let (rows, cols) = (rows.tokens(), cols.tokens());
-            (
-                quote!([[[#ty; LANES]; #cols]; #rows]),
-                quote!([[[#zero; LANES]; #cols]; #rows]),
-            )
+            quote!([[[#ty; LANES]; #cols]; #rows])
         }
         Shape::Pose | Shape::Matrices(..) => return None,
     };
@@ -397,15 +395,16 @@ pub fn batch_function(
             let arg = format_ident!("{}", arg.name);
             quote!(&lane(#arg, l))
         });
-        let put = match traced.shape {
-            Shape::Scalar => quote!(out[l] = value;),
+        let by_state = quote!(|l| super::#name(#(#gathered),*));
+        let by_state = match traced.shape {
+            Shape::Scalar => quote!(core::array::from_fn(#by_state)),
             Shape::Vector(_) => {
-                batch.put_vector = true;
-                quote!(put_vector(&mut out, &value, l);)
+                batch.each_vector = true;
+                quote!(each_vector(#by_state))
             }
             _ => {
-                batch.put_matrix = true;
-                quote!(put_matrix(&mut out, &value, l);)
+                batch.each_matrix = true;
+                quote!(each_matrix(#by_state))
             }
         };
         let checks: Vec<TokenStream> = checks.collect();
@@ -415,14 +414,22 @@ pub fn batch_function(
         };
         quote! {
             if !#within {
-                for l in 0..LANES {
-                    let value = super::#name(#(#gathered),*);
-                    #put
-                }
-                return out;
+                return #by_state;
             }
         }
     });
+    let columns = traced.columns.max(1);
+    let names: Vec<Ident> = (0..traced.outputs.len())
+        .map(|k| lane_output(traced.shape, k, columns))
+        .collect();
+    let result = match traced.shape {
+        Shape::Vector(_) => quote!([#(#names),*]),
+        Shape::Matrix(..) => {
+            let rows = names.chunks(columns).map(|row| quote!([#(#row),*]));
+            quote!([#(#rows),*])
+        }
+        _ => quote!(out),
+    };
     let (statements, stores) = (&b.statements, &b.result);
     let doc = [
         format!(" {}", traced.doc),
@@ -440,13 +447,13 @@ pub fn batch_function(
             #(#[doc = #doc])*
             pub fn #name(#(#params),*) -> #ret {
                 #(#unused)*
-                let mut out = #init;
                 #fallback
+                #(let mut #names = [#zero; LANES];)*
                 for l in 0..LANES {
                     #(#statements)*
                     #stores
                 }
-                out
+                #result
             }
         },
         helpers: b.helpers,
@@ -460,6 +467,17 @@ pub fn has_batch_form(select: Option<Select>, guarded: bool, shape: Shape) -> bo
     select.is_none()
         && !guarded
         && matches!(shape, Shape::Scalar | Shape::Vector(_) | Shape::Matrix(..))
+}
+
+/// The lane array that holds output `k` of a batch function (`columns` to a matrix row):
+/// one array per entry, each written whole by the lane loop and moved into the result, so
+/// the result is neither zeroed first nor copied out.
+fn lane_output(shape: Shape, k: usize, columns: usize) -> Ident {
+    match shape {
+        Shape::Scalar => format_ident!("out"),
+        Shape::Vector(_) => format_ident!("out_{k}"),
+        _ => format_ident!("out_{}_{}", k / columns, k % columns),
+    }
 }
 
 /// The path of the generated module's private `math` module from `depth` modules deep.
@@ -827,16 +845,8 @@ impl<'a> Emitter<'a> {
     fn lane_stores(&self, shape: Shape, outputs: &[Id], columns: usize) -> TokenStream {
         let stores = outputs.iter().enumerate().map(|(k, &o)| {
             let value = self.expr(o).0;
-            let (i, j) = (
-                Literal::usize_unsuffixed(k / columns),
-                Literal::usize_unsuffixed(k % columns),
-            );
-            let k = Literal::usize_unsuffixed(k);
-            match shape {
-                Shape::Scalar => quote!(out[l] = #value;),
-                Shape::Vector(_) => quote!(out[#k][l] = #value;),
-                _ => quote!(out[#i][#j][l] = #value;),
-            }
+            let name = lane_output(shape, k, columns);
+            quote!(#name[l] = #value;)
         });
         quote!(#(#stores)*)
     }
