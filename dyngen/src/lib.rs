@@ -100,11 +100,14 @@
 //! [`Robot`] or a parallel [`parallel::Mechanism`]); [`generate`] traces each function of
 //! the kind's contract into an expression graph and emits it; [`build`] writes files for
 //! cargo. [`analysis`], [`trajectory`] and [`identify`] hold the papers' studies and
-//! identification. The README walks through the command-line tool; `docs/ARCHITECTURE.md`
+//! identification; `batches` (feature `rayon`) runs a generated batch function over a list
+//! of states on every core. The README walks through the command-line tool; `docs/ARCHITECTURE.md`
 //! maps the code.
 
 #[cfg(feature = "analysis")]
 pub mod analysis;
+#[cfg(feature = "rayon")]
+pub mod batches;
 pub mod build;
 pub mod describe;
 pub mod diag;

@@ -1,7 +1,8 @@
 //! A million states through the batch functions on every core: panda_arm's inverse dynamics
 //! and mass matrix over 10^6 random states, one state at a time, in 8-lane batches on one
-//! thread, and in batches spread over all cores with rayon; prints states per second and the
-//! scaling. The batch module comes from `robot!(.., lanes = 8)`. Run with
+//! thread, in batches spread over all cores with rayon, and from a plain list of states
+//! through `dyngen::batches::each_into` (which packs them into batches, spreads the calls over
+//! the cores and unpacks the results in order into a buffer kept across calls); prints states per second and the scaling. The batch module comes from `robot!(.., lanes = 8)`. Run with
 //! `cargo run --release -p dyngen-examples --example million_states` (add
 //! `RUSTFLAGS="-C target-cpu=native"` to let LLVM use the widest vectors).
 
@@ -21,6 +22,11 @@ const STATES: usize = 1_000_000;
 
 /// One batch of states: q, qd, qdd, lane innermost.
 type Batch = [[[f64; LANES]; DOF]; 3];
+
+/// One state's (q, qd, qdd), as a user holding a list of states has them. The list's result
+/// buffer is written once before the clock starts (its pages mapped), as a buffer kept
+/// across calls would be; the mass matrices' is 392 MB, so that path also measures memory.
+type State = [[f64; DOF]; 3];
 
 /// A small xorshift generator: the example needs spread, not statistics.
 fn states() -> Vec<Batch> {
@@ -57,10 +63,14 @@ fn lane(b: &Batch, k: usize, l: usize) -> [f64; DOF] {
 fn timed(what: &str, run: impl FnOnce() -> f64) -> f64 {
     let start = Instant::now();
     let checksum = run();
-    let seconds = start.elapsed().as_secs_f64();
+    report(what, start.elapsed().as_secs_f64(), checksum)
+}
+
+/// Prints one timing and returns the states per second.
+fn report(what: &str, seconds: f64, checksum: f64) -> f64 {
     let rate = STATES as f64 / seconds;
     println!(
-        "{what:<44} {:>8.1} ms  {:>7.2} M states/s  (checksum {checksum:.6e})",
+        "{what:<48} {:>8.1} ms  {:>7.2} M states/s  (checksum {checksum:.6e})",
         seconds * 1e3,
         rate / 1e6
     );
@@ -73,7 +83,11 @@ fn main() {
         "panda_arm, {STATES} states, {LANES} lanes per batch call, {} threads",
         rayon::current_num_threads()
     );
-    for (name, single, batched) in [
+    let list: Vec<State> = batches
+        .iter()
+        .flat_map(|b| (0..LANES).map(|l| [lane(b, 0, l), lane(b, 1, l), lane(b, 2, l)]))
+        .collect();
+    for (name, single, batched, listed) in [
         (
             "inverse_dynamics",
             (|b: &Batch, l| {
@@ -88,11 +102,27 @@ fn main() {
                     .iter()
                     .sum()
             }) as fn(&Batch) -> f64,
+            (|s: &[State]| {
+                let mut out = vec![[f64::NAN; DOF]; s.len()];
+                let start = Instant::now();
+                dyngen::batches::each_into(s, &mut out, |[q, qd, qdd]| {
+                    batch::inverse_dynamics(q, qd, qdd)
+                });
+                let seconds = start.elapsed().as_secs_f64();
+                (seconds, out.iter().map(|tau| tau[0]).sum())
+            }) as fn(&[State]) -> (f64, f64),
         ),
         (
             "mass_matrix",
             |b: &Batch, l| black_box(panda_arm::mass_matrix(&lane(b, 0, l)))[0][0],
             |b: &Batch| black_box(batch::mass_matrix(&b[0]))[0][0].iter().sum(),
+            |s: &[State]| {
+                let mut out = vec![[[f64::NAN; DOF]; DOF]; s.len()];
+                let start = Instant::now();
+                dyngen::batches::each_into(s, &mut out, |[q, _, _]| batch::mass_matrix(q));
+                let seconds = start.elapsed().as_secs_f64();
+                (seconds, out.iter().map(|m| m[0][0]).sum())
+            },
         ),
     ] {
         let one = timed(&format!("{name}: single state, 1 thread"), || {
@@ -117,6 +147,12 @@ fn main() {
                 .map(|b| black_box(batched(black_box(b))))
                 .sum()
         });
+        let (seconds, checksum) = listed(black_box(&list));
+        report(
+            &format!("{name}: list of states, batches::each_into"),
+            seconds,
+            checksum,
+        );
         println!(
             "{name}: batch {:.1}x single state; all threads {:.1}x one thread\n",
             lanes / one,
