@@ -13,7 +13,8 @@
 //! assert_eq!(g.len(), 10);
 //! assert_eq!(g[9], [9.81 * 9.0, -9.81 * 9.0]);
 //! // Functions of several arguments take each state as an array of them, (q, qd, qdd) here:
-//! # fn inverse_dynamics(q: &[[f64; 4]; 2], _: &[[f64; 4]; 2], qdd: &[[f64; 4]; 2]) -> [[f64; 4]; 2] {
+//! # type Lanes = [[f64; 4]; 2];
+//! # fn inverse_dynamics(q: &Lanes, _: &Lanes, qdd: &Lanes) -> Lanes {
 //! #     core::array::from_fn(|i| core::array::from_fn(|l| q[i][l] + qdd[i][l]))
 //! # }
 //! let states: Vec<[[f64; 2]; 3]> = (0..10).map(|k| [[k as f64; 2], [0.0; 2], [1.0; 2]]).collect();

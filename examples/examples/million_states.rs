@@ -2,7 +2,8 @@
 //! and mass matrix over 10^6 random states, one state at a time, in 8-lane batches on one
 //! thread, in batches spread over all cores with rayon, and from a plain list of states
 //! through `dyngen::batches::each_into` (which packs them into batches, spreads the calls over
-//! the cores and unpacks the results in order into a buffer kept across calls); prints states per second and the scaling. The batch module comes from `robot!(.., lanes = 8)`. Run with
+//! the cores and unpacks the results in order into a buffer kept across calls); prints states
+//! per second and the scaling. The batch module comes from `robot!(.., lanes = 8)`. Run with
 //! `cargo run --release -p dyngen-examples --example million_states` (add
 //! `RUSTFLAGS="-C target-cpu=native"` to let LLVM use the widest vectors).
 

@@ -70,7 +70,9 @@ pub fn helpers(needs: BatchHelpers, float: Float) -> TokenStream {
             /// The batch state by state: `by_state(l)` is lane `l`'s vector.
             #[cold]
             #[inline(never)]
-            fn each_vector<const N: usize>(by_state: impl Fn(usize) -> [#ty; N]) -> [[#ty; LANES]; N] {
+            fn each_vector<const N: usize>(
+                by_state: impl Fn(usize) -> [#ty; N],
+            ) -> [[#ty; LANES]; N] {
                 let mut out = [[#zero; LANES]; N];
                 for l in 0..LANES {
                     for (o, v) in out.iter_mut().zip(by_state(l)) {

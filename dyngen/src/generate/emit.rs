@@ -428,7 +428,10 @@ pub fn batch_function(
             let rows = names.chunks(columns).map(|row| quote!([#(#row),*]));
             quote!([#(#rows),*])
         }
-        _ => quote!(out),
+        _ => {
+            let only = &names[0];
+            quote!(#only)
+        }
     };
     let (statements, stores) = (&b.statements, &b.result);
     let doc = [
@@ -841,7 +844,7 @@ impl<'a> Emitter<'a> {
         (item, call, helpers)
     }
 
-    /// The batch loop's stores of lane `l`: `out[i][j][l] = ...` for each output.
+    /// The batch loop's stores of lane `l`: `out_i_j[l] = ...` for each output (`lane_output`).
     fn lane_stores(&self, shape: Shape, outputs: &[Id], columns: usize) -> TokenStream {
         let stores = outputs.iter().enumerate().map(|(k, &o)| {
             let value = self.expr(o).0;
