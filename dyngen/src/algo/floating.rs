@@ -12,7 +12,7 @@
 use super::kinematics;
 use super::prepare::Model;
 use super::spatial::{Accelerations, Force, Inertia, JointTransform, Motion};
-use super::{Matrix, Root, friction, reflected};
+use super::{Matrix, friction, reflected};
 use crate::geom::{Mat3, Vec3, add, cross, dot, lit3, mat_mul, mat_t_vec, mat_vec, scale, sub};
 use crate::sym::Context;
 
@@ -91,12 +91,9 @@ pub fn inverse_dynamics<C: Context>(
         w: ab.w,
         v: std::array::from_fn(|k| ab.v[k] - g[k]),
     };
-    let root = Root { v: vb, a: ab };
-    let ((x, f), to_base) = super::joint_forces_from(cx, m, qj, vj, aj, root, true);
-    let ib = base_inertia(cx, m);
-    let fb = ib
-        .force_for(&Accelerations::from_spatial(vb, ab))
-        .plus(to_base);
+    let base = Accelerations::from_spatial(vb, ab);
+    let ((x, f), to_base) = super::joint_forces_from(cx, m, qj, vj, aj, &base, true);
+    let fb = base_inertia(cx, m).force_for(&base).plus(to_base);
     let fr = friction(cx, m, vj);
     let joints = (x.iter().zip(&f).enumerate())
         .map(|(i, (x, f))| x.subspace(cx).dot(*f) + reflected(cx, &m.joints[i]) * aj[i] + fr[i]);
@@ -111,18 +108,11 @@ pub fn gravity<C: Context>(cx: &C, m: &Model, q: &[C::S]) -> Vec<C::S> {
 
 /// C(q, v) v: inverse dynamics with no acceleration, gravity or friction.
 pub fn coriolis_vector<C: Context>(cx: &C, m: &Model, q: &[C::S], v: &[C::S]) -> Vec<C::S> {
-    let ((x, f), to_base) = {
-        let root = Root {
-            v: motion(&v[..BASE_NV]),
-            a: Motion::zero(cx),
-        };
-        let zero = vec![cx.lit(0.0); m.dof()];
-        super::joint_forces_from(cx, m, &q[BASE_NQ..], &v[BASE_NV..], &zero, root, false)
-    };
-    let (vb, ib) = (motion(&v[..BASE_NV]), base_inertia(cx, m));
-    let fb = ib
-        .force_for(&Accelerations::from_spatial(vb, Motion::zero(cx)))
-        .plus(to_base);
+    let base = Accelerations::from_spatial(motion(&v[..BASE_NV]), Motion::zero(cx));
+    let zero = vec![cx.lit(0.0); m.dof()];
+    let ((x, f), to_base) =
+        super::joint_forces_from(cx, m, &q[BASE_NQ..], &v[BASE_NV..], &zero, &base, false);
+    let fb = base_inertia(cx, m).force_for(&base).plus(to_base);
     let joints = x.iter().zip(&f).map(|(x, f)| x.subspace(cx).dot(*f));
     wrench(fb).into_iter().chain(joints).collect()
 }

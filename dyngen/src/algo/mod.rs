@@ -146,48 +146,35 @@ pub(crate) fn joint_forces<'m, C: Context>(
 ) -> JointForces<'m, C::S> {
     let z = cx.lit(0.0);
     // The base accelerates upwards at -g, which puts gravity on every body.
-    let root = Root {
-        v: Motion::zero(cx),
-        a: Motion {
-            w: [z; 3],
-            v: if loads {
-                lit3(cx, m.gravity).map(|g| -g)
-            } else {
-                [z; 3]
-            },
-        },
+    let lift = if loads {
+        lit3(cx, m.gravity).map(|g| -g)
+    } else {
+        [z; 3]
     };
-    joint_forces_from(cx, m, q, qd, qdd, root, loads).0
+    let base = Accelerations::from_spatial(Motion::zero(cx), Motion { w: [z; 3], v: lift });
+    joint_forces_from(cx, m, q, qd, qdd, &base, loads).0
 }
 
-/// The motion of the body the root joints hang from, in its frame: at rest for a fixed base
-/// (accelerating at `-g`, which puts gravity on every body), the floating base's own.
-#[derive(Clone, Copy)]
-pub(crate) struct Root<S> {
-    pub v: Motion<S>,
-    pub a: Motion<S>,
-}
-
-/// [`joint_forces`] with the root body moving as `root`, and the force the root joints
-/// transmit to it (in its frame); `forces` adds the constant forces.
+/// [`joint_forces`] with the body the root joints hang from moving as `base` (in its frame:
+/// a fixed base at rest and accelerating at `-g`, the floating base's own), and the force
+/// the root joints transmit to it (in its frame); `forces` adds the constant forces.
 pub(crate) fn joint_forces_from<'m, C: Context>(
     cx: &C,
     m: &'m Model,
     q: &[C::S],
     qd: &[C::S],
     qdd: &[C::S],
-    root: Root<C::S>,
+    base: &Accelerations<C::S>,
     forces: bool,
 ) -> (JointForces<'m, C::S>, Force<C::S>) {
     let x = transforms(cx, m, q);
     let n = m.dof();
-    let base = Accelerations::from_spatial(root.v, root.a);
     let mut motion: Vec<Accelerations<C::S>> = Vec::with_capacity(n);
     let mut f: Vec<Force<C::S>> = Vec::with_capacity(n);
     for i in 0..n {
         let parent = match m.joints[i].parent {
             Some(p) => &motion[p],
-            None => &base,
+            None => base,
         };
         let body = x[i].accelerations_to_child(cx, parent, qd[i], qdd[i]);
         f.push(body_inertia(cx, m, i).force_for(&body));
