@@ -66,12 +66,28 @@ macro_rules! rnea {
         compare!("FD8", [$($m),*], |s, m| m::batch::forward_dynamics(black_box(&s.0), black_box(&s.1), black_box(&s.2)));
     };
 }
+macro_rules! trig {
+    ([$($m:ident),*]) => {
+        compare!("M1", [$($m),*], |s, m| { let mut a = 0.0; for l in 0..8 { a += m::mass_matrix(black_box(&lanes(&s.0, l)))[1][1]; } a });
+        compare!("G1", [$($m),*], |s, m| { let mut a = 0.0; for l in 0..8 { a += m::gravity(black_box(&lanes(&s.0, l)))[1]; } a });
+        compare!("ID1", [$($m),*], |s, m| { let mut a = 0.0; for l in 0..8 { a += m::inverse_dynamics(black_box(&lanes(&s.0, l)), black_box(&lanes(&s.1, l)), black_box(&lanes(&s.2, l)))[1]; } a });
+        compare!("FD1", [$($m),*], |s, m| { let mut a = 0.0; for l in 0..8 { a += m::forward_dynamics(black_box(&lanes(&s.0, l)), black_box(&lanes(&s.1, l)), black_box(&lanes(&s.2, l)))[1]; } a });
+        compare!("C1", [$($m),*], |s, m| { let mut a = 0.0; for l in 0..8 { a += m::coriolis_matrix(black_box(&lanes(&s.0, l)), black_box(&lanes(&s.1, l)))[1][1]; } a });
+        compare!("M8", [$($m),*], |s, m| m::batch::mass_matrix(black_box(&s.0)));
+        compare!("G8", [$($m),*], |s, m| m::batch::gravity(black_box(&s.0)));
+    };
+}
 /// `bab batch` (the default) times the batch functions, `bab single` the single-state calls
-/// beside the batch ones, `bab rnea` the single-state functions Newton-Euler serves.
+/// beside the batch ones, `bab rnea` the single-state functions Newton-Euler serves, `bab trig`
+/// the single-state functions whose angles come from `sincos_all` and two batch ones.
 fn main() {
     match std::env::args().nth(1).as_deref().unwrap_or("batch") {
         "single" => {
             single!([panda_arm_new]);
+        }
+        "trig" => {
+            trig!([panda_arm_old, panda_arm_new]);
+            trig!([ur5_old, ur5_new]);
         }
         "rnea" => {
             rnea!([panda_arm_old, panda_arm_new]);

@@ -32,6 +32,9 @@ macro_rules! all {
         compare!("ID", $old, $new, |s, m| m::inverse_dynamics(black_box(&s.0), black_box(&s.1), black_box(&s.2)));
         compare!("FD", $old, $new, |s, m| m::forward_dynamics(black_box(&s.0), black_box(&s.1), black_box(&s.2)));
         compare!("CV", $old, $new, |s, m| m::coriolis_vector(black_box(&s.0), black_box(&s.1)));
+        compare!("M", $old, $new, |s, m| m::mass_matrix(black_box(&s.0)));
+        compare!("G", $old, $new, |s, m| m::gravity(black_box(&s.0)));
+        compare!("AG", $old, $new, |s, m| m::centroidal_momentum_matrix(black_box(&s.0)));
     };
 }
 fn main() {

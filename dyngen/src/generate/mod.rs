@@ -484,7 +484,7 @@ fn items(
         if used.trig {
             helpers.extend(trig::kernel(float, false));
         }
-        if used.fma {
+        if used.fma || used.trig {
             helpers.extend(fma_function(float));
         }
         return (items, helpers, counts);
@@ -531,7 +531,7 @@ fn helper_functions(helpers: emit::Helpers, float: Float, math: Math) -> TokenSt
     if helpers.sign {
         items.extend(sign_function(float));
     }
-    if helpers.fma {
+    if helpers.fma || helpers.sincos_all {
         items.extend(fma_function(float));
     }
     if helpers.sincos_all {
@@ -551,7 +551,10 @@ fn sincos_all_function(math: Math) -> TokenStream {
     quote! {
         /// The sines and cosines of `x`: the branch-free polynomial on every angle, a loop
         /// LLVM vectorises, when all are within the polynomial's bound; else (one angle huge
-        /// or NaN) the math library's `sincos` on each.
+        /// or NaN) the math library's `sincos` on each. The results pass through
+        /// `black_box` so that they are stored once and each use loads its angle: left in
+        /// vector registers, LLVM may keep them live across the whole function and extract
+        /// each lane where it is used (floating Talos's `coriolis_vector` 1.35x slower so).
         #[inline(always)]
         fn sincos_all<const N: usize>(x: [f64; N]) -> ([f64; N], [f64; N]) {
             let (mut s, mut c) = ([0.0; N], [0.0; N]);
@@ -565,6 +568,7 @@ fn sincos_all_function(math: Math) -> TokenStream {
                     (*s, *c) = #fallback;
                 }
             }
+            core::hint::black_box((&mut s, &mut c));
             (s, c)
         }
     }

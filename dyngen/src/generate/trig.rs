@@ -11,10 +11,20 @@
 //! for `|k| < 2^20`, the rounding of each subtraction carried), then fdlibm's minimax
 //! kernels on `|r| <= pi/4` with the reduction's tail; the steps of fdlibm's `__rem_pio2`
 //! medium case and `__kernel_sin`/`__kernel_cos` (the coefficients are theirs), always all
-//! three rounds. f32: the same steps in single precision (pi/2 in four parts, the first
-//! three of at most 11 bits) with Cephes' single-precision minimax polynomials: f32 hardware
-//! (a Cortex-M4F) has no double-precision unit to borrow. Within [`BOUND_F64`] and
-//! [`BOUND_F32`] both are within 1 ulp of libm on 10^8 random angles (`tests/tests/trig.rs`).
+//! three rounds. Written for latency, since every later operation of a function waits on
+//! its angles: each step is a fused multiply-add (the module's `fma`: one instruction where
+//! the build has it, else the same two operations), the products by the parts of pi/2 are
+//! exact so those steps' bits do not depend on the instruction, and the polynomial starts
+//! on the third round's difference while the tail is still being summed (fdlibm adds them
+//! first). By a count of dependent operations the sine waits about 45 cycles for its angle
+//! instead of 75; in one process, mostly 2 to 6 ns less per single-state call of panda_arm
+//! and ur5, 20 to 30 % less for a batch's gravity (`docs/bench/trig-latency-ab/`).
+//!
+//! f32: the same steps in single precision (pi/2 in four parts, the first three of at most
+//! 11 bits) with Cephes' single-precision minimax polynomials: f32 hardware (a Cortex-M4F)
+//! has no double-precision unit to borrow. Within [`BOUND_F64`] and [`BOUND_F32`] both are
+//! within 1 ulp of libm on 10^8 random angles (`tests/tests/trig.rs`), with the instruction
+//! and without.
 //!
 //! Single-state f64 functions of [`super::emit::TRIG_ALL`] angles or more call it through
 //! `sincos_all`, vectorised across the angles padded to a multiple of four (unpadded, 7
@@ -33,14 +43,19 @@ pub const BOUND_F64: f64 = 1.0e6;
 /// Largest `|x|` (rad) the f32 polynomial serves.
 pub const BOUND_F32: f32 = 8192.0;
 
-/// `fn sincos_kernel`, private to the batch module (`public` exports it for the accuracy
-/// test and the benchmark).
+/// `fn sincos_kernel`, private to the module that emits it beside the `fma` helper it calls;
+/// `public` exports it alone, with its own `fma`, for the accuracy test and the benchmark.
 pub fn kernel(float: Float, public: bool) -> TokenStream {
     let vis = if public { quote!(pub) } else { quote!() };
-    match float {
+    let kernel = match float {
         Float::F64 => kernel_f64(vis),
         Float::F32 => kernel_f32(vis),
+    };
+    if !public {
+        return kernel;
     }
+    let fma = super::fma_function(float);
+    quote!(#kernel #fma)
 }
 
 /// fdlibm's `__rem_pio2`: 2/pi, pi/2 in 33-bit parts and the last part's tail (fdlibm's
@@ -72,24 +87,25 @@ const C: [f64; 6] = [
 /// subtracting `shift` (1.5 * 2^52 or 2^23: exact below half of it), whose sum's low bits
 /// are `k`'s, so `n` gives the quadrant without a float-to-int conversion (which would not
 /// vectorise); then `y0 + y1 = x - k pi/2` with `pio2`'s first three parts short enough
-/// that `k p` is exact and each subtraction's rounding carried into the tail.
+/// that `k p` is exact, so each `fma` below rounds as the product and the subtraction did
+/// unfused (the same bits with or without the instruction), and each subtraction's
+/// rounding is carried into the tail. `y0` is the last part's difference itself, not its
+/// sum with the tail: the polynomial waits on four fused steps instead of nine operations,
+/// and the kernels take the tail (a few units in `y0`'s last place) to first order, where
+/// it is exact enough.
 fn reduction(float: Float, pio2: [f64; 4], shift: f64) -> TokenStream {
     let [p1, p2, p3, p4] = pio2.map(|p| literal(float, p));
     let (inv, shift) = (literal(float, INV_PIO2), literal(float, shift));
     quote! {
-        let shifted = x * #inv + #shift;
+        let shifted = fma(x, #inv, #shift);
         let k = shifted - #shift;
         let n = shifted.to_bits();
-        let t = x - k * #p1;
-        let w2 = k * #p2;
-        let r2 = t - w2;
-        let d2 = (t - r2) - w2;
-        let w3 = k * #p3;
-        let r3 = r2 - w3;
-        let d3 = (r2 - r3) - w3;
-        let w = k * #p4 - (d3 + d2);
-        let y0 = r3 - w;
-        let y1 = (r3 - y0) - w;
+        let t = fma(-k, #p1, x);
+        let r2 = fma(-k, #p2, t);
+        let d2 = fma(-k, #p2, t - r2);
+        let y0 = fma(-k, #p3, r2);
+        let d3 = fma(-k, #p3, r2 - y0);
+        let y1 = fma(-k, #p4, d3 + d2);
     }
 }
 
@@ -113,12 +129,16 @@ fn kernel_f64(vis: TokenStream) -> TokenStream {
             let z = y0 * y0;
             let zz = z * z;
             let v = z * y0;
-            let ps = #s2 + z * (#s3 + z * #s4) + z * zz * (#s5 + z * #s6);
-            let s = y0 - ((z * (0.5 * y1 - v * ps) - y1) - v * #s1);
-            let pc = z * (#c1 + z * (#c2 + z * #c3)) + zz * zz * (#c4 + z * (#c5 + z * #c6));
+            let ps = fma(z * zz, fma(z, #s6, #s5), fma(z, fma(z, #s4, #s3), #s2));
+            let s = y0 - fma(-v, #s1, fma(z, fma(-v, ps, 0.5 * y1), -y1));
+            let pc = fma(
+                zz * zz,
+                fma(z, fma(z, #c6, #c5), #c4),
+                z * fma(z, fma(z, #c3, #c2), #c1),
+            );
             let hz = 0.5 * z;
             let h = 1.0 - hz;
-            let c = h + (((1.0 - h) - hz) + (z * pc - y0 * y1));
+            let c = h + (((1.0 - h) - hz) + fma(z, pc, -(y0 * y1)));
             let (s, c) = if n & 1 == 0 { (s, c) } else { (c, -s) };
             if n & 2 == 0 { (s, c) } else { (-s, -c) }
         }
@@ -155,8 +175,8 @@ fn kernel_f32(vis: TokenStream) -> TokenStream {
         #vis fn sincos_kernel(x: f32) -> (f32, f32) {
             #reduction
             let z = y0 * y0;
-            let s = y0 + (y1 + ((#s3 * z + #s2) * z + #s1) * z * y0);
-            let c = ((((#c3 * z + #c2) * z + #c1) * z * z - y0 * y1) - 0.5 * z) + 1.0;
+            let s = y0 + fma(fma(fma(#s3, z, #s2), z, #s1), z * y0, y1);
+            let c = (fma(fma(fma(#c3, z, #c2), z, #c1), z * z, -(y0 * y1)) - 0.5 * z) + 1.0;
             let (s, c) = if n & 1 == 0 { (s, c) } else { (c, -s) };
             if n & 2 == 0 { (s, c) } else { (-s, -c) }
         }
