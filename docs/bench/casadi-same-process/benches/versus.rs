@@ -6,49 +6,9 @@
 //! dynamics at rest (dyngen's include the URDF's joint damping, which Pinocchio's do not).
 //!
 //!     cd docs/bench/casadi-same-process && RUSTFLAGS="-C target-cpu=native" cargo bench
-use casadi_same_process::{casadi, panda_arm, ur5};
+use casadi_same_process::{casadi, check_equal, panda_arm, states, ur5};
 use criterion::{Criterion, criterion_group, criterion_main};
 use std::hint::black_box;
-
-struct Rng(u64);
-impl Rng {
-    fn uniform(&mut self, lo: f64, hi: f64) -> f64 {
-        let s = &mut self.0;
-        *s ^= *s << 13;
-        *s ^= *s >> 7;
-        *s ^= *s << 17;
-        lo + (hi - lo) * ((*s >> 11) as f64 / (1u64 << 53) as f64)
-    }
-}
-
-struct State<const N: usize> {
-    q: [f64; N],
-    qd: [f64; N],
-    qdd: [f64; N],
-    tau: [f64; N],
-}
-
-fn states<const N: usize>() -> Vec<State<N>> {
-    let mut r = Rng(20261224);
-    (0..1000)
-        .map(|_| State {
-            q: std::array::from_fn(|_| r.uniform(-1.0, 1.0)),
-            qd: std::array::from_fn(|_| r.uniform(-2.0, 2.0)),
-            qdd: std::array::from_fn(|_| r.uniform(-5.0, 5.0)),
-            tau: std::array::from_fn(|_| r.uniform(-10.0, 10.0)),
-        })
-        .collect()
-}
-
-fn close(a: &[f64], b: &[f64], what: &str) {
-    let scale = a.iter().fold(1.0f64, |m, x| m.max(x.abs()));
-    for (x, y) in a.iter().zip(b) {
-        assert!(
-            (x - y).abs() <= 1e-9 * scale,
-            "{what}: dyngen {a:?} casadi {b:?}"
-        );
-    }
-}
 
 macro_rules! versus {
     ($c:expr, $robot:ident) => {{
@@ -56,35 +16,8 @@ macro_rules! versus {
         let name = stringify!($robot);
         let states = states::<N>();
         let mut cg = casadi::$robot::robot();
+        check_equal!($robot, cg, states);
         let (mut v, mut m) = ([0.0; N], [0.0; N * N]);
-        let zero = [0.0; N];
-        for s in states.iter().take(50) {
-            cg.crba.call(&[&s.q], &mut m);
-            close(&$robot::mass_matrix(&s.q).concat(), &m, "mass matrix");
-            cg.gravity.call(&[&s.q], &mut v);
-            close(&$robot::gravity(&s.q), &v, "gravity");
-            cg.rnea.call(&[&s.q, &zero, &s.qdd], &mut v);
-            close(
-                &$robot::inverse_dynamics(&s.q, &zero, &s.qdd),
-                &v,
-                "inverse dynamics",
-            );
-            cg.aba.call(&[&s.q, &zero, &s.tau], &mut v);
-            close(
-                &$robot::forward_dynamics(&s.q, &zero, &s.tau),
-                &v,
-                "forward dynamics",
-            );
-            cg.coriolis.call(&[&s.q, &s.qd], &mut m);
-            let cv: Vec<f64> = (0..N)
-                .map(|i| (0..N).map(|j| m[j * N + i] * s.qd[j]).sum())
-                .collect();
-            let c = $robot::coriolis_matrix(&s.q, &s.qd);
-            let dv: Vec<f64> = (0..N)
-                .map(|i| (0..N).map(|j| c[i][j] * s.qd[j]).sum())
-                .collect();
-            close(&dv, &cv, "C qd");
-        }
         let mut g = $c.benchmark_group(format!("{name}/mass_matrix"));
         let mut k = 0;
         g.bench_function("dyngen", |b| {

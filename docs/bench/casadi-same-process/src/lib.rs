@@ -1,5 +1,6 @@
 //! dyngen's generated modules and CasADi's generated functions for the same robots, side by
-//! side in one crate, so one criterion process times both (`benches/versus.rs`).
+//! side in one crate, so one process times both (`benches/versus.rs` by criterion,
+//! `benches/interleaved.rs` alternating the two), and the random states both benches use.
 #![allow(clippy::all)]
 
 include!(concat!(env!("OUT_DIR"), "/ur5.rs"));
@@ -98,4 +99,88 @@ pub mod casadi {
         };
     }
     robots!(ur5, panda_arm);
+}
+
+/// A xorshift generator: the same states in every run.
+pub struct Rng(pub u64);
+
+impl Rng {
+    pub fn uniform(&mut self, lo: f64, hi: f64) -> f64 {
+        let s = &mut self.0;
+        *s ^= *s << 13;
+        *s ^= *s >> 7;
+        *s ^= *s << 17;
+        lo + (hi - lo) * ((*s >> 11) as f64 / (1u64 << 53) as f64)
+    }
+}
+
+/// One random state: q ~ U(-1, 1), qd ~ U(-2, 2), qdd ~ U(-5, 5), tau ~ U(-10, 10).
+pub struct State<const N: usize> {
+    pub q: [f64; N],
+    pub qd: [f64; N],
+    pub qdd: [f64; N],
+    pub tau: [f64; N],
+}
+
+/// The 1000 states both benches time.
+pub fn states<const N: usize>() -> Vec<State<N>> {
+    let mut r = Rng(20261224);
+    (0..1000)
+        .map(|_| State {
+            q: std::array::from_fn(|_| r.uniform(-1.0, 1.0)),
+            qd: std::array::from_fn(|_| r.uniform(-2.0, 2.0)),
+            qdd: std::array::from_fn(|_| r.uniform(-5.0, 5.0)),
+            tau: std::array::from_fn(|_| r.uniform(-10.0, 10.0)),
+        })
+        .collect()
+}
+
+/// Panics unless `a` and `b` agree to 1e-9 of `a`'s scale.
+pub fn close(a: &[f64], b: &[f64], what: &str) {
+    let scale = a.iter().fold(1.0f64, |m, x| m.max(x.abs()));
+    for (x, y) in a.iter().zip(b) {
+        assert!(
+            (x - y).abs() <= 1e-9 * scale,
+            "{what}: dyngen {a:?} casadi {b:?}"
+        );
+    }
+}
+
+/// Checks that dyngen's module `$robot` and CasADi's functions `$cg` compute the same numbers
+/// on the first 50 `$states`: M, G, C qd, and inverse and forward dynamics at rest (dyngen's
+/// include the URDF's joint damping, which Pinocchio's do not).
+#[macro_export]
+macro_rules! check_equal {
+    ($robot:ident, $cg:expr, $states:expr) => {{
+        const N: usize = $robot::DOF;
+        let (mut v, mut m) = ([0.0; N], [0.0; N * N]);
+        let zero = [0.0; N];
+        for s in $states.iter().take(50) {
+            $cg.crba.call(&[&s.q], &mut m);
+            $crate::close(&$robot::mass_matrix(&s.q).concat(), &m, "mass matrix");
+            $cg.gravity.call(&[&s.q], &mut v);
+            $crate::close(&$robot::gravity(&s.q), &v, "gravity");
+            $cg.rnea.call(&[&s.q, &zero, &s.qdd], &mut v);
+            $crate::close(
+                &$robot::inverse_dynamics(&s.q, &zero, &s.qdd),
+                &v,
+                "inverse dynamics",
+            );
+            $cg.aba.call(&[&s.q, &zero, &s.tau], &mut v);
+            $crate::close(
+                &$robot::forward_dynamics(&s.q, &zero, &s.tau),
+                &v,
+                "forward dynamics",
+            );
+            $cg.coriolis.call(&[&s.q, &s.qd], &mut m);
+            let cv: Vec<f64> = (0..N)
+                .map(|i| (0..N).map(|j| m[j * N + i] * s.qd[j]).sum())
+                .collect();
+            let c = $robot::coriolis_matrix(&s.q, &s.qd);
+            let dv: Vec<f64> = (0..N)
+                .map(|i| (0..N).map(|j| c[i][j] * s.qd[j]).sum())
+                .collect();
+            $crate::close(&dv, &cv, "C qd");
+        }
+    }};
 }
