@@ -7,7 +7,7 @@
 //   mass_matrix                      2     2     0     0     1     0
 //   coriolis_matrix                  9     4     1     0     2     0
 //   coriolis_vector                 10     4     0     0     2     0
-//   gravity                         11     5     0     0     4     0
+//   gravity                          9     3     0     0     4     0
 //   inverse_dynamics                19    15     0     0     4     0
 //   forward_dynamics                22    15     0     1     4     0
 //   kinetic_energy                  17     8     0     0     2     0
@@ -221,16 +221,19 @@ pub mod planar_2r {
         use super::*;
         /// G(q) = dV/dq: the torques that hold the robot still against gravity and the description's constant forces.
         ///
-        /// Operations: 11 mul, 5 add, 0 neg, 0 div, 4 trig, 0 sqrt.
+        /// Operations: 9 mul, 3 add, 0 neg, 0 div, 4 trig, 0 sqrt.
         pub fn gravity(q: &[f64; DOF]) -> [f64; DOF] {
             let (s0, c0) = super::math::sincos(q[0]);
             let (s1, c1) = super::math::sincos(q[1]);
             let x1 = 9.81 * s0;
             let x2 = 9.81 * c0;
-            let x3 = fma(c1, x2, -(s1 * x1));
-            let x4 = 0.6000000000000001 * x3;
-            let x5 = x2 + (x4 + fma(s1, 1.5 * fma(c1, x1, s1 * x2), c1 * (1.5 * x3)));
-            [x5, x4]
+            let x3 = fma(
+                fma(0.6000000000000001, c1, 2.5),
+                x2,
+                -(0.6000000000000001 * s1 * x1),
+            );
+            let x4 = 0.6000000000000001 * fma(c1, x2, -(s1 * x1));
+            [x3, x4]
         }
     }
     #[allow(unused_imports)]
@@ -846,17 +849,15 @@ pub mod planar_2r {
             use super::*;
             /// G(q) = dV/dq: the torques that hold the robot still against gravity and the description's constant forces.
             ///
-            /// Operations: 11 mul, 5 add, 0 neg, 0 div, 4 trig, 0 sqrt.
+            /// Operations: 9 mul, 3 add, 0 neg, 0 div, 4 trig, 0 sqrt.
             pub fn gravity(q: &[f32; DOF]) -> [f32; DOF] {
                 let (s0, c0) = super::super::math::sincosf(q[0]);
                 let (s1, c1) = super::super::math::sincosf(q[1]);
                 let x1 = 9.81 * s0;
                 let x2 = 9.81 * c0;
-                let x3 = fma(c1, x2, -(s1 * x1));
-                let x4 = 0.6 * x3;
-                let x5 = x2
-                    + (x4 + fma(s1, 1.5 * fma(c1, x1, s1 * x2), c1 * (1.5 * x3)));
-                [x5, x4]
+                let x3 = fma(fma(0.6, c1, 2.5), x2, -(0.6 * s1 * x1));
+                let x4 = 0.6 * fma(c1, x2, -(s1 * x1));
+                [x3, x4]
             }
         }
         #[allow(unused_imports)]

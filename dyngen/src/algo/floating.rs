@@ -100,10 +100,23 @@ pub fn inverse_dynamics<C: Context>(
     wrench(fb).into_iter().chain(joints).collect()
 }
 
-/// G(q): inverse dynamics at rest, the base's weight among it.
+/// G(q): inverse dynamics at rest, the base's weight among it. Without constant forces,
+/// from the subtrees' weights (`super::subtree_weights`): the base holds the whole robot's.
 pub fn gravity<C: Context>(cx: &C, m: &Model, q: &[C::S]) -> Vec<C::S> {
-    let zero = vec![cx.lit(0.0); m.dof() + BASE_NV];
-    inverse_dynamics(cx, m, q, &zero, &zero)
+    if !m.forces.is_empty() {
+        let zero = vec![cx.lit(0.0); m.dof() + BASE_NV];
+        return inverse_dynamics(cx, m, q, &zero, &zero);
+    }
+    let lift = gravity_in_base(cx, m, q).map(|g| -g);
+    let x = super::transforms(cx, m, &q[BASE_NQ..]);
+    let (joints, (mass, h)) = super::subtree_weights(cx, m, &x, lift);
+    let base = base_inertia(cx, m);
+    let (mass, h) = (base.m + mass, add(base.h, h));
+    let weight = Force {
+        n: cross(h, lift),
+        f: scale(lift, mass),
+    };
+    wrench(weight).into_iter().chain(joints).collect()
 }
 
 /// C(q, v) v: inverse dynamics with no acceleration, gravity or friction.

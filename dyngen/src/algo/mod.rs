@@ -7,7 +7,7 @@
 //! | [`mass_matrix`] | composite-rigid-body (CRBA) | links, payloads, `n^2 I_r` |
 //! | [`coriolis_matrix`] | Echeandia-Wensing O(n^2) recursion, Christoffel-consistent | links |
 //! | [`coriolis_vector`] | Newton-Euler (RNEA), qdd = 0, no gravity | links |
-//! | [`gravity`] | RNEA, q' = q'' = 0 | gravity, constant forces |
+//! | [`gravity`] | subtree weights (RNEA, q' = q'' = 0, with constant forces) | gravity, constant forces |
 //! | [`inverse_dynamics`] | RNEA + rotor + friction | everything |
 //! | [`joint_wrenches`] | RNEA's joint forces, turned to root axes | links, gravity, constant forces |
 //! | [`forward_dynamics`] | CRBA, RNEA bias, tree-sparse `L^T D L` | everything |
@@ -276,10 +276,63 @@ pub fn coriolis_vector<C: Context>(cx: &C, m: &Model, q: &[C::S], qd: &[C::S]) -
     rnea(cx, m, q, qd, &zero, false)
 }
 
-/// G(q): gravity and the constant forces.
+/// G(q): gravity and the constant forces. Without constant forces, from each subtree's
+/// weight (`subtree_weights`); with them, Newton-Euler at rest.
 pub fn gravity<C: Context>(cx: &C, m: &Model, q: &[C::S]) -> Vec<C::S> {
-    let zero = vec![cx.lit(0.0); m.dof()];
-    rnea(cx, m, q, &zero, &zero, true)
+    if !m.forces.is_empty() {
+        let zero = vec![cx.lit(0.0); m.dof()];
+        return rnea(cx, m, q, &zero, &zero, true);
+    }
+    let lift = lit3(cx, m.gravity).map(|g| -g);
+    subtree_weights(cx, m, &transforms(cx, m, q), lift).0
+}
+
+/// Gravity's joint torques, and the mass and first moment (root frame) that the root joints'
+/// subtrees hang on the root body, as [`subtree_weights`] gives them.
+pub(crate) type Weights<S> = (Vec<S>, (S, Vec3<S>));
+
+/// Gravity's joint torques from the subtrees' weights, and the root joints' subtrees'
+/// summed mass and first moment in the root frame. Joint `i` holds its subtree, of mass
+/// `M_i` and first moment `H_i` about its origin, against gravity: with the lift `a_i = -g`
+/// in its axes, the force `M_i a_i` and the moment `H_i x a_i`, of which the axis takes
+/// the moment's z (revolute) or the force's (prismatic). `H` goes leaves to root, as CRBA's
+/// composites without their rotational inertia, and `a` root to leaves (from `lift`, the
+/// root frame's): the two passes are independent, so the longest chain of dependent
+/// operations is one pass long, where Newton-Euler's backward pass waits for its forward
+/// one; and a step up the tree moves three numbers, not a force's six.
+pub(crate) fn subtree_weights<C: Context>(
+    cx: &C,
+    m: &Model,
+    x: &[JointTransform<'_, C::S>],
+    lift: Vec3<C::S>,
+) -> Weights<C::S> {
+    let n = m.dof();
+    let bodies: Vec<Inertia<C::S>> = (0..n).map(|i| body_inertia(cx, m, i)).collect();
+    let mut mass: Vec<C::S> = bodies.iter().map(|b| b.m).collect();
+    let mut moment: Vec<Vec3<C::S>> = bodies.iter().map(|b| b.h).collect();
+    let mut root = (cx.lit(0.0), [cx.lit(0.0); 3]);
+    for i in (0..n).rev() {
+        let (mi, up) = (mass[i], x[i].first_moment_to_parent(cx, mass[i], moment[i]));
+        let (to_mass, to_moment) = match m.joints[i].parent {
+            Some(p) => (&mut mass[p], &mut moment[p]),
+            None => (&mut root.0, &mut root.1),
+        };
+        *to_mass = *to_mass + mi;
+        *to_moment = geom::add(*to_moment, up);
+    }
+    let mut lifts: Vec<Vec3<C::S>> = Vec::with_capacity(n);
+    let torques = (0..n)
+        .map(|i| {
+            let parent = m.joints[i].parent.map_or(lift, |p| lifts[p]);
+            let a = x[i].vector_to_child(cx, parent);
+            lifts.push(a);
+            match m.joints[i].kind {
+                Kind::Revolute => cross(moment[i], a)[2],
+                Kind::Prismatic => mass[i] * a[2],
+            }
+        })
+        .collect();
+    (torques, root)
 }
 
 /// Joint friction `viscous qd + coulomb s(qd)`: `s = sign`, or `v / sqrt(v^2 + v_s^2)` where

@@ -435,6 +435,22 @@ impl<'m, S: Scalar> JointTransform<'m, S> {
         }
     }
 
+    /// A first moment `h` of mass `mass` from child to parent coordinates: what
+    /// [`Self::inertia_to_parent`] does to an inertia's `h`, without its rotational part.
+    pub fn first_moment_to_parent<C: Context<S = S>>(
+        &self,
+        cx: &C,
+        mass: S,
+        h: Vec3<S>,
+    ) -> Vec3<S> {
+        let h = match self.slide(cx) {
+            None => self.to_joint_axes(h),
+            Some(d) => add(h, scale(d, mass)),
+        };
+        let trans = scale(lit3(cx, self.joint.trans), mass);
+        add(lit_mat_vec(cx, &self.joint.rot, h), trans)
+    }
+
     /// An inertia (or inertia rate) from child to parent coordinates.
     pub fn inertia_to_parent<C: Context<S = S>>(&self, cx: &C, i: &Inertia<S>) -> Inertia<S> {
         let j = match self.slide(cx) {
