@@ -374,18 +374,31 @@ fn header(path: &Path) -> Vec<String> {
 fn analysis_csvs_name_each_columns_unit_plots_split_by_unit_and_identify_reads_them() {
     let robots = dyngen_examples::robots_dir();
     let trajectories = robots.join("../trajectories");
-    // The SCARA: joints 1 and 2 revolute, joint 3 prismatic.
+    // The SCARA: joints 1 and 2 revolute, joint 3 prismatic, on a motion that excites every
+    // base parameter (its bundled cycloidal move turns both arms by one law: see below).
     let out = temp("units-scara");
     let robot = robots.join("scara_rrp.toml");
-    let motion = trajectories.join("scara_rrp_cycloidal.toml");
+    let motion = temp("units-scara-exciting.toml");
+    let analyze = |motion: &Path, out: &Path| {
+        run(&[
+            "analyze",
+            robot.to_str().unwrap(),
+            motion.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+        ])
+        .unwrap_or_else(|e| panic!("{e}"))
+    };
     run(&[
-        "analyze",
+        "excite",
         robot.to_str().unwrap(),
+        "--duration",
+        "4",
+        "-o",
         motion.to_str().unwrap(),
-        "--out",
-        out.to_str().unwrap(),
     ])
     .unwrap_or_else(|e| panic!("{e}"));
+    analyze(&motion, &out);
     let csv = out.join("analysis.csv");
     let columns = header(&csv);
     for want in [
@@ -445,6 +458,24 @@ fn analysis_csvs_name_each_columns_unit_plots_split_by_unit_and_identify_reads_t
     assert_eq!(unit_of("joint3.fv "), "N s/m");
     assert_eq!(unit_of("joint3.fc "), "N");
     assert!(unit_of("joint1 ").starts_with("N m"), "{table}");
+    // Noise-free torques of the description: identify gives its values back.
+    let value_of = |name: &str| -> f64 {
+        let line = (table.lines())
+            .find(|l| l.trim_start().starts_with(name))
+            .unwrap();
+        let after = &line[line.find(name).unwrap() + name.len()..];
+        after.split_whitespace().nth(1).unwrap().parse().unwrap()
+    };
+    assert!((value_of("quill.m ") - 1.15).abs() < 1e-6, "{table}");
+    assert!((value_of("joint3.fc ") - 10.0).abs() < 1e-6, "{table}");
+    // The cycloidal move turns both arms by one law, so their accelerations are
+    // proportional and the arms' inertias cannot be told apart: refused, not estimated
+    // from round-off.
+    let cycloidal = temp("units-scara-cycloidal");
+    analyze(&trajectories.join("scara_rrp_cycloidal.toml"), &cycloidal);
+    let csv = cycloidal.join("analysis.csv");
+    let m = failure(&["identify", robot.to_str().unwrap(), csv.to_str().unwrap()]);
+    assert!(m.contains("does not excite every base parameter"), "{m}");
 
     // A mechanism: platform pose columns, forces of its prismatic legs, torques of its
     // actuated universal joints, each in its own plot.

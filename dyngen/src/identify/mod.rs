@@ -30,8 +30,14 @@ use nalgebra::{DMatrix, DVector, SymmetricEigen};
 use std::fmt;
 use std::ops::Range;
 
-/// The condition number beyond which the excitation is called rank-deficient.
-pub const MAX_CONDITION: f64 = 1e10;
+/// The condition number beyond which the excitation is called rank-deficient. The condition
+/// number is `sqrt(lambda_max / lambda_min)` of the Gram matrix `A`, whose eigenvalues are
+/// resolved only to about `eps lambda_max` (`eps = 2.2e-16`) as the sums are formed: above
+/// `1/sqrt(eps)`, about 6.7e7, `lambda_min` is round-off, and a motion that leaves a base
+/// parameter unexcited (two arms moved by one law, whose accelerations are proportional)
+/// comes out near 1e9 rather than infinite. Below this bound the smallest eigenvalue holds
+/// at least 50 times the round-off.
+pub const MAX_CONDITION: f64 = 1e7;
 
 /// A residual sum of squares below this fraction of the torques' sum of squares is taken
 /// again by a second pass over the samples: the sums' formula for it
