@@ -587,8 +587,11 @@ pub(crate) fn solve_tree<C: Context>(
     for i in 0..n {
         b[i] = b[i] * inv_d[i];
     }
+    // The root's term first and the parent's last: the parent's value is the one just
+    // computed, and the last term of a sum is its last operation (the outermost `fma`), so
+    // each level of the tree adds one operation to the longest chain, not one per ancestor.
     for i in 0..n {
-        for &j in &ancestors[i] {
+        for &j in ancestors[i].iter().rev() {
             b[i] = b[i] - h[i][j] * b[j];
         }
     }
