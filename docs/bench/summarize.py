@@ -1,10 +1,13 @@
 #!/usr/bin/env python3
-"""Rebuilds docs/PERFORMANCE.md from measured data (system python3, no packages).
+"""Drafts the peers table from measured data (system python3, no packages), into
+docs/bench/summary.md: docs/PERFORMANCE.md is kept by hand from the files under docs/bench
+(its sections record sittings this script knows nothing of), and takes what it needs from
+the draft.
 
 Inputs: the raw output of `cargo bench -p generated` (argument 1), the peers' JSON lines
 (docs/bench/peers.jsonl, from shared/peers/pinocchio's bench and bench_casadi) and
 `dyngen stats` of every bundled robot (argument 2). Writes docs/bench/dyngen-criterion.txt
-and docs/PERFORMANCE.md.
+and docs/bench/summary.md.
 
     RUSTFLAGS="-C target-cpu=native" cargo bench -p generated > /tmp/bench.txt
     for r in examples/robots/*.{toml,urdf}; do target/debug/dyngen stats $r; done > /tmp/stats.txt
@@ -47,7 +50,7 @@ for line in stats_txt.splitlines():
 out = []
 W = out.append
 W("# Performance\n")
-W("What the generated code costs, measured on this project's machine, next to the peers. Every number here was measured; where a target is missed it says so. Regenerate with `docs/bench/summarize.py` (its docstring has the commands).\n")
+W("A draft of the peers table by `docs/bench/summarize.py` (its docstring has the commands), for docs/PERFORMANCE.md, which is kept by hand.\n")
 W("## Method\n")
 W("- **Machine**: the shared 2-vCPU KVM guest this project runs on (Intel Xeon, family 6 model 167, AVX-512), Debian 12, rustc 1.95.0, gcc 12.2. Measured 2026-12-12.")
 W("- **dyngen**: `RUSTFLAGS=\"-C target-cpu=native\" cargo bench -p generated` (criterion 0.8, release profile). Each iteration takes the next of 1000 random states (q in the joint limits, qd ~ U(-2, 2), qdd ~ U(-5, 5), tau ~ U(-10, 10)) and `black_box`es inputs and output. The figure is criterion's mean. The reference interpreter and dynibo 0.5.3 (a runtime Rust dynamics library, same URDFs, same states) run in the same process as baselines.")
@@ -99,5 +102,5 @@ for line in analysis.section():
     W(line)
 W("## Reproducing\n")
 W("```bash\nRUSTFLAGS=\"-C target-cpu=native\" cargo bench -p generated > /tmp/bench.txt   # dyngen, reference, dynibo\ncargo run -q -p dyngen --features cli -- stats examples/robots/ur5.urdf            # operation counts\n# peers: ../shared/peers/pinocchio/README.md (setup.sh, make_robots.py, build.sh, build_casadi.sh), then\n#   /tmp/peers-build/pinocchio/bench robots/ur5.pinmodel robots/panda_arm.pinmodel >> docs/bench/peers.jsonl\n#   /tmp/peers-build/pinocchio/bench_casadi robots/ur5.pinmodel robots/panda_arm.pinmodel >> docs/bench/peers.jsonl\npython3 docs/bench/summarize.py /tmp/bench.txt /tmp/stats.txt\nRUSTFLAGS=\"-C target-cpu=native\" cargo bench -p generated --bench analysis > /tmp/analysis.txt\npython3 docs/bench/analysis.py /tmp/analysis.txt\n```\n")
-(root / 'docs/PERFORMANCE.md').write_text('\n'.join(out))
-print("wrote docs/PERFORMANCE.md;", "missed:", missed or "none")
+(root / 'docs/bench/summary.md').write_text('\n'.join(out))
+print("wrote docs/bench/summary.md;", "missed:", missed or "none")
