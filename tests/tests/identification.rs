@@ -441,17 +441,19 @@ fn analysis_csvs_name_each_columns_unit_plots_split_by_unit_and_identify_reads_t
     // Its table gives each base parameter's unit and each joint's error in its effort unit.
     let table = run(&["identify", robot.to_str().unwrap(), csv.to_str().unwrap()])
         .unwrap_or_else(|e| panic!("{e}"));
-    let unit_of = |name: &str| -> String {
+    // The cells after a row's name: columns are separated by two spaces or more.
+    let cells_of = |name: &str| -> Vec<String> {
         let line = (table.lines())
             .find(|l| l.trim_start().starts_with(name))
             .unwrap_or_else(|| panic!("no row `{name}` in\n{table}"));
         line[line.find(name).unwrap() + name.len()..]
             .split("  ")
             .map(str::trim)
-            .find(|c| !c.is_empty())
-            .unwrap_or_default()
-            .to_owned()
+            .filter(|c| !c.is_empty())
+            .map(str::to_owned)
+            .collect()
     };
+    let unit_of = |name: &str| cells_of(name).into_iter().next().unwrap_or_default();
     assert!(table.contains("unit"), "{table}");
     assert_eq!(unit_of("quill.m "), "kg");
     assert_eq!(unit_of("joint1.fv "), "N m s/rad");
@@ -459,13 +461,7 @@ fn analysis_csvs_name_each_columns_unit_plots_split_by_unit_and_identify_reads_t
     assert_eq!(unit_of("joint3.fc "), "N");
     assert!(unit_of("joint1 ").starts_with("N m"), "{table}");
     // Noise-free torques of the description: identify gives its values back.
-    let value_of = |name: &str| -> f64 {
-        let line = (table.lines())
-            .find(|l| l.trim_start().starts_with(name))
-            .unwrap();
-        let after = &line[line.find(name).unwrap() + name.len()..];
-        after.split_whitespace().nth(1).unwrap().parse().unwrap()
-    };
+    let value_of = |name: &str| -> f64 { cells_of(name)[1].parse().unwrap() };
     assert!((value_of("quill.m ") - 1.15).abs() < 1e-6, "{table}");
     assert!((value_of("joint3.fc ") - 10.0).abs() < 1e-6, "{table}");
     // The cycloidal move turns both arms by one law, so their accelerations are

@@ -35,8 +35,8 @@ use std::ops::Range;
 /// resolved only to about `eps lambda_max` (`eps = 2.2e-16`) as the sums are formed: above
 /// `1/sqrt(eps)`, about 6.7e7, `lambda_min` is round-off, and a motion that leaves a base
 /// parameter unexcited (two arms moved by one law, whose accelerations are proportional)
-/// comes out near 1e9 rather than infinite. Below this bound the smallest eigenvalue holds
-/// at least 50 times the round-off.
+/// comes out near 1e9 rather than infinite. At this bound the smallest eigenvalue is
+/// 1e-14 of the largest, about 45 times the round-off.
 pub const MAX_CONDITION: f64 = 1e7;
 
 /// A residual sum of squares below this fraction of the torques' sum of squares is taken

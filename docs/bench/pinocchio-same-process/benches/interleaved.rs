@@ -16,6 +16,9 @@ use std::hint::black_box;
 use std::time::Instant;
 
 const ROUNDS: usize = 15;
+/// Pinocchio's two conventions for `crba` and `aba`, each timed, with its label's suffix.
+const CONVENTIONS: [(&str, Convention); 2] =
+    [("", Convention::Local), (" WORLD", Convention::World)];
 const PASSES: usize = 4;
 
 /// ns per call of one pass: `PASSES` times over the 1000 states.
@@ -93,20 +96,15 @@ macro_rules! interleaved {
             let cv: Vec<f64> = cv.iter().zip(&g).map(|(c, g)| c + g).collect();
             same("C v + G", &pv(&cv), &v);
         }
-        compare(
-            &format!("{name}/mass_matrix (crba)"),
-            |k| {
-                black_box(m::mass_matrix(black_box(&states[k].q)));
-            },
-            |k| pin.crba(black_box(&states[k].q), Convention::Local, None),
-        );
-        compare(
-            &format!("{name}/mass_matrix (crba WORLD)"),
-            |k| {
-                black_box(m::mass_matrix(black_box(&states[k].q)));
-            },
-            |k| pin.crba(black_box(&states[k].q), Convention::World, None),
-        );
+        for (label, c) in CONVENTIONS {
+            compare(
+                &format!("{name}/mass_matrix (crba{label})"),
+                |k| {
+                    black_box(m::mass_matrix(black_box(&states[k].q)));
+                },
+                |k| pin.crba(black_box(&states[k].q), c, None),
+            );
+        }
         compare(
             &format!("{name}/gravity"),
             |k| {
@@ -129,48 +127,24 @@ macro_rules! interleaved {
                 pin.rnea(black_box(&s.q), black_box(&s.v), black_box(&s.a), None)
             },
         );
-        compare(
-            &format!("{name}/forward_dynamics (aba)"),
-            |k| {
-                let s = &states[k];
-                black_box(m::forward_dynamics(
-                    black_box(&s.q),
-                    black_box(&s.v),
-                    black_box(&s.tau),
-                ));
-            },
-            |k| {
-                let s = &states[k];
-                pin.aba(
-                    black_box(&s.q),
-                    black_box(&s.v),
-                    black_box(&s.tau),
-                    Convention::Local,
-                    None,
-                )
-            },
-        );
-        compare(
-            &format!("{name}/forward_dynamics (aba WORLD)"),
-            |k| {
-                let s = &states[k];
-                black_box(m::forward_dynamics(
-                    black_box(&s.q),
-                    black_box(&s.v),
-                    black_box(&s.tau),
-                ));
-            },
-            |k| {
-                let s = &states[k];
-                pin.aba(
-                    black_box(&s.q),
-                    black_box(&s.v),
-                    black_box(&s.tau),
-                    Convention::World,
-                    None,
-                )
-            },
-        );
+        for (label, c) in CONVENTIONS {
+            compare(
+                &format!("{name}/forward_dynamics (aba{label})"),
+                |k| {
+                    let s = &states[k];
+                    black_box(m::forward_dynamics(
+                        black_box(&s.q),
+                        black_box(&s.v),
+                        black_box(&s.tau),
+                    ));
+                },
+                |k| {
+                    let s = &states[k];
+                    let (q, v, tau) = (black_box(&s.q), black_box(&s.v), black_box(&s.tau));
+                    pin.aba(q, v, tau, c, None)
+                },
+            );
+        }
         compare(
             &format!("{name}/coriolis_matrix"),
             |k| {
