@@ -1,3 +1,7 @@
+//! Old and new generated modules timed in turn (see README.md): `src/bin/ab.rs` of a crate
+//! named `mz` whose `lib.rs` includes the modules `ROBOT_old` and `ROBOT_new`. Per function,
+//! nine rounds; each round sweeps the caller's stack by 0 to 3584 bytes in steps of 512 and
+//! keeps the fastest of 3 passes at each offset.
 use mz::*;
 use std::hint::black_box;
 use std::time::Instant;
