@@ -349,51 +349,50 @@ pub mod planar_2r_batch {
             out
         }
         /// Sine and cosine for `|x| <= 1e6` without a branch: `x = k pi/2 + r` (Cody-Waite,
-        /// pi/2 in three 33-bit parts, so each `k p` is exact, with the rounding of each
-        /// subtraction carried), fdlibm's minimax polynomials on `|r| <= pi/4` with the
-        /// reduction's tail, and the quadrant `k mod 4` by selects.
+        /// pi/2 in three 33-bit parts, so each `k p` is exact, with the roundings carried
+        /// into a tail), fdlibm's minimax polynomials on `|r| <= pi/4` by Estrin's scheme
+        /// with the reduction's tail, and the quadrant `k mod 4` by selects.
         #[inline(always)]
         fn sincos_kernel(x: f64) -> (f64, f64) {
             let shifted = fma(x, 0.6366197723675814, 6755399441055744.0);
             let k = shifted - 6755399441055744.0;
             let n = shifted.to_bits();
             let t = fma(-k, 1.5707963267341256, x);
-            let r2 = fma(-k, 0.00000000006077100506303966, t);
-            let d2 = fma(-k, 0.00000000006077100506303966, t - r2);
-            let y0 = fma(-k, 0.0000000000000000000020222662487111665, r2);
-            let d3 = fma(-k, 0.0000000000000000000020222662487111665, r2 - y0);
-            let y1 = fma(-k, 0.000000000000000000000000000000084784276603689, d3 + d2);
+            let kp2 = k * 0.00000000006077100506303966;
+            let kp3 = k * 0.0000000000000000000020222662487111665;
+            let u = kp2 + kp3;
+            let eu = (kp2 - u) + kp3;
+            let y0 = t - u;
+            let bv = y0 - t;
+            let d = (t - (y0 - bv)) - (u + bv);
+            let w = fma(-k, 0.000000000000000000000000000000084784276603689, -eu);
+            let y1 = d + w;
             let z = y0 * y0;
             let zz = z * z;
+            let z4 = zz * zz;
             let v = z * y0;
+            let hz = 0.5 * z;
             let ps = fma(
-                z * zz,
+                z4,
                 fma(z, 0.000000000158969099521155, -0.000000025050760253406863),
                 fma(
-                    z,
+                    zz,
                     fma(z, 0.0000027557313707070068, -0.0001984126982985795),
-                    0.00833333333332249,
+                    fma(z, 0.00833333333332249, -0.16666666666666632),
                 ),
             );
-            let s = y0
-                - fma(-v, -0.16666666666666632, fma(z, fma(-v, ps, 0.5 * y1), -y1));
-            let pc = fma(
-                zz * zz,
-                fma(
-                    z,
-                    fma(z, -0.000000000011359647557788195, 0.000000002087572321298175),
-                    -0.00000027557314351390663,
-                ),
-                z
-                    * fma(
-                        z,
-                        fma(z, 0.00002480158728947673, -0.001388888888887411),
-                        0.0416666666666666,
-                    ),
-            );
-            let hz = 0.5 * z;
             let h = 1.0 - hz;
-            let c = h + (((1.0 - h) - hz) + fma(z, pc, -(y0 * y1)));
+            let s = y0 + fma(v, ps, fma(d, h, w * h));
+            let pc = fma(
+                z4,
+                fma(z, -0.000000000011359647557788195, 0.000000002087572321298175),
+                fma(
+                    zz,
+                    fma(z, -0.00000027557314351390663, 0.00002480158728947673),
+                    fma(z, -0.001388888888887411, 0.0416666666666666),
+                ),
+            );
+            let c = h + (fma(zz, pc, (1.0 - h) - hz) - y0 * y1);
             let (s, c) = if n & 1 == 0 { (s, c) } else { (c, -s) };
             if n & 2 == 0 { (s, c) } else { (-s, -c) }
         }

@@ -42,13 +42,17 @@ fn ulps32(a: f32, b: f32) -> u64 {
     key(a).abs_diff(key(b))
 }
 
-/// The f64 angles every run checks: zero, tiny, multiples of pi/4 and pi/2 and their float
-/// neighbours, the bounds.
+/// The f64 angles every run checks: zero, tiny, multiples of pi/4 and pi/2, their float
+/// neighbours and points about `k 1e-10` from them, the bounds.
 fn edges64() -> Vec<f64> {
     let mut xs = vec![0.0, -0.0, 1e-300, -1e-300, f64::MIN_POSITIVE, 5e-324];
     for k in -2000..=2000 {
         let m = f64::from(k) * std::f64::consts::FRAC_PI_2;
         xs.extend([m, m.next_up(), m.next_down(), m + 1e-9, m - 1e-9]);
+        // Where `x - k pi/2` is about `k` times pi/2's second part, the reduction's
+        // difference `t` is near its subtrahend: its rounding needs the TwoSum.
+        let near = f64::from(k).abs() * 1e-10;
+        xs.extend([m + near, m - near, m + 0.7 * near, m - 0.7 * near]);
         let q = f64::from(k) * std::f64::consts::FRAC_PI_4;
         xs.extend([q, q.next_up(), q.next_down()]);
     }

@@ -8,21 +8,24 @@
 //! before the loop and go state by state through the single-state functions beyond it.
 //!
 //! f64: `x = k pi/2 + r` by Cody-Waite reduction in three 33-bit parts of pi/2 (`k p` exact
-//! for `|k| < 2^20`, the rounding of each subtraction carried), then fdlibm's minimax
-//! kernels on `|r| <= pi/4` with the reduction's tail; the steps of fdlibm's `__rem_pio2`
-//! medium case and `__kernel_sin`/`__kernel_cos` (the coefficients are theirs), always all
-//! three rounds. Written for latency, since every later operation of a function waits on
-//! its angles: each step is a fused multiply-add (the module's `fma`: one instruction where
-//! the build has it, else the same two operations), the products by the parts of pi/2 are
-//! exact so those steps' bits do not depend on the instruction, and the polynomial starts
-//! on the third round's difference while the tail is still being summed (fdlibm adds them
-//! first). By a count of dependent operations the sine waits about 45 cycles for its angle
-//! instead of 75; in one process, mostly 2 to 6 ns less per single-state call of panda_arm
-//! and ur5, 20 to 30 % less for a batch's gravity (`docs/bench/trig-latency-ab/`).
+//! for `|k| < 2^20`, every rounding carried into a tail), then fdlibm's minimax kernels on
+//! `|r| <= pi/4` with the reduction's tail (the coefficients of `__kernel_sin` and
+//! `__kernel_cos`), always all three rounds of `__rem_pio2`'s medium case. Written for
+//! latency, since every later operation of a function waits on its angles: the three
+//! products by the parts of pi/2 are independent (`y0 = (x - k p1) - (k p2 + k p3)`, the
+//! roundings recovered exactly off the path), the polynomials are evaluated by Estrin's
+//! scheme (powers `z`, `z^2`, `z^4` beside pairs of coefficients) instead of Horner's, and
+//! they start on `y0` while the tail is still being summed. By a count of dependent
+//! operations (3 cycles an addition or multiplication, 4 a fused multiply-add) the sine is
+//! ready 39 cycles after its angle and the cosine 41, against 49 and 47 for the kernel of
+//! commit 3a20086 (Horner's scheme, the reduction's rounds in turn) and about 75 in fdlibm's
+//! order. Each step that can is a fused multiply-add (the module's `fma`: one instruction where the build has
+//! it, else the same two operations); the products by the parts of pi/2 are exact, so the
+//! reduction's bits do not depend on the instruction (`docs/bench/trig-latency-ab/`).
 //!
-//! f32: the same steps in single precision (pi/2 in four parts, the first three of at most
-//! 11 bits) with Cephes' single-precision minimax polynomials: f32 hardware (a Cortex-M4F)
-//! has no double-precision unit to borrow. Within [`BOUND_F64`] and [`BOUND_F32`] both are
+//! f32: the reduction's rounds in turn (pi/2 in four parts, the first three of at most 11
+//! bits) with Cephes' single-precision minimax polynomials: f32 hardware (a Cortex-M4F) has
+//! no double-precision unit to borrow. Within [`BOUND_F64`] and [`BOUND_F32`] both are
 //! within 1 ulp of libm on 10^8 random angles (`tests/tests/trig.rs`), with the instruction
 //! and without.
 //!
@@ -83,19 +86,20 @@ const C: [f64; 6] = [
     -1.1359647557788195e-11,
 ];
 
-/// The statements both kernels share: `k` = `x 2/pi` rounded to nearest by adding and
-/// subtracting `shift` (1.5 * 2^52 or 2^23: exact below half of it), whose sum's low bits
-/// are `k`'s, so `n` gives the quadrant without a float-to-int conversion (which would not
-/// vectorise); then `y0 + y1 = x - k pi/2` with `pio2`'s first three parts short enough
-/// that `k p` is exact, so each `fma` below rounds as the product and the subtraction did
-/// unfused (the same bits with or without the instruction), and each subtraction's
-/// rounding is carried into the tail. `y0` is the last part's difference itself, not its
-/// sum with the tail: the polynomial waits on four fused steps instead of nine operations,
-/// and the kernels take the tail (a few units in `y0`'s last place) to first order, where
-/// it is exact enough.
-fn reduction(float: Float, pio2: [f64; 4], shift: f64) -> TokenStream {
-    let [p1, p2, p3, p4] = pio2.map(|p| literal(float, p));
-    let (inv, shift) = (literal(float, INV_PIO2), literal(float, shift));
+/// The f32 reduction: `k` = `x 2/pi` rounded to nearest by adding and subtracting `shift`
+/// (2^23 + 2^22: exact below half of it), whose sum's low bits are `k`'s, so `n` gives the
+/// quadrant without a float-to-int conversion (which would not vectorise); then
+/// `y0 + y1 = x - k pi/2` with `pio2`'s first three parts short enough that `k p` is exact,
+/// so each `fma` below rounds as the product and the subtraction did unfused (the same bits
+/// with or without the instruction), and each subtraction's rounding is carried into the
+/// tail. `y0` is the last part's difference itself, not its sum with the tail, and the
+/// kernel takes the tail (a few units in `y0`'s last place) to first order, where it is
+/// exact enough. A Cortex-M4F issues one operation at a time, so the f32 kernel keeps the
+/// fewest operations rather than [`reduction_f64`]'s shorter chain.
+fn reduction_f32() -> TokenStream {
+    let l = |v: f64| literal(Float::F32, v);
+    let [p1, p2, p3, p4] = PIO2_F32.map(l);
+    let (inv, shift) = (l(INV_PIO2), l(12582912.0));
     quote! {
         let shifted = fma(x, #inv, #shift);
         let k = shifted - #shift;
@@ -109,36 +113,67 @@ fn reduction(float: Float, pio2: [f64; 4], shift: f64) -> TokenStream {
     }
 }
 
+/// The f64 reduction: `k` and `n` as in [`reduction_f32`] (`shift` 1.5 * 2^52), then
+/// `y0 + y1 = x - k pi/2` written so that the polynomial waits on three steps after `k`, not
+/// four: `t = x - k p1` and the products `k p2`, `k p3` (each exact, the parts being of 33
+/// bits) are independent, `u = k p2 + k p3` is one addition, and `y0 = t - u`. The
+/// roundings of `u` and of `y0` are recovered exactly (Fast2Sum, `|k p2| >= |k p3|`, and
+/// Knuth's TwoSum, since `t` may be smaller than `u`) and go with `k p4` into the tail
+/// `y1 = d + w` (`d` the TwoSum's, `w` the rest), off the polynomial's path; the sine takes
+/// `d` and `w` apart, so that `w`, ready early, waits for no one. So `y0 + y1` is `x - k pi/2` to within `k p4`'s rounding, as
+/// in fdlibm's three rounds, whatever the build does with `fma`.
+fn reduction_f64() -> TokenStream {
+    let l = |v: f64| literal(Float::F64, v);
+    let (inv, shift) = (l(INV_PIO2), l(6755399441055744.0));
+    let [p1, p2, p3, p4] = [PIO2_1, PIO2_2, PIO2_3, PIO2_3T].map(l);
+    quote! {
+        let shifted = fma(x, #inv, #shift);
+        let k = shifted - #shift;
+        let n = shifted.to_bits();
+        let t = fma(-k, #p1, x);
+        let kp2 = k * #p2;
+        let kp3 = k * #p3;
+        let u = kp2 + kp3;
+        let eu = (kp2 - u) + kp3;
+        let y0 = t - u;
+        let bv = y0 - t;
+        let d = (t - (y0 - bv)) - (u + bv);
+        let w = fma(-k, #p4, -eu);
+        let y1 = d + w;
+    }
+}
+
 fn kernel_f64(vis: TokenStream) -> TokenStream {
     let l = |v: f64| literal(Float::F64, v);
-    let reduction = reduction(
-        Float::F64,
-        [PIO2_1, PIO2_2, PIO2_3, PIO2_3T],
-        6755399441055744.0,
-    );
+    let reduction = reduction_f64();
     let [s1, s2, s3, s4, s5, s6] = S.map(l);
     let [c1, c2, c3, c4, c5, c6] = C.map(l);
     quote! {
         /// Sine and cosine for `|x| <= 1e6` without a branch: `x = k pi/2 + r` (Cody-Waite,
-        /// pi/2 in three 33-bit parts, so each `k p` is exact, with the rounding of each
-        /// subtraction carried), fdlibm's minimax polynomials on `|r| <= pi/4` with the
-        /// reduction's tail, and the quadrant `k mod 4` by selects.
+        /// pi/2 in three 33-bit parts, so each `k p` is exact, with the roundings carried
+        /// into a tail), fdlibm's minimax polynomials on `|r| <= pi/4` by Estrin's scheme
+        /// with the reduction's tail, and the quadrant `k mod 4` by selects.
         #[inline(always)]
         #vis fn sincos_kernel(x: f64) -> (f64, f64) {
             #reduction
             let z = y0 * y0;
             let zz = z * z;
+            let z4 = zz * zz;
             let v = z * y0;
-            let ps = fma(z * zz, fma(z, #s6, #s5), fma(z, fma(z, #s4, #s3), #s2));
-            let s = y0 - fma(-v, #s1, fma(z, fma(-v, ps, 0.5 * y1), -y1));
-            let pc = fma(
-                zz * zz,
-                fma(z, fma(z, #c6, #c5), #c4),
-                z * fma(z, fma(z, #c3, #c2), #c1),
-            );
             let hz = 0.5 * z;
+            let ps = fma(
+                z4,
+                fma(z, #s6, #s5),
+                fma(zz, fma(z, #s4, #s3), fma(z, #s2, #s1)),
+            );
             let h = 1.0 - hz;
-            let c = h + (((1.0 - h) - hz) + fma(z, pc, -(y0 * y1)));
+            let s = y0 + fma(v, ps, fma(d, h, w * h));
+            let pc = fma(
+                z4,
+                fma(z, #c6, #c5),
+                fma(zz, fma(z, #c4, #c3), fma(z, #c2, #c1)),
+            );
+            let c = h + (fma(zz, pc, (1.0 - h) - hz) - y0 * y1);
             let (s, c) = if n & 1 == 0 { (s, c) } else { (c, -s) };
             if n & 2 == 0 { (s, c) } else { (-s, -c) }
         }
@@ -163,7 +198,7 @@ const C_F32: [f64; 3] = [
 
 fn kernel_f32(vis: TokenStream) -> TokenStream {
     let l = |v: f64| literal(Float::F32, v);
-    let reduction = reduction(Float::F32, PIO2_F32, 12582912.0);
+    let reduction = reduction_f32();
     let [s1, s2, s3] = S_F32.map(l);
     let [c1, c2, c3] = C_F32.map(l);
     quote! {
