@@ -22,14 +22,18 @@ const MAX_INLINE_DEPTH: usize = 6;
 
 /// Angles from which a single-state f64 function computes its sines and cosines all at once
 /// with the branch-free polynomial, vectorised across the angles (padded to a multiple of
-/// four lanes so none is left to a scalar tail), instead of one math-library `sincos`
-/// per angle; it also spares the spills around each opaque call. Measured in one process
+/// eight lanes so none is left to a scalar or masked tail), instead of one math-library
+/// `sincos` per angle; it also spares the spills around each opaque call. Measured in one process
 /// (docs/bench/fma-trig-ab): panda's gravity 54 -> 47 ns with its angles padded to 8 (54 ->
 /// 64 unpadded); with fused multiply-add, Talos's functions (32 angles) 5 to 44 % faster.
 pub const TRIG_ALL: usize = 4;
 
-/// The vector width the angles are padded to: four f64 lanes of AVX2.
-const TRIG_LANES: usize = 4;
+/// The multiple the angles are padded to: eight f64 lanes, one AVX-512 vector or two of
+/// AVX2. Padded to four, Solo-12's 12 angles took one full and one masked AVX-512 vector,
+/// the masked one loaded back from the stack; padded to 16 its gravity took 0.66x to 0.73x
+/// the time, its other functions 0.89x to 0.97x, over three builds, and an AVX2 build
+/// timed the same (docs/bench/trig-latency-ab/, "Padding").
+const TRIG_LANES: usize = 8;
 
 /// Live nodes above which bindings become slots of a scratch array: every `let` opens a
 /// debug-info scope nested in the previous one, and LLVM's DWARF writer recurses once per

@@ -30,7 +30,7 @@
 //! and without.
 //!
 //! Single-state f64 functions of [`super::emit::TRIG_ALL`] angles or more call it through
-//! `sincos_all`, vectorised across the angles padded to a multiple of four (unpadded, 7
+//! `sincos_all`, vectorised across the angles padded to a multiple of eight (unpadded, 7
 //! angles vectorised only in part and lost to libm's `sincos`, which skips the reduction
 //! below pi/4; docs/PERFORMANCE.md). Those with fewer angles, and f32 code (a Cortex-M4F has
 //! no vector unit), keep the math library's `sincos`.
