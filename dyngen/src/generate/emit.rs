@@ -23,9 +23,10 @@ const MAX_INLINE_DEPTH: usize = 6;
 /// Angles from which a single-state f64 function computes its sines and cosines all at once
 /// with the branch-free polynomial, vectorised across the angles (padded to a multiple of
 /// eight lanes so none is left to a scalar or masked tail), instead of one math-library
-/// `sincos` per angle; it also spares the spills around each opaque call. Measured in one process
-/// (docs/bench/fma-trig-ab): panda's gravity 54 -> 47 ns with its angles padded to 8 (54 ->
-/// 64 unpadded); with fused multiply-add, Talos's functions (32 angles) 5 to 44 % faster.
+/// `sincos` per angle; it also spares the spills around each opaque call. Measured in one
+/// process (docs/bench/fma-trig-ab): panda's gravity 54 -> 47 ns with its angles padded to
+/// 8 (54 -> 64 unpadded); with fused multiply-add, Talos's functions (32 angles) 5 to 44 %
+/// faster.
 pub const TRIG_ALL: usize = 4;
 
 /// The multiple the angles are padded to: eight f64 lanes, one AVX-512 vector or two of

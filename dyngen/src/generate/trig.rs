@@ -18,10 +18,11 @@
 //! they start on `y0` while the tail is still being summed. By a count of dependent
 //! operations (3 cycles an addition or multiplication, 4 a fused multiply-add) the sine is
 //! ready 39 cycles after its angle and the cosine 41, against 49 and 47 for the kernel of
-//! commit 3a20086 (Horner's scheme, the reduction's rounds in turn) and about 75 in fdlibm's
-//! order. Each step that can is a fused multiply-add (the module's `fma`: one instruction where the build has
-//! it, else the same two operations); the products by the parts of pi/2 are exact, so the
-//! reduction's bits do not depend on the instruction (`docs/bench/trig-latency-ab/`).
+//! commit 3a20086 (Horner's scheme, the reduction's rounds in turn) and about 75 in
+//! fdlibm's order. Each step that can is a fused multiply-add (the module's `fma`: one
+//! instruction where the build has it, else the same two operations); the products by the
+//! parts of pi/2 are exact, so the reduction's bits do not depend on the instruction
+//! (`docs/bench/trig-latency-ab/`).
 //!
 //! f32: the reduction's rounds in turn (pi/2 in four parts, the first three of at most 11
 //! bits) with Cephes' single-precision minimax polynomials: f32 hardware (a Cortex-M4F) has
@@ -86,24 +87,32 @@ const C: [f64; 6] = [
     -1.1359647557788195e-11,
 ];
 
-/// The f32 reduction: `k` = `x 2/pi` rounded to nearest by adding and subtracting `shift`
-/// (2^23 + 2^22: exact below half of it), whose sum's low bits are `k`'s, so `n` gives the
-/// quadrant without a float-to-int conversion (which would not vectorise); then
-/// `y0 + y1 = x - k pi/2` with `pio2`'s first three parts short enough that `k p` is exact,
-/// so each `fma` below rounds as the product and the subtraction did unfused (the same bits
-/// with or without the instruction), and each subtraction's rounding is carried into the
-/// tail. `y0` is the last part's difference itself, not its sum with the tail, and the
-/// kernel takes the tail (a few units in `y0`'s last place) to first order, where it is
-/// exact enough. A Cortex-M4F issues one operation at a time, so the f32 kernel keeps the
-/// fewest operations rather than [`reduction_f64`]'s shorter chain.
-fn reduction_f32() -> TokenStream {
-    let l = |v: f64| literal(Float::F32, v);
-    let [p1, p2, p3, p4] = PIO2_F32.map(l);
-    let (inv, shift) = (l(INV_PIO2), l(12582912.0));
+/// The statements both reductions begin with: `k` = `x 2/pi` rounded to nearest by adding
+/// and subtracting `shift` (1.5 * 2^52 or 2^23 + 2^22: exact below half of it), whose sum's
+/// low bits are `k`'s, so `n` gives the quadrant without a float-to-int conversion (which
+/// would not vectorise).
+fn quotient(float: Float, shift: f64) -> TokenStream {
+    let (inv, shift) = (literal(float, INV_PIO2), literal(float, shift));
     quote! {
         let shifted = fma(x, #inv, #shift);
         let k = shifted - #shift;
         let n = shifted.to_bits();
+    }
+}
+
+/// The f32 reduction: [`quotient`], then `y0 + y1 = x - k pi/2` with [`PIO2_F32`]'s first
+/// three parts short enough that `k p` is exact, so each `fma` below rounds as the product
+/// and the subtraction did unfused (the same bits with or without the instruction), and
+/// each subtraction's rounding is carried into the tail. `y0` is the last part's difference
+/// itself, not its sum with the tail, and the kernel takes the tail (a few units in `y0`'s
+/// last place) to first order, where it is exact enough. A Cortex-M4F issues one operation
+/// at a time, so the f32 kernel keeps the fewest operations rather than
+/// [`reduction_f64`]'s shorter chain.
+fn reduction_f32() -> TokenStream {
+    let quotient = quotient(Float::F32, 12582912.0);
+    let [p1, p2, p3, p4] = PIO2_F32.map(|p| literal(Float::F32, p));
+    quote! {
+        #quotient
         let t = fma(-k, #p1, x);
         let r2 = fma(-k, #p2, t);
         let d2 = fma(-k, #p2, t - r2);
@@ -113,23 +122,20 @@ fn reduction_f32() -> TokenStream {
     }
 }
 
-/// The f64 reduction: `k` and `n` as in [`reduction_f32`] (`shift` 1.5 * 2^52), then
-/// `y0 + y1 = x - k pi/2` written so that the polynomial waits on three steps after `k`, not
-/// four: `t = x - k p1` and the products `k p2`, `k p3` (each exact, the parts being of 33
-/// bits) are independent, `u = k p2 + k p3` is one addition, and `y0 = t - u`. The
-/// roundings of `u` and of `y0` are recovered exactly (Fast2Sum, `|k p2| >= |k p3|`, and
-/// Knuth's TwoSum, since `t` may be smaller than `u`) and go with `k p4` into the tail
-/// `y1 = d + w` (`d` the TwoSum's, `w` the rest), off the polynomial's path; the sine takes
-/// `d` and `w` apart, so that `w`, ready early, waits for no one. So `y0 + y1` is `x - k pi/2` to within `k p4`'s rounding, as
-/// in fdlibm's three rounds, whatever the build does with `fma`.
+/// The f64 reduction: [`quotient`], then `y0 + y1 = x - k pi/2` written so that the
+/// polynomial waits on three steps after `k`, not four: `t = x - k p1` and the products
+/// `k p2`, `k p3` (each exact, the parts being of 33 bits) are independent,
+/// `u = k p2 + k p3` is one addition, and `y0 = t - u`. The roundings of `u` and of `y0`
+/// are recovered exactly (Fast2Sum, `|k p2| >= |k p3|`, and Knuth's TwoSum, since `t` may
+/// be smaller than `u`) and go with `k p4` into the tail `y1 = d + w` (`d` the TwoSum's,
+/// `w` the rest), off the polynomial's path; the sine takes `d` and `w` apart, so that `w`,
+/// ready early, waits for no one. So `y0 + y1` is `x - k pi/2` to within `k p4`'s
+/// rounding, as in fdlibm's three rounds, whatever the build does with `fma`.
 fn reduction_f64() -> TokenStream {
-    let l = |v: f64| literal(Float::F64, v);
-    let (inv, shift) = (l(INV_PIO2), l(6755399441055744.0));
-    let [p1, p2, p3, p4] = [PIO2_1, PIO2_2, PIO2_3, PIO2_3T].map(l);
+    let quotient = quotient(Float::F64, 6755399441055744.0);
+    let [p1, p2, p3, p4] = [PIO2_1, PIO2_2, PIO2_3, PIO2_3T].map(|p| literal(Float::F64, p));
     quote! {
-        let shifted = fma(x, #inv, #shift);
-        let k = shifted - #shift;
-        let n = shifted.to_bits();
+        #quotient
         let t = fma(-k, #p1, x);
         let kp2 = k * #p2;
         let kp3 = k * #p3;
